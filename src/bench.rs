@@ -1,0 +1,88 @@
+//! Throughput of the f64 reference path (`huntmap bench`). Timings belong here, in
+//! a command anyone can rerun, never in a test.
+
+use crate::error::{Error, Result};
+use crate::model::{Group, Vehicle};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The stated grid of the root benchmark.
+#[derive(Debug, Clone, Copy)]
+pub struct RootsGrid {
+    pub n_speed: usize,
+    pub n_eps2: usize,
+    pub speed_ft_s: (f64, f64),
+    /// log-spaced
+    pub eps2: (f64, f64),
+    pub g: f64,
+    pub kappa: f64,
+}
+
+impl Default for RootsGrid {
+    fn default() -> Self {
+        RootsGrid {
+            n_speed: 512,
+            n_eps2: 512,
+            speed_ft_s: (1.0, 250.0),
+            eps2: (0.01, 100.0),
+            g: 0.5,
+            kappa: 1.0,
+        }
+    }
+}
+
+/// Result of one throughput measurement.
+#[derive(Debug, Clone, Copy)]
+pub struct Throughput {
+    pub threads: usize,
+    pub points: usize,
+    pub seconds: f64,
+    /// Points whose roots failed the residual check (should be 0).
+    pub failures: usize,
+}
+
+impl Throughput {
+    pub fn points_per_second(&self) -> f64 {
+        self.points as f64 / self.seconds
+    }
+}
+
+/// f64 roots plus mode labelling of the lateral group at every point of `grid`, on
+/// `threads` threads.
+pub fn roots_throughput(vehicle: &Vehicle, grid: &RootsGrid, threads: usize) -> Result<Throughput> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Request(format!("cannot start {threads} threads: {e}")))?;
+    let mut base = vehicle.params(Group::Lateral, 1.0);
+    base.g = grid.g;
+    base.kappa = grid.kappa;
+    let (v0, v1) = (
+        vehicle.v_from_ft_s(grid.speed_ft_s.0),
+        vehicle.v_from_ft_s(grid.speed_ft_s.1),
+    );
+    let (e0, e1) = (grid.eps2.0.ln(), grid.eps2.1.ln());
+    let (nx, ny) = (grid.n_speed, grid.n_eps2);
+    let start = Instant::now();
+    let failures: usize = pool.install(|| {
+        (0..nx * ny)
+            .into_par_iter()
+            .map(|i| {
+                let (ix, iy) = (i % nx, i / nx);
+                let mut p = base;
+                p.v = v0 + (v1 - v0) * ix as f64 / (nx - 1) as f64;
+                p.eps2 = (e0 + (e1 - e0) * iy as f64 / (ny - 1) as f64).exp();
+                match p.modes() {
+                    Ok(m) if m.least_stable().is_some() => 0,
+                    _ => 1,
+                }
+            })
+            .sum()
+    });
+    Ok(Throughput {
+        threads,
+        points: nx * ny,
+        seconds: start.elapsed().as_secs_f64(),
+        failures,
+    })
+}

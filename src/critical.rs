@@ -1,0 +1,290 @@
+//! Critical values: where a growth rate crosses zero as one parameter is swept.
+//!
+//! The sweep brackets each sign change on a sample grid, Brent's method narrows the
+//! bracket on the growth rate of the chosen mode, and Newton's method on the two real
+//! equations Re D = Im D = 0 (D = P(i nu), unknowns: the parameter and nu) puts the
+//! point on the exact critical condition of MODEL.md §3.
+
+use crate::characteristic::C64;
+use crate::error::{Error, Result};
+use crate::model::{Param, Params};
+use crate::modes::ModeSel;
+
+/// A range of one parameter, sampled to bracket the crossings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweep {
+    pub param: Param,
+    pub lo: f64,
+    pub hi: f64,
+    pub samples: usize,
+    pub log: bool,
+}
+
+impl Sweep {
+    pub fn new(param: Param, lo: f64, hi: f64, samples: usize, log: bool) -> Result<Sweep> {
+        let s = Sweep {
+            param,
+            lo,
+            hi,
+            samples,
+            log,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        let name = self.param.name();
+        if !self.lo.is_finite() || !self.hi.is_finite() {
+            return Err(Error::Request(format!(
+                "sweep of {name}: range must be finite, got {} to {}",
+                self.lo, self.hi
+            )));
+        }
+        if self.lo >= self.hi {
+            return Err(Error::Request(format!(
+                "sweep of {name}: start {} must be below end {}",
+                self.lo, self.hi
+            )));
+        }
+        if self.samples < 2 {
+            return Err(Error::Request(format!(
+                "sweep of {name}: needs at least 2 samples, got {}",
+                self.samples
+            )));
+        }
+        if self.log && self.lo <= 0.0 {
+            return Err(Error::Request(format!(
+                "sweep of {name}: a log range must be > 0, got start {}",
+                self.lo
+            )));
+        }
+        if self.param == Param::Speed && self.lo <= 0.0 {
+            return Err(Error::Request(format!(
+                "sweep of speed: must stay > 0 (singular at zero speed), got start {}",
+                self.lo
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn value(&self, i: usize) -> f64 {
+        let t = i as f64 / (self.samples - 1) as f64;
+        if i == self.samples - 1 {
+            return self.hi;
+        }
+        if self.log {
+            (self.lo.ln() + t * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + t * (self.hi - self.lo)
+        }
+    }
+}
+
+/// One critical value of the swept parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Critical {
+    /// The parameter value (non-dimensional; speed as v = V/V0).
+    pub value: f64,
+    /// Non-dimensional critical frequency nu.
+    pub nu: f64,
+    /// True where the growth rate rises through zero as the parameter increases
+    /// (onset of instability), false where it falls (restabilisation).
+    pub onset: bool,
+    /// |D(i nu)| relative to the size of its terms at the refined point.
+    pub residual: f64,
+    /// Whether Newton's method on D converged inside the bracket (otherwise the
+    /// value is Brent's, refined on the growth rate alone).
+    pub newton: bool,
+}
+
+/// Relative tolerance on a refined critical value.
+pub const VALUE_TOL: f64 = 1e-12;
+
+fn growth(base: &Params, param: Param, x: f64, sel: ModeSel) -> Option<(f64, f64)> {
+    let m = base.with(param, x).modes().ok()?;
+    m.select(sel).map(|m| (m.s.re, m.s.im))
+}
+
+/// Every value of `sweep.param` in the sweep range at which the growth rate of the
+/// selected mode crosses zero, in increasing order.
+pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec<Critical>> {
+    sweep.validate()?;
+    base.with(sweep.param, sweep.lo).validate()?;
+    base.with(sweep.param, sweep.hi).validate()?;
+    let mut out = Vec::new();
+    let mut prev: Option<(f64, f64)> = None;
+    for i in 0..sweep.samples {
+        let x = sweep.value(i);
+        let here = growth(base, sweep.param, x, sel).map(|(re, _)| (x, re));
+        if let (Some((x0, g0)), Some((x1, g1))) = (prev, here) {
+            if g0 == 0.0 && i == 1 {
+                // a crossing exactly at the start of the range
+                if let Some(c) = refine(base, sweep.param, x0, sel, g1 > 0.0) {
+                    out.push(c);
+                }
+            }
+            if (g0 < 0.0 && g1 >= 0.0) || (g0 > 0.0 && g1 <= 0.0) {
+                let onset = g1 >= 0.0 && g0 < 0.0;
+                let x_root = if g1 == 0.0 {
+                    x1
+                } else {
+                    brent(
+                        |x| {
+                            growth(base, sweep.param, x, sel)
+                                .map(|g| g.0)
+                                .unwrap_or(f64::NAN)
+                        },
+                        x0,
+                        x1,
+                        g0,
+                        g1,
+                    )
+                };
+                if let Some(c) = refine(base, sweep.param, x_root, sel, onset)
+                    .filter(|c| c.value >= x0 * (1.0 - 1e-12) && c.value <= x1 * (1.0 + 1e-12))
+                {
+                    out.push(c);
+                }
+            }
+        }
+        prev = here;
+    }
+    Ok(out)
+}
+
+/// Checks that the mode really sits on the imaginary axis at `x` (a jump of a mode's
+/// label can also change the sign of its growth rate), then polishes with Newton.
+fn refine(
+    base: &Params,
+    param: Param,
+    x: f64,
+    sel: ModeSel,
+    onset: bool,
+) -> Option<Critical> {
+    let m = base.with(param, x).modes().ok()?;
+    let mode = *m.select(sel)?;
+    let scale = mode.s.norm().max(1e-300);
+    if mode.s.re.abs() > 1e-7 * scale || mode.s.im <= 0.0 {
+        return None;
+    }
+    let (value, nu, newton) = match newton_on_determinant(base, param, x, mode.s.im) {
+        Some((xv, nu)) if (xv - x).abs() <= 1e-6 * x.abs().max(1e-12) => (xv, nu, true),
+        _ => (x, mode.s.im, false),
+    };
+    let p = base.with(param, value).char_poly();
+    let s = C64::new(0.0, nu);
+    Some(Critical {
+        value,
+        nu,
+        onset,
+        residual: p.relative_residual(s),
+        newton,
+    })
+}
+
+/// Newton's method on Re D(i nu; x) = Im D(i nu; x) = 0 for (x, nu) from (x0, nu0).
+/// dD/dnu = i P'(i nu) exactly; dD/dx by a central difference.
+pub fn newton_on_determinant(base: &Params, param: Param, x0: f64, nu0: f64) -> Option<(f64, f64)> {
+    let mut x = x0;
+    let mut nu = nu0;
+    for _ in 0..30 {
+        let p = base.with(param, x).char_poly();
+        let s = C64::new(0.0, nu);
+        let (d, dp) = p.eval_with_derivative(s);
+        let d_nu = dp * C64::new(0.0, 1.0);
+        let h = 1e-6 * x.abs().max(1e-9);
+        let dplus = base.with(param, x + h).char_poly().eval(s);
+        let dminus = base.with(param, x - h).char_poly().eval(s);
+        let d_x = (dplus - dminus) / (2.0 * h);
+        // [Re d_x  Re d_nu] [dx ]   [-Re d]
+        // [Im d_x  Im d_nu] [dnu] = [-Im d]
+        let det = d_x.re * d_nu.im - d_nu.re * d_x.im;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let dx = (-d.re * d_nu.im + d_nu.re * d.im) / det;
+        let dnu = (-d_x.re * d.im + d_x.im * d.re) / det;
+        x += dx;
+        nu += dnu;
+        if !x.is_finite() || !nu.is_finite() || nu <= 0.0 {
+            return None;
+        }
+        if dx.abs() <= 1e-15 * x.abs() && dnu.abs() <= 1e-15 * nu {
+            break;
+        }
+    }
+    let p = base.with(param, x).char_poly();
+    if p.relative_residual(C64::new(0.0, nu)) < 1e-12 {
+        Some((x, nu))
+    } else {
+        None
+    }
+}
+
+/// Brent's method for f(x) = 0 on [a, b] with f(a) = fa, f(b) = fb of opposite sign.
+pub fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> f64 {
+    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
+    let mut c = a;
+    let mut fc = fa;
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if (fb > 0.0) == (fc > 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 1e-300;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return b;
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol * m.signum() };
+        fb = f(b);
+        if fb.is_nan() {
+            // the mode vanished inside the bracket; the bracket end is our answer
+            return b;
+        }
+    }
+    b
+}

@@ -1,0 +1,27 @@
+//! huntmap: linear lateral stability ("hunting") of a railway vehicle after
+//! Wickens (1965), mapped over parameter space.
+//!
+//! The mathematics is in `MODEL.md` (shared with the project). One module per
+//! mathematical object:
+//! - [`model`]: parameters, mode groups, non-dimensionalisation;
+//! - [`vehicle`]: vehicle files and the built-in vehicle `wickens1965`;
+//! - [`characteristic`]: the characteristic polynomial and the 3x3 matrix;
+//! - [`roots`]: all roots of the polynomial, f64;
+//! - [`modes`]: positive-frequency modes with body/wheelset labels;
+//! - [`critical`]: critical values of a swept parameter;
+//! - [`closed_form`]: the paper's closed forms (approximations);
+//! - [`report`]: the `huntmap report` tables;
+//! - [`bench`]: throughput measurements behind `huntmap bench`.
+
+pub mod bench;
+pub mod characteristic;
+pub mod closed_form;
+pub mod critical;
+pub mod error;
+pub mod model;
+pub mod modes;
+pub mod report;
+pub mod roots;
+pub mod vehicle;
+
+pub use error::{Error, Result};

@@ -1,0 +1,200 @@
+//! The physical modes of one mode group at one parameter point (MODEL.md §3):
+//! positive-frequency roots, their growth rates, frequencies and damping ratios, and
+//! the body/wheelset label taken from the eigenvector's content.
+
+use crate::characteristic::C64;
+use crate::error::Result;
+use crate::model::Params;
+use crate::roots::roots;
+
+/// What a mode is, from its eigenvector and its root.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Label {
+    /// An oscillatory constituent whose body moves at least as much as its wheelsets
+    /// (|psi_b / psi_w| >= 1): the paper's "body" motion, e.g. the eq. 10
+    /// instability, where a6/a4 = eps2bar/eps2.
+    Body,
+    /// An oscillatory constituent that is mainly wheelset motion (|psi_b / psi_w| < 1).
+    Wheelset,
+    /// Any other physical root: the heavily damped subsidences of the wheelset
+    /// inertia (kappa > 0), or a real root such as a divergence.
+    Other,
+}
+
+impl Label {
+    pub fn name(self) -> &'static str {
+        match self {
+            Label::Body => "body",
+            Label::Wheelset => "wheelset",
+            Label::Other => "other",
+        }
+    }
+}
+
+/// One physical mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// The root s (non-dimensional, time scaled by l/V0).
+    pub s: C64,
+    /// Body/wheelset lateral amplitude ratio |psi_b / psi_w| of the eigenvector
+    /// (the paper's a6/a4); infinite for a pure body motion.
+    pub body_ratio: f64,
+    pub label: Label,
+}
+
+impl Mode {
+    /// Growth rate Re s (positive = unstable).
+    pub fn growth(&self) -> f64 {
+        self.s.re
+    }
+    /// Non-dimensional frequency nu = Im s.
+    pub fn frequency(&self) -> f64 {
+        self.s.im
+    }
+    /// Damping ratio -Re s / |s|.
+    pub fn damping_ratio(&self) -> f64 {
+        let r = self.s.norm();
+        if r == 0.0 {
+            0.0
+        } else {
+            -self.s.re / r
+        }
+    }
+}
+
+/// All physical modes at one point, with the two oscillatory constituents labelled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Modes {
+    pub modes: Vec<Mode>,
+    pub max_residual: f64,
+}
+
+/// Which growth rate a question is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ModeSel {
+    Body,
+    Wheelset,
+    /// The largest growth rate over all physical roots.
+    LeastStable,
+}
+
+impl ModeSel {
+    pub fn name(self) -> &'static str {
+        match self {
+            ModeSel::Body => "body",
+            ModeSel::Wheelset => "wheelset",
+            ModeSel::LeastStable => "least-stable",
+        }
+    }
+}
+
+/// Roots whose imaginary part is below this fraction of their modulus count as real
+/// for a real (g = 0) polynomial.
+const REAL_TOL: f64 = 1e-9;
+
+/// |psi_b / psi_w| at and above which a constituent is a body mode.
+pub const BODY_RATIO_THRESHOLD: f64 = 1.0;
+
+impl Modes {
+    /// The least stable mode with the given label.
+    pub fn labelled(&self, label: Label) -> Option<&Mode> {
+        self.modes
+            .iter()
+            .filter(|m| m.label == label)
+            .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
+    }
+    /// The least stable body constituent.
+    pub fn body(&self) -> Option<&Mode> {
+        self.labelled(Label::Body)
+    }
+    /// The least stable wheelset constituent.
+    pub fn wheelset(&self) -> Option<&Mode> {
+        self.labelled(Label::Wheelset)
+    }
+    pub fn least_stable(&self) -> Option<&Mode> {
+        self.modes
+            .iter()
+            .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
+    }
+    pub fn select(&self, sel: ModeSel) -> Option<&Mode> {
+        match sel {
+            ModeSel::Body => self.body(),
+            ModeSel::Wheelset => self.wheelset(),
+            ModeSel::LeastStable => self.least_stable(),
+        }
+    }
+}
+
+impl Params {
+    /// The physical modes: for g > 0 the roots with Im s > 0 (the others belong to
+    /// the mirrored problem with -g); for g = 0 every root, one of each conjugate
+    /// pair, real roots included (divergence, free body). The two non-real physical
+    /// roots nearest the imaginary axis in angle are the oscillatory constituents;
+    /// each is labelled by its own eigenvector (see [`Label`]), never by root order,
+    /// so a label follows the motion through a frequency crossing or veering.
+    pub fn modes(&self) -> Result<Modes> {
+        self.validate()?;
+        let r = roots(&self.char_poly())?;
+        let real_poly = self.g == 0.0 || self.eps2 == 0.0;
+        let mut modes: Vec<Mode> = Vec::with_capacity(r.n);
+        for &s0 in r.as_slice() {
+            let mut s = s0;
+            if real_poly {
+                if s.im.abs() <= REAL_TOL * s.norm() {
+                    s.im = 0.0;
+                }
+                if s.im < 0.0 {
+                    continue;
+                }
+            } else if s.im <= 0.0 {
+                continue;
+            }
+            let (kb, cw) = self.body_wheelset_amplitudes(s);
+            let body_ratio = if cw == 0.0 { f64::INFINITY } else { kb / cw };
+            modes.push(Mode {
+                s,
+                body_ratio,
+                label: Label::Other,
+            });
+        }
+        label_constituents(&mut modes);
+        Ok(Modes {
+            modes,
+            max_residual: r.max_residual,
+        })
+    }
+}
+
+/// |Re s| / |s|: 0 on the imaginary axis, 1 on the real axis.
+fn obliquity(s: C64) -> f64 {
+    let r = s.norm();
+    if r == 0.0 {
+        1.0
+    } else {
+        s.re.abs() / r
+    }
+}
+
+fn label_constituents(modes: &mut [Mode]) {
+    // the two least oblique non-real roots are the oscillatory constituents
+    let mut best: [Option<usize>; 2] = [None, None];
+    for (i, m) in modes.iter().enumerate() {
+        if m.s.im == 0.0 {
+            continue;
+        }
+        let o = obliquity(m.s);
+        let beats = |slot: Option<usize>| slot.map_or(true, |k| o < obliquity(modes[k].s));
+        if beats(best[0]) {
+            best = [Some(i), best[0]];
+        } else if beats(best[1]) {
+            best[1] = Some(i);
+        }
+    }
+    for i in best.into_iter().flatten() {
+        modes[i].label = if modes[i].body_ratio >= BODY_RATIO_THRESHOLD {
+            Label::Body
+        } else {
+            Label::Wheelset
+        };
+    }
+}
