@@ -171,8 +171,8 @@ pub fn eq30_omega_sq(p: &Params) -> [f64; 2] {
 /// Eq. 31 (approximation): lower (body) critical speed with wheelset inertia,
 /// v^2 = 2 eps2 eps2~/(alpha (rho eps2bar + 2 eps2 + 2 eps2 mu' j/mu)).
 pub fn eq31_speed(p: &Params) -> f64 {
-    let den = p.alpha
-        * (p.rho_b * eps2bar(p) + 2.0 * p.eps2 + 2.0 * p.eps2 * p.mu_lat * p.j / p.mu);
+    let den =
+        p.alpha * (p.rho_b * eps2bar(p) + 2.0 * p.eps2 + 2.0 * p.eps2 * p.mu_lat * p.j / p.mu);
     (2.0 * p.eps2 * p.eps2g / den).sqrt()
 }
 

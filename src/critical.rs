@@ -155,13 +155,7 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
 
 /// Checks that the mode really sits on the imaginary axis at `x` (a jump of a mode's
 /// label can also change the sign of its growth rate), then polishes with Newton.
-fn refine(
-    base: &Params,
-    param: Param,
-    x: f64,
-    sel: ModeSel,
-    onset: bool,
-) -> Option<Critical> {
+fn refine(base: &Params, param: Param, x: f64, sel: ModeSel, onset: bool) -> Option<Critical> {
     let m = base.with(param, x).modes().ok()?;
     let mode = *m.select(sel)?;
     let scale = mode.s.norm().max(1e-300);

@@ -23,7 +23,10 @@ fn run(command: Command) -> Result<()> {
             let v = vehicle::load(&vehicle)?;
             let r = report::report(&v)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&r.to_json()).expect("json"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&r.to_json()).expect("json")
+                );
             } else {
                 print!("{}", r.to_text());
             }

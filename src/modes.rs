@@ -112,9 +112,7 @@ impl Modes {
         self.labelled(Label::Wheelset)
     }
     pub fn least_stable(&self) -> Option<&Mode> {
-        self.modes
-            .iter()
-            .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
+        self.modes.iter().max_by(|a, b| a.s.re.total_cmp(&b.s.re))
     }
     pub fn select(&self, sel: ModeSel) -> Option<&Mode> {
         match sel {

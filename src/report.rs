@@ -220,13 +220,7 @@ impl Report {
             for e in &g.exact {
                 for (mode, list) in [("body", &e.body), ("wheelset", &e.wheelset)] {
                     if list.is_empty() {
-                        let _ = writeln!(
-                            o,
-                            "    {:<6} {:<9} {:>11}",
-                            fmt_g(e.kappa),
-                            mode,
-                            "none"
-                        );
+                        let _ = writeln!(o, "    {:<6} {:<9} {:>11}", fmt_g(e.kappa), mode, "none");
                     }
                     for s in list {
                         let _ = writeln!(
@@ -237,12 +231,19 @@ impl Report {
                             s.speed_ft_s,
                             s.speed_m_s,
                             s.frequency_hz,
-                            if s.onset { "unstable above" } else { "stable above" }
+                            if s.onset {
+                                "unstable above"
+                            } else {
+                                "stable above"
+                            }
                         );
                     }
                 }
             }
-            let _ = writeln!(o, "  the paper's closed forms (approximations), g = 0:");
+            let _ = writeln!(
+                o,
+                "  the paper's closed forms, g = 0 (approximations; eqs. 10-11 are exact at kappa = 0):"
+            );
             let rows: [(&str, String); 11] = [
                 (
                     "eq. 10 body critical speed, kappa = 0",
@@ -300,8 +301,16 @@ impl Report {
             let first = |l: &Vec<CriticalSpeed>| l.first().map(|s| s.speed_ft_s);
             let _ = writeln!(o, "  exact against closed form:");
             for (what, exact, approx) in [
-                ("body, kappa = 0: exact / eq. 10", first(&g.exact[1].body), c.eq10_speed_ft_s),
-                ("body, kappa = 1: exact / eq. 31", first(&g.exact[0].body), c.eq31_speed_ft_s),
+                (
+                    "body, kappa = 0: exact / eq. 10",
+                    first(&g.exact[1].body),
+                    c.eq10_speed_ft_s,
+                ),
+                (
+                    "body, kappa = 1: exact / eq. 31",
+                    first(&g.exact[0].body),
+                    c.eq31_speed_ft_s,
+                ),
                 (
                     "wheelset, kappa = 1: exact / eq. 32",
                     first(&g.exact[0].wheelset),

@@ -44,7 +44,10 @@ pub fn roots(p: &CharPoly) -> Result<Roots> {
 }
 
 fn check_finite(p: &CharPoly) -> Result<()> {
-    if p.coeffs().iter().any(|c| !c.re.is_finite() || !c.im.is_finite()) {
+    if p.coeffs()
+        .iter()
+        .any(|c| !c.re.is_finite() || !c.im.is_finite())
+    {
         return Err(Error::Numerical(
             "characteristic polynomial has a non-finite coefficient".into(),
         ));

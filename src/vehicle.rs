@@ -31,7 +31,11 @@ const DIM_FIELDS: &[(&str, &str, &str)] = &[
     ("m_body", "body mass m'", "mass"),
     ("C", "wheelset yaw moment of inertia", "mass length^2"),
     ("C_body", "body yaw moment of inertia C'", "mass length^2"),
-    ("k2", "lateral suspension stiffness per side", "force/length"),
+    (
+        "k2",
+        "lateral suspension stiffness per side",
+        "force/length",
+    ),
     ("h", "wheelbase factor (wheelbase = 2 h l)", "-"),
     ("l", "half the contact-point spacing", "length"),
     ("r0", "rolling radius", "length"),
@@ -77,10 +81,12 @@ pub fn load(path_or_name: &str) -> Result<Vehicle> {
 
 /// Parses and validates a vehicle file's text; `context` names it in errors.
 pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
-    let table: Table = text.parse().map_err(|e: toml::de::Error| Error::Malformed {
-        context: context.to_string(),
-        message: format!("not valid TOML: {}", one_line(&e.to_string())),
-    })?;
+    let table: Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::Malformed {
+            context: context.to_string(),
+            message: toml_error(text, &e),
+        })?;
     check_fields(text, context, "", &table, TOP_FIELDS)?;
     let name = match table.get("name") {
         None => "unnamed".to_string(),
@@ -109,7 +115,13 @@ pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
     let g = optional_number(context, &table, "g", 0.0)?;
     let kappa = optional_number(context, &table, "kappa", 1.0)?;
     check(context, "g", g, g >= 0.0, "must be >= 0 (loss factor)")?;
-    check(context, "kappa", kappa, kappa >= 0.0, "must be >= 0 (wheelset-inertia factor)")?;
+    check(
+        context,
+        "kappa",
+        kappa,
+        kappa >= 0.0,
+        "must be >= 0 (wheelset-inertia factor)",
+    )?;
 
     let (nd, v0, l, dimensional) = match (table.get("dimensional"), table.get("nondimensional")) {
         (Some(_), Some(_)) => {
@@ -121,8 +133,7 @@ pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
         (None, None) => {
             return Err(Error::Malformed {
                 context: context.to_string(),
-                message: "missing table: give [dimensional] or [nondimensional] parameters"
-                    .into(),
+                message: "missing table: give [dimensional] or [nondimensional] parameters".into(),
             })
         }
         (Some(t), None) => {
@@ -162,12 +173,24 @@ fn as_table<'a>(context: &str, name: &str, v: &'a Value) -> Result<&'a Table> {
     })
 }
 
-fn one_line(s: &str) -> String {
-    s.split('\n')
+/// "not valid TOML at line L, column C: message" on one line.
+fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = e
+        .message()
+        .split('\n')
         .map(str::trim)
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
-        .join(" | ")
+        .join(", ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("not valid TOML at line {line}, column {column}: {message}")
+        }
+        None => format!("not valid TOML: {message}"),
+    }
 }
 
 /// Rejects unknown keys, naming the nearest valid one and the line.
@@ -195,13 +218,14 @@ fn check_fields(text: &str, context: &str, prefix: &str, t: &Table, valid: &[&st
 
 /// The first line (1-based) that assigns `key`.
 fn line_of(text: &str, key: &str) -> Option<usize> {
-    text.lines().position(|line| {
-        let l = line.trim_start();
-        l.strip_prefix(key)
-            .map(|rest| rest.trim_start().starts_with('='))
-            .unwrap_or(false)
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|line| {
+            let l = line.trim_start();
+            l.strip_prefix(key)
+                .map(|rest| rest.trim_start().starts_with('='))
+                .unwrap_or(false)
+        })
+        .map(|i| i + 1)
 }
 
 /// Levenshtein distance, for "did you mean".
