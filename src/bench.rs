@@ -2,7 +2,9 @@
 //! a command anyone can rerun, never in a test.
 
 use crate::error::{Error, Result};
-use crate::model::{Group, Vehicle};
+use crate::grid::{Axis, Grid, Quantity};
+use crate::map::{map_grid, Backend, MapOptions, MapSummary, Precision};
+use crate::model::{Group, Units, Vehicle};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -85,4 +87,46 @@ pub fn roots_throughput(vehicle: &Vehicle, grid: &RootsGrid, threads: usize) -> 
         seconds: start.elapsed().as_secs_f64(),
         failures,
     })
+}
+
+/// The stated grid of the mapping benchmark: speed 5-250 ft/s x eps2 0.01-100 (log),
+/// lateral group, kappa = 1, g = 0.5.
+pub fn map_bench_grid(size: usize) -> Result<Grid> {
+    Grid::new(
+        vec![
+            Axis {
+                quantity: Quantity::Speed,
+                start: 5.0,
+                end: 250.0,
+                count: size,
+                log: false,
+            },
+            Axis {
+                quantity: Quantity::Eps2,
+                start: 0.01,
+                end: 100.0,
+                count: size,
+                log: true,
+            },
+        ],
+        vec![(Quantity::G, 0.5), (Quantity::Kappa, 1.0)],
+        Units::Imperial,
+    )
+}
+
+/// One mapping run of the benchmark grid on one backend, outputs discarded.
+pub fn map_throughput(
+    vehicle: &Vehicle,
+    size: usize,
+    backend: Backend,
+    precision: Precision,
+) -> Result<MapSummary> {
+    let grid = map_bench_grid(size)?;
+    let opts = MapOptions {
+        backend,
+        cpu_precision: precision,
+        quiet: true,
+        ..MapOptions::default()
+    };
+    map_grid(vehicle, &grid, &[Group::Lateral], &opts, |_| Ok(()))
 }

@@ -28,14 +28,63 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Measure throughput: f64 characteristic-polynomial roots per second (lateral
-    /// group, kappa = 1, g = 0.5, 512 x 512 speed x eps2 grid).
+    /// Map stability over a grid of one to three parameters and write the largest
+    /// growth rate as a numpy field and/or a quick PNG.
+    #[command(
+        after_help = "Axes are NAME:START:END:COUNT[:log] with NAME one of speed (ft/s, or m/s with \
+--units si), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha.\n\
+Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0.5 --field fig6.npy --png fig6.png"
+    )]
+    Map {
+        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        #[arg(long, default_value = "wickens1965", value_name = "FILE")]
+        vehicle: String,
+        /// Mode group(s): lateral, yaw or both.
+        #[arg(long, default_value = "both", value_name = "GROUP")]
+        group: String,
+        /// First axis (numpy's last, columns).
+        #[arg(long, value_name = "NAME:START:END:COUNT[:log]")]
+        x: String,
+        /// Second axis (rows).
+        #[arg(long, value_name = "NAME:START:END:COUNT[:log]")]
+        y: Option<String>,
+        /// Third axis (slices).
+        #[arg(long, value_name = "NAME:START:END:COUNT[:log]")]
+        z: Option<String>,
+        /// A parameter held fixed, NAME=VALUE (repeatable); the vehicle's value otherwise.
+        #[arg(long, value_name = "NAME=VALUE")]
+        fixed: Vec<String>,
+        /// Units of speed and k2 on axes and fixed values: imperial or si.
+        #[arg(long, default_value = "imperial", value_name = "UNITS")]
+        units: String,
+        /// auto (hardware GPU if any, else CPU), gpu (any adapter, software included), cpu.
+        #[arg(long, default_value = "auto", value_name = "BACKEND")]
+        backend: String,
+        /// Precision of the CPU twin: f64 (the truth) or f32 (parity with the shader).
+        #[arg(long, default_value = "f64", value_name = "PRECISION")]
+        precision: String,
+        /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it).
+        #[arg(long, value_name = "FILE.npy")]
+        field: Option<std::path::PathBuf>,
+        /// Write a quick raster of the field (two-axis grids).
+        #[arg(long, value_name = "FILE.png")]
+        png: Option<std::path::PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Measure throughput: the mapping kernel on every available backend and
+    /// precision (2048 x 2048 speed x eps2, lateral group, kappa = 1, g = 0.5), and the
+    /// f64 reference roots (512 x 512).
     Bench {
         /// Vehicle file (TOML), or the name of the built-in vehicle.
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
-        /// Grid points along each axis.
-        #[arg(long, default_value_t = 512, value_name = "N")]
+        /// Grid points along each axis of the mapping benchmark.
+        #[arg(long, default_value_t = 2048, value_name = "N")]
         size: usize,
+        /// Grid points along each axis of the reference-roots benchmark.
+        #[arg(long, default_value_t = 512, value_name = "N")]
+        roots_size: usize,
     },
 }

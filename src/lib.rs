@@ -16,10 +16,15 @@
 pub mod bench;
 pub mod characteristic;
 pub mod closed_form;
+pub mod cpu;
 pub mod critical;
 pub mod error;
+pub mod gpu;
+pub mod grid;
+pub mod map;
 pub mod model;
 pub mod modes;
+pub mod output;
 pub mod report;
 pub mod roots;
 pub mod vehicle;

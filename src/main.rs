@@ -1,5 +1,8 @@
 use clap::Parser;
-use huntmap::bench::{roots_throughput, RootsGrid};
+use huntmap::bench::{map_throughput, roots_throughput, RootsGrid};
+use huntmap::grid::{parse_fixed, Axis, Grid};
+use huntmap::map::{run_map, Backend, MapOptions, MapRequest, Precision};
+use huntmap::model::{Group, Units};
 use huntmap::{report, vehicle, Error, Result};
 use std::process::ExitCode;
 
@@ -32,20 +35,166 @@ fn run(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::Bench { vehicle, size } => {
-            if !(2..=8192).contains(&size) {
-                return Err(Error::Request(format!(
-                    "--size: must be between 2 and 8192, got {size}"
-                )));
+        Command::Map {
+            vehicle,
+            group,
+            x,
+            y,
+            z,
+            fixed,
+            units,
+            backend,
+            precision,
+            field,
+            png,
+            quiet,
+        } => {
+            let v = vehicle::load(&vehicle)?;
+            let mut axes = vec![Axis::parse(&x, "--x")?];
+            if let Some(y) = y {
+                axes.push(Axis::parse(&y, "--y")?);
+            }
+            if let Some(z) = z {
+                if axes.len() < 2 {
+                    return Err(Error::Request("--z needs --y".into()));
+                }
+                axes.push(Axis::parse(&z, "--z")?);
+            }
+            let fixed = fixed
+                .iter()
+                .map(|f| parse_fixed(f))
+                .collect::<Result<Vec<_>>>()?;
+            let units = match units.as_str() {
+                "imperial" => Units::Imperial,
+                "si" | "SI" => Units::Si,
+                other => {
+                    return Err(Error::Request(format!(
+                        "--units {other}: expected imperial or si"
+                    )))
+                }
+            };
+            let groups = match group.as_str() {
+                "lateral" => vec![Group::Lateral],
+                "yaw" => vec![Group::Yaw],
+                "both" => vec![Group::Lateral, Group::Yaw],
+                other => {
+                    return Err(Error::Request(format!(
+                        "--group {other}: expected lateral, yaw or both"
+                    )))
+                }
+            };
+            let backend = match backend.as_str() {
+                "auto" => Backend::Auto,
+                "gpu" => Backend::Gpu,
+                "cpu" => Backend::Cpu,
+                other => {
+                    return Err(Error::Request(format!(
+                        "--backend {other}: expected auto, gpu or cpu"
+                    )))
+                }
+            };
+            let cpu_precision = match precision.as_str() {
+                "f64" => Precision::F64,
+                "f32" => Precision::F32,
+                other => {
+                    return Err(Error::Request(format!(
+                        "--precision {other}: expected f64 or f32"
+                    )))
+                }
+            };
+            let grid = Grid::new(axes, fixed, units)?;
+            let req = MapRequest {
+                vehicle: v,
+                vehicle_source: vehicle,
+                grid,
+                groups,
+                options: MapOptions {
+                    backend,
+                    cpu_precision,
+                    quiet,
+                    ..MapOptions::default()
+                },
+                field: field.clone(),
+                png: png.clone(),
+            };
+            let s = run_map(&req)?;
+            let shape: Vec<String> = req.grid.shape().iter().map(|d| d.to_string()).collect();
+            println!(
+                "mapped {} points ({}), {} group(s) each, on {} in {:.2} s ({:.0} points/s in the kernel)",
+                s.points,
+                shape.join(" x "),
+                req.groups.len(),
+                s.backend,
+                s.seconds,
+                s.points as f64 / s.compute_seconds.max(1e-9)
+            );
+            println!(
+                "unstable at {} of {} points ({:.1} %); {} point(s) recomputed with the f64 reference; {} GPU tile(s) re-run on the CPU",
+                s.unstable_points,
+                s.points,
+                100.0 * s.unstable_points as f64 / s.points as f64,
+                s.recomputed_points,
+                s.gpu_tiles_failed
+            );
+            if let Some(f) = &field {
+                println!(
+                    "field: {} (float32, shape ({})), sidecar {}",
+                    f.display(),
+                    shape.join(", "),
+                    huntmap::output::sidecar_path(f).display()
+                );
+            }
+            if let Some(p) = &png {
+                println!("png: {}", p.display());
+            }
+            Ok(())
+        }
+        Command::Bench {
+            vehicle,
+            size,
+            roots_size,
+        } => {
+            for (flag, n) in [("--size", size), ("--roots-size", roots_size)] {
+                if !(2..=8192).contains(&n) {
+                    return Err(Error::Request(format!(
+                        "{flag}: must be between 2 and 8192, got {n}"
+                    )));
+                }
             }
             let v = vehicle::load(&vehicle)?;
+            println!(
+                "mapping kernel: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, vehicle {}, {} CPU thread(s)",
+                v.name,
+                rayon::current_num_threads()
+            );
+            let runs = [
+                ("cpu f64", Backend::Cpu, Precision::F64),
+                ("cpu f32", Backend::Cpu, Precision::F32),
+                ("gpu f32", Backend::Gpu, Precision::F64),
+            ];
+            for (name, backend, precision) in runs {
+                let s = map_throughput(&v, size, backend, precision)?;
+                if backend == Backend::Gpu && !s.backend.starts_with("gpu") {
+                    println!("  {name}: no adapter, skipped");
+                    continue;
+                }
+                println!(
+                    "  {:<8} {:>12.0} points/s  ({} points in {:.3} s of compute; {}; {} recomputed in f64)",
+                    name,
+                    s.points as f64 / s.compute_seconds,
+                    s.points,
+                    s.compute_seconds,
+                    s.backend,
+                    s.recomputed_points
+                );
+            }
             let grid = RootsGrid {
-                n_speed: size,
-                n_eps2: size,
+                n_speed: roots_size,
+                n_eps2: roots_size,
                 ..RootsGrid::default()
             };
             println!(
-                "f64 characteristic-polynomial roots (Aberth-Ehrlich, Schur fallback, residual check) and mode labels"
+                "f64 reference: characteristic-polynomial roots (Aberth-Ehrlich, Schur fallback, residual check) and mode labels"
             );
             println!(
                 "grid: {} x {} speed {}-{} ft/s x eps2 {}-{} (log), lateral group, kappa = {}, g = {}, vehicle {}",

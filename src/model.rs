@@ -236,14 +236,15 @@ pub struct Params {
 
 /// A parameter that can be swept or mapped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// The discriminants are the kernel's parameter codes (`P_SPEED` ...).
 pub enum Param {
     /// Non-dimensional speed v = V/V0.
-    Speed,
-    Eps2,
-    G,
-    Kappa,
-    Eps2g,
-    Alpha,
+    Speed = 0,
+    Eps2 = 1,
+    G = 2,
+    Kappa = 3,
+    Eps2g = 4,
+    Alpha = 5,
 }
 
 impl Param {

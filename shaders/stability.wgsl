@@ -1,0 +1,472 @@
+// Stability of the positive-frequency modes at every grid point (MODEL.md §3).
+//
+// Twin of src/cpu/stability.rs: same functions, same arithmetic, in f32. One
+// invocation handles one run of RUN consecutive points along x for one mode
+// group: Aberth-Ehrlich from the Newton polygon for the first point (cold),
+// Newton from the neighbour's roots for the others (warm), cold again when the
+// warm roots fail the Vieta checks. Output per point:
+// vec4(largest growth rate, its frequency, body growth rate, wheelset growth rate),
+// ABSENT for a missing constituent, FAILED where the roots failed their checks
+// (the host recomputes those points in f64).
+
+const RUN: u32 = 16u;
+const MAXD: u32 = 6u;
+const COLD_ITER: u32 = 80u;
+const WARM_ITER: u32 = 12u;
+const NO_WARM: u32 = 1000u;
+const P_SPEED: u32 = 0u;
+const P_EPS2: u32 = 1u;
+const P_G: u32 = 2u;
+const P_KAPPA: u32 = 3u;
+const P_EPS2G: u32 = 4u;
+const P_ALPHA: u32 = 5u;
+const P_NONE: u32 = 255u;
+const ABSENT: f32 = -3.0e38;
+const FAILED: f32 = 3.0e38;
+const EPS: f32 = 1.1920929e-7;
+const WORKGROUP: u32 = 64u;
+
+struct Params {
+    alpha: f32,
+    j: f32,
+    mu: f32,
+    mu_lat: f32,
+    eps2: f32,
+    eps2g: f32,
+    g: f32,
+    kappa: f32,
+    v: f32,
+    rho_b0: f32,
+    rho_b1: f32,
+    n_groups: u32,
+    x_param: u32,
+    y_param: u32,
+    nx: u32,
+    ny: u32,
+}
+
+struct Point {
+    alpha: f32,
+    rho_b: f32,
+    j: f32,
+    mu: f32,
+    mu_lat: f32,
+    eps2: f32,
+    eps2g: f32,
+    g: f32,
+    kappa: f32,
+    v: f32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> xs: array<f32>;
+@group(0) @binding(2) var<storage, read> ys: array<f32>;
+@group(0) @binding(3) var<storage, read_write> out: array<vec4<f32>>;
+
+fn cmul(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
+}
+
+// Smith's division
+fn cdiv(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    if (abs(b.x) >= abs(b.y)) {
+        let r = b.y / b.x;
+        let d = b.x + b.y * r;
+        return vec2<f32>((a.x + a.y * r) / d, (a.y - a.x * r) / d);
+    }
+    let r = b.x / b.y;
+    let d = b.x * r + b.y;
+    return vec2<f32>((a.x * r + a.y) / d, (a.y * r - a.x) / d);
+}
+
+fn cnorm(a: vec2<f32>) -> f32 {
+    let m = max(abs(a.x), abs(a.y));
+    if (m == 0.0) {
+        return 0.0;
+    }
+    let b = a / m;
+    return m * sqrt(b.x * b.x + b.y * b.y);
+}
+
+fn finite(x: f32) -> bool {
+    // false for NaN (x != x) and for +-inf
+    return x == x && abs(x) <= 3.4028235e38;
+}
+
+fn cfinite(a: vec2<f32>) -> bool {
+    return finite(a.x) && finite(a.y);
+}
+
+fn set_param(p: ptr<function, Point>, code: u32, value: f32) {
+    switch code {
+        case 0u: { (*p).v = value; }
+        case 1u: { (*p).eps2 = value; }
+        case 2u: { (*p).g = value; }
+        case 3u: { (*p).kappa = value; }
+        case 4u: { (*p).eps2g = value; }
+        case 5u: { (*p).alpha = value; }
+        default: {}
+    }
+}
+
+struct Poly {
+    c: array<vec2<f32>, 7>,
+    n: u32,
+}
+
+// P(s) = c Z + K (Z + c b_y), ascending coefficients
+fn coefficients(p: Point) -> Poly {
+    let w = 1.0 / p.v;
+    let z0 = p.mu * p.mu_lat * p.alpha;
+    let z1 = p.eps2g * p.mu * w;
+    let z2 = p.eps2g * p.kappa * p.j + p.mu * p.mu_lat * w * w;
+    let z3 = p.kappa * (p.mu_lat * p.j + p.mu) * w;
+    let z4 = p.kappa * p.kappa * p.j;
+    let half = p.rho_b * 0.5;
+    let r = array<f32, 7>(0.0, 0.0, half * z0, half * z1, half * z2, half * z3, half * z4);
+    let q = array<f32, 7>(z0, z1, z2, z3 + half * p.mu * w, z4 + half * p.kappa * p.j, 0.0, 0.0);
+    let kg = p.eps2 * p.g;
+    var out: Poly;
+    for (var k = 0u; k <= MAXD; k = k + 1u) {
+        out.c[k] = vec2<f32>(r[k] + p.eps2 * q[k], kg * q[k]);
+    }
+    var n = MAXD;
+    while (n > 0u && out.c[n].x == 0.0 && out.c[n].y == 0.0) {
+        n = n - 1u;
+    }
+    out.n = n;
+    return out;
+}
+
+fn cnorm1(a: vec2<f32>) -> f32 {
+    return abs(a.x) + abs(a.y);
+}
+
+struct Horner {
+    p: vec2<f32>,
+    dp: vec2<f32>,
+}
+
+fn horner(d: ptr<function, Poly>, z: vec2<f32>) -> Horner {
+    let n = (*d).n;
+    var p = (*d).c[n];
+    var dp = vec2<f32>(0.0, 0.0);
+    var k = n;
+    while (k > 0u) {
+        k = k - 1u;
+        dp = cmul(dp, z) + p;
+        p = cmul(p, z) + (*d).c[k];
+    }
+    return Horner(p, dp);
+}
+
+// sum |c_k|_1 r^k, the size of P's terms at |z| = r
+fn term_size(a: ptr<function, array<f32, 7>>, n: u32, r: f32) -> f32 {
+    var sc = (*a)[n];
+    var k = n;
+    while (k > 0u) {
+        k = k - 1u;
+        sc = sc * r + (*a)[k];
+    }
+    return sc;
+}
+
+fn newton_polygon_start(d: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>) {
+    let n = (*d).n;
+    var logs: array<f32, 7>;
+    var live: array<bool, 7>;
+    for (var k = 0u; k <= n; k = k + 1u) {
+        let a = cnorm((*d).c[k]);
+        live[k] = a > 0.0;
+        logs[k] = 0.0;
+        if (live[k]) {
+            logs[k] = log(a);
+        }
+    }
+    var hull: array<u32, 7>;
+    var h = 0u;
+    for (var k = 0u; k <= n; k = k + 1u) {
+        if (!live[k]) {
+            continue;
+        }
+        while (h >= 2u) {
+            let a = hull[h - 2u];
+            let b = hull[h - 1u];
+            let cross = f32(b - a) * (logs[k] - logs[a]) - f32(k - a) * (logs[b] - logs[a]);
+            if (cross >= 0.0) {
+                h = h - 1u;
+            } else {
+                break;
+            }
+        }
+        hull[h] = k;
+        h = h + 1u;
+    }
+    var idx = 0u;
+    for (var e = 1u; e < h; e = e + 1u) {
+        let a = hull[e - 1u];
+        let b = hull[e];
+        let cnt = b - a;
+        let u = exp((logs[a] - logs[b]) / f32(cnt));
+        for (var jj = 0u; jj < cnt; jj = jj + 1u) {
+            let theta = 6.2831853 * f32(jj) / f32(cnt) + 2.3999632 * f32(idx) + 0.7;
+            (*z)[idx] = vec2<f32>(u * cos(theta), u * sin(theta));
+            idx = idx + 1u;
+        }
+    }
+}
+
+fn aberth(d: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>, iters: u32) -> bool {
+    let n = (*d).n;
+    var done = array<bool, 6>(false, false, false, false, false, false);
+    var a: array<f32, 7>;
+    for (var k = 0u; k <= n; k = k + 1u) {
+        a[k] = cnorm1((*d).c[k]);
+    }
+    for (var it = 0u; it < iters; it = it + 1u) {
+        var all = true;
+        for (var i = 0u; i < n; i = i + 1u) {
+            if (done[i]) {
+                continue;
+            }
+            let hv = horner(d, (*z)[i]);
+            if (cnorm1(hv.p) <= 4.0 * EPS * term_size(&a, n, cnorm1((*z)[i]))) {
+                done[i] = true;
+                continue;
+            }
+            all = false;
+            let ratio = cdiv(hv.p, hv.dp);
+            var sum = vec2<f32>(0.0, 0.0);
+            for (var k = 0u; k < n; k = k + 1u) {
+                if (k != i) {
+                    sum = sum + cdiv(vec2<f32>(1.0, 0.0), (*z)[i] - (*z)[k]);
+                }
+            }
+            let step = cdiv(ratio, vec2<f32>(1.0, 0.0) - cmul(ratio, sum));
+            if (!cfinite(step)) {
+                return false;
+            }
+            (*z)[i] = (*z)[i] - step;
+            if (cnorm1(step) <= EPS * cnorm1((*z)[i])) {
+                done[i] = true;
+            }
+        }
+        if (all) {
+            return true;
+        }
+    }
+    for (var i = 0u; i < n; i = i + 1u) {
+        if (!done[i]) {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Newton on all roots in lockstep from the neighbour's values
+fn newton(d: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>) -> bool {
+    let n = (*d).n;
+    // once a step is below sqrt(eps) |z|, the next error is below eps |z|
+    let tol = sqrt(EPS);
+    var done = array<bool, 6>(false, false, false, false, false, false);
+    for (var it = 0u; it < WARM_ITER; it = it + 1u) {
+        var all = true;
+        for (var i = 0u; i < n; i = i + 1u) {
+            if (done[i]) {
+                continue;
+            }
+            let hv = horner(d, (*z)[i]);
+            if (hv.p.x == 0.0 && hv.p.y == 0.0) {
+                done[i] = true;
+                continue;
+            }
+            let step = cdiv(hv.p, hv.dp);
+            if (!cfinite(step)) {
+                return false;
+            }
+            (*z)[i] = (*z)[i] - step;
+            if (cnorm1(step) <= tol * cnorm1((*z)[i])) {
+                done[i] = true;
+            } else {
+                all = false;
+            }
+        }
+        if (all) {
+            return true;
+        }
+    }
+    return false;
+}
+
+fn vieta_ok(d: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>) -> bool {
+    let n = (*d).n;
+    let tol = sqrt(EPS) * 10.0;
+    var sum = vec2<f32>(0.0, 0.0);
+    var size = 0.0;
+    var prod = vec2<f32>(1.0, 0.0);
+    for (var i = 0u; i < n; i = i + 1u) {
+        sum = sum + (*z)[i];
+        size = size + cnorm1((*z)[i]);
+        prod = cmul(prod, (*z)[i]);
+    }
+    let want_sum = -cdiv((*d).c[n - 1u], (*d).c[n]);
+    var want_prod = cdiv((*d).c[0], (*d).c[n]);
+    if (n % 2u == 1u) {
+        want_prod = -want_prod;
+    }
+    if (!cfinite(prod) || !cfinite(want_prod)) {
+        return false;
+    }
+    return cnorm1(sum - want_sum) <= tol * size && cnorm1(prod - want_prod) <= tol * cnorm1(want_prod);
+}
+
+struct PointRoots {
+    m: u32,
+    zeros: u32,
+    ok: bool,
+}
+
+fn point_roots(c: Poly, z: ptr<function, array<vec2<f32>, 6>>, warm_m: u32) -> PointRoots {
+    let n = c.n;
+    var zeros = 0u;
+    while (zeros < n && c.c[zeros].x == 0.0 && c.c[zeros].y == 0.0) {
+        zeros = zeros + 1u;
+    }
+    let m = n - zeros;
+    if (m == 0u) {
+        return PointRoots(0u, zeros, true);
+    }
+    var d: Poly;
+    for (var k = 0u; k <= MAXD; k = k + 1u) {
+        d.c[k] = vec2<f32>(0.0, 0.0);
+    }
+    for (var k = 0u; k <= m; k = k + 1u) {
+        d.c[k] = c.c[k + zeros];
+    }
+    d.n = m;
+    if (warm_m == m) {
+        var trial = *z;
+        if (newton(&d, &trial) && vieta_ok(&d, &trial)) {
+            *z = trial;
+            return PointRoots(m, zeros, true);
+        }
+    }
+    newton_polygon_start(&d, z);
+    let ok = aberth(&d, z, COLD_ITER) && vieta_ok(&d, z);
+    return PointRoots(m, zeros, ok);
+}
+
+// (Re s)^2 / |s|^2: only the order matters
+fn obliquity(s: vec2<f32>) -> f32 {
+    let r2 = dot(s, s);
+    if (r2 == 0.0) {
+        return 1.0;
+    }
+    return s.x * s.x / r2;
+}
+
+fn classify(p: Point, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32) -> vec4<f32> {
+    let real_poly = p.g == 0.0 || p.eps2 == 0.0;
+    // f32 roots of a real polynomial come with |Im| of a few ulps of |s|
+    let real_tol = 1e-4;
+    let k = vec2<f32>(p.eps2, p.eps2 * p.g);
+    let half = p.rho_b * 0.5;
+    let none = 1000u;
+    var best = array<u32, 2>(none, none);
+    var best_o = array<f32, 2>(1.0, 1.0);
+    var s = *z;
+    var max_g = ABSENT;
+    var max_f = 0.0;
+    if (zeros > 0u && real_poly) {
+        max_g = 0.0;
+    }
+    for (var i = 0u; i < m; i = i + 1u) {
+        var keep = false;
+        if (real_poly) {
+            if (abs(s[i].y) <= real_tol * cnorm1(s[i])) {
+                s[i].y = 0.0;
+            }
+            keep = s[i].y >= 0.0;
+        } else {
+            keep = s[i].y > 0.0;
+        }
+        if (!keep) {
+            continue;
+        }
+        if (s[i].x > max_g) {
+            max_g = s[i].x;
+            max_f = s[i].y;
+        }
+        if (s[i].y == 0.0) {
+            continue;
+        }
+        let o = obliquity(s[i]);
+        if (best[0] == none || o < best_o[0]) {
+            best[1] = best[0];
+            best_o[1] = best_o[0];
+            best[0] = i;
+            best_o[0] = o;
+        } else if (best[1] == none || o < best_o[1]) {
+            best[1] = i;
+            best_o[1] = o;
+        }
+    }
+    var body = ABSENT;
+    var wheel = ABSENT;
+    for (var b = 0u; b < 2u; b = b + 1u) {
+        let i = best[b];
+        if (i == none) {
+            continue;
+        }
+        let c = cmul(s[i], s[i]) * half + k;
+        // |psi_b/psi_w| = |K| / |c + K| >= 1
+        if (dot(k, k) >= dot(c, c)) {
+            body = max(body, s[i].x);
+        } else {
+            wheel = max(wheel, s[i].x);
+        }
+    }
+    if (max_g == ABSENT) {
+        max_g = FAILED;
+    }
+    return vec4<f32>(max_g, max_f, body, wheel);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let runs_per_row = (params.nx + RUN - 1u) / RUN;
+    let per_slot = runs_per_row * params.ny;
+    let r = gid.x + gid.y * nwg.x * WORKGROUP;
+    if (r >= per_slot * params.n_groups) {
+        return;
+    }
+    let slot = r / per_slot;
+    let rem = r % per_slot;
+    let iy = rem / runs_per_row;
+    let ix0 = (rem % runs_per_row) * RUN;
+
+    var p = Point(params.alpha, params.rho_b0, params.j, params.mu, params.mu_lat,
+                  params.eps2, params.eps2g, params.g, params.kappa, params.v);
+    if (slot == 1u) {
+        p.rho_b = params.rho_b1;
+    }
+    if (params.y_param != P_NONE) {
+        set_param(&p, params.y_param, ys[iy]);
+    }
+    var z: array<vec2<f32>, 6>;
+    var warm_m = NO_WARM;
+    let end = min(ix0 + RUN, params.nx);
+    let base = (slot * params.ny + iy) * params.nx;
+    for (var ix = ix0; ix < end; ix = ix + 1u) {
+        set_param(&p, params.x_param, xs[ix]);
+        let c = coefficients(p);
+        let pr = point_roots(c, &z, warm_m);
+        if (pr.ok) {
+            out[base + ix] = classify(p, &z, pr.m, pr.zeros);
+            warm_m = pr.m;
+        } else {
+            out[base + ix] = vec4<f32>(FAILED, 0.0, ABSENT, ABSENT);
+            warm_m = NO_WARM;
+        }
+    }
+}

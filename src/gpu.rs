@@ -1,0 +1,397 @@
+//! The GPU backend: one owned wgpu context (device, queue, pipeline, buffers) that
+//! runs `shaders/stability.wgsl` over tile after tile.
+
+use crate::cpu::stability::{Setup, OUT_WIDTH, RUN};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::Duration;
+
+const SHADER: &str = include_str!("../shaders/stability.wgsl");
+const WORKGROUP: u32 = 64;
+/// Longest wait for one tile before it is declared failed.
+const TILE_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// The shader's `Params` uniform, byte for byte.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuParams {
+    alpha: f32,
+    j: f32,
+    mu: f32,
+    mu_lat: f32,
+    eps2: f32,
+    eps2g: f32,
+    g: f32,
+    kappa: f32,
+    v: f32,
+    rho_b0: f32,
+    rho_b1: f32,
+    n_groups: u32,
+    x_param: u32,
+    y_param: u32,
+    nx: u32,
+    ny: u32,
+}
+
+impl From<&Setup<f32>> for GpuParams {
+    fn from(s: &Setup<f32>) -> Self {
+        let b = s.base;
+        GpuParams {
+            alpha: b.alpha,
+            j: b.j,
+            mu: b.mu,
+            mu_lat: b.mu_lat,
+            eps2: b.eps2,
+            eps2g: b.eps2g,
+            g: b.g,
+            kappa: b.kappa,
+            v: b.v,
+            rho_b0: s.rho_b[0],
+            rho_b1: s.rho_b[1],
+            n_groups: s.n_groups,
+            x_param: s.x_param,
+            y_param: s.y_param,
+            nx: s.nx,
+            ny: s.ny,
+        }
+    }
+}
+
+/// Why a tile did not come back from the GPU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuError(pub String);
+
+impl std::fmt::Display for GpuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+struct Buffers {
+    nx_cap: u64,
+    ny_cap: u64,
+    out_cap: u64,
+    params: wgpu::Buffer,
+    xs: wgpu::Buffer,
+    ys: wgpu::Buffer,
+    out: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// An open GPU: everything is created once and reused for every tile.
+pub struct GpuContext {
+    pub info: wgpu::AdapterInfo,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    limits: wgpu::Limits,
+    lost: Arc<AtomicBool>,
+    buffers: Option<Buffers>,
+    /// Test hook: fail the tile with this index (counted from 0), as a lost device would.
+    pub inject_failure_at: Option<usize>,
+    tiles_run: usize,
+}
+
+impl GpuContext {
+    /// Opens the first adapter wgpu offers (Vulkan, Metal or DX12; `WGPU_BACKEND`
+    /// overrides). `Ok(None)` when there is none.
+    pub fn open() -> Result<Option<GpuContext>, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::PRIMARY.with_env();
+        let instance = wgpu::Instance::new(desc);
+        let adapter =
+            match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                apply_limit_buckets: false,
+            })) {
+                Ok(a) => a,
+                Err(_) => return Ok(None),
+            };
+        let info = adapter.get_info();
+        let supported = adapter.limits();
+        if supported.max_compute_workgroup_size_x < WORKGROUP
+            || supported.max_compute_invocations_per_workgroup < WORKGROUP
+            || supported.max_storage_buffers_per_shader_stage < 3
+        {
+            return Err(GpuError(format!(
+                "adapter {} cannot run 64-wide compute workgroups with 3 storage buffers",
+                info.name
+            )));
+        }
+        // ask for the adapter's own buffer limits: the tiling reads them back
+        let mut required = wgpu::Limits::default();
+        required.max_storage_buffer_binding_size = supported.max_storage_buffer_binding_size;
+        required.max_buffer_size = supported.max_buffer_size;
+        required.max_compute_workgroups_per_dimension =
+            supported.max_compute_workgroups_per_dimension;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("huntmap"),
+            required_features: wgpu::Features::empty(),
+            required_limits: required.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| GpuError(format!("cannot open device on {}: {e}", info.name)))?;
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = lost.clone();
+        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
+        // errors are collected through error scopes per tile; anything else is logged
+        device.on_uncaptured_error(Arc::new(|e| eprintln!("huntmap: GPU error: {e}")));
+
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("stability.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("stability"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, wgpu::BufferBindingType::Storage { read_only: true }),
+                entry(2, wgpu::BufferBindingType::Storage { read_only: true }),
+                entry(3, wgpu::BufferBindingType::Storage { read_only: false }),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("stability"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("stability"),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError(format!(
+                "stability.wgsl does not build on {}: {e}",
+                info.name
+            )));
+        }
+        Ok(Some(GpuContext {
+            info,
+            device,
+            queue,
+            pipeline,
+            layout,
+            limits: required,
+            lost,
+            buffers: None,
+            inject_failure_at: None,
+            tiles_run: 0,
+        }))
+    }
+
+    /// A software rasteriser (lavapipe, WARP, SwiftShader) rather than a GPU.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({:?}, {:?})",
+            self.info.name, self.info.backend, self.info.device_type
+        )
+    }
+
+    /// Most points one tile of `nx` columns and `slots` groups may hold, from the
+    /// storage-binding, buffer-size and workgroup-count limits.
+    pub fn max_tile_points(&self, nx: usize, slots: usize) -> usize {
+        let bytes_per_point = (OUT_WIDTH * 4 * slots) as u64;
+        let binding = self
+            .limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size);
+        let by_memory = (binding / bytes_per_point) as usize;
+        // runs of RUN points, WORKGROUP runs per workgroup, a 2-D dispatch
+        let max_groups = self.limits.max_compute_workgroups_per_dimension as usize;
+        let by_dispatch = max_groups * max_groups / slots * WORKGROUP as usize * RUN;
+        let runs_per_row = nx.div_ceil(RUN);
+        let rows = by_dispatch / (runs_per_row * RUN).max(1);
+        by_memory.min(rows.max(1) * nx)
+    }
+
+    fn ensure_buffers(&mut self, nx: u64, ny: u64, out_bytes: u64) {
+        if let Some(b) = &self.buffers {
+            if b.nx_cap >= nx && b.ny_cap >= ny && b.out_cap >= out_bytes {
+                return;
+            }
+        }
+        let d = &self.device;
+        let storage = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let params = storage(
+            "params",
+            std::mem::size_of::<GpuParams>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let input = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let xs = storage("xs", nx * 4, input);
+        let ys = storage("ys", ny * 4, input);
+        let out = storage(
+            "out",
+            out_bytes,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
+        let staging = storage(
+            "staging",
+            out_bytes,
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        );
+        let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("stability"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: xs.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: ys.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: out.as_entire_binding(),
+                },
+            ],
+        });
+        self.buffers = Some(Buffers {
+            nx_cap: nx,
+            ny_cap: ny,
+            out_cap: out_bytes,
+            params,
+            xs,
+            ys,
+            out,
+            staging,
+            bind_group,
+        });
+    }
+
+    /// Runs one tile: the same layout and values as [`crate::cpu::run_tile`] in f32.
+    pub fn run_tile(
+        &mut self,
+        setup: &Setup<f32>,
+        xs: &[f32],
+        ys: &[f32],
+    ) -> Result<Vec<f32>, GpuError> {
+        let tile = self.tiles_run;
+        self.tiles_run += 1;
+        if self.inject_failure_at == Some(tile) {
+            return Err(GpuError(format!(
+                "injected failure on tile {tile} (test hook)"
+            )));
+        }
+        if self.lost.load(Ordering::SeqCst) {
+            return Err(GpuError("device lost".into()));
+        }
+        let nx = setup.nx as usize;
+        let ny = setup.ny as usize;
+        let slots = setup.n_groups as usize;
+        let points = nx * ny * slots;
+        let out_bytes = (points * OUT_WIDTH * 4) as u64;
+        if nx * ny > self.max_tile_points(nx, slots) {
+            return Err(GpuError(format!(
+                "tile of {} points exceeds the adapter's limits",
+                nx * ny
+            )));
+        }
+        // an empty ys binding is not allowed: pad to one element
+        let ys_padded: Vec<f32> = if ys.is_empty() {
+            vec![0.0]
+        } else {
+            ys.to_vec()
+        };
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        self.ensure_buffers(xs.len() as u64, ys_padded.len() as u64, out_bytes);
+        let b = self.buffers.as_ref().expect("buffers");
+        self.queue
+            .write_buffer(&b.params, 0, bytemuck::bytes_of(&GpuParams::from(setup)));
+        self.queue.write_buffer(&b.xs, 0, bytemuck::cast_slice(xs));
+        self.queue
+            .write_buffer(&b.ys, 0, bytemuck::cast_slice(&ys_padded));
+        let runs = (nx.div_ceil(RUN) * ny * slots) as u32;
+        let groups = runs.div_ceil(WORKGROUP);
+        let max_dim = self.limits.max_compute_workgroups_per_dimension;
+        let wx = groups.min(max_dim).max(1);
+        let wy = groups.div_ceil(wx).max(1);
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("tile"),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("stability"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &b.bind_group, &[]);
+            pass.dispatch_workgroups(wx, wy, 1);
+        }
+        encoder.copy_buffer_to_buffer(&b.out, 0, &b.staging, 0, out_bytes);
+        let index = self.queue.submit(Some(encoder.finish()));
+        let slice = b.staging.slice(0..out_bytes);
+        let (tx, rx) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        let polled = self.device.poll(wgpu::PollType::Wait {
+            submission_index: Some(index),
+            timeout: Some(TILE_TIMEOUT),
+        });
+        let oom_err = pollster::block_on(oom.pop());
+        let val_err = pollster::block_on(validation.pop());
+        if let Some(e) = val_err.or(oom_err) {
+            b.staging.unmap();
+            return Err(GpuError(format!("{e}")));
+        }
+        if let Err(e) = polled {
+            return Err(GpuError(format!("waiting for the tile: {e}")));
+        }
+        match rx.recv_timeout(TILE_TIMEOUT) {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(GpuError(format!("reading the tile back: {e}"))),
+            Err(_) => return Err(GpuError("the tile never came back".into())),
+        }
+        let data: Vec<f32> = match slice.get_mapped_range() {
+            Ok(view) => bytemuck::cast_slice(&view).to_vec(),
+            Err(e) => return Err(GpuError(format!("reading the tile back: {e}"))),
+        };
+        b.staging.unmap();
+        if self.lost.load(Ordering::SeqCst) {
+            return Err(GpuError("device lost".into()));
+        }
+        Ok(data)
+    }
+}

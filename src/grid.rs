@@ -1,0 +1,347 @@
+//! Grids over one, two or three parameters: axis specifications
+//! (`NAME:START:END:COUNT[:log]`), fixed values (`NAME=VALUE`), and their
+//! translation into the model's non-dimensional parameters.
+
+use crate::error::{Error, Result};
+use crate::model::{Param, Params, Units, Vehicle, SLUG};
+use crate::vehicle::edit_distance;
+
+/// A quantity an axis or a fixed value can set, in the user's units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// Speed V, ft/s (imperial) or m/s (si).
+    Speed,
+    /// Non-dimensional suspension stiffness eps2.
+    Eps2,
+    /// Dimensional suspension stiffness per side k2, lbf/ft or N/m.
+    K2,
+    /// Hysteretic loss factor g.
+    G,
+    /// Wheelset-inertia factor kappa.
+    Kappa,
+    /// Gravitational stiffness eps2~.
+    Epsg,
+    /// Conicity group alpha.
+    Alpha,
+}
+
+pub const QUANTITY_NAMES: &[&str] = &["speed", "eps2", "k2", "g", "kappa", "epsg", "alpha"];
+
+impl Quantity {
+    pub fn parse(name: &str) -> Result<Quantity> {
+        Ok(match name {
+            "speed" => Quantity::Speed,
+            "eps2" => Quantity::Eps2,
+            "k2" => Quantity::K2,
+            "g" => Quantity::G,
+            "kappa" => Quantity::Kappa,
+            "epsg" => Quantity::Epsg,
+            "alpha" => Quantity::Alpha,
+            _ => {
+                let nearest = QUANTITY_NAMES
+                    .iter()
+                    .min_by_key(|n| edit_distance(name, n))
+                    .unwrap();
+                return Err(Error::Request(format!(
+                    "unknown axis `{name}`; did you mean `{nearest}`? (axes: {})",
+                    QUANTITY_NAMES.join(", ")
+                )));
+            }
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Speed => "speed",
+            Quantity::Eps2 => "eps2",
+            Quantity::K2 => "k2",
+            Quantity::G => "g",
+            Quantity::Kappa => "kappa",
+            Quantity::Epsg => "epsg",
+            Quantity::Alpha => "alpha",
+        }
+    }
+
+    /// The model parameter this quantity sets.
+    pub fn param(self) -> Param {
+        match self {
+            Quantity::Speed => Param::Speed,
+            Quantity::Eps2 | Quantity::K2 => Param::Eps2,
+            Quantity::G => Param::G,
+            Quantity::Kappa => Param::Kappa,
+            Quantity::Epsg => Param::Eps2g,
+            Quantity::Alpha => Param::Alpha,
+        }
+    }
+
+    /// Unit of the quantity as the user gives it.
+    pub fn unit(self, units: Units) -> &'static str {
+        match (self, units) {
+            (Quantity::Speed, Units::Imperial) => "ft/s",
+            (Quantity::Speed, Units::Si) => "m/s",
+            (Quantity::K2, Units::Imperial) => "lbf/ft",
+            (Quantity::K2, Units::Si) => "N/m",
+            _ => "-",
+        }
+    }
+
+    /// Checks a user value of this quantity; `what` names it in the message.
+    fn check(self, what: &str, x: f64) -> Result<()> {
+        if !x.is_finite() {
+            return Err(Error::Request(format!(
+                "{what}: must be a finite number, got {x}"
+            )));
+        }
+        let rule = match self {
+            Quantity::Speed if x <= 0.0 => {
+                Some("speed must be > 0 (the creep terms mu/v are singular at zero speed)")
+            }
+            Quantity::Eps2 | Quantity::K2 | Quantity::G | Quantity::Kappa | Quantity::Epsg
+                if x < 0.0 =>
+            {
+                Some("must be >= 0")
+            }
+            _ => None,
+        };
+        match rule {
+            Some(r) => Err(Error::Request(format!("{what}: {r}, got {x}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// The non-dimensional model value of a user value.
+    pub fn to_model(self, x: f64, vehicle: &Vehicle, units: Units) -> Result<f64> {
+        Ok(match self {
+            Quantity::Speed => x * units.length() / vehicle.v0,
+            Quantity::K2 => {
+                // eps2 = 2 k2 l^2 / (m V0^2), all in SI
+                let d = vehicle.dimensional.as_ref().ok_or_else(|| {
+                    Error::Request(format!(
+                        "axis k2 needs a vehicle given by [dimensional] parameters (the wheelset mass); \
+                         vehicle {} is non-dimensional: use eps2",
+                        vehicle.name
+                    ))
+                })?;
+                let m_kg = match d.units {
+                    Units::Imperial => d.m * SLUG,
+                    Units::Si => d.m,
+                };
+                let k2_si = match units {
+                    Units::Imperial => x * crate::model::LBF / crate::model::FT,
+                    Units::Si => x,
+                };
+                2.0 * k2_si * vehicle.l * vehicle.l / (m_kg * vehicle.v0 * vehicle.v0)
+            }
+            _ => x,
+        })
+    }
+}
+
+/// One grid axis in the user's units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    pub quantity: Quantity,
+    pub start: f64,
+    pub end: f64,
+    pub count: usize,
+    pub log: bool,
+}
+
+/// Largest COUNT of one axis.
+pub const MAX_AXIS_COUNT: usize = 1 << 20;
+/// Largest number of grid points.
+pub const MAX_POINTS: u64 = 1 << 36;
+
+impl Axis {
+    /// Parses `NAME:START:END:COUNT[:log]`; `flag` (e.g. "--x") names it in errors.
+    pub fn parse(spec: &str, flag: &str) -> Result<Axis> {
+        let parts: Vec<&str> = spec.split(':').collect();
+        let bad = |why: String| {
+            Error::Request(format!(
+                "{flag} {spec}: {why} (expected NAME:START:END:COUNT[:log], e.g. speed:10:250:512)"
+            ))
+        };
+        if parts.len() != 4 && parts.len() != 5 {
+            return Err(bad(format!("has {} fields", parts.len())));
+        }
+        let quantity = Quantity::parse(parts[0]).map_err(|e| bad(e.to_string()))?;
+        let num = |s: &str, what: &str| -> Result<f64> {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(format!("{what} `{s}` is not a number")))
+        };
+        let start = num(parts[1], "START")?;
+        let end = num(parts[2], "END")?;
+        let count: usize = parts[3]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("COUNT `{}` is not a whole number", parts[3])))?;
+        let log = match parts.get(4).map(|s| s.trim()) {
+            None => false,
+            Some("log") => true,
+            Some("lin") => false,
+            Some(other) => return Err(bad(format!("spacing `{other}` must be `log` or `lin`"))),
+        };
+        let axis = Axis {
+            quantity,
+            start,
+            end,
+            count,
+            log,
+        };
+        axis.validate(flag).map_err(|e| bad(e.to_string()))?;
+        Ok(axis)
+    }
+
+    pub fn validate(&self, flag: &str) -> Result<()> {
+        let q = self.quantity;
+        q.check(&format!("{flag} START"), self.start)?;
+        q.check(&format!("{flag} END"), self.end)?;
+        if self.count < 2 {
+            return Err(Error::Request(format!(
+                "COUNT must be >= 2, got {}",
+                self.count
+            )));
+        }
+        if self.count > MAX_AXIS_COUNT {
+            return Err(Error::Request(format!(
+                "COUNT must be <= {MAX_AXIS_COUNT}, got {}",
+                self.count
+            )));
+        }
+        if self.start >= self.end {
+            return Err(Error::Request(format!(
+                "START {} must be below END {}",
+                self.start, self.end
+            )));
+        }
+        if self.log && self.start <= 0.0 {
+            return Err(Error::Request(format!(
+                "a log axis cannot reach or cross zero, got START {}",
+                self.start
+            )));
+        }
+        Ok(())
+    }
+
+    /// The i-th value in user units.
+    pub fn value(&self, i: usize) -> f64 {
+        if i + 1 == self.count {
+            return self.end;
+        }
+        let t = i as f64 / (self.count - 1) as f64;
+        if self.log {
+            (self.start.ln() + t * (self.end.ln() - self.start.ln())).exp()
+        } else {
+            self.start + t * (self.end - self.start)
+        }
+    }
+
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.count).map(|i| self.value(i)).collect()
+    }
+}
+
+/// A fixed value `NAME=VALUE`.
+pub fn parse_fixed(spec: &str) -> Result<(Quantity, f64)> {
+    let (name, value) = spec.split_once('=').ok_or_else(|| {
+        Error::Request(format!("--fixed {spec}: expected NAME=VALUE, e.g. g=0.5"))
+    })?;
+    let q =
+        Quantity::parse(name.trim()).map_err(|e| Error::Request(format!("--fixed {spec}: {e}")))?;
+    let x: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| Error::Request(format!("--fixed {spec}: `{value}` is not a number")))?;
+    q.check(&format!("--fixed {}", q.name()), x)?;
+    Ok((q, x))
+}
+
+/// A complete grid: 1-3 axes (x first), fixed values, units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub axes: Vec<Axis>,
+    pub fixed: Vec<(Quantity, f64)>,
+    pub units: Units,
+}
+
+impl Grid {
+    pub fn new(axes: Vec<Axis>, fixed: Vec<(Quantity, f64)>, units: Units) -> Result<Grid> {
+        if axes.is_empty() || axes.len() > 3 {
+            return Err(Error::Request(format!(
+                "a grid has 1 to 3 axes (--x, --y, --z), got {}",
+                axes.len()
+            )));
+        }
+        let mut seen: Vec<Param> = Vec::new();
+        for a in &axes {
+            let p = a.quantity.param();
+            if seen.contains(&p) {
+                return Err(Error::Request(format!(
+                    "axis {} sets the same parameter as another axis",
+                    a.quantity.name()
+                )));
+            }
+            seen.push(p);
+        }
+        for (q, _) in &fixed {
+            if seen.contains(&q.param()) {
+                return Err(Error::Request(format!(
+                    "--fixed {}: that parameter is already an axis (or fixed twice)",
+                    q.name()
+                )));
+            }
+            seen.push(q.param());
+        }
+        let points = axes.iter().map(|a| a.count as u64).product::<u64>();
+        if points > MAX_POINTS {
+            return Err(Error::Request(format!(
+                "grid of {points} points is larger than the {MAX_POINTS} huntmap handles"
+            )));
+        }
+        if !seen.contains(&Param::Speed) {
+            return Err(Error::Request(
+                "speed is neither an axis nor fixed: give --x speed:START:END:COUNT or --fixed speed=VALUE"
+                    .into(),
+            ));
+        }
+        Ok(Grid { axes, fixed, units })
+    }
+
+    pub fn nx(&self) -> usize {
+        self.axes[0].count
+    }
+    pub fn ny(&self) -> usize {
+        self.axes.get(1).map_or(1, |a| a.count)
+    }
+    pub fn nz(&self) -> usize {
+        self.axes.get(2).map_or(1, |a| a.count)
+    }
+    pub fn points(&self) -> u64 {
+        (self.nx() * self.ny()) as u64 * self.nz() as u64
+    }
+
+    /// numpy shape of a field: (nx,), (ny, nx) or (nz, ny, nx).
+    pub fn shape(&self) -> Vec<usize> {
+        self.axes.iter().rev().map(|a| a.count).collect()
+    }
+
+    /// The fixed parameters of one group: the vehicle's values overridden by
+    /// `--fixed`; axis parameters are set per point.
+    pub fn base_params(&self, vehicle: &Vehicle, group: crate::model::Group) -> Result<Params> {
+        let mut p = vehicle.params(group, 1.0);
+        for &(q, x) in &self.fixed {
+            p = p.with(q.param(), q.to_model(x, vehicle, self.units)?);
+        }
+        Ok(p)
+    }
+
+    /// Model values of axis `i`.
+    pub fn model_values(&self, i: usize, vehicle: &Vehicle) -> Result<Vec<f64>> {
+        let a = &self.axes[i];
+        a.values()
+            .into_iter()
+            .map(|x| a.quantity.to_model(x, vehicle, self.units))
+            .collect()
+    }
+}

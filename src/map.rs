@@ -1,0 +1,570 @@
+//! The mapper: evaluates a grid tile by tile on the chosen backend and streams the
+//! tiles to a sink, so memory is bounded by the tile, not the grid.
+
+use crate::cpu::real::Real;
+use crate::cpu::run_tile;
+use crate::cpu::stability::{Point, Setup, ABSENT, FAILED, OUT_WIDTH, P_NONE};
+use crate::error::{Error, Result};
+use crate::gpu::GpuContext;
+use crate::grid::Grid;
+use crate::model::{Group, Param, Params, Vehicle};
+
+/// Which hardware evaluates the kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// A hardware GPU when there is one, the CPU twin otherwise.
+    Auto,
+    /// The GPU, software adapters included; the CPU when there is no adapter.
+    Gpu,
+    /// The CPU twin.
+    Cpu,
+}
+
+/// Precision of the CPU twin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+#[derive(Debug, Clone)]
+pub struct MapOptions {
+    pub backend: Backend,
+    pub cpu_precision: Precision,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Upper bound on the points of one tile (all groups count once).
+    pub tile_points: usize,
+    /// Test hook: make the GPU fail the tile with this index.
+    pub inject_gpu_failure_at: Option<usize>,
+}
+
+/// Default tile: a million points (32 MiB of output for two groups).
+pub const TILE_POINTS: usize = 1 << 20;
+
+impl Default for MapOptions {
+    fn default() -> Self {
+        MapOptions {
+            backend: Backend::Auto,
+            cpu_precision: Precision::F64,
+            quiet: false,
+            tile_points: TILE_POINTS,
+            inject_gpu_failure_at: None,
+        }
+    }
+}
+
+/// One evaluated tile: rows `row0 .. row0 + rows` of z slice `iz`, every group.
+#[derive(Debug, Clone)]
+pub struct Tile {
+    pub iz: usize,
+    pub row0: usize,
+    pub rows: usize,
+    pub nx: usize,
+    pub groups: Vec<Group>,
+    /// [group][row][x][OUT_WIDTH]: largest growth, its frequency, body growth,
+    /// wheelset growth (ABSENT where a constituent is missing).
+    pub data: Vec<f32>,
+}
+
+impl Tile {
+    pub fn value(&self, slot: usize, row: usize, ix: usize) -> &[f32] {
+        let i = ((slot * self.rows + row) * self.nx + ix) * OUT_WIDTH;
+        &self.data[i..i + OUT_WIDTH]
+    }
+
+    /// Largest growth rate over the groups, per point of the tile, C order.
+    pub fn max_growth(&self) -> Vec<f32> {
+        let n = self.rows * self.nx;
+        (0..n)
+            .map(|i| {
+                (0..self.groups.len())
+                    .map(|s| self.data[(s * n + i) * OUT_WIDTH])
+                    .fold(f32::NEG_INFINITY, f32::max)
+            })
+            .collect()
+    }
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Default)]
+pub struct MapSummary {
+    /// e.g. "cpu-f64" or "gpu-f32 (llvmpipe ...)".
+    pub backend: String,
+    pub points: u64,
+    pub tiles: usize,
+    /// Points whose kernel roots failed their checks and were recomputed with the
+    /// f64 reference.
+    pub recomputed_points: u64,
+    /// GPU tiles that failed and were re-run on the CPU.
+    pub gpu_tiles_failed: usize,
+    /// Points where the largest growth rate over the groups is positive.
+    pub unstable_points: u64,
+    pub notices: Vec<String>,
+    /// Wall time of the whole run.
+    pub seconds: f64,
+    /// Wall time spent evaluating tiles (no device set-up, no output).
+    pub compute_seconds: f64,
+}
+
+enum Engine {
+    Cpu(Precision),
+    Gpu(Box<GpuContext>),
+}
+
+/// Picks the engine; every fallback is one notice line.
+fn open_engine(opts: &MapOptions, notices: &mut Vec<String>) -> Engine {
+    let cpu = Engine::Cpu(opts.cpu_precision);
+    if opts.backend == Backend::Cpu {
+        return cpu;
+    }
+    match GpuContext::open() {
+        Ok(Some(ctx)) => {
+            if opts.backend == Backend::Auto && ctx.is_software() {
+                notices.push(format!(
+                    "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
+                    ctx.info.name
+                ));
+                cpu
+            } else {
+                let mut ctx = Box::new(ctx);
+                ctx.inject_failure_at = opts.inject_gpu_failure_at;
+                Engine::Gpu(ctx)
+            }
+        }
+        Ok(None) => {
+            notices.push("no GPU adapter found; using the CPU backend".into());
+            cpu
+        }
+        Err(e) => {
+            notices.push(format!("GPU unusable ({e}); using the CPU backend"));
+            cpu
+        }
+    }
+}
+
+fn precision_name(p: Precision) -> &'static str {
+    match p {
+        Precision::F32 => "cpu-f32",
+        Precision::F64 => "cpu-f64",
+    }
+}
+
+fn to_point<T: Real>(p: &Params) -> Point<T> {
+    Point {
+        alpha: T::from_f64(p.alpha),
+        rho_b: T::from_f64(p.rho_b),
+        j: T::from_f64(p.j),
+        mu: T::from_f64(p.mu),
+        mu_lat: T::from_f64(p.mu_lat),
+        eps2: T::from_f64(p.eps2),
+        eps2g: T::from_f64(p.eps2g),
+        g: T::from_f64(p.g),
+        kappa: T::from_f64(p.kappa),
+        v: T::from_f64(p.v),
+    }
+}
+
+fn code(p: Param) -> u32 {
+    p as u32
+}
+
+fn setup<T: Real>(
+    base: &Params,
+    rho_b: [f64; 2],
+    slots: usize,
+    x: Param,
+    y: Option<Param>,
+    nx: usize,
+    ny: usize,
+) -> Setup<T> {
+    Setup {
+        base: to_point(base),
+        rho_b: [T::from_f64(rho_b[0]), T::from_f64(rho_b[1])],
+        n_groups: slots as u32,
+        x_param: code(x),
+        y_param: y.map_or(P_NONE, code),
+        nx: nx as u32,
+        ny: ny as u32,
+    }
+}
+
+fn cpu_tile<T: Real>(s: &Setup<T>, xs: &[f64], ys: &[f64]) -> Vec<f32> {
+    let xs: Vec<T> = xs.iter().map(|&x| T::from_f64(x)).collect();
+    let ys: Vec<T> = ys.iter().map(|&y| T::from_f64(y)).collect();
+    run_tile(s, &xs, &ys)
+        .into_iter()
+        .map(|v| v.to_f64() as f32)
+        .collect()
+}
+
+/// The reference's answer at one point: [largest growth, frequency, body, wheelset].
+pub fn reference_point(p: &Params) -> Result<[f32; OUT_WIDTH]> {
+    let m = p.modes()?;
+    let top = m
+        .least_stable()
+        .ok_or_else(|| Error::Numerical(format!("no physical root at {p:?}")))?;
+    let g = |x: Option<&crate::modes::Mode>| x.map_or(ABSENT as f32, |m| m.s.re as f32);
+    Ok([
+        top.s.re as f32,
+        top.s.im as f32,
+        g(m.body()),
+        g(m.wheelset()),
+    ])
+}
+
+/// Evaluates `grid` for `groups` of `vehicle`, handing each tile to `sink` in order
+/// (z slices, then rows).
+pub fn map_grid(
+    vehicle: &Vehicle,
+    grid: &Grid,
+    groups: &[Group],
+    opts: &MapOptions,
+    mut sink: impl FnMut(&Tile) -> Result<()>,
+) -> Result<MapSummary> {
+    let start = std::time::Instant::now();
+    if groups.is_empty() || groups.len() > 2 {
+        return Err(Error::Request("one or two mode groups".into()));
+    }
+    let mut summary = MapSummary {
+        points: grid.points(),
+        ..Default::default()
+    };
+    let base = grid.base_params(vehicle, groups[0])?;
+    let mut rho_b = [0.0; 2];
+    for (i, g) in groups.iter().enumerate() {
+        rho_b[i] = vehicle.rho_b(*g);
+    }
+    let slots = groups.len();
+    let (nx, ny, nz) = (grid.nx(), grid.ny(), grid.nz());
+    let xs = grid.model_values(0, vehicle)?;
+    let ys = if grid.axes.len() > 1 {
+        grid.model_values(1, vehicle)?
+    } else {
+        vec![]
+    };
+    let zs = if grid.axes.len() > 2 {
+        grid.model_values(2, vehicle)?
+    } else {
+        vec![]
+    };
+    let x_param = grid.axes[0].quantity.param();
+    let y_param = grid.axes.get(1).map(|a| a.quantity.param());
+    let z_param = grid.axes.get(2).map(|a| a.quantity.param());
+    // both ends of every axis must give a valid parameter set
+    for (values, param) in [(&xs, Some(x_param)), (&ys, y_param), (&zs, z_param)] {
+        if let (Some(param), Some(first), Some(last)) = (param, values.first(), values.last()) {
+            base.with(param, *first).validate()?;
+            base.with(param, *last).validate()?;
+        }
+    }
+    base.with(x_param, xs[0]).validate()?;
+
+    let mut engine = open_engine(opts, &mut summary.notices);
+    for n in &summary.notices {
+        eprintln!("huntmap: {n}");
+    }
+    let mut tile_points = opts.tile_points.max(1);
+    summary.backend = match &engine {
+        Engine::Cpu(p) => precision_name(*p).to_string(),
+        Engine::Gpu(ctx) => {
+            tile_points = tile_points.min(ctx.max_tile_points(nx, slots));
+            format!("gpu-f32 ({})", ctx.describe())
+        }
+    };
+    let rows_per_tile = (tile_points / nx).clamp(1, ny);
+    let tiles_per_slice = ny.div_ceil(rows_per_tile);
+    let total_tiles = tiles_per_slice * nz;
+
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(total_tiles as u64),
+        indicatif::ProgressDrawTarget::hidden(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} tiles, {elapsed} elapsed, about {eta} left",
+        )
+        .unwrap(),
+    );
+    let mut bar_shown = false;
+
+    for iz in 0..nz {
+        let mut zbase = base;
+        if let Some(zp) = z_param {
+            zbase = zbase.with(zp, zs[iz]);
+        }
+        for t in 0..tiles_per_slice {
+            let row0 = t * rows_per_tile;
+            let rows = rows_per_tile.min(ny - row0);
+            let ys_tile: &[f64] = if ys.is_empty() {
+                &[]
+            } else {
+                &ys[row0..row0 + rows]
+            };
+            let t0 = std::time::Instant::now();
+            let mut data = match &mut engine {
+                Engine::Cpu(Precision::F64) => cpu_tile(
+                    &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                    &xs,
+                    ys_tile,
+                ),
+                Engine::Cpu(Precision::F32) => cpu_tile(
+                    &setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                    &xs,
+                    ys_tile,
+                ),
+                Engine::Gpu(ctx) => {
+                    let s = setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows);
+                    let xs32: Vec<f32> = xs.iter().map(|&x| x as f32).collect();
+                    let ys32: Vec<f32> = ys_tile.iter().map(|&y| y as f32).collect();
+                    match ctx.run_tile(&s, &xs32, &ys32) {
+                        Ok(d) => d,
+                        Err(e) => {
+                            let n = format!(
+                                "GPU tile {} failed ({e}); recomputing it on the CPU",
+                                iz * tiles_per_slice + t
+                            );
+                            eprintln!("huntmap: {n}");
+                            summary.notices.push(n);
+                            summary.gpu_tiles_failed += 1;
+                            cpu_tile(
+                                &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                                &xs,
+                                ys_tile,
+                            )
+                        }
+                    }
+                }
+            };
+            // points whose roots failed their checks: the f64 reference decides
+            for slot in 0..slots {
+                for r in 0..rows {
+                    for ix in 0..nx {
+                        let i = ((slot * rows + r) * nx + ix) * OUT_WIDTH;
+                        let v = data[i];
+                        if v.is_finite() && (v as f64) < 0.5 * FAILED {
+                            continue;
+                        }
+                        let mut p = zbase.with(x_param, xs[ix]);
+                        p.rho_b = rho_b[slot];
+                        if let Some(yp) = y_param {
+                            p = p.with(yp, ys_tile[r]);
+                        }
+                        data[i..i + OUT_WIDTH].copy_from_slice(&reference_point(&p)?);
+                        summary.recomputed_points += 1;
+                    }
+                }
+            }
+            summary.compute_seconds += t0.elapsed().as_secs_f64();
+            let tile = Tile {
+                iz,
+                row0,
+                rows,
+                nx,
+                groups: groups.to_vec(),
+                data,
+            };
+            sink(&tile)?;
+            summary.tiles += 1;
+            bar.inc(1);
+            if !opts.quiet && !bar_shown && start.elapsed().as_secs_f64() > 1.0 {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                bar_shown = true;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    summary.seconds = start.elapsed().as_secs_f64();
+    Ok(summary)
+}
+
+/// Everything `huntmap map` needs.
+#[derive(Debug, Clone)]
+pub struct MapRequest {
+    pub vehicle: Vehicle,
+    /// Where the vehicle came from (a path or the built-in name), for the sidecar.
+    pub vehicle_source: String,
+    pub grid: Grid,
+    pub groups: Vec<Group>,
+    pub options: MapOptions,
+    pub field: Option<std::path::PathBuf>,
+    pub png: Option<std::path::PathBuf>,
+}
+
+/// Largest quick raster, in pixels.
+pub const MAX_PNG_PIXELS: usize = 1 << 26;
+
+/// Checks outputs, maps the grid, and writes the field, its sidecar and the quick
+/// PNG, each complete or not at all.
+pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
+    use crate::output::{check_output_path, check_space, sidecar_path, NpyWriter};
+    let grid = &req.grid;
+    let mut needs = Vec::new();
+    if let Some(f) = &req.field {
+        check_output_path(f, "--field")?;
+        if f.extension().is_some_and(|e| e == "json") {
+            return Err(Error::Request(format!(
+                "--field {}: the field is .npy; its JSON sidecar goes beside it",
+                f.display()
+            )));
+        }
+        needs.push((f.clone(), 128 + 4 * grid.points()));
+        needs.push((sidecar_path(f), 16 * 1024));
+    }
+    if let Some(p) = &req.png {
+        check_output_path(p, "--png")?;
+        if grid.axes.len() != 2 {
+            return Err(Error::Request(format!(
+                "--png needs a two-axis grid (--x and --y), this one has {}",
+                grid.axes.len()
+            )));
+        }
+        if grid.nx() * grid.ny() > MAX_PNG_PIXELS {
+            return Err(Error::Request(format!(
+                "--png: {} x {} pixels is more than the {MAX_PNG_PIXELS} a quick raster allows",
+                grid.nx(),
+                grid.ny()
+            )));
+        }
+        needs.push((p.clone(), 3 * (grid.nx() * grid.ny()) as u64 + 4096));
+    }
+    check_space(&needs)?;
+
+    let mut writer = match &req.field {
+        Some(f) => Some(NpyWriter::create(f, &grid.shape())?),
+        None => None,
+    };
+    let mut raster: Vec<f32> = if req.png.is_some() {
+        vec![0.0; grid.nx() * grid.ny()]
+    } else {
+        Vec::new()
+    };
+    let nx = grid.nx();
+    let mut unstable = 0u64;
+    let mut summary = map_grid(&req.vehicle, grid, &req.groups, &req.options, |tile| {
+        let g = tile.max_growth();
+        unstable += g.iter().filter(|&&x| x > 0.0).count() as u64;
+        if let Some(w) = writer.as_mut() {
+            w.write(&g)?;
+        }
+        if !raster.is_empty() {
+            raster[tile.row0 * nx..(tile.row0 + tile.rows) * nx].copy_from_slice(&g);
+        }
+        Ok(())
+    })?;
+    summary.unstable_points = unstable;
+    if let (Some(w), Some(f)) = (writer, &req.field) {
+        w.finish()?;
+        let json = sidecar(req, &summary);
+        crate::output::write_atomic(
+            &sidecar_path(f),
+            serde_json::to_string_pretty(&json)
+                .expect("json")
+                .as_bytes(),
+        )?;
+    }
+    if let Some(p) = &req.png {
+        crate::output::write_atomic(p, &quick_png(&raster, nx, grid.ny())?)?;
+    }
+    Ok(summary)
+}
+
+/// The JSON sidecar of a field.
+pub fn sidecar(req: &MapRequest, summary: &MapSummary) -> serde_json::Value {
+    use serde_json::json;
+    let grid = &req.grid;
+    let roles = ["x", "y", "z"];
+    let axes: Vec<_> = grid
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            json!({
+                "role": roles[i],
+                "name": a.quantity.name(),
+                "start": a.start,
+                "end": a.end,
+                "count": a.count,
+                "spacing": if a.log { "log" } else { "linear" },
+                "unit": a.quantity.unit(grid.units),
+                "numpy_axis": grid.axes.len() - 1 - i,
+            })
+        })
+        .collect();
+    let fixed: serde_json::Map<String, serde_json::Value> = grid
+        .fixed
+        .iter()
+        .map(|(q, x)| {
+            (
+                q.name().to_string(),
+                json!({"value": x, "unit": q.unit(grid.units)}),
+            )
+        })
+        .collect();
+    let v = &req.vehicle;
+    json!({
+        "field": "largest growth rate Re s over the groups (non-dimensional, time scaled by l/V0); positive = unstable",
+        "dtype": "float32",
+        "order": "C",
+        "shape": grid.shape(),
+        "axes": axes,
+        "fixed": fixed,
+        "groups": req.groups.iter().map(|g| g.name()).collect::<Vec<_>>(),
+        "backend": summary.backend,
+        "units": grid.units.name(),
+        "vehicle": {
+            "name": v.name,
+            "source": req.vehicle_source,
+            "V0_m_s": v.v0,
+            "l_m": v.l,
+            "g": v.g,
+            "kappa": v.kappa,
+            "nondimensional": {
+                "alpha": v.nd.alpha, "rho": v.nd.rho, "sigma": v.nd.sigma, "h": v.nd.h,
+                "j": v.nd.j, "mu": v.nd.mu, "mu_lat": v.nd.mu_lat, "eps2": v.nd.eps2,
+                "eps2g": v.nd.eps2g,
+            },
+        },
+        "recomputed_points": summary.recomputed_points,
+        "gpu_tiles_failed": summary.gpu_tiles_failed,
+    })
+}
+
+/// A quick raster: blue stable, red unstable, darker with larger |growth|; y up.
+pub fn quick_png(field: &[f32], nx: usize, ny: usize) -> Result<Vec<u8>> {
+    let max_pos = field
+        .iter()
+        .copied()
+        .filter(|&g| g > 0.0)
+        .fold(0.0f32, f32::max);
+    let max_neg = field
+        .iter()
+        .copied()
+        .filter(|&g| g < 0.0)
+        .fold(0.0f32, |a, g| a.max(-g));
+    let mut img = image::RgbImage::new(nx as u32, ny as u32);
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let g = field[iy * nx + ix];
+            let (t, hue) = if g > 0.0 {
+                ((g / max_pos).sqrt(), [215.0, 48.0, 39.0])
+            } else {
+                (
+                    (-g / max_neg.max(f32::MIN_POSITIVE)).sqrt(),
+                    [69.0, 117.0, 180.0],
+                )
+            };
+            let light = 0.35 + 0.65 * (1.0 - t.clamp(0.0, 1.0));
+            let px = [0usize, 1, 2]
+                .map(|k| (hue[k] + (255.0 - hue[k]) * (light - 0.35)).clamp(0.0, 255.0) as u8);
+            img.put_pixel(ix as u32, (ny - 1 - iy) as u32, image::Rgb(px));
+        }
+    }
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| Error::Numerical(format!("PNG encoding failed: {e}")))?;
+    Ok(bytes)
+}
