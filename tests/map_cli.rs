@@ -1,0 +1,454 @@
+//! `huntmap map` from the command line: outputs, units, bad input, interruption.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn huntmap(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run huntmap")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("huntmap-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Reads a float32 .npy: (shape, values), checking the header as numpy writes it.
+fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
+    let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;
+    assert_eq!((10 + hlen) % 64, 0, "header not 64-byte aligned");
+    let header = std::str::from_utf8(&b[10..10 + hlen]).unwrap();
+    assert!(header.ends_with('\n'));
+    assert!(header.contains("'descr': '<f4'") && header.contains("'fortran_order': False"));
+    let shape_txt = header
+        .split("'shape': (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
+    let shape: Vec<usize> = shape_txt
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let data = &b[10 + hlen..];
+    let n: usize = shape.iter().product();
+    assert_eq!(data.len(), 4 * n);
+    let v = data
+        .chunks(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    (shape, v)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+#[test]
+fn field_sidecar_and_png_are_written() {
+    let d = tmpdir("outputs");
+    let field = d.join("f.npy");
+    let png = d.join("f.png");
+    let o = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:5:250:40",
+            "--y",
+            "eps2:0.01:100:30:log",
+            "--fixed",
+            "g=0.5",
+            "--backend",
+            "cpu",
+            "--field",
+            field.to_str().unwrap(),
+            "--png",
+            png.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (shape, v) = read_npy(&field);
+    assert_eq!(shape, vec![30, 40]);
+    assert!(v.iter().any(|&g| g > 0.0) && v.iter().any(|&g| g < 0.0));
+    assert!(v.iter().all(|g| g.is_finite()));
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("f.json")).unwrap()).unwrap();
+    assert_eq!(side["shape"], serde_json::json!([30, 40]));
+    assert_eq!(side["axes"][0]["name"], "speed");
+    assert_eq!(side["axes"][0]["unit"], "ft/s");
+    assert_eq!(side["axes"][0]["numpy_axis"], 1);
+    assert_eq!(side["axes"][1]["spacing"], "log");
+    assert_eq!(side["fixed"]["g"]["value"], 0.5);
+    assert_eq!(side["groups"], serde_json::json!(["lateral", "yaw"]));
+    assert_eq!(side["backend"], "cpu-f64");
+    assert_eq!(side["vehicle"]["name"], "wickens1965");
+    let img = std::fs::read(&png).unwrap();
+    assert_eq!(&img[1..4], b"PNG");
+    // nothing else (no temporaries) left in the directory
+    let mut names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["f.json", "f.npy", "f.png"]);
+}
+
+#[test]
+fn one_axis_field_has_shape_nx_and_si_speeds_match_imperial() {
+    let d = tmpdir("si");
+    let (a, b) = (d.join("a.npy"), d.join("b.npy"));
+    // 10-100 ft/s is 3.048-30.48 m/s
+    let o1 = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:10:100:50",
+            "--fixed",
+            "g=0.3",
+            "--backend",
+            "cpu",
+            "--group",
+            "lateral",
+            "--field",
+            a.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+    );
+    let o2 = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:3.048:30.48:50",
+            "--units",
+            "si",
+            "--fixed",
+            "g=0.3",
+            "--backend",
+            "cpu",
+            "--group",
+            "lateral",
+            "--field",
+            b.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+    );
+    assert!(o1.status.success() && o2.status.success());
+    let ((sa, va), (sb, vb)) = (read_npy(&a), read_npy(&b));
+    assert_eq!(sa, vec![50]);
+    assert_eq!(sa, sb);
+    for (x, y) in va.iter().zip(&vb) {
+        assert!((x - y).abs() <= 1e-6 * x.abs().max(1e-3), "{x} {y}");
+    }
+}
+
+#[test]
+fn k2_axis_equals_the_eps2_it_converts_to() {
+    // eps2 = 2 k2 l^2/(m V0^2) = k2 * 2 * 2.5^2 / (87 * 100^2) for the imperial vehicle
+    let d = tmpdir("k2");
+    let (a, b) = (d.join("a.npy"), d.join("b.npy"));
+    let f = 2.0 * 2.5 * 2.5 / (87.0 * 1e4);
+    let (k0, k1) = (1000.0, 50000.0);
+    let y_eps2 = format!("eps2:{}:{}:12:log", k0 * f, k1 * f);
+    let y_k2 = format!("k2:{k0}:{k1}:12:log");
+    let common = [
+        "map",
+        "--vehicle",
+        "vehicles/wickens1965-imperial.toml",
+        "--x",
+        "speed:10:150:20",
+        "--backend",
+        "cpu",
+        "--quiet",
+    ];
+    let mut args1 = common.to_vec();
+    args1.extend(["--y", &y_k2, "--field", a.to_str().unwrap()]);
+    let mut args2 = common.to_vec();
+    args2.extend(["--y", &y_eps2, "--field", b.to_str().unwrap()]);
+    let (o1, o2) = (huntmap(&args1, &[]), huntmap(&args2, &[]));
+    assert!(o1.status.success(), "{}", stderr(&o1));
+    assert!(o2.status.success(), "{}", stderr(&o2));
+    let ((_, va), (_, vb)) = (read_npy(&a), read_npy(&b));
+    for (x, y) in va.iter().zip(&vb) {
+        assert!((x - y).abs() <= 1e-5 * x.abs().max(1e-3), "{x} {y}");
+    }
+    // the non-dimensional built-in vehicle has no mass to convert k2 with
+    let o = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:10:150:20",
+            "--y",
+            &y_k2,
+            "--backend",
+            "cpu",
+        ],
+        &[],
+    );
+    assert!(
+        !o.status.success() && stderr(&o).contains("k2 needs a vehicle given by [dimensional]")
+    );
+}
+
+#[test]
+fn no_adapter_gives_one_notice_and_the_cpu() {
+    let d = tmpdir("noadapter");
+    let f = d.join("f.npy");
+    // DX12 does not exist on Linux: wgpu finds no adapter at all
+    let o = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:10:100:16",
+            "--y",
+            "eps2:0.1:1:8",
+            "--backend",
+            "gpu",
+            "--field",
+            f.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[("WGPU_BACKEND", "dx12")],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let notices: Vec<&str> = err.lines().filter(|l| l.contains("huntmap:")).collect();
+    assert_eq!(
+        notices,
+        ["huntmap: no GPU adapter found; using the CPU backend"],
+        "{err}"
+    );
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("f.json")).unwrap()).unwrap();
+    assert_eq!(side["backend"], "cpu-f64");
+}
+
+fn fails_with(args: &[&str], want: &str) {
+    let o = huntmap(args, &[]);
+    assert_eq!(o.status.code(), Some(1), "{args:?} should fail");
+    let e = stderr(&o);
+    assert!(e.contains(want), "{args:?}: wanted {want:?} in {e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
+
+#[test]
+fn bad_axes_and_values_fail_before_any_work() {
+    let base = ["map", "--backend", "cpu", "--x"];
+    let with = |x: &str| {
+        let mut a = base.to_vec();
+        a.push(x);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    for (x, want) in [
+        (
+            "sped:10:100:8",
+            "unknown axis `sped`; did you mean `speed`?",
+        ),
+        ("speed:10:100:1", "COUNT must be >= 2, got 1"),
+        ("speed:10:100:x", "COUNT `x` is not a whole number"),
+        ("speed:100:10:8", "START 100 must be below END 10"),
+        ("speed:0:100:8", "speed must be > 0"),
+        ("speed:-5:100:8", "speed must be > 0"),
+        ("speed:10:100", "has 3 fields"),
+        (
+            "speed:10:100:8:cubic",
+            "spacing `cubic` must be `log` or `lin`",
+        ),
+        ("speed:10:100:2000000", "COUNT must be <= 1048576"),
+        ("speed:nan:100:8", "must be a finite number"),
+    ] {
+        let a = with(x);
+        fails_with(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), want);
+    }
+    fails_with(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--x",
+            "speed:10:100:8",
+            "--y",
+            "eps2:0:1:8:log",
+        ],
+        "a log axis cannot reach or cross zero",
+    );
+    fails_with(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--x",
+            "speed:10:100:8",
+            "--y",
+            "g:-1:1:8",
+        ],
+        "must be >= 0",
+    );
+    fails_with(
+        &["map", "--backend", "cpu", "--x", "eps2:0.1:1:8"],
+        "speed is neither an axis nor fixed",
+    );
+    fails_with(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--x",
+            "speed:10:100:8",
+            "--fixed",
+            "speed=5",
+        ],
+        "already an axis",
+    );
+    fails_with(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--x",
+            "speed:10:100:8",
+            "--fixed",
+            "g=-0.5",
+        ],
+        "--fixed g: must be >= 0",
+    );
+    fails_with(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--x",
+            "speed:10:100:8",
+            "--fixed",
+            "g",
+        ],
+        "expected NAME=VALUE",
+    );
+    fails_with(
+        &["map", "--backend", "tpu", "--x", "speed:10:100:8"],
+        "--backend tpu",
+    );
+    fails_with(
+        &[
+            "map",
+            "--x",
+            "speed:10:100:8",
+            "--field",
+            "/no/such/dir/f.npy",
+        ],
+        "directory /no/such/dir does not exist",
+    );
+    fails_with(
+        &["map", "--x", "speed:10:100:8", "--png", "/tmp/x.png"],
+        "--png needs a two-axis grid",
+    );
+    fails_with(
+        &[
+            "map",
+            "--x",
+            "speed:10:100:1048576",
+            "--y",
+            "eps2:0.1:1:1048576",
+            "--z",
+            "g:0:1:1048576",
+        ],
+        "larger than the",
+    );
+}
+
+#[test]
+fn outputs_that_do_not_fit_on_disk_are_refused_before_work() {
+    let d = tmpdir("space");
+    let free = huntmap::output::free_bytes(&d.join("f.npy")).expect("statvfs");
+    // a grid whose float32 field is larger than the free space, within MAX_POINTS
+    let points_needed = free / 4 + 1;
+    let side = 1_048_576u64;
+    let nz = points_needed.div_ceil(side * 1024);
+    if side * 1024 * nz > huntmap::grid::MAX_POINTS {
+        eprintln!("notice: {free} bytes free is more than the largest grid writes; skipped");
+        return;
+    }
+    let f = d.join("f.npy");
+    let z = format!("g:0:1:{}", nz.max(2));
+    let o = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:10:100:1048576",
+            "--y",
+            "eps2:0.1:1:1024",
+            "--z",
+            &z,
+            "--backend",
+            "cpu",
+            "--field",
+            f.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("only") && stderr(&o).contains("are free there"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!f.exists());
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+}
+
+#[test]
+fn a_killed_run_leaves_no_half_written_field() {
+    let d = tmpdir("kill");
+    let f = d.join("big.npy");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        .args([
+            "map",
+            "--x",
+            "speed:5:250:4096",
+            "--y",
+            "eps2:0.01:100:4096:log",
+            "--z",
+            "g:0:1:8",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--field",
+            f.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // wait until the temporary file has data in it, then kill mid-write
+    let start = std::time::Instant::now();
+    loop {
+        let tmp_size: u64 = std::fs::read_dir(&d)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .map(|e| e.metadata().map(|m| m.len()).unwrap_or(0))
+            .sum();
+        if tmp_size > 0 || start.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!f.exists(), "a killed run left {}", f.display());
+    assert!(!d.join("big.json").exists());
+}
