@@ -130,3 +130,46 @@ pub fn map_throughput(
     };
     map_grid(vehicle, &grid, &[Group::Lateral], &opts, |_| Ok(()))
 }
+
+/// Trace-and-refine time of the boundaries of the Fig. 6 plane (speed 5-250 ft/s x
+/// eps2 0.01-100 log, g = 0.5, kappa = 0, lateral group) at `size` x `size`,
+/// excluding the grid evaluation: (seconds, stats).
+pub fn boundary_time(
+    vehicle: &Vehicle,
+    size: usize,
+) -> Result<(f64, crate::boundary::BoundaryStats)> {
+    let grid = Grid::new(
+        vec![
+            Axis {
+                quantity: Quantity::Speed,
+                start: 5.0,
+                end: 250.0,
+                count: size,
+                log: false,
+            },
+            Axis {
+                quantity: Quantity::Eps2,
+                start: 0.01,
+                end: 100.0,
+                count: size,
+                log: true,
+            },
+        ],
+        vec![(Quantity::G, 0.5), (Quantity::Kappa, 0.0)],
+        Units::Imperial,
+    )?;
+    let mut b = crate::boundary::Boundaries::new(vehicle, &grid, &[Group::Lateral])?;
+    let opts = MapOptions {
+        backend: Backend::Cpu,
+        quiet: true,
+        ..MapOptions::default()
+    };
+    let mut seconds = 0.0;
+    map_grid(vehicle, &grid, &[Group::Lateral], &opts, |t| {
+        let t0 = Instant::now();
+        b.push_tile(t)?;
+        seconds += t0.elapsed().as_secs_f64();
+        Ok(())
+    })?;
+    Ok((seconds, b.stats))
+}

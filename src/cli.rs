@@ -69,13 +69,18 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Write a quick raster of the field (two-axis grids).
         #[arg(long, value_name = "FILE.png")]
         png: Option<std::path::PathBuf>,
+        /// Write the refined stability boundaries: FILE.csv (one row per vertex) or
+        /// FILE.json (polylines with metadata); repeatable.
+        #[arg(long, value_name = "FILE.csv|FILE.json")]
+        boundary: Vec<std::path::PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
     },
     /// Measure throughput: the mapping kernel on every available backend and
-    /// precision (2048 x 2048 speed x eps2, lateral group, kappa = 1, g = 0.5), and the
-    /// f64 reference roots (512 x 512).
+    /// precision (2048 x 2048 speed x eps2, lateral group, kappa = 1, g = 0.5), the
+    /// boundary trace and refinement of the Fig. 6 plane (4096 x 4096), and the f64
+    /// reference roots (512 x 512).
     Bench {
         /// Vehicle file (TOML), or the name of the built-in vehicle.
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
@@ -83,6 +88,9 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Grid points along each axis of the mapping benchmark.
         #[arg(long, default_value_t = 2048, value_name = "N")]
         size: usize,
+        /// Grid points along each axis of the boundary benchmark.
+        #[arg(long, default_value_t = 4096, value_name = "N")]
+        boundary_size: usize,
         /// Grid points along each axis of the reference-roots benchmark.
         #[arg(long, default_value_t = 512, value_name = "N")]
         roots_size: usize,

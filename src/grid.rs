@@ -109,6 +109,19 @@ impl Quantity {
         }
     }
 
+    /// The user value of a non-dimensional model value (inverse of [`Quantity::to_model`]).
+    pub fn from_model(self, x: f64, vehicle: &Vehicle, units: Units) -> f64 {
+        match self {
+            Quantity::Speed => x * vehicle.v0 / units.length(),
+            Quantity::K2 => {
+                // to_model is linear in k2: divide by the model value of one unit
+                let one = self.to_model(1.0, vehicle, units).unwrap_or(f64::NAN);
+                x / one
+            }
+            _ => x,
+        }
+    }
+
     /// The non-dimensional model value of a user value.
     pub fn to_model(self, x: f64, vehicle: &Vehicle, units: Units) -> Result<f64> {
         Ok(match self {

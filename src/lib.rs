@@ -14,6 +14,7 @@
 //! - [`bench`]: throughput measurements behind `huntmap bench`.
 
 pub mod bench;
+pub mod boundary;
 pub mod characteristic;
 pub mod closed_form;
 pub mod cpu;

@@ -1,5 +1,5 @@
 use clap::Parser;
-use huntmap::bench::{map_throughput, roots_throughput, RootsGrid};
+use huntmap::bench::{boundary_time, map_throughput, roots_throughput, RootsGrid};
 use huntmap::grid::{parse_fixed, Axis, Grid};
 use huntmap::map::{run_map, Backend, MapOptions, MapRequest, Precision};
 use huntmap::model::{Group, Units};
@@ -47,6 +47,7 @@ fn run(command: Command) -> Result<()> {
             precision,
             field,
             png,
+            boundary,
             quiet,
         } => {
             let v = vehicle::load(&vehicle)?;
@@ -116,6 +117,7 @@ fn run(command: Command) -> Result<()> {
                 },
                 field: field.clone(),
                 png: png.clone(),
+                boundary: boundary.clone(),
             };
             let s = run_map(&req)?;
             let shape: Vec<String> = req.grid.shape().iter().map(|d| d.to_string()).collect();
@@ -147,14 +149,29 @@ fn run(command: Command) -> Result<()> {
             if let Some(p) = &png {
                 println!("png: {}", p.display());
             }
+            if let Some(b) = s.boundary {
+                println!(
+                    "boundaries: {} vertices refined ({} by Newton on D, {} by bisection), {} sign changes dropped as no crossing (a label change); written to {}",
+                    b.vertices,
+                    b.newton,
+                    b.fallback,
+                    b.dropped,
+                    boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                );
+            }
             Ok(())
         }
         Command::Bench {
             vehicle,
             size,
             roots_size,
+            boundary_size,
         } => {
-            for (flag, n) in [("--size", size), ("--roots-size", roots_size)] {
+            for (flag, n) in [
+                ("--size", size),
+                ("--roots-size", roots_size),
+                ("--boundary-size", boundary_size),
+            ] {
                 if !(2..=8192).contains(&n) {
                     return Err(Error::Request(format!(
                         "{flag}: must be between 2 and 8192, got {n}"
@@ -188,6 +205,11 @@ fn run(command: Command) -> Result<()> {
                     s.recomputed_points
                 );
             }
+            let (secs, st) = boundary_time(&v, boundary_size)?;
+            println!(
+                "boundaries: Fig. 6 plane (speed x eps2, g = 0.5, kappa = 0, lateral) at {boundary_size} x {boundary_size}: trace and refine {:.3} s, grid evaluation excluded ({} vertices: {} Newton, {} bisection, {} dropped)",
+                secs, st.vertices, st.newton, st.fallback, st.dropped
+            );
             let grid = RootsGrid {
                 n_speed: roots_size,
                 n_eps2: roots_size,

@@ -100,6 +100,8 @@ pub struct MapSummary {
     pub gpu_tiles_failed: usize,
     /// Points where the largest growth rate over the groups is positive.
     pub unstable_points: u64,
+    /// Boundary refinement counts, where boundaries were asked for.
+    pub boundary: Option<crate::boundary::BoundaryStats>,
     pub notices: Vec<String>,
     /// Wall time of the whole run.
     pub seconds: f64,
@@ -389,6 +391,8 @@ pub struct MapRequest {
     pub options: MapOptions,
     pub field: Option<std::path::PathBuf>,
     pub png: Option<std::path::PathBuf>,
+    /// Boundary exports, `.csv` or `.json` by extension.
+    pub boundary: Vec<std::path::PathBuf>,
 }
 
 /// Largest quick raster, in pixels.
@@ -428,7 +432,36 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         }
         needs.push((p.clone(), 3 * (grid.nx() * grid.ny()) as u64 + 4096));
     }
+    for b in &req.boundary {
+        check_output_path(b, "--boundary")?;
+        match b.extension().and_then(|e| e.to_str()) {
+            Some("csv") | Some("json") => {}
+            _ => {
+                return Err(Error::Request(format!(
+                    "--boundary {}: the file must end in .csv or .json",
+                    b.display()
+                )))
+            }
+        }
+        if grid.axes.len() < 2 {
+            return Err(Error::Request(
+                "--boundary needs a two- or three-axis grid (--x and --y)".into(),
+            ));
+        }
+        // a generous bound: every cell edge of every slice crossed, 120 bytes a row
+        let edges = 2 * grid.points() / grid.nx().min(grid.ny()).max(1) as u64 * 8;
+        needs.push((b.clone(), 120 * edges));
+    }
     check_space(&needs)?;
+    let mut tracer = if req.boundary.is_empty() {
+        None
+    } else {
+        Some(crate::boundary::Boundaries::new(
+            &req.vehicle,
+            grid,
+            &req.groups,
+        )?)
+    };
 
     let mut writer = match &req.field {
         Some(f) => Some(NpyWriter::create(f, &grid.shape())?),
@@ -450,8 +483,24 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         if !raster.is_empty() {
             raster[tile.row0 * nx..(tile.row0 + tile.rows) * nx].copy_from_slice(&g);
         }
+        if let Some(t) = tracer.as_mut() {
+            t.push_tile(tile)?;
+        }
         Ok(())
     })?;
+    if let Some(t) = &tracer {
+        summary.boundary = Some(t.stats);
+        for b in &req.boundary {
+            let bytes = if b.extension().is_some_and(|e| e == "csv") {
+                t.to_csv().into_bytes()
+            } else {
+                serde_json::to_string_pretty(&t.to_json(&req.vehicle_source))
+                    .expect("json")
+                    .into_bytes()
+            };
+            crate::output::write_atomic(b, &bytes)?;
+        }
+    }
     summary.unstable_points = unstable;
     if let (Some(w), Some(f)) = (writer, &req.field) {
         w.finish()?;
