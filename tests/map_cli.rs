@@ -452,3 +452,118 @@ fn a_killed_run_leaves_no_half_written_field() {
     assert!(!f.exists(), "a killed run left {}", f.display());
     assert!(!d.join("big.json").exists());
 }
+
+#[test]
+fn boundary_csv_and_json_with_and_without_z() {
+    let d = tmpdir("boundary");
+    let (csv, json, csv3) = (d.join("b.csv"), d.join("b.json"), d.join("b3.csv"));
+    let o = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:5:250:60",
+            "--y",
+            "eps2:0.01:100:60:log",
+            "--fixed",
+            "g=0.5",
+            "--fixed",
+            "kappa=0",
+            "--group",
+            "lateral",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--boundary",
+            csv.to_str().unwrap(),
+            "--boundary",
+            json.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "curve,x,y,frequency_hz,group,mode,unstable_side,field"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 50);
+    let mut last_curve = 0;
+    for r in &rows {
+        assert_eq!(r.len(), 8);
+        let curve: usize = r[0].parse().unwrap();
+        assert!(
+            curve == last_curve || curve == last_curve + 1,
+            "curves in order"
+        );
+        last_curve = curve;
+        let (x, y, hz): (f64, f64, f64) = (
+            r[1].parse().unwrap(),
+            r[2].parse().unwrap(),
+            r[3].parse().unwrap(),
+        );
+        assert!((5.0..=250.0).contains(&x) && (0.01..=100.0).contains(&y) && hz > 0.0);
+        assert_eq!(r[4], "lateral");
+        assert!(["body", "wheelset", "other"].contains(&r[5]));
+        assert!(["+x", "-x", "+y", "-y"].contains(&r[6]));
+        assert!(["least_stable", "body", "wheelset"].contains(&r[7]));
+    }
+    let j: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let n: usize = j["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["vertices"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(n, rows.len());
+    assert_eq!(j["refinement"]["relative_residual_tolerance"], 1e-10);
+    assert_eq!(j["axes"][0]["unit"], "ft/s");
+    // three axes: a z column, one set of curves per slice
+    let o = huntmap(
+        &[
+            "map",
+            "--x",
+            "speed:5:250:40",
+            "--y",
+            "eps2:0.01:100:40:log",
+            "--z",
+            "g:0.2:0.6:3",
+            "--fixed",
+            "kappa=0",
+            "--group",
+            "lateral",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--boundary",
+            csv3.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv3).unwrap();
+    assert!(text.starts_with("curve,x,y,z,frequency_hz,group,mode,unstable_side,field\n"));
+    let zs: std::collections::BTreeSet<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().to_string())
+        .collect();
+    assert_eq!(zs.into_iter().collect::<Vec<_>>(), ["0.2", "0.4", "0.6"]);
+    fails_with(
+        &["map", "--x", "speed:5:250:40", "--boundary", "/tmp/b.csv"],
+        "--boundary needs a two- or three-axis grid",
+    );
+    fails_with(
+        &[
+            "map",
+            "--x",
+            "speed:5:250:40",
+            "--y",
+            "g:0:1:5",
+            "--boundary",
+            "/tmp/b.txt",
+        ],
+        "must end in .csv or .json",
+    );
+}
