@@ -78,6 +78,25 @@ impl Params {
         self.split_poly().poly()
     }
 
+    /// The body-fixed system (rho_b -> infinity, psi_b = 0): the elastically
+    /// restrained wheelsets alone, whose determinant is Z + K b_y (the limit of P/c).
+    pub fn body_fixed_poly(&self) -> CharPoly {
+        let sp = self.split_poly();
+        let half = 0.5 * self.rho_b;
+        let mut c = [C64::new(0.0, 0.0); MAX_DEGREE + 1];
+        // R = c Z, so Z_k = R_{k+2} / (rho_b / 2); b_y = (mu/v) s + kappa j s^2
+        for i in 0..=4 {
+            c[i] = C64::new(sp.r[i + 2] / half, 0.0);
+        }
+        c[1] += sp.k * (self.mu / self.v);
+        c[2] += sp.k * (self.kappa * self.j);
+        let mut degree = MAX_DEGREE;
+        while degree > 0 && c[degree].re == 0.0 && c[degree].im == 0.0 {
+            degree -= 1;
+        }
+        CharPoly { c, degree }
+    }
+
     /// The 3x3 dynamic matrix M(s) of MODEL.md §3 (rows: wheelset lateral,
     /// wheelset yaw, body; columns psi_w, psi_y, psi_b).
     pub fn matrix(&self, s: C64) -> [[C64; 3]; 3] {

@@ -66,14 +66,32 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it).
         #[arg(long, value_name = "FILE.npy")]
         field: Option<std::path::PathBuf>,
-        /// Write a quick raster of the field (two-axis grids).
+        /// Write a stability map picture (two-axis grids), 1600 x 1200, with axes,
+        /// the boundaries, and a legend or colour bar.
         #[arg(long, value_name = "FILE.png")]
         png: Option<std::path::PathBuf>,
+        /// Colour of the picture: regions (stable / body / wheelset / both) or
+        /// growth (diverging scale of the largest growth rate).
+        #[arg(long, default_value = "regions", value_name = "MODE")]
+        color: String,
         /// Write the refined stability boundaries: FILE.csv (one row per vertex) or
         /// FILE.json (polylines with metadata); repeatable.
         #[arg(long, value_name = "FILE.csv|FILE.json")]
         boundary: Vec<std::path::PathBuf>,
         /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Render every figure of the paper for the built-in vehicle as PNG, with its
+    /// boundary data as CSV beside it.
+    Figures {
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "maps", value_name = "DIR")]
+        out: std::path::PathBuf,
+        /// Backend of the maps: auto, gpu or cpu.
+        #[arg(long, default_value = "auto", value_name = "BACKEND")]
+        backend: String,
+        /// No progress bars.
         #[arg(long)]
         quiet: bool,
     },

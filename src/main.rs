@@ -3,7 +3,7 @@ use huntmap::bench::{boundary_time, map_throughput, roots_throughput, RootsGrid}
 use huntmap::grid::{parse_fixed, Axis, Grid};
 use huntmap::map::{run_map, Backend, MapOptions, MapRequest, Precision};
 use huntmap::model::{Group, Units};
-use huntmap::{report, vehicle, Error, Result};
+use huntmap::{figures, report, vehicle, Error, Result};
 use std::process::ExitCode;
 
 mod cli;
@@ -17,6 +17,17 @@ fn main() -> ExitCode {
             eprintln!("huntmap: error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+fn parse_backend(s: &str) -> Result<Backend> {
+    match s {
+        "auto" => Ok(Backend::Auto),
+        "gpu" => Ok(Backend::Gpu),
+        "cpu" => Ok(Backend::Cpu),
+        other => Err(Error::Request(format!(
+            "--backend {other}: expected auto, gpu or cpu"
+        ))),
     }
 }
 
@@ -47,9 +58,19 @@ fn run(command: Command) -> Result<()> {
             precision,
             field,
             png,
+            color,
             boundary,
             quiet,
         } => {
+            let color = match color.as_str() {
+                "regions" => figures::ColorMode::Regions,
+                "growth" => figures::ColorMode::Growth,
+                other => {
+                    return Err(Error::Request(format!(
+                        "--color {other}: expected regions or growth"
+                    )))
+                }
+            };
             let v = vehicle::load(&vehicle)?;
             let mut axes = vec![Axis::parse(&x, "--x")?];
             if let Some(y) = y {
@@ -84,16 +105,7 @@ fn run(command: Command) -> Result<()> {
                     )))
                 }
             };
-            let backend = match backend.as_str() {
-                "auto" => Backend::Auto,
-                "gpu" => Backend::Gpu,
-                "cpu" => Backend::Cpu,
-                other => {
-                    return Err(Error::Request(format!(
-                        "--backend {other}: expected auto, gpu or cpu"
-                    )))
-                }
-            };
+            let backend = parse_backend(&backend)?;
             let cpu_precision = match precision.as_str() {
                 "f64" => Precision::F64,
                 "f32" => Precision::F32,
@@ -117,6 +129,7 @@ fn run(command: Command) -> Result<()> {
                 },
                 field: field.clone(),
                 png: png.clone(),
+                color,
                 boundary: boundary.clone(),
             };
             let s = run_map(&req)?;
@@ -159,6 +172,34 @@ fn run(command: Command) -> Result<()> {
                     boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
                 );
             }
+            Ok(())
+        }
+        Command::Figures {
+            out,
+            backend,
+            quiet,
+        } => {
+            let backend = parse_backend(&backend)?;
+            std::fs::create_dir_all(&out).map_err(|e| Error::Io {
+                path: out.display().to_string(),
+                source: e,
+            })?;
+            let start = std::time::Instant::now();
+            let v = vehicle::builtin();
+            let opts = MapOptions {
+                backend,
+                quiet: true,
+                ..MapOptions::default()
+            };
+            let _ = quiet;
+            for f in figures::all_figures(&v, &opts)? {
+                let png = out.join(format!("{}.png", f.stem));
+                let csv = out.join(format!("{}.csv", f.stem));
+                huntmap::output::write_atomic(&png, &f.png)?;
+                huntmap::output::write_atomic(&csv, f.csv.as_bytes())?;
+                println!("{}: {}", png.display(), f.about);
+            }
+            println!("all figures in {:.1} s", start.elapsed().as_secs_f64());
             Ok(())
         }
         Command::Bench {

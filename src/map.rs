@@ -391,12 +391,17 @@ pub struct MapRequest {
     pub options: MapOptions,
     pub field: Option<std::path::PathBuf>,
     pub png: Option<std::path::PathBuf>,
+    /// Colouring of the PNG.
+    pub color: crate::figures::ColorMode,
     /// Boundary exports, `.csv` or `.json` by extension.
     pub boundary: Vec<std::path::PathBuf>,
 }
 
-/// Largest quick raster, in pixels.
-pub const MAX_PNG_PIXELS: usize = 1 << 26;
+/// Largest grid slice a PNG is drawn from, in points.
+pub const MAX_PNG_PIXELS: usize = 1 << 24;
+
+/// Size of a map picture, pixels.
+pub const PNG_SIZE: (u32, u32) = (1600, 1200);
 
 /// Checks outputs, maps the grid, and writes the field, its sidecar and the quick
 /// PNG, each complete or not at all.
@@ -425,12 +430,12 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         }
         if grid.nx() * grid.ny() > MAX_PNG_PIXELS {
             return Err(Error::Request(format!(
-                "--png: {} x {} pixels is more than the {MAX_PNG_PIXELS} a quick raster allows",
+                "--png: a {} x {} grid is more than the {MAX_PNG_PIXELS} points a picture is drawn from",
                 grid.nx(),
                 grid.ny()
             )));
         }
-        needs.push((p.clone(), 3 * (grid.nx() * grid.ny()) as u64 + 4096));
+        needs.push((p.clone(), 3 * (PNG_SIZE.0 * PNG_SIZE.1) as u64 + 4096));
     }
     for b in &req.boundary {
         check_output_path(b, "--boundary")?;
@@ -453,7 +458,8 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         needs.push((b.clone(), 120 * edges));
     }
     check_space(&needs)?;
-    let mut tracer = if req.boundary.is_empty() {
+    // the picture draws the boundaries too
+    let mut tracer = if req.boundary.is_empty() && req.png.is_none() {
         None
     } else {
         Some(crate::boundary::Boundaries::new(
@@ -467,12 +473,10 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         Some(f) => Some(NpyWriter::create(f, &grid.shape())?),
         None => None,
     };
-    let mut raster: Vec<f32> = if req.png.is_some() {
-        vec![0.0; grid.nx() * grid.ny()]
-    } else {
-        Vec::new()
-    };
-    let nx = grid.nx();
+    let mut raster = req
+        .png
+        .as_ref()
+        .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny()));
     let mut unstable = 0u64;
     let mut summary = map_grid(&req.vehicle, grid, &req.groups, &req.options, |tile| {
         let g = tile.max_growth();
@@ -480,8 +484,8 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         if let Some(w) = writer.as_mut() {
             w.write(&g)?;
         }
-        if !raster.is_empty() {
-            raster[tile.row0 * nx..(tile.row0 + tile.rows) * nx].copy_from_slice(&g);
+        if let Some(r) = raster.as_mut() {
+            r.push_tile(tile);
         }
         if let Some(t) = tracer.as_mut() {
             t.push_tile(tile)?;
@@ -489,7 +493,9 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         Ok(())
     })?;
     if let Some(t) = &tracer {
-        summary.boundary = Some(t.stats);
+        if !req.boundary.is_empty() {
+            summary.boundary = Some(t.stats);
+        }
         for b in &req.boundary {
             let bytes = if b.extension().is_some_and(|e| e == "csv") {
                 t.to_csv().into_bytes()
@@ -513,7 +519,20 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         )?;
     }
     if let Some(p) = &req.png {
-        crate::output::write_atomic(p, &quick_png(&raster, nx, grid.ny())?)?;
+        let (r, t) = (
+            raster.as_ref().expect("raster"),
+            tracer.as_ref().expect("tracer"),
+        );
+        let fig = crate::figures::map_figure(
+            &req.vehicle,
+            grid,
+            &req.groups,
+            r,
+            &t.curves,
+            req.color,
+            PNG_SIZE,
+        )?;
+        crate::output::write_atomic(p, &crate::render::render(&fig)?)?;
     }
     Ok(summary)
 }
@@ -577,43 +596,4 @@ pub fn sidecar(req: &MapRequest, summary: &MapSummary) -> serde_json::Value {
         "recomputed_points": summary.recomputed_points,
         "gpu_tiles_failed": summary.gpu_tiles_failed,
     })
-}
-
-/// A quick raster: blue stable, red unstable, darker with larger |growth|; y up.
-pub fn quick_png(field: &[f32], nx: usize, ny: usize) -> Result<Vec<u8>> {
-    let max_pos = field
-        .iter()
-        .copied()
-        .filter(|&g| g > 0.0)
-        .fold(0.0f32, f32::max);
-    let max_neg = field
-        .iter()
-        .copied()
-        .filter(|&g| g < 0.0)
-        .fold(0.0f32, |a, g| a.max(-g));
-    let mut img = image::RgbImage::new(nx as u32, ny as u32);
-    for iy in 0..ny {
-        for ix in 0..nx {
-            let g = field[iy * nx + ix];
-            let (t, hue) = if g > 0.0 {
-                ((g / max_pos).sqrt(), [215.0, 48.0, 39.0])
-            } else {
-                (
-                    (-g / max_neg.max(f32::MIN_POSITIVE)).sqrt(),
-                    [69.0, 117.0, 180.0],
-                )
-            };
-            let light = 0.35 + 0.65 * (1.0 - t.clamp(0.0, 1.0));
-            let px = [0usize, 1, 2]
-                .map(|k| (hue[k] + (255.0 - hue[k]) * (light - 0.35)).clamp(0.0, 255.0) as u8);
-            img.put_pixel(ix as u32, (ny - 1 - iy) as u32, image::Rgb(px));
-        }
-    }
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| Error::Numerical(format!("PNG encoding failed: {e}")))?;
-    Ok(bytes)
 }
