@@ -365,7 +365,24 @@ fn obliquity(s: vec2<f32>) -> f32 {
     return s.x * s.x / r2;
 }
 
-fn classify(p: Point, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32) -> vec4<f32> {
+// |Re s| above the first-order error bound of the root, 16 m eps sum|c_k||s|^k / |P'(s)|
+fn sign_settled(c: ptr<function, Poly>, zeros: u32, m: u32, s: vec2<f32>) -> bool {
+    var p = (*c).c[zeros + m];
+    var dp = vec2<f32>(0.0, 0.0);
+    let r = cnorm1(s);
+    var size = cnorm1((*c).c[zeros + m]);
+    var k = m;
+    while (k > 0u) {
+        k = k - 1u;
+        dp = cmul(dp, s) + p;
+        p = cmul(p, s) + (*c).c[zeros + k];
+        size = size * r + cnorm1((*c).c[zeros + k]);
+    }
+    let gamma = 16.0 * f32(m) * EPS;
+    return abs(s.x) * cnorm1(dp) > gamma * size;
+}
+
+fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32) -> vec4<f32> {
     let real_poly = p.g == 0.0 || p.eps2 == 0.0;
     // f32 roots of a real polynomial come with |Im| of a few ulps of |s|
     let real_tol = 1e-4;
@@ -377,6 +394,7 @@ fn classify(p: Point, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32)
     var s = *z;
     var max_g = ABSENT;
     var max_f = 0.0;
+    var top = none;
     if (zeros > 0u && real_poly) {
         max_g = 0.0;
     }
@@ -396,6 +414,7 @@ fn classify(p: Point, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32)
         if (s[i].x > max_g) {
             max_g = s[i].x;
             max_f = s[i].y;
+            top = i;
         }
         if (s[i].y == 0.0) {
             continue;
@@ -418,9 +437,9 @@ fn classify(p: Point, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32)
         if (i == none) {
             continue;
         }
-        let c = cmul(s[i], s[i]) * half + k;
+        let ck = cmul(s[i], s[i]) * half + k;
         // |psi_b/psi_w| = |K| / |c + K| >= 1
-        if (dot(k, k) >= dot(c, c)) {
+        if (dot(k, k) >= dot(ck, ck)) {
             body = max(body, s[i].x);
         } else {
             wheel = max(wheel, s[i].x);
@@ -428,6 +447,18 @@ fn classify(p: Point, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32)
     }
     if (max_g == ABSENT) {
         max_g = FAILED;
+    }
+    // the signs reported must be settled at this precision
+    // (the largest growth rate is usually one of the constituents': each root once)
+    let check = array<u32, 3>(best[0], best[1], top);
+    for (var q = 0u; q < 3u; q = q + 1u) {
+        let i = check[q];
+        if (i == none || (q == 2u && (i == best[0] || i == best[1]))) {
+            continue;
+        }
+        if (!sign_settled(c, zeros, m, s[i])) {
+            max_g = FAILED;
+        }
     }
     return vec4<f32>(max_g, max_f, body, wheel);
 }
@@ -459,10 +490,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let base = (slot * params.ny + iy) * params.nx;
     for (var ix = ix0; ix < end; ix = ix + 1u) {
         set_param(&p, params.x_param, xs[ix]);
-        let c = coefficients(p);
+        var c = coefficients(p);
         let pr = point_roots(c, &z, warm_m);
         if (pr.ok) {
-            out[base + ix] = classify(p, &z, pr.m, pr.zeros);
+            out[base + ix] = classify(p, &c, &z, pr.m, pr.zeros);
             warm_m = pr.m;
         } else {
             out[base + ix] = vec4<f32>(FAILED, 0.0, ABSENT, ABSENT);

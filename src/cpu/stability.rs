@@ -351,8 +351,32 @@ fn obliquity<T: Real>(s: Cx<T>) -> T {
 
 /// The growth rates of one point from its roots, by the rules of
 /// [`crate::modes`]: [largest growth, its frequency, body growth, wheelset growth].
+/// True when the sign of Re s is settled at this precision: |Re s| exceeds the
+/// first-order error bound of a root of the reduced polynomial (c shifted down by
+/// `zeros`), gamma sum |c_k| |s|^k / |P'(s)| with gamma = 16 m eps, which covers the
+/// rounding of the coefficients and of their evaluation.
+fn sign_settled<T: Real>(c: &[Cx<T>; MAXD + 1], zeros: usize, m: usize, s: Cx<T>) -> bool {
+    let mut p = c[zeros + m];
+    let mut dp = Cx::zero();
+    let r = s.norm1();
+    let mut size = c[zeros + m].norm1();
+    let mut k = m;
+    while k > 0 {
+        k -= 1;
+        dp = dp.mul(s).add(p);
+        p = p.mul(s).add(c[zeros + k]);
+        size = size * r + c[zeros + k].norm1();
+    }
+    let gamma = T::from_f64(16.0 * m as f64) * T::EPSILON;
+    s.re.abs() * dp.norm1() > gamma * size
+}
+
+/// `c`, `zeros`: the polynomial and its exact zero roots, to check that the signs
+/// reported are settled at this precision; a point whose sign is not is written as
+/// [`FAILED`] for the f64 reference to decide.
 pub fn classify<T: Real>(
     p: &Point<T>,
+    c: &[Cx<T>; MAXD + 1],
     z: &[Cx<T>; MAXD],
     m: usize,
     zeros: usize,
@@ -373,6 +397,7 @@ pub fn classify<T: Real>(
     let absent = T::from_f64(ABSENT);
     let mut max_g = absent;
     let mut max_f = T::ZERO;
+    let mut top = usize::MAX;
     if zeros > 0 && real_poly {
         max_g = T::ZERO;
     }
@@ -391,6 +416,7 @@ pub fn classify<T: Real>(
         if s[i].re > max_g {
             max_g = s[i].re;
             max_f = s[i].im;
+            top = i;
         }
         if s[i].im == T::ZERO {
             continue;
@@ -412,9 +438,9 @@ pub fn classify<T: Real>(
         if i == usize::MAX {
             continue;
         }
-        let c = s[i].mul(s[i]).scale(half).add(k);
+        let ck = s[i].mul(s[i]).scale(half).add(k);
         // |psi_b/psi_w| = |K| / |c + K| >= 1  <=>  |K|^2 >= |c + K|^2
-        if k.norm_sq() >= c.norm_sq() {
+        if k.norm_sq() >= ck.norm_sq() {
             body = body.max(s[i].re);
         } else {
             wheel = wheel.max(s[i].re);
@@ -423,6 +449,16 @@ pub fn classify<T: Real>(
     if max_g == absent {
         // no physical root at all: let the reference decide
         max_g = T::from_f64(FAILED);
+    }
+    // the signs reported must be settled at this precision (the largest growth
+    // rate is usually one of the constituents': check each root once)
+    for (q, i) in [best[0], best[1], top].into_iter().enumerate() {
+        if i == usize::MAX || (q == 2 && (i == best[0] || i == best[1])) {
+            continue;
+        }
+        if !sign_settled(c, zeros, m, s[i]) {
+            max_g = T::from_f64(FAILED);
+        }
     }
     [max_g, max_f, body, wheel]
 }
@@ -468,7 +504,7 @@ pub fn stability_run<T: Real>(
         let (m, zeros, ok, held) = point_roots(&c, n, &mut z, warm_m);
         let o = &mut out[k * OUT_WIDTH..(k + 1) * OUT_WIDTH];
         if ok {
-            o.copy_from_slice(&classify(&p, &z, m, zeros));
+            o.copy_from_slice(&classify(&p, &c, &z, m, zeros));
             history = if held && warm_m == m {
                 (history + 1).min(2)
             } else {
