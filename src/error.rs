@@ -22,6 +22,9 @@ pub enum Error {
     /// A numerical step that did not meet its own accuracy check.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// SIGINT or SIGTERM arrived; the outputs in progress were removed.
+    #[error("interrupted: no output file was left half-written")]
+    Interrupted,
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

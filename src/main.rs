@@ -11,8 +11,13 @@ use cli::{Cli, Command};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    huntmap::output::install_interrupt_handler();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(Error::Interrupted) => {
+            eprintln!("huntmap: {}", Error::Interrupted);
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("huntmap: error: {e}");
             ExitCode::FAILURE
@@ -193,6 +198,7 @@ fn run(command: Command) -> Result<()> {
             };
             let _ = quiet;
             for f in figures::all_figures(&v, &opts)? {
+                huntmap::output::check_interrupt()?;
                 let png = out.join(format!("{}.png", f.stem));
                 let csv = out.join(format!("{}.csv", f.stem));
                 huntmap::output::write_atomic(&png, &f.png)?;

@@ -296,6 +296,7 @@ pub fn map_grid(
             zbase = zbase.with(zp, zs[iz]);
         }
         for t in 0..tiles_per_slice {
+            crate::output::check_interrupt()?;
             let row0 = t * rows_per_tile;
             let rows = rows_per_tile.min(ny - row0);
             let ys_tile: &[f64] = if ys.is_empty() {

@@ -6,6 +6,46 @@ use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// True once SIGINT or SIGTERM arrived (after [`install_interrupt_handler`]).
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// Errs with [`Error::Interrupted`] once a signal arrived: long loops call this
+/// between steps, and unwinding drops (so removes) the temporary files.
+pub fn check_interrupt() -> Result<()> {
+    if interrupted() {
+        Err(Error::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+#[cfg(unix)]
+extern "C" fn on_signal(sig: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+    // a second signal ends the process at once
+    // SAFETY: signal() is async-signal-safe.
+    unsafe {
+        libc::signal(sig, libc::SIG_DFL);
+    }
+}
+
+/// SIGINT and SIGTERM stop the work at the next tile and remove the outputs in
+/// progress, instead of killing the process mid-write.
+pub fn install_interrupt_handler() {
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic and calls signal().
+    unsafe {
+        let h = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::signal(libc::SIGINT, h);
+        libc::signal(libc::SIGTERM, h);
+    }
+}
 
 fn io_err(path: &Path, e: std::io::Error) -> Error {
     Error::Io {
@@ -30,6 +70,15 @@ pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
             "{flag} {}: is a directory, not a file",
             path.display()
         )));
+    }
+    // an existing device, pipe or socket is never replaced by a rename
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() {
+            return Err(Error::Request(format!(
+                "{flag} {}: exists and is not a regular file",
+                path.display()
+            )));
+        }
     }
     Ok(())
 }
