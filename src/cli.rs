@@ -95,6 +95,20 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a fuzzing campaign: random and mutated inputs for the vehicle-file
+    /// parser, the axis and --fixed parsers, and map on small random grids; stops
+    /// at the first panic, hang, accepted invalid input or unclear error.
+    Fuzz {
+        /// all, vehicle-file, axis, fixed or map.
+        #[arg(long, default_value = "all", value_name = "TARGET")]
+        target: String,
+        /// Cases per target.
+        #[arg(long, default_value_t = 10000, value_name = "N")]
+        cases: u64,
+        /// Seed of the input generator.
+        #[arg(long, default_value_t = 1, value_name = "S")]
+        seed: u64,
+    },
     /// Measure throughput: the mapping kernel on every available backend and
     /// precision (2048 x 2048 speed x eps2, lateral group, kappa = 1, g = 0.5), the
     /// boundary trace and refinement of the Fig. 6 plane (4096 x 4096), and the f64

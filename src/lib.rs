@@ -21,6 +21,7 @@ pub mod cpu;
 pub mod critical;
 pub mod error;
 pub mod figures;
+pub mod fuzz;
 pub mod gpu;
 pub mod grid;
 pub mod map;

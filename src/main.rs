@@ -208,6 +208,55 @@ fn run(command: Command) -> Result<()> {
             println!("all figures in {:.1} s", start.elapsed().as_secs_f64());
             Ok(())
         }
+        Command::Fuzz {
+            target,
+            cases,
+            seed,
+        } => {
+            use huntmap::fuzz::{campaign, Target};
+            let targets: Vec<Target> = match target.as_str() {
+                "all" => Target::ALL.to_vec(),
+                t => match Target::ALL.iter().find(|x| x.name() == t) {
+                    Some(x) => vec![*x],
+                    None => {
+                        return Err(Error::Request(format!(
+                            "--target {t}: expected all, vehicle-file, axis, fixed or map"
+                        )))
+                    }
+                },
+            };
+            // the harness reports panics itself
+            std::panic::set_hook(Box::new(|_| {}));
+            let mut total = 0;
+            for t in targets {
+                let start = std::time::Instant::now();
+                match campaign(t, cases, seed) {
+                    Ok(s) => {
+                        total += s.cases;
+                        println!(
+                            "{:<13} {:>9} cases without a failure ({} accepted, {} refused with an error) in {:.1} s; slowest case {:.3} s",
+                            t.name(),
+                            s.cases,
+                            s.accepted,
+                            s.refused,
+                            start.elapsed().as_secs_f64(),
+                            s.slowest
+                        );
+                    }
+                    Err(f) => {
+                        return Err(Error::Numerical(format!(
+                            "fuzz target {} case {} (seed {seed}): {}; input: {}",
+                            f.target.name(),
+                            f.case,
+                            f.what,
+                            f.input
+                        )))
+                    }
+                }
+            }
+            println!("{total} cases in all without a failure");
+            Ok(())
+        }
         Command::Bench {
             vehicle,
             size,

@@ -216,6 +216,55 @@ impl Vehicle {
     }
 }
 
+/// Largest magnitude of a non-dimensional group (and of g, kappa and v): keeps
+/// every coefficient of the polynomial, and its roots, well inside the range of
+/// f64 (and of f32 on the GPU, where the host recomputes what f32 cannot settle).
+pub const GROUP_LIMIT: f64 = 1e9;
+/// Smallest value of a group that must be positive.
+pub const GROUP_FLOOR: f64 = 1e-9;
+pub const GROUP_LIMIT_RULE: &str =
+    "must lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)";
+
+/// Checks a vehicle's non-dimensional groups against [`GROUP_LIMIT`] and
+/// [`GROUP_FLOOR`]; `context` names the file.
+pub fn check_groups(context: &str, nd: &NonDim, g: f64, kappa: f64) -> Result<()> {
+    let positive = [
+        ("rho", nd.rho),
+        ("sigma", nd.sigma),
+        ("h", nd.h),
+        ("j", nd.j),
+        ("mu", nd.mu),
+        ("mu_lat", nd.mu_lat),
+    ];
+    for (name, x) in positive {
+        if !(GROUP_FLOOR..=GROUP_LIMIT).contains(&x) {
+            return Err(Error::invalid(
+                context,
+                format!("non-dimensional group {name}"),
+                x,
+                GROUP_LIMIT_RULE,
+            ));
+        }
+    }
+    for (name, x) in [
+        ("alpha", nd.alpha),
+        ("eps2", nd.eps2),
+        ("eps2g", nd.eps2g),
+        ("g", g),
+        ("kappa", kappa),
+    ] {
+        if x.abs() > GROUP_LIMIT || (x != 0.0 && x.abs() < GROUP_FLOOR) {
+            return Err(Error::invalid(
+                context,
+                format!("non-dimensional group {name}"),
+                x,
+                "must be 0 or lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Parameters of one 3x3 system (one mode group at one speed): the inputs of the
 /// characteristic polynomial.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -320,6 +369,9 @@ impl Params {
         for (name, x) in fields {
             if !x.is_finite() {
                 return Err(Error::invalid(ctx, name, x, "must be a finite number"));
+            }
+            if x.abs() > GROUP_LIMIT {
+                return Err(Error::invalid(ctx, name, x, GROUP_LIMIT_RULE));
             }
         }
         if self.v <= 0.0 {

@@ -151,6 +151,7 @@ pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
             (nd, v0 * len, l * len, None)
         }
     };
+    crate::model::check_groups(context, &nd, g, kappa)?;
     Ok(Vehicle {
         name,
         nd,

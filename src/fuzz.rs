@@ -1,0 +1,509 @@
+//! A fuzzing harness that runs on the stable toolchain (cargo-fuzz needs nightly,
+//! which these machines cannot fetch): seeded random inputs, built by mutating
+//! valid ones, for the vehicle-file parser and validation, the axis and `--fixed`
+//! parsers, and `map` on small random grids with random vehicles. The invariant:
+//! no panic, no hang, and either a valid result or a clear error.
+//! `huntmap fuzz --cases N` runs a campaign; CI runs a bounded one (tests/fuzz.rs).
+
+use crate::boundary::Boundaries;
+use crate::cpu::stability::ABSENT;
+use crate::grid::{parse_fixed, Axis, Grid, Quantity};
+use crate::map::{map_grid, Backend, MapOptions, Precision};
+use crate::model::{Group, Units};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::Instant;
+
+/// xorshift64*: small, seeded, good enough to spread inputs.
+#[derive(Debug, Clone)]
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+    /// Log-uniform in [lo, hi).
+    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.uniform(lo.ln(), hi.ln()).exp()
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n.max(1) as u64) as usize
+    }
+    pub fn pick<'a, T>(&mut self, xs: &'a [T]) -> &'a T {
+        &xs[self.below(xs.len())]
+    }
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.next_f64() < p
+    }
+}
+
+/// The fuzz targets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    VehicleFile,
+    Axis,
+    Fixed,
+    Map,
+}
+
+impl Target {
+    pub const ALL: [Target; 4] = [
+        Target::VehicleFile,
+        Target::Axis,
+        Target::Fixed,
+        Target::Map,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::VehicleFile => "vehicle-file",
+            Target::Axis => "axis",
+            Target::Fixed => "fixed",
+            Target::Map => "map",
+        }
+    }
+}
+
+/// What a campaign on one target did.
+#[derive(Debug, Clone, Default)]
+pub struct Stats {
+    pub cases: u64,
+    /// Inputs accepted (and checked valid).
+    pub accepted: u64,
+    /// Inputs refused with an error message.
+    pub refused: u64,
+    /// Longest single case, seconds.
+    pub slowest: f64,
+}
+
+/// A case that broke the invariant.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    pub target: Target,
+    pub case: u64,
+    pub input: String,
+    pub what: String,
+}
+
+/// Longest a case may take before it counts as a hang, seconds.
+pub const HANG_SECONDS: f64 = 10.0;
+
+const VEHICLES: [&str; 3] = [
+    include_str!("../vehicles/wickens1965.toml"),
+    include_str!("../vehicles/wickens1965-imperial.toml"),
+    include_str!("../vehicles/wickens1965-si.toml"),
+];
+
+const NUMBERS: [&str; 18] = [
+    "0", "-1", "1", "-0.0", "1e308", "-1e308", "1e-308", "5e-324", "1e400", "nan", "inf", "-inf",
+    "\"7\"", "true", "[1, 2]", "0x10", "1_000", "{a = 1}",
+];
+
+const BYTES: &[u8] = b"=\"'[].,-+e0123456789 \n#abckmRWV_";
+
+fn random_number(rng: &mut Rng) -> String {
+    if rng.chance(0.5) {
+        rng.pick(&NUMBERS).to_string()
+    } else {
+        let x = rng.log_uniform(1e-12, 1e12) * if rng.chance(0.2) { -1.0 } else { 1.0 };
+        format!("{x}")
+    }
+}
+
+/// A mutated vehicle file.
+pub fn vehicle_input(rng: &mut Rng) -> String {
+    let mut lines: Vec<String> = rng.pick(&VEHICLES).lines().map(String::from).collect();
+    let edits = if rng.chance(0.5) { 1 } else { 2 + rng.below(3) };
+    for _ in 0..edits {
+        if lines.is_empty() {
+            break;
+        }
+        let i = rng.below(lines.len());
+        match rng.below(7) {
+            0 => {
+                // a new value for a field
+                if let Some((k, _)) = lines[i].split_once('=') {
+                    lines[i] = format!("{}= {}", k, random_number(rng));
+                }
+            }
+            1 => {
+                lines.remove(i);
+            }
+            2 => {
+                let l = lines[i].clone();
+                lines.insert(i, l);
+            }
+            3 => {
+                let mut b = lines[i].clone().into_bytes();
+                let at = rng.below(b.len() + 1);
+                b.insert(at, *rng.pick(BYTES));
+                lines[i] = String::from_utf8_lossy(&b).to_string();
+            }
+            4 => {
+                // a typo in the key
+                if let Some((k, v)) = lines[i].split_once('=') {
+                    let mut k = k.trim().to_string();
+                    if !k.is_empty() {
+                        let at = rng.below(k.len());
+                        k.replace_range(at..at + 1, "q");
+                    }
+                    lines[i] = format!("{k} ={v}");
+                }
+            }
+            5 => {
+                let keep = rng.below(lines.len());
+                lines.truncate(keep);
+            }
+            _ => {
+                lines[i] = format!(
+                    "units = \"{}\"",
+                    rng.pick(&["si", "imperial", "metric", ""])
+                );
+            }
+        }
+    }
+    lines.join("\n")
+}
+
+/// A random axis specification, sometimes valid.
+pub fn axis_input(rng: &mut Rng) -> String {
+    let names = [
+        "speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "sped", "", "SPEED", "v",
+    ];
+    let mut parts = vec![rng.pick(&names).to_string()];
+    for _ in 0..2 {
+        parts.push(if rng.chance(0.6) {
+            format!("{}", rng.uniform(-10.0, 300.0))
+        } else {
+            random_number(rng)
+        });
+    }
+    parts.push(
+        rng.pick(&[
+            "0",
+            "1",
+            "2",
+            "16",
+            "1048577",
+            "-3",
+            "x",
+            "1e3",
+            "99999999999999999999",
+        ])
+        .to_string(),
+    );
+    if rng.chance(0.4) {
+        parts.push(rng.pick(&["log", "lin", "cubic", ""]).to_string());
+    }
+    if rng.chance(0.1) {
+        parts.push("extra".into());
+    }
+    let keep = parts.len() - if rng.chance(0.1) { 1 + rng.below(2) } else { 0 };
+    parts.truncate(keep.max(1));
+    parts.join(":")
+}
+
+/// A random `--fixed` value.
+pub fn fixed_input(rng: &mut Rng) -> String {
+    let names = [
+        "speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "gg", "",
+    ];
+    let sep = rng.pick(&["=", "=", "=", ":", "=="]);
+    format!("{}{}{}", rng.pick(&names), sep, random_number(rng))
+}
+
+/// A random vehicle (groups spread over two decades around the built-in, with
+/// zero or negative conicity, zero stiffness and the like now and then) and grid.
+fn map_input(rng: &mut Rng) -> MapInput {
+    let mut v = crate::vehicle::builtin();
+    let spread = |rng: &mut Rng, x: f64| x * rng.log_uniform(0.1, 10.0);
+    v.nd.alpha = if rng.chance(0.05) {
+        rng.uniform(-1.0, 0.0)
+    } else {
+        spread(rng, v.nd.alpha)
+    };
+    v.nd.rho = spread(rng, v.nd.rho);
+    v.nd.sigma = spread(rng, v.nd.sigma);
+    v.nd.h = spread(rng, v.nd.h);
+    v.nd.j = spread(rng, v.nd.j);
+    v.nd.mu = spread(rng, v.nd.mu);
+    v.nd.mu_lat = spread(rng, v.nd.mu_lat);
+    v.nd.eps2 = if rng.chance(0.05) {
+        0.0
+    } else {
+        v.nd.eps2 * rng.log_uniform(0.01, 100.0)
+    };
+    v.nd.eps2g = spread(rng, v.nd.eps2g);
+    v.g = if rng.chance(0.3) {
+        0.0
+    } else {
+        rng.uniform(0.0, 10.0)
+    };
+    v.kappa = if rng.chance(0.2) {
+        0.0
+    } else {
+        rng.log_uniform(1e-3, 100.0)
+    };
+    let quantities = [
+        Quantity::Speed,
+        Quantity::Eps2,
+        Quantity::G,
+        Quantity::Kappa,
+        Quantity::Epsg,
+        Quantity::Alpha,
+    ];
+    let n_axes = 1 + rng.below(3);
+    let mut axes = Vec::new();
+    let mut used = Vec::new();
+    for _ in 0..n_axes {
+        let q = *rng.pick(&quantities);
+        if used.contains(&q) {
+            continue;
+        }
+        used.push(q);
+        let (lo, hi, log) = match q {
+            Quantity::Speed => (
+                rng.log_uniform(1e-3, 100.0),
+                rng.log_uniform(100.0, 1e4),
+                true,
+            ),
+            Quantity::G => (0.0, rng.uniform(0.1, 10.0), false),
+            Quantity::Alpha => (rng.uniform(-1.0, 0.5), rng.uniform(0.6, 5.0), false),
+            _ => (rng.log_uniform(1e-4, 1.0), rng.log_uniform(1.0, 1e3), true),
+        };
+        axes.push(Axis {
+            quantity: q,
+            start: lo,
+            end: hi,
+            count: 2 + rng.below(8),
+            log,
+        });
+    }
+    let mut fixed = Vec::new();
+    if !used.contains(&Quantity::Speed) {
+        fixed.push((Quantity::Speed, rng.log_uniform(0.01, 1e4)));
+    }
+    let groups = match rng.below(3) {
+        0 => vec![Group::Lateral],
+        1 => vec![Group::Yaw],
+        _ => vec![Group::Lateral, Group::Yaw],
+    };
+    let precision = if rng.chance(0.5) {
+        Precision::F64
+    } else {
+        Precision::F32
+    };
+    (v, axes, fixed, groups, precision)
+}
+
+type MapInput = (
+    crate::model::Vehicle,
+    Vec<Axis>,
+    Vec<(Quantity, f64)>,
+    Vec<Group>,
+    Precision,
+);
+
+/// One generated input.
+enum Input {
+    Text(String),
+    Axis(String),
+    Fixed(String),
+    Map(Box<MapInput>),
+}
+
+fn generate(target: Target, rng: &mut Rng) -> Input {
+    match target {
+        Target::VehicleFile => Input::Text(vehicle_input(rng)),
+        Target::Axis => Input::Axis(axis_input(rng)),
+        Target::Fixed => Input::Fixed(fixed_input(rng)),
+        Target::Map => Input::Map(Box::new(map_input(rng))),
+    }
+}
+
+fn describe(input: &Input) -> String {
+    match input {
+        Input::Text(s) | Input::Axis(s) | Input::Fixed(s) => s.clone(),
+        Input::Map(m) => {
+            let (v, axes, fixed, groups, precision) = &**m;
+            format!("vehicle {:?} g {} kappa {} axes {axes:?} fixed {fixed:?} groups {groups:?} {precision:?}", v.nd, v.g, v.kappa)
+        }
+    }
+}
+
+/// One case: Ok(accepted?) or the broken invariant.
+fn check(input: &Input) -> Result<bool, String> {
+    match input {
+        Input::Text(text) => match crate::vehicle::parse(&text, "vehicle file fuzz.toml") {
+            Ok(v) => {
+                let p = v.params(Group::Lateral, 0.5);
+                match p.validate().and_then(|_| p.modes()) {
+                    Ok(m) if m.least_stable().is_some_and(|t| t.s.re.is_finite()) => Ok(true),
+                    Ok(_) => Err("accepted vehicle has no finite least stable mode".to_string()),
+                    Err(e) => Err(format!("accepted vehicle fails downstream: {e}")),
+                }
+            }
+            Err(e) => {
+                let m = e.to_string();
+                if m.starts_with("vehicle file fuzz.toml: ") && m.len() > 30 && !m.contains('\n') {
+                    Ok(false)
+                } else {
+                    Err(format!("unclear error: {m:?}"))
+                }
+            }
+        },
+        Input::Axis(s) => match Axis::parse(s, "--x") {
+            Ok(a) => {
+                let ok = a.start.is_finite()
+                    && a.end.is_finite()
+                    && a.start < a.end
+                    && a.count >= 2
+                    && (!a.log || a.start > 0.0)
+                    && a.values().iter().all(|x| x.is_finite());
+                if ok {
+                    Ok(true)
+                } else {
+                    Err(format!("accepted an invalid axis {a:?}"))
+                }
+            }
+            Err(e) => {
+                let m = e.to_string();
+                if m.starts_with("--x ") && !m.contains('\n') {
+                    Ok(false)
+                } else {
+                    Err(format!("unclear error: {m:?}"))
+                }
+            }
+        },
+        Input::Fixed(s) => match parse_fixed(s) {
+            Ok((_, x)) if x.is_finite() => Ok(true),
+            Ok(x) => Err(format!("accepted a non-finite value {x:?}")),
+            Err(e) => {
+                let m = e.to_string();
+                if m.contains("--fixed") && !m.contains('\n') {
+                    Ok(false)
+                } else {
+                    Err(format!("unclear error: {m:?}"))
+                }
+            }
+        },
+        Input::Map(m) => {
+            let (v, axes, fixed, groups, precision) = &**m;
+            let (v, groups, precision) = (v, groups.as_slice(), *precision);
+            {
+                let grid = match Grid::new(axes.clone(), fixed.clone(), Units::Imperial) {
+                    Ok(g) => g,
+                    Err(_) => return Ok(false),
+                };
+                let opts = MapOptions {
+                    backend: Backend::Cpu,
+                    cpu_precision: precision,
+                    quiet: true,
+                    ..MapOptions::default()
+                };
+                let mut b = if grid.axes.len() >= 2 {
+                    Boundaries::new(v, &grid, groups).ok()
+                } else {
+                    None
+                };
+                let mut bad: Option<String> = None;
+                let res = map_grid(v, &grid, groups, &opts, |t| {
+                    for o in t.data.chunks(4) {
+                        let fine = o[0].is_finite()
+                            && o[1].is_finite()
+                            && o[2..].iter().all(|&c| c.is_finite() || c == ABSENT as f32);
+                        if !fine && bad.is_none() {
+                            bad = Some(format!("non-finite output {o:?}"));
+                        }
+                    }
+                    if let Some(b) = b.as_mut() {
+                        b.push_tile(t)?;
+                    }
+                    Ok(())
+                });
+                if let Some(w) = bad {
+                    return Err(w);
+                }
+                match res {
+                    Ok(_) => {
+                        if let Some(b) = &b {
+                            for c in &b.curves {
+                                for x in &c.vertices {
+                                    if !(x.x.is_finite()
+                                        && x.y.is_finite()
+                                        && x.frequency_hz.is_finite()
+                                        && x.residual < 1e-10)
+                                    {
+                                        return Err(format!("bad boundary vertex {x:?}"));
+                                    }
+                                }
+                            }
+                        }
+                        Ok(true)
+                    }
+                    Err(e) => {
+                        let m = e.to_string();
+                        if m.is_empty() || m.contains('\n') {
+                            Err(format!("unclear error: {m:?}"))
+                        } else {
+                            Ok(false)
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Runs `cases` cases of `target` from `seed`; stops at the first failure.
+pub fn campaign(target: Target, cases: u64, seed: u64) -> Result<Stats, Failure> {
+    let mut rng = Rng::new(seed ^ (target as u64 + 1).wrapping_mul(0x1234_5678_9abc_def1));
+    let mut stats = Stats::default();
+    for case in 0..cases {
+        let input = generate(target, &mut rng);
+        let t0 = Instant::now();
+        let outcome = catch_unwind(AssertUnwindSafe(|| check(&input)));
+        let dt = t0.elapsed().as_secs_f64();
+        stats.slowest = stats.slowest.max(dt);
+        stats.cases += 1;
+        let fail = |what: String, input: &Input| Failure {
+            target,
+            case,
+            input: describe(input),
+            what,
+        };
+        match outcome {
+            Err(p) => {
+                let what = p
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default();
+                return Err(fail(format!("panic: {what}"), &input));
+            }
+            Ok(Err(what)) => return Err(fail(what, &input)),
+            Ok(Ok(accepted)) => {
+                if accepted {
+                    stats.accepted += 1;
+                } else {
+                    stats.refused += 1;
+                }
+            }
+        }
+        if dt > HANG_SECONDS {
+            return Err(fail(format!("took {dt:.1} s (a hang)"), &input));
+        }
+    }
+    Ok(stats)
+}
