@@ -22,9 +22,13 @@ pub enum Units {
 impl Units {
     /// Metres per unit of length.
     pub fn length(self) -> f64 {
+        self.si_per_unit().0
+    }
+    /// SI value of one unit of (length, force, mass).
+    pub fn si_per_unit(self) -> (f64, f64, f64) {
         match self {
-            Units::Imperial => FT,
-            Units::Si => 1.0,
+            Units::Imperial => (FT, LBF, SLUG),
+            Units::Si => (1.0, 1.0, 1.0),
         }
     }
     pub fn name(self) -> &'static str {
@@ -72,6 +76,31 @@ pub struct Dimensional {
 }
 
 impl Dimensional {
+    /// The same vehicle in other units (exact conversion factors).
+    pub fn to_units(&self, units: Units) -> Dimensional {
+        let (len, force, mass) = self.units.si_per_unit();
+        let (len2, force2, mass2) = units.si_per_unit();
+        let (l, f, m) = (len / len2, force / force2, mass / mass2);
+        Dimensional {
+            units,
+            m: self.m * m,
+            m_body: self.m_body * m,
+            c: self.c * m * l * l,
+            c_body: self.c_body * m * l * l,
+            k2: self.k2 * f / l,
+            h: self.h,
+            l: self.l * l,
+            r0: self.r0 * l,
+            f: self.f * f,
+            f_lat: self.f_lat * f,
+            w: self.w * f,
+            r_wheel: self.r_wheel * l,
+            r_rail: self.r_rail * l,
+            delta0: self.delta0,
+            v0: self.v0 * l,
+        }
+    }
+
     /// eps = l / (R - R'), eq. 3.
     pub fn epsilon(&self) -> f64 {
         self.l / (self.r_wheel - self.r_rail)

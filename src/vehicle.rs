@@ -62,6 +62,29 @@ const NONDIM_FIELDS: &[(&str, &str, &str)] = &[
     ("l", "half the contact-point spacing", "length"),
 ];
 
+/// A vehicle from its dimensional parameters (eqs. 3-4 and MODEL.md §2), with its
+/// groups checked; `context` names it in errors.
+pub fn from_dimensional(
+    name: &str,
+    d: Dimensional,
+    g: f64,
+    kappa: f64,
+    context: &str,
+) -> Result<Vehicle> {
+    let nd = d.nondimensional();
+    crate::model::check_groups(context, &nd, g, kappa)?;
+    let len = d.units.length();
+    Ok(Vehicle {
+        name: name.to_string(),
+        nd,
+        v0: d.v0 * len,
+        l: d.l * len,
+        g,
+        kappa,
+        dimensional: Some(d),
+    })
+}
+
 /// The built-in vehicle.
 pub fn builtin() -> Vehicle {
     parse(BUILTIN_TOML, "built-in vehicle wickens1965").expect("the built-in vehicle is valid")
@@ -140,8 +163,8 @@ pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
             let t = as_table(context, "dimensional", t)?;
             check_fields(text, context, "dimensional.", t, &keys(DIM_FIELDS))?;
             let d = parse_dimensional(context, t, units)?;
-            let len = units.length();
-            (d.nondimensional(), d.v0 * len, d.l * len, Some(d))
+            let v = from_dimensional(&name, d, g, kappa, context)?;
+            (v.nd, v.v0, v.l, v.dimensional)
         }
         (None, Some(t)) => {
             let t = as_table(context, "nondimensional", t)?;
