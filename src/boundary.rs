@@ -187,24 +187,22 @@ impl Tracer {
             .copied()
             .filter(|e| !has_incoming.contains(e))
             .collect();
-        for s in starts {
+        // follows the segments from edge s, consuming them
+        let walk = |next: &mut BTreeMap<Edge, Edge>, s: Edge| {
             let mut line = vec![s];
             let mut e = s;
             while let Some(n) = next.remove(&e) {
                 line.push(n);
                 e = n;
             }
-            lines.push(line);
+            line
+        };
+        for s in starts {
+            lines.push(walk(&mut next, s));
         }
         // what is left is closed
         while let Some((&s, _)) = next.iter().next() {
-            let mut line = vec![s];
-            let mut e = s;
-            while let Some(n) = next.remove(&e) {
-                line.push(n);
-                e = n;
-            }
-            lines.push(line);
+            lines.push(walk(&mut next, s));
         }
         (lines, self.ends)
     }
@@ -588,26 +586,6 @@ impl Boundaries<'_> {
     pub fn to_json(&self, vehicle_source: &str) -> serde_json::Value {
         use serde_json::json;
         let g = self.grid;
-        let axes: Vec<_> = g
-            .axes
-            .iter()
-            .zip(["x", "y", "z"])
-            .map(|(a, role)| {
-                json!({"role": role, "name": a.quantity.name(), "unit": a.quantity.unit(g.units),
-                       "start": a.start, "end": a.end, "count": a.count,
-                       "spacing": if a.log { "log" } else { "linear" }})
-            })
-            .collect();
-        let fixed: serde_json::Map<String, serde_json::Value> = g
-            .fixed
-            .iter()
-            .map(|(q, x)| {
-                (
-                    q.name().to_string(),
-                    json!({"value": x, "unit": q.unit(g.units)}),
-                )
-            })
-            .collect();
         let curves: Vec<_> = self
             .curves
             .iter()
@@ -634,8 +612,8 @@ impl Boundaries<'_> {
         json!({
             "vehicle": {"name": self.vehicle.name, "source": vehicle_source},
             "units": g.units.name(),
-            "axes": axes,
-            "fixed": fixed,
+            "axes": g.axes_json(),
+            "fixed": g.fixed_json(),
             "groups": self.groups.iter().map(|g| g.name()).collect::<Vec<_>>(),
             "columns": {
                 "x": format!("{} [{}]", g.axes[0].quantity.name(), g.axes[0].quantity.unit(g.units)),

@@ -357,4 +357,43 @@ impl Grid {
             .map(|x| a.quantity.to_model(x, vehicle, self.units))
             .collect()
     }
+
+    /// The axes as JSON: role, name, unit, range, count, spacing, numpy axis.
+    pub fn axes_json(&self) -> serde_json::Value {
+        let n = self.axes.len();
+        serde_json::Value::Array(
+            self.axes
+                .iter()
+                .zip(["x", "y", "z"])
+                .enumerate()
+                .map(|(i, (a, role))| {
+                    serde_json::json!({
+                        "role": role,
+                        "name": a.quantity.name(),
+                        "unit": a.quantity.unit(self.units),
+                        "start": a.start,
+                        "end": a.end,
+                        "count": a.count,
+                        "spacing": if a.log { "log" } else { "linear" },
+                        "numpy_axis": n - 1 - i,
+                    })
+                })
+                .collect(),
+        )
+    }
+
+    /// The fixed values as JSON: name -> {value, unit}.
+    pub fn fixed_json(&self) -> serde_json::Value {
+        serde_json::Value::Object(
+            self.fixed
+                .iter()
+                .map(|(q, x)| {
+                    (
+                        q.name().to_string(),
+                        serde_json::json!({"value": x, "unit": q.unit(self.units)}),
+                    )
+                })
+                .collect(),
+        )
+    }
 }

@@ -542,42 +542,14 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
 pub fn sidecar(req: &MapRequest, summary: &MapSummary) -> serde_json::Value {
     use serde_json::json;
     let grid = &req.grid;
-    let roles = ["x", "y", "z"];
-    let axes: Vec<_> = grid
-        .axes
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            json!({
-                "role": roles[i],
-                "name": a.quantity.name(),
-                "start": a.start,
-                "end": a.end,
-                "count": a.count,
-                "spacing": if a.log { "log" } else { "linear" },
-                "unit": a.quantity.unit(grid.units),
-                "numpy_axis": grid.axes.len() - 1 - i,
-            })
-        })
-        .collect();
-    let fixed: serde_json::Map<String, serde_json::Value> = grid
-        .fixed
-        .iter()
-        .map(|(q, x)| {
-            (
-                q.name().to_string(),
-                json!({"value": x, "unit": q.unit(grid.units)}),
-            )
-        })
-        .collect();
     let v = &req.vehicle;
     json!({
         "field": "largest growth rate Re s over the groups (non-dimensional, time scaled by l/V0); positive = unstable",
         "dtype": "float32",
         "order": "C",
         "shape": grid.shape(),
-        "axes": axes,
-        "fixed": fixed,
+        "axes": grid.axes_json(),
+        "fixed": grid.fixed_json(),
         "groups": req.groups.iter().map(|g| g.name()).collect::<Vec<_>>(),
         "backend": summary.backend,
         "units": grid.units.name(),

@@ -130,6 +130,20 @@ fn cell_pos(grid: &Grid, x: f64, y: f64) -> (f64, f64) {
     (f(&grid.axes[0], x), f(&grid.axes[1], y))
 }
 
+/// Consecutive vertices lie on edges of one cell: the curve never jumps.
+fn assert_no_jumps(grid: &Grid, c: &Curve) {
+    for w in c.vertices.windows(2) {
+        let (a, b) = (
+            cell_pos(grid, w[0].x, w[0].y),
+            cell_pos(grid, w[1].x, w[1].y),
+        );
+        assert!(
+            (a.0 - b.0).abs() <= 1.0 + 1e-9 && (a.1 - b.1).abs() <= 1.0 + 1e-9,
+            "jump {a:?} -> {b:?}"
+        );
+    }
+}
+
 #[test]
 fn coarse_and_fine_grids_give_the_same_curves() {
     let v = builtin();
@@ -207,16 +221,7 @@ fn a_closed_island_is_traced_closed_at_every_resolution() {
         let c = islands[0];
         assert!(c.closed && c.vertices.first() == c.vertices.last(), "n {n}");
         assert!(c.vertices.len() > n);
-        for w in c.vertices.windows(2) {
-            let (a, b) = (
-                cell_pos(&grid, w[0].x, w[0].y),
-                cell_pos(&grid, w[1].x, w[1].y),
-            );
-            assert!(
-                (a.0 - b.0).abs() <= 1.0 + 1e-9 && (a.1 - b.1).abs() <= 1.0 + 1e-9,
-                "jump {a:?} -> {b:?}"
-            );
-        }
+        assert_no_jumps(&grid, c);
         // stable inside: the growth rate at the centroid is negative
         let (cx, cy) = c
             .vertices
@@ -257,16 +262,7 @@ fn two_close_branches_stay_two_curves() {
     assert_eq!(ls.len(), 3, "band edges and the high-speed boundary");
     for c in &ls {
         assert!(!c.closed);
-        for w in c.vertices.windows(2) {
-            let (a, b) = (
-                cell_pos(&grid, w[0].x, w[0].y),
-                cell_pos(&grid, w[1].x, w[1].y),
-            );
-            assert!(
-                (a.0 - b.0).abs() <= 1.0 + 1e-9 && (a.1 - b.1).abs() <= 1.0 + 1e-9,
-                "jump {a:?} -> {b:?}"
-            );
-        }
+        assert_no_jumps(&grid, c);
         // both ends on the grid's border
         for e in [c.vertices.first().unwrap(), c.vertices.last().unwrap()] {
             let (x, y) = cell_pos(&grid, e.x, e.y);

@@ -1,6 +1,8 @@
 //! Fault injection: signals mid-write, a write that fails (full disk), devices as
 //! outputs, a GPU that fails mid-run.
 
+mod common;
+use common::wait_for_temporary;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -40,24 +42,6 @@ fn big_map(field: &Path) -> Command {
     .stdout(Stdio::null())
     .stderr(Stdio::piped());
     c
-}
-
-/// Waits until a temporary file beside `dir`'s outputs has data.
-fn wait_for_temporary(dir: &Path) {
-    let start = std::time::Instant::now();
-    while start.elapsed().as_secs() < 60 {
-        let size: u64 = std::fs::read_dir(dir)
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-            .map(|e| e.metadata().map(|m| m.len()).unwrap_or(0))
-            .sum();
-        if size > 0 {
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    panic!("no temporary file appeared");
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! `huntmap map` from the command line: outputs, units, bad input, interruption.
 
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -434,19 +435,7 @@ fn a_killed_run_leaves_no_half_written_field() {
         .spawn()
         .unwrap();
     // wait until the temporary file has data in it, then kill mid-write
-    let start = std::time::Instant::now();
-    loop {
-        let tmp_size: u64 = std::fs::read_dir(&d)
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-            .map(|e| e.metadata().map(|m| m.len()).unwrap_or(0))
-            .sum();
-        if tmp_size > 0 || start.elapsed().as_secs() > 60 {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    common::wait_for_temporary(&d);
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!f.exists(), "a killed run left {}", f.display());

@@ -2,8 +2,9 @@
 //! finders against each other and against polynomials with known roots.
 
 mod common;
-use common::{params, Rng};
+use common::params;
 use huntmap::characteristic::{CharPoly, C64, MAX_DEGREE};
+use huntmap::fuzz::Rng;
 use huntmap::model::{Group, Params};
 use huntmap::roots::{roots, roots_aberth, roots_schur};
 
@@ -33,7 +34,7 @@ fn random_params(rng: &mut Rng) -> Params {
 
 #[test]
 fn polynomial_equals_the_determinant_of_the_matrix() {
-    let mut rng = Rng(0x1234_5678);
+    let mut rng = Rng::new(0x1234_5678);
     for _ in 0..2000 {
         let p = random_params(&mut rng);
         let cp = p.char_poly();
@@ -54,7 +55,7 @@ fn polynomial_equals_the_determinant_of_the_matrix() {
 fn kappa0_polynomial_is_the_eq8_quartic_times_k_mu_mu_lat_over_v2() {
     // at g = 0, kappa = 0 the determinant is the paper's eq. 8 quartic scaled by
     // eps2 mu mu' / v^2 (a check of the coefficients against the paper's algebra)
-    let mut rng = Rng(99);
+    let mut rng = Rng::new(99);
     for _ in 0..200 {
         let mut p = random_params(&mut rng);
         p.kappa = 0.0;
@@ -74,7 +75,7 @@ fn kappa0_polynomial_is_the_eq8_quartic_times_k_mu_mu_lat_over_v2() {
 
 #[test]
 fn aberth_and_schur_agree_on_random_vehicles() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for _ in 0..3000 {
         let p = random_params(&mut rng);
         let cp = p.char_poly();

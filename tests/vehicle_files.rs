@@ -265,7 +265,12 @@ fn a_missing_file_names_its_path() {
 fn groups_outside_the_computable_range_are_refused() {
     // f in lbf given as if in N x 1e14: mu = 2 f l/(m V0^2) far too large
     let e = err(&with_line("f", "f = 2.895e20"));
-    assert!(e.contains("non-dimensional group mu") && e.contains("1e-9..1e9") && e.contains("check the units"), "{e}");
+    assert!(
+        e.contains("non-dimensional group mu")
+            && e.contains("1e-9..1e9")
+            && e.contains("check the units"),
+        "{e}"
+    );
     let e = err(&with_line("g", "g = 1e308"));
     assert!(e.contains("`g`") || e.contains("group g"), "{e}");
 }

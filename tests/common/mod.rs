@@ -17,23 +17,20 @@ pub fn params(group: Group, v: f64, g: f64, kappa: f64) -> Params {
     p
 }
 
-/// A small deterministic generator (xorshift64*), so tests need no extra crate.
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        (x >> 11) as f64 / (1u64 << 53) as f64
+/// Waits (up to a minute) until a temporary output file in `dir` has data.
+pub fn wait_for_temporary(dir: &std::path::Path) {
+    let start = std::time::Instant::now();
+    while start.elapsed().as_secs() < 60 {
+        let size: u64 = std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .map(|e| e.metadata().map(|m| m.len()).unwrap_or(0))
+            .sum();
+        if size > 0 {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    /// Log-uniform in [lo, hi).
-    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.uniform(lo.ln(), hi.ln()).exp()
-    }
+    panic!("no temporary file appeared in {}", dir.display());
 }
