@@ -9,6 +9,10 @@
 //!   complex Schur decomposition, then Aberth-corrected Newton polishing. The
 //!   fallback when the first fails its residual check, and the reference the tests
 //!   compare it with.
+//!
+//! This is the reference path, written apart from the mapping kernel's root finder
+//! (`cpu/stability.rs`, the shader's twin) on purpose: the tests that compare the
+//! kernel with the reference then compare two implementations, not one with itself.
 
 use crate::characteristic::{CharPoly, C64, MAX_DEGREE};
 use crate::error::{Error, Result};
