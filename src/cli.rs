@@ -95,6 +95,47 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         #[arg(long)]
         quiet: bool,
     },
+    /// Design chart: map speed x stiffness x damping, reduce along speed to the
+    /// lowest critical speed at each (stiffness, damping), refine it in f64, find
+    /// the best design, and compare with the paper's two design routes.
+    Design {
+        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        #[arg(long, default_value = "wickens1965", value_name = "FILE")]
+        vehicle: String,
+        /// Stiffness axis (x): eps2 or k2.
+        #[arg(long, default_value = "eps2:0.01:100:1024:log", value_name = "AXIS")]
+        stiffness: String,
+        /// Damping axis (y): g.
+        #[arg(long, default_value = "g:0:2:64", value_name = "AXIS")]
+        damping: String,
+        /// Speed axis, reduced along (0 is singular: the default starts at 1 ft/s).
+        #[arg(long, default_value = "speed:1:250:512", value_name = "AXIS")]
+        speed: String,
+        /// Wheelset-inertia factor.
+        #[arg(long, default_value_t = 1.0)]
+        kappa: f64,
+        /// Mode group(s): lateral, yaw or both.
+        #[arg(long, default_value = "both", value_name = "GROUP")]
+        group: String,
+        /// Units of speed and k2: imperial or si.
+        #[arg(long, default_value = "imperial", value_name = "UNITS")]
+        units: String,
+        /// auto, gpu or cpu.
+        #[arg(long, default_value = "auto", value_name = "BACKEND")]
+        backend: String,
+        /// The design chart.
+        #[arg(long, value_name = "FILE.png")]
+        png: Option<std::path::PathBuf>,
+        /// The reduced field (float32, shape (n_damping, n_stiffness)), JSON sidecar beside it.
+        #[arg(long, value_name = "FILE.npy")]
+        field: Option<std::path::PathBuf>,
+        /// The reduced field as CSV.
+        #[arg(long, value_name = "FILE.csv")]
+        csv: Option<std::path::PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run a fuzzing campaign: random and mutated inputs for the vehicle-file
     /// parser, the axis and --fixed parsers, and map on small random grids; stops
     /// at the first panic, hang, accepted invalid input or unclear error.

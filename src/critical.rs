@@ -107,50 +107,104 @@ fn growth(base: &Params, param: Param, x: f64, sel: ModeSel) -> Option<(f64, f64
 }
 
 /// Every value of `sweep.param` in the sweep range at which the growth rate of the
-/// selected mode crosses zero, in increasing order.
+/// selected mode crosses zero, in increasing order. Besides the sign changes between
+/// samples, every negative local maximum of the sampled growth rate is maximised
+/// (golden section): a narrow window of instability between two samples shows as
+/// one, and its two crossings are found too.
 pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec<Critical>> {
     sweep.validate()?;
     base.with(sweep.param, sweep.lo).validate()?;
     base.with(sweep.param, sweep.hi).validate()?;
+    let n = sweep.samples;
+    let xs: Vec<f64> = (0..n).map(|i| sweep.value(i)).collect();
+    let g = |x: f64| growth(base, sweep.param, x, sel).map(|g| g.0);
+    let gs: Vec<Option<f64>> = xs.iter().map(|&x| g(x)).collect();
     let mut out = Vec::new();
-    let mut prev: Option<(f64, f64)> = None;
-    for i in 0..sweep.samples {
-        let x = sweep.value(i);
-        let here = growth(base, sweep.param, x, sel).map(|(re, _)| (x, re));
-        if let (Some((x0, g0)), Some((x1, g1))) = (prev, here) {
-            if g0 == 0.0 && i == 1 {
-                // a crossing exactly at the start of the range
-                if let Some(c) = refine(base, sweep.param, x0, sel, g1 > 0.0) {
-                    out.push(c);
-                }
+    let crossing = |x0: f64, x1: f64, g0: f64, g1: f64, out: &mut Vec<Critical>| {
+        let onset = g1 >= 0.0 && g0 < 0.0;
+        let x_root = if g1 == 0.0 {
+            x1
+        } else {
+            brent(|x| g(x).unwrap_or(f64::NAN), x0, x1, g0, g1)
+        };
+        let (lo, hi) = (x0.min(x1), x0.max(x1));
+        if let Some(c) = refine(base, sweep.param, x_root, sel, onset)
+            .filter(|c| c.value >= lo * (1.0 - 1e-12) && c.value <= hi * (1.0 + 1e-12))
+        {
+            out.push(c);
+        }
+    };
+    if let (Some(Some(g0)), Some(Some(g1))) = (gs.first(), gs.get(1)) {
+        if *g0 == 0.0 {
+            // a crossing exactly at the start of the range
+            if let Some(c) = refine(base, sweep.param, xs[0], sel, *g1 > 0.0) {
+                out.push(c);
             }
+        }
+    }
+    for i in 1..n {
+        if let (Some(g0), Some(g1)) = (gs[i - 1], gs[i]) {
             if (g0 < 0.0 && g1 >= 0.0) || (g0 > 0.0 && g1 <= 0.0) {
-                let onset = g1 >= 0.0 && g0 < 0.0;
-                let x_root = if g1 == 0.0 {
-                    x1
-                } else {
-                    brent(
-                        |x| {
-                            growth(base, sweep.param, x, sel)
-                                .map(|g| g.0)
-                                .unwrap_or(f64::NAN)
-                        },
-                        x0,
-                        x1,
-                        g0,
-                        g1,
-                    )
-                };
-                if let Some(c) = refine(base, sweep.param, x_root, sel, onset)
-                    .filter(|c| c.value >= x0 * (1.0 - 1e-12) && c.value <= x1 * (1.0 + 1e-12))
-                {
-                    out.push(c);
+                crossing(xs[i - 1], xs[i], g0, g1, &mut out);
+            }
+        }
+    }
+    for i in 1..n.saturating_sub(1) {
+        if let (Some(a), Some(b), Some(c)) = (gs[i - 1], gs[i], gs[i + 1]) {
+            if b < 0.0 && b >= a && b >= c {
+                let (xm, gm) = maximise(
+                    |x| g(x).unwrap_or(f64::NEG_INFINITY),
+                    xs[i - 1],
+                    xs[i + 1],
+                    sweep.log,
+                );
+                if gm > 0.0 {
+                    crossing(xs[i - 1], xm, a, gm, &mut out);
+                    crossing(xm, xs[i + 1], gm, c, &mut out);
                 }
             }
         }
-        prev = here;
     }
+    out.sort_by(|a, b| a.value.total_cmp(&b.value));
+    out.dedup_by(|a, b| (a.value - b.value).abs() <= 1e-12 * b.value.abs());
     Ok(out)
+}
+
+/// Golden-section maximisation of f on [a, b] (in log space when `log`).
+fn maximise(f: impl Fn(f64) -> f64, a: f64, b: f64, log: bool) -> (f64, f64) {
+    let (to, from): (fn(f64) -> f64, fn(f64) -> f64) = if log {
+        (f64::ln, f64::exp)
+    } else {
+        (|x| x, |x| x)
+    };
+    let (mut lo, mut hi) = (to(a), to(b));
+    let r = 0.618_033_988_749_895;
+    let mut x1 = hi - r * (hi - lo);
+    let mut x2 = lo + r * (hi - lo);
+    let (mut f1, mut f2) = (f(from(x1)), f(from(x2)));
+    for _ in 0..60 {
+        if f1 > 0.0 || f2 > 0.0 {
+            break;
+        }
+        if f1 < f2 {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + r * (hi - lo);
+            f2 = f(from(x2));
+        } else {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - r * (hi - lo);
+            f1 = f(from(x1));
+        }
+    }
+    if f1 >= f2 {
+        (from(x1), f1)
+    } else {
+        (from(x2), f2)
+    }
 }
 
 /// Checks that the mode really sits on the imaginary axis at `x` (a jump of a mode's

@@ -19,6 +19,7 @@ pub mod characteristic;
 pub mod closed_form;
 pub mod cpu;
 pub mod critical;
+pub mod design;
 pub mod error;
 pub mod figures;
 pub mod fuzz;

@@ -25,6 +25,27 @@ fn main() -> ExitCode {
     }
 }
 
+fn parse_units(s: &str) -> Result<Units> {
+    match s {
+        "imperial" => Ok(Units::Imperial),
+        "si" | "SI" => Ok(Units::Si),
+        other => Err(Error::Request(format!(
+            "--units {other}: expected imperial or si"
+        ))),
+    }
+}
+
+fn parse_groups(s: &str) -> Result<Vec<Group>> {
+    match s {
+        "lateral" => Ok(vec![Group::Lateral]),
+        "yaw" => Ok(vec![Group::Yaw]),
+        "both" => Ok(vec![Group::Lateral, Group::Yaw]),
+        other => Err(Error::Request(format!(
+            "--group {other}: expected lateral, yaw or both"
+        ))),
+    }
+}
+
 fn parse_backend(s: &str) -> Result<Backend> {
     match s {
         "auto" => Ok(Backend::Auto),
@@ -91,25 +112,8 @@ fn run(command: Command) -> Result<()> {
                 .iter()
                 .map(|f| parse_fixed(f))
                 .collect::<Result<Vec<_>>>()?;
-            let units = match units.as_str() {
-                "imperial" => Units::Imperial,
-                "si" | "SI" => Units::Si,
-                other => {
-                    return Err(Error::Request(format!(
-                        "--units {other}: expected imperial or si"
-                    )))
-                }
-            };
-            let groups = match group.as_str() {
-                "lateral" => vec![Group::Lateral],
-                "yaw" => vec![Group::Yaw],
-                "both" => vec![Group::Lateral, Group::Yaw],
-                other => {
-                    return Err(Error::Request(format!(
-                        "--group {other}: expected lateral, yaw or both"
-                    )))
-                }
-            };
+            let units = parse_units(&units)?;
+            let groups = parse_groups(&group)?;
             let backend = parse_backend(&backend)?;
             let cpu_precision = match precision.as_str() {
                 "f64" => Precision::F64,
@@ -206,6 +210,92 @@ fn run(command: Command) -> Result<()> {
                 println!("{}: {}", png.display(), f.about);
             }
             println!("all figures in {:.1} s", start.elapsed().as_secs_f64());
+            Ok(())
+        }
+        Command::Design {
+            vehicle,
+            stiffness,
+            damping,
+            speed,
+            kappa,
+            group,
+            units,
+            backend,
+            png,
+            field,
+            csv,
+            quiet,
+        } => {
+            use huntmap::design::{design, optimum, paper_routes, write_outputs, DesignRequest};
+            let start = std::time::Instant::now();
+            let req = DesignRequest {
+                vehicle: vehicle::load(&vehicle)?,
+                stiffness: Axis::parse(&stiffness, "--stiffness")?,
+                damping: Axis::parse(&damping, "--damping")?,
+                speed: Axis::parse(&speed, "--speed")?,
+                kappa,
+                groups: parse_groups(&group)?,
+                units: parse_units(&units)?,
+                options: MapOptions {
+                    backend: parse_backend(&backend)?,
+                    quiet,
+                    ..MapOptions::default()
+                },
+            };
+            for (p, flag) in [(&png, "--png"), (&field, "--field"), (&csv, "--csv")] {
+                if let Some(p) = p {
+                    huntmap::output::check_output_path(p, flag)?;
+                }
+            }
+            let d = design(&req)?;
+            let opt = optimum(&req, &d)?;
+            write_outputs(
+                &req,
+                &d,
+                &opt,
+                png.as_deref(),
+                field.as_deref(),
+                csv.as_deref(),
+            )?;
+            let stable = d.cells.iter().filter(|c| c.speed_ft_s.is_none()).count();
+            println!(
+                "design volume {} x {} x {} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} stable over the whole range; {:.1} s in all",
+                d.nx,
+                d.ny,
+                d.grid.nz(),
+                d.seconds_map,
+                d.cells.len(),
+                d.seconds_refine,
+                d.unrefined,
+                stable,
+                start.elapsed().as_secs_f64()
+            );
+            match opt.speed_ft_s {
+                Some(s) => println!(
+                    "optimum in the bounds: {} = {:.6}, g = {:.4}: lowest critical speed {:.2} ft/s, limited by {}",
+                    req.stiffness.quantity.name(),
+                    req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
+                    opt.g,
+                    s,
+                    opt.governing.name()
+                ),
+                None => println!(
+                    "optimum in the bounds: {} = {:.6}, g = {:.4} is stable over the whole speed range",
+                    req.stiffness.quantity.name(),
+                    req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
+                    opt.g
+                ),
+            }
+            let (g, at) = huntmap::design::margin(&req, &opt)?;
+            println!(
+                "largest growth rate below it: {g:.3e} (non-dimensional) at {at:.1} ft/s{}",
+                if g > -1e-4 {
+                    ": the optimum sits on the edge of a closing window of instability there; a design a little away from it may lose it"
+                } else {
+                    ""
+                }
+            );
+            print!("{}", paper_routes(&req.vehicle));
             Ok(())
         }
         Command::Fuzz {

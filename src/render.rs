@@ -49,6 +49,26 @@ pub struct Raster {
     pub nx: usize,
     pub ny: usize,
     pub rgb: Vec<[u8; 3]>,
+    /// Hatch pattern per point (0: none; see [`hatched`]).
+    pub hatch: Option<Vec<u8>>,
+}
+
+/// Whether pixel (px, py) is on a line of hatch pattern `h`: 1 "/", 2 "\",
+/// 3 crossed, 4 horizontal.
+pub fn hatched(h: u8, px: i64, py: i64) -> bool {
+    let a = (px + py).rem_euclid(12) < 2;
+    let b = (px - py).rem_euclid(12) < 2;
+    match h {
+        1 => a,
+        2 => b,
+        3 => a || b,
+        4 => py.rem_euclid(12) < 2,
+        _ => false,
+    }
+}
+
+fn darken(c: [u8; 3]) -> [u8; 3] {
+    c.map(|x| (x as f64 * 0.45) as u8)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +101,8 @@ pub enum Swatch {
     Patch(RGBColor),
     Line(LineStyle),
     Marker(RGBColor),
+    /// A grey patch with hatch pattern n.
+    Hatch(u8),
 }
 
 /// A diverging colour bar: `colour(t)` for t in [-1, 1], ticks as (t, label).
@@ -224,7 +246,12 @@ macro_rules! draw_chart {
                 for px in 0..w {
                     let fx = (px as f64 + 0.5) / w as f64;
                     let ix = ((fx * (r.nx - 1) as f64).round() as usize).min(r.nx - 1);
-                    let c = r.rgb[iy * r.nx + ix];
+                    let mut c = r.rgb[iy * r.nx + ix];
+                    if let Some(h) = &r.hatch {
+                        if hatched(h[iy * r.nx + ix], px as i64, py as i64) {
+                            c = darken(c);
+                        }
+                    }
                     area.draw_pixel((px as i32, py as i32), &RGBColor(c[0], c[1], c[2]))
                         .map_err(err)?;
                 }
@@ -366,6 +393,25 @@ fn draw_legend(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel, s: f
                     area.draw(&PathElement::new(pts, style)).map_err(err)?;
                 }
             }
+            Swatch::Hatch(h) => {
+                let (w, hh) = ((36.0 * s) as i32, size);
+                for dy in 0..hh {
+                    for dx in 0..w {
+                        let c = if hatched(*h, dx as i64, dy as i64) {
+                            darken([200, 200, 200])
+                        } else {
+                            [200, 200, 200]
+                        };
+                        area.draw_pixel((sx + dx, sy - size / 2 + dy), &RGBColor(c[0], c[1], c[2]))
+                            .map_err(err)?;
+                    }
+                }
+                area.draw(&Rectangle::new(
+                    [(sx, sy - size / 2), (sx + w, sy + size / 2)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(err)?;
+            }
             Swatch::Marker(c) => {
                 area.draw(&Circle::new(
                     (sx + (18.0 * s) as i32, sy),
@@ -501,6 +547,15 @@ pub mod palette {
     pub const YELLOW: RGBColor = RGBColor(240, 228, 66);
     pub const BLACK: RGBColor = RGBColor(0, 0, 0);
     /// Diverging blue-white-red (ColorBrewer RdBu, reversed: blue stable).
+    /// Sequential, perceptually ordered (viridis stops).
+    pub const SEQUENTIAL: [[u8; 3]; 6] = [
+        [68, 1, 84],
+        [65, 68, 135],
+        [42, 120, 142],
+        [34, 168, 132],
+        [122, 209, 81],
+        [253, 231, 37],
+    ];
     pub const DIVERGING: [[u8; 3]; 7] = [
         [33, 102, 172],
         [103, 169, 207],
