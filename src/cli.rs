@@ -74,6 +74,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// growth (diverging scale of the largest growth rate).
         #[arg(long, default_value = "regions", value_name = "MODE")]
         color: String,
+        /// Compute only the I-th of N equal slabs of the grid (1 <= I <= N) and write
+        /// it as a part file beside the first output; `huntmap merge` joins the parts.
+        #[arg(long, value_name = "I/N")]
+        tile: Option<String>,
         /// Write the refined stability boundaries: FILE.csv (one row per vertex) or
         /// FILE.json (polylines with metadata); repeatable.
         #[arg(long, value_name = "FILE.csv|FILE.json")]
@@ -135,6 +139,13 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Join the part files of a run split with --tile into the files a single run
+    /// writes (byte for byte).
+    Merge {
+        /// The part files (FILE.part-I-of-N), in any order.
+        #[arg(required = true, value_name = "PART")]
+        parts: Vec<std::path::PathBuf>,
     },
     /// Run a fuzzing campaign: random and mutated inputs for the vehicle-file
     /// parser, the axis and --fixed parsers, and map on small random grids; stops

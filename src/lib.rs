@@ -32,6 +32,7 @@ pub mod output;
 pub mod render;
 pub mod report;
 pub mod roots;
+pub mod slab;
 pub mod vehicle;
 
 pub use error::{Error, Result};

@@ -86,8 +86,10 @@ fn run(command: Command) -> Result<()> {
             png,
             color,
             boundary,
+            tile,
             quiet,
         } => {
+            let slab = tile.as_deref().map(huntmap::slab::parse_tile).transpose()?;
             let color = match color.as_str() {
                 "regions" => figures::ColorMode::Regions,
                 "growth" => figures::ColorMode::Growth,
@@ -140,8 +142,20 @@ fn run(command: Command) -> Result<()> {
                 png: png.clone(),
                 color,
                 boundary: boundary.clone(),
+                slab,
             };
             let s = run_map(&req)?;
+            if let Some((i, n)) = slab {
+                println!(
+                    "slab {i} of {n}: {} of {} points on {} in {:.2} s; part written to {}",
+                    s.points_computed,
+                    s.points,
+                    s.backend,
+                    s.seconds,
+                    huntmap::slab::part_path(&req, (i, n))?.display()
+                );
+                return Ok(());
+            }
             let shape: Vec<String> = req.grid.shape().iter().map(|d| d.to_string()).collect();
             println!(
                 "mapped {} points ({}), {} group(s) each, on {} in {:.2} s ({:.0} points/s in the kernel)",
@@ -150,7 +164,7 @@ fn run(command: Command) -> Result<()> {
                 req.groups.len(),
                 s.backend,
                 s.seconds,
-                s.points as f64 / s.compute_seconds.max(1e-9)
+                s.points_computed as f64 / s.compute_seconds.max(1e-9)
             );
             println!(
                 "unstable at {} of {} points ({:.1} %); {} point(s) recomputed with the f64 reference; {} GPU tile(s) re-run on the CPU",
@@ -296,6 +310,23 @@ fn run(command: Command) -> Result<()> {
                 }
             );
             print!("{}", paper_routes(&req.vehicle));
+            Ok(())
+        }
+        Command::Merge { parts } => {
+            let s = huntmap::map::merge(&parts)?;
+            println!(
+                "merged {} parts: {} points; {} point(s) recomputed with the f64 reference; {} GPU tile(s) re-run on the CPU",
+                parts.len(),
+                s.points,
+                s.recomputed_points,
+                s.gpu_tiles_failed
+            );
+            if let Some(b) = s.boundary {
+                println!(
+                    "boundaries: {} vertices refined ({} by Newton on D, {} by bisection), {} sign changes dropped",
+                    b.vertices, b.newton, b.fallback, b.dropped
+                );
+            }
             Ok(())
         }
         Command::Fuzz {

@@ -37,6 +37,9 @@ pub struct MapOptions {
     pub tile_points: usize,
     /// Test hook: make the GPU fail the tile with this index.
     pub inject_gpu_failure_at: Option<usize>,
+    /// Only these global rows (z-major: row = iz * ny + iy), [start, end): one slab
+    /// of a grid split for a batch scheduler (`--tile I/N`).
+    pub rows: Option<(usize, usize)>,
 }
 
 /// Default tile: a million points (32 MiB of output for two groups).
@@ -50,6 +53,7 @@ impl Default for MapOptions {
             quiet: false,
             tile_points: TILE_POINTS,
             inject_gpu_failure_at: None,
+            rows: None,
         }
     }
 }
@@ -92,6 +96,8 @@ pub struct MapSummary {
     /// e.g. "cpu-f64" or "gpu-f32 (llvmpipe ...)".
     pub backend: String,
     pub points: u64,
+    /// Points this run computed (all of them, or its slab's).
+    pub points_computed: u64,
     pub tiles: usize,
     /// Points whose kernel roots failed their checks and were recomputed with the
     /// f64 reference.
@@ -275,8 +281,25 @@ pub fn map_grid(
         }
     };
     let rows_per_tile = (tile_points / nx).clamp(1, ny);
-    let tiles_per_slice = ny.div_ceil(rows_per_tile);
-    let total_tiles = tiles_per_slice * nz;
+    let (g0, g1) = opts.rows.unwrap_or((0, ny * nz));
+    if g0 >= g1 || g1 > ny * nz {
+        return Err(Error::Request(format!(
+            "rows {g0}..{g1} are not inside the grid's {} rows",
+            ny * nz
+        )));
+    }
+    // the rows of slice iz that this run computes
+    let slice_rows = |iz: usize| -> (usize, usize) {
+        let (a, b) = (iz * ny, (iz + 1) * ny);
+        (g0.max(a).min(b) - a, g1.max(a).min(b) - a)
+    };
+    let total_tiles: usize = (0..nz)
+        .map(|iz| {
+            let (a, b) = slice_rows(iz);
+            (b - a).div_ceil(rows_per_tile)
+        })
+        .sum();
+    let mut tile_index = 0;
 
     let bar = indicatif::ProgressBar::with_draw_target(
         Some(total_tiles as u64),
@@ -295,10 +318,10 @@ pub fn map_grid(
         if let Some(zp) = z_param {
             zbase = zbase.with(zp, zs[iz]);
         }
-        for t in 0..tiles_per_slice {
+        let (first_row, end_row) = slice_rows(iz);
+        for row0 in (first_row..end_row).step_by(rows_per_tile) {
             crate::output::check_interrupt()?;
-            let row0 = t * rows_per_tile;
-            let rows = rows_per_tile.min(ny - row0);
+            let rows = rows_per_tile.min(end_row - row0);
             let ys_tile: &[f64] = if ys.is_empty() {
                 &[]
             } else {
@@ -325,7 +348,7 @@ pub fn map_grid(
                         Err(e) => {
                             let n = format!(
                                 "GPU tile {} failed ({e}); recomputing it on the CPU",
-                                iz * tiles_per_slice + t
+                                tile_index
                             );
                             eprintln!("huntmap: {n}");
                             summary.notices.push(n);
@@ -359,6 +382,7 @@ pub fn map_grid(
                 }
             }
             summary.compute_seconds += t0.elapsed().as_secs_f64();
+            summary.points_computed += (rows * nx) as u64;
             let tile = Tile {
                 iz,
                 row0,
@@ -369,6 +393,7 @@ pub fn map_grid(
             };
             sink(&tile)?;
             summary.tiles += 1;
+            tile_index += 1;
             bar.inc(1);
             if !opts.quiet && !bar_shown && start.elapsed().as_secs_f64() > 1.0 {
                 bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
@@ -396,6 +421,8 @@ pub struct MapRequest {
     pub color: crate::figures::ColorMode,
     /// Boundary exports, `.csv` or `.json` by extension.
     pub boundary: Vec<std::path::PathBuf>,
+    /// Compute only slab I of N (1-based) and write it as a part file.
+    pub slab: Option<(usize, usize)>,
 }
 
 /// Largest grid slice a PNG is drawn from, in points.
@@ -404,10 +431,9 @@ pub const MAX_PNG_PIXELS: usize = 1 << 24;
 /// Size of a map picture, pixels.
 pub const PNG_SIZE: (u32, u32) = (1600, 1200);
 
-/// Checks outputs, maps the grid, and writes the field, its sidecar and the quick
-/// PNG, each complete or not at all.
-pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
-    use crate::output::{check_output_path, check_space, sidecar_path, NpyWriter};
+/// Checks every requested output before any work: paths, kinds, grid shape, space.
+fn check_outputs(req: &MapRequest) -> Result<()> {
+    use crate::output::{check_output_path, check_space, sidecar_path};
     let grid = &req.grid;
     let mut needs = Vec::new();
     if let Some(f) = &req.field {
@@ -458,83 +484,130 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
         let edges = 2 * grid.points() / grid.nx().min(grid.ny()).max(1) as u64 * 8;
         needs.push((b.clone(), 120 * edges));
     }
-    check_space(&needs)?;
-    // the picture draws the boundaries too
-    let mut tracer = if req.boundary.is_empty() && req.png.is_none() {
-        None
-    } else {
-        Some(crate::boundary::Boundaries::new(
-            &req.vehicle,
-            grid,
-            &req.groups,
-        )?)
-    };
+    check_space(&needs)
+}
 
-    let mut writer = match &req.field {
-        Some(f) => Some(NpyWriter::create(f, &grid.shape())?),
-        None => None,
-    };
-    let mut raster = req
-        .png
-        .as_ref()
-        .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny()));
-    let mut unstable = 0u64;
-    let mut summary = map_grid(&req.vehicle, grid, &req.groups, &req.options, |tile| {
+/// The outputs of a run, fed tile by tile in map order.
+struct Outputs<'a> {
+    req: &'a MapRequest,
+    writer: Option<crate::output::NpyWriter>,
+    raster: Option<crate::figures::RegionRaster>,
+    tracer: Option<crate::boundary::Boundaries<'a>>,
+    unstable: u64,
+}
+
+impl<'a> Outputs<'a> {
+    fn new(req: &'a MapRequest) -> Result<Outputs<'a>> {
+        let grid = &req.grid;
+        Ok(Outputs {
+            req,
+            writer: match &req.field {
+                Some(f) => Some(crate::output::NpyWriter::create(f, &grid.shape())?),
+                None => None,
+            },
+            raster: req
+                .png
+                .as_ref()
+                .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
+            // the picture draws the boundaries too
+            tracer: if req.boundary.is_empty() && req.png.is_none() {
+                None
+            } else {
+                Some(crate::boundary::Boundaries::new(
+                    &req.vehicle,
+                    grid,
+                    &req.groups,
+                )?)
+            },
+            unstable: 0,
+        })
+    }
+
+    fn push(&mut self, tile: &Tile) -> Result<()> {
         let g = tile.max_growth();
-        unstable += g.iter().filter(|&&x| x > 0.0).count() as u64;
-        if let Some(w) = writer.as_mut() {
+        self.unstable += g.iter().filter(|&&x| x > 0.0).count() as u64;
+        if let Some(w) = self.writer.as_mut() {
             w.write(&g)?;
         }
-        if let Some(r) = raster.as_mut() {
+        if let Some(r) = self.raster.as_mut() {
             r.push_tile(tile);
         }
-        if let Some(t) = tracer.as_mut() {
+        if let Some(t) = self.tracer.as_mut() {
             t.push_tile(tile)?;
         }
         Ok(())
-    })?;
-    if let Some(t) = &tracer {
-        if !req.boundary.is_empty() {
-            summary.boundary = Some(t.stats);
+    }
+
+    fn finish(self, summary: &mut MapSummary) -> Result<()> {
+        use crate::output::{sidecar_path, write_atomic};
+        let req = self.req;
+        summary.unstable_points = self.unstable;
+        if let Some(t) = &self.tracer {
+            if !req.boundary.is_empty() {
+                summary.boundary = Some(t.stats);
+            }
+            for b in &req.boundary {
+                let bytes = if b.extension().is_some_and(|e| e == "csv") {
+                    t.to_csv().into_bytes()
+                } else {
+                    serde_json::to_string_pretty(&t.to_json(&req.vehicle_source))
+                        .expect("json")
+                        .into_bytes()
+                };
+                write_atomic(b, &bytes)?;
+            }
         }
-        for b in &req.boundary {
-            let bytes = if b.extension().is_some_and(|e| e == "csv") {
-                t.to_csv().into_bytes()
-            } else {
-                serde_json::to_string_pretty(&t.to_json(&req.vehicle_source))
+        if let (Some(w), Some(f)) = (self.writer, &req.field) {
+            w.finish()?;
+            let json = sidecar(req, summary);
+            write_atomic(
+                &sidecar_path(f),
+                serde_json::to_string_pretty(&json)
                     .expect("json")
-                    .into_bytes()
-            };
-            crate::output::write_atomic(b, &bytes)?;
+                    .as_bytes(),
+            )?;
         }
+        if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {
+            let fig = crate::figures::map_figure(
+                &req.vehicle,
+                &req.grid,
+                &req.groups,
+                r,
+                &t.curves,
+                req.color,
+                PNG_SIZE,
+            )?;
+            write_atomic(p, &crate::render::render(&fig)?)?;
+        }
+        Ok(())
     }
-    summary.unstable_points = unstable;
-    if let (Some(w), Some(f)) = (writer, &req.field) {
-        w.finish()?;
-        let json = sidecar(req, &summary);
-        crate::output::write_atomic(
-            &sidecar_path(f),
-            serde_json::to_string_pretty(&json)
-                .expect("json")
-                .as_bytes(),
-        )?;
+}
+
+/// Checks outputs, maps the grid, and writes the field, its sidecar, the picture and
+/// the boundaries, each complete or not at all. With `req.slab`, computes only that
+/// slab and writes it as a part file for [`merge`].
+pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
+    check_outputs(req)?;
+    if let Some(slab) = req.slab {
+        return crate::slab::write_part(req, slab);
     }
-    if let Some(p) = &req.png {
-        let (r, t) = (
-            raster.as_ref().expect("raster"),
-            tracer.as_ref().expect("tracer"),
-        );
-        let fig = crate::figures::map_figure(
-            &req.vehicle,
-            grid,
-            &req.groups,
-            r,
-            &t.curves,
-            req.color,
-            PNG_SIZE,
-        )?;
-        crate::output::write_atomic(p, &crate::render::render(&fig)?)?;
+    let mut out = Outputs::new(req)?;
+    let mut summary = map_grid(&req.vehicle, &req.grid, &req.groups, &req.options, |tile| {
+        out.push(tile)
+    })?;
+    out.finish(&mut summary)?;
+    Ok(summary)
+}
+
+/// Joins the part files of a split run into the files the single run writes.
+pub fn merge(parts: &[std::path::PathBuf]) -> Result<MapSummary> {
+    let (req, mut summary, readers) = crate::slab::open_parts(parts)?;
+    check_outputs(&req)?;
+    let mut out = Outputs::new(&req)?;
+    for r in readers {
+        r.tiles(&req, &mut summary, |tile| out.push(tile))?;
     }
+    out.finish(&mut summary)?;
     Ok(summary)
 }
 
