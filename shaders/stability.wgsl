@@ -20,6 +20,7 @@ const P_G: u32 = 2u;
 const P_KAPPA: u32 = 3u;
 const P_EPS2G: u32 = 4u;
 const P_ALPHA: u32 = 5u;
+const P_ETA: u32 = 6u;
 const P_NONE: u32 = 255u;
 const ABSENT: f32 = -3.0e38;
 const FAILED: f32 = 3.0e38;
@@ -43,6 +44,10 @@ struct Params {
     y_param: u32,
     nx: u32,
     ny: u32,
+    eta: f32,
+    pad0: f32,
+    pad1: f32,
+    pad2: f32,
 }
 
 struct Point {
@@ -55,6 +60,7 @@ struct Point {
     eps2g: f32,
     g: f32,
     kappa: f32,
+    eta: f32,
     v: f32,
 }
 
@@ -105,6 +111,7 @@ fn set_param(p: ptr<function, Point>, code: u32, value: f32) {
         case 3u: { (*p).kappa = value; }
         case 4u: { (*p).eps2g = value; }
         case 5u: { (*p).alpha = value; }
+        case 6u: { (*p).eta = value; }
         default: {}
     }
 }
@@ -114,7 +121,7 @@ struct Poly {
     n: u32,
 }
 
-// P(s) = c Z + K (Z + c b_y), ascending coefficients
+// P(s) = c Z + K(s) (Z + c b_y), K(s) = eps2 (1 + i g) + eta s, ascending coefficients
 fn coefficients(p: Point) -> Poly {
     let w = 1.0 / p.v;
     let z0 = p.mu * p.mu_lat * p.alpha;
@@ -129,6 +136,9 @@ fn coefficients(p: Point) -> Poly {
     var out: Poly;
     for (var k = 0u; k <= MAXD; k = k + 1u) {
         out.c[k] = vec2<f32>(r[k] + p.eps2 * q[k], kg * q[k]);
+        if (k > 0u) {
+            out.c[k].x = out.c[k].x + p.eta * q[k - 1u];
+        }
     }
     var n = MAXD;
     while (n > 0u && out.c[n].x == 0.0 && out.c[n].y == 0.0) {
@@ -386,7 +396,7 @@ fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 
     let real_poly = p.g == 0.0 || p.eps2 == 0.0;
     // f32 roots of a real polynomial come with |Im| of a few ulps of |s|
     let real_tol = 1e-4;
-    let k = vec2<f32>(p.eps2, p.eps2 * p.g);
+    let k0 = vec2<f32>(p.eps2, p.eps2 * p.g);
     let half = p.rho_b * 0.5;
     let none = 1000u;
     var best = array<u32, 2>(none, none);
@@ -437,6 +447,8 @@ fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 
         if (i == none) {
             continue;
         }
+        // K(s) = eps2 (1 + i g) + eta s at this root
+        let k = k0 + s[i] * p.eta;
         let ck = cmul(s[i], s[i]) * half + k;
         // |psi_b/psi_w| = |K| / |c + K| >= 1
         if (dot(k, k) >= dot(ck, ck)) {
@@ -477,7 +489,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let ix0 = (rem % runs_per_row) * RUN;
 
     var p = Point(params.alpha, params.rho_b0, params.j, params.mu, params.mu_lat,
-                  params.eps2, params.eps2g, params.g, params.kappa, params.v);
+                  params.eps2, params.eps2g, params.g, params.kappa, params.eta, params.v);
     if (slot == 1u) {
         p.rho_b = params.rho_b1;
     }

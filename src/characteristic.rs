@@ -14,12 +14,14 @@ pub type C64 = Complex<f64>;
 /// Highest degree the polynomial can have (kappa > 0).
 pub const MAX_DEGREE: usize = 6;
 
-/// P(s) = R(s) + K Q(s), coefficients in ascending powers of s.
+/// P(s) = R(s) + K(s) Q(s) with K(s) = k + eta s, coefficients in ascending powers
+/// of s. Q has degree 4 at most, so s Q keeps P within degree 6.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SplitPoly {
     pub r: [f64; MAX_DEGREE + 1],
     pub q: [f64; MAX_DEGREE + 1],
     pub k: C64,
+    pub eta: f64,
 }
 
 /// A polynomial with complex coefficients, ascending powers, `degree` <= 6.
@@ -33,6 +35,11 @@ impl Params {
     /// The complex suspension stiffness K = eps2 (1 + i g) (hysteretic damping).
     pub fn stiffness(&self) -> C64 {
         C64::new(self.eps2, self.eps2 * self.g)
+    }
+
+    /// The suspension's K(s) = eps2 (1 + i g) + eta s (hysteretic and viscous damping).
+    pub fn stiffness_at(&self, s: C64) -> C64 {
+        self.stiffness() + s * self.eta
     }
 
     /// The real polynomials R = c Z and Q = Z + c b_y of the rank-one form.
@@ -70,6 +77,7 @@ impl Params {
             r,
             q,
             k: self.stiffness(),
+            eta: self.eta,
         }
     }
 
@@ -88,8 +96,10 @@ impl Params {
         for i in 0..=4 {
             c[i] = C64::new(sp.r[i + 2] / half, 0.0);
         }
+        // K(s) b_y with K(s) = k + eta s
         c[1] += sp.k * (self.mu / self.v);
-        c[2] += sp.k * (self.kappa * self.j);
+        c[2] += sp.k * (self.kappa * self.j) + self.eta * (self.mu / self.v);
+        c[3] += C64::new(self.eta * self.kappa * self.j, 0.0);
         let mut degree = MAX_DEGREE;
         while degree > 0 && c[degree].re == 0.0 && c[degree].im == 0.0 {
             degree -= 1;
@@ -100,7 +110,7 @@ impl Params {
     /// The 3x3 dynamic matrix M(s) of MODEL.md §3 (rows: wheelset lateral,
     /// wheelset yaw, body; columns psi_w, psi_y, psi_b).
     pub fn matrix(&self, s: C64) -> [[C64; 3]; 3] {
-        let k = self.stiffness();
+        let k = self.stiffness_at(s);
         let w = 1.0 / self.v;
         let z0 = C64::new(0.0, 0.0);
         let a = s * s * self.kappa + s * (self.mu_lat * w) + self.eps2g;
@@ -123,7 +133,8 @@ impl Params {
     }
 
     /// Critical complex stiffness K*(v, nu) = -c Z / (c b_y + Z) at s = i nu: the
-    /// stiffness that puts a root exactly at s = i nu (the D-decomposition).
+    /// K(i nu) that puts a root exactly at s = i nu (the D-decomposition); with
+    /// viscous damping K(i nu) = eps2 (1 + i g) + i eta nu.
     pub fn critical_stiffness(&self, nu: f64) -> C64 {
         let sp = self.split_poly();
         let s = C64::new(0.0, nu);
@@ -134,7 +145,7 @@ impl Params {
     /// and 3, psi_w = b_y (c + K), psi_b = K b_y, so |psi_b/psi_w| = |K|/|c + K|.
     /// Returned as (|K|, |c + K|).
     pub fn body_wheelset_amplitudes(&self, s: C64) -> (f64, f64) {
-        let k = self.stiffness();
+        let k = self.stiffness_at(s);
         let c = s * s * (0.5 * self.rho_b);
         (k.norm(), (c + k).norm())
     }
@@ -145,6 +156,9 @@ impl SplitPoly {
         let mut c = [C64::new(0.0, 0.0); MAX_DEGREE + 1];
         for i in 0..=MAX_DEGREE {
             c[i] = self.k * self.q[i] + self.r[i];
+            if i > 0 {
+                c[i] += self.eta * self.q[i - 1];
+            }
         }
         let mut degree = MAX_DEGREE;
         while degree > 0 && c[degree].re == 0.0 && c[degree].im == 0.0 {

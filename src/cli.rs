@@ -109,7 +109,7 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Stiffness axis (x): eps2 or k2.
         #[arg(long, default_value = "eps2:0.01:100:1024:log", value_name = "AXIS")]
         stiffness: String,
-        /// Damping axis (y): g.
+        /// Damping axis (y): g (hysteretic loss factor), or eta or c2 (viscous damper).
         #[arg(long, default_value = "g:0:2:64", value_name = "AXIS")]
         damping: String,
         /// Speed axis, reduced along (0 is singular: the default starts at 1 ft/s).

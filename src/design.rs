@@ -181,13 +181,14 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         .iter()
         .map(|g| grid.base_params(v, *g))
         .collect::<Result<_>>()?;
+    let damping = req.damping.quantity.param();
     let cells: Vec<Result<Cell>> = (0..nx * ny)
         .into_par_iter()
         .map(|k| {
             let (ix, iy) = (k % nx, k / nx);
             let at: Vec<Params> = bases
                 .iter()
-                .map(|b| b.with(Param::Eps2, xs[ix]).with(Param::G, ys[iy]))
+                .map(|b| b.with(Param::Eps2, xs[ix]).with(damping, ys[iy]))
                 .collect();
             // narrow windows before the first unstable grid speed: the earliest wins
             for &(iw, s) in &windows[k] {
@@ -251,6 +252,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Optimum {
     pub eps2: f64,
+    /// The damping axis's model value: g, or eta for a viscous damper.
     pub g: f64,
     /// None: stable over the whole speed range there.
     pub speed_ft_s: Option<f64>,
@@ -269,7 +271,7 @@ fn objective(
     let hi = req.speed.quantity.to_model(req.speed.end, v, req.units)?;
     let at: Vec<Params> = bases
         .iter()
-        .map(|b| b.with(Param::Eps2, eps2).with(Param::G, g))
+        .map(|b| b.with(Param::Eps2, eps2).with(req.damping.quantity.param(), g))
         .collect();
     Ok(match lowest_onset(v, &at, &req.groups, lo, hi, 400)? {
         Some((vc, _, gov)) => (vc, gov, false),
@@ -351,8 +353,8 @@ pub fn margin(req: &DesignRequest, opt: &Optimum) -> Result<(f64, f64)> {
     };
     let mut worst = (f64::NEG_INFINITY, 0.0);
     for g in &req.groups {
-        let mut p = v.params(*g, lo);
-        (p.eps2, p.g, p.kappa) = (opt.eps2, opt.g, req.kappa);
+        let mut p = v.params(*g, lo).with(req.damping.quantity.param(), opt.g);
+        (p.eps2, p.kappa) = (opt.eps2, req.kappa);
         for i in 0..4000 {
             let x = lo * (hi / lo).powf(i as f64 / 3999.0);
             if let Some(m) = p.with(Param::Speed, x).modes()?.least_stable() {

@@ -209,6 +209,8 @@ pub fn axis_title(q: Quantity, units: Units, log: bool) -> String {
         Quantity::Kappa => "wheelset-inertia factor κ",
         Quantity::Epsg => "gravitational stiffness ε₂~",
         Quantity::Alpha => "conicity group α",
+        Quantity::Eta => "viscous damping η",
+        Quantity::C2 => "lateral damper per side c₂",
     };
     let unit = match q.unit(units) {
         "-" => "[-]".to_string(),
@@ -234,6 +236,7 @@ fn short_name(p: Param) -> &'static str {
         Param::Kappa => "κ",
         Param::Eps2g => "ε₂~",
         Param::Alpha => "α",
+        Param::Eta => "η",
     }
 }
 

@@ -31,6 +31,8 @@ struct GpuParams {
     y_param: u32,
     nx: u32,
     ny: u32,
+    eta: f32,
+    pad: [f32; 3],
 }
 
 impl From<&Setup<f32>> for GpuParams {
@@ -53,6 +55,8 @@ impl From<&Setup<f32>> for GpuParams {
             y_param: s.y_param,
             nx: s.nx,
             ny: s.ny,
+            eta: b.eta,
+            pad: [0.0; 3],
         }
     }
 }

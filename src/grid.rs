@@ -23,9 +23,13 @@ pub enum Quantity {
     Epsg,
     /// Conicity group alpha.
     Alpha,
+    /// Non-dimensional viscous damping eta = 2 c2 l/(m V0).
+    Eta,
+    /// Dimensional viscous damper per side c2, lbf s/ft or N s/m.
+    C2,
 }
 
-pub const QUANTITY_NAMES: &[&str] = &["speed", "eps2", "k2", "g", "kappa", "epsg", "alpha"];
+pub const QUANTITY_NAMES: &[&str] = &["speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2"];
 
 impl Quantity {
     pub fn parse(name: &str) -> Result<Quantity> {
@@ -37,6 +41,8 @@ impl Quantity {
             "kappa" => Quantity::Kappa,
             "epsg" => Quantity::Epsg,
             "alpha" => Quantity::Alpha,
+            "eta" => Quantity::Eta,
+            "c2" => Quantity::C2,
             _ => {
                 let nearest = QUANTITY_NAMES
                     .iter()
@@ -59,6 +65,8 @@ impl Quantity {
             Quantity::Kappa => "kappa",
             Quantity::Epsg => "epsg",
             Quantity::Alpha => "alpha",
+            Quantity::Eta => "eta",
+            Quantity::C2 => "c2",
         }
     }
 
@@ -71,6 +79,7 @@ impl Quantity {
             Quantity::Kappa => Param::Kappa,
             Quantity::Epsg => Param::Eps2g,
             Quantity::Alpha => Param::Alpha,
+            Quantity::Eta | Quantity::C2 => Param::Eta,
         }
     }
 
@@ -81,6 +90,8 @@ impl Quantity {
             (Quantity::Speed, Units::Si) => "m/s",
             (Quantity::K2, Units::Imperial) => "lbf/ft",
             (Quantity::K2, Units::Si) => "N/m",
+            (Quantity::C2, Units::Imperial) => "lbf s/ft",
+            (Quantity::C2, Units::Si) => "N s/m",
             _ => "-",
         }
     }
@@ -96,7 +107,13 @@ impl Quantity {
             Quantity::Speed if x <= 0.0 => {
                 Some("speed must be > 0 (the creep terms mu/v are singular at zero speed)")
             }
-            Quantity::Eps2 | Quantity::K2 | Quantity::G | Quantity::Kappa | Quantity::Epsg
+            Quantity::Eps2
+            | Quantity::K2
+            | Quantity::G
+            | Quantity::Kappa
+            | Quantity::Epsg
+            | Quantity::Eta
+            | Quantity::C2
                 if x < 0.0 =>
             {
                 Some("must be >= 0")
@@ -113,8 +130,8 @@ impl Quantity {
     pub fn from_model(self, x: f64, vehicle: &Vehicle, units: Units) -> f64 {
         match self {
             Quantity::Speed => x * vehicle.v0 / units.length(),
-            Quantity::K2 => {
-                // to_model is linear in k2: divide by the model value of one unit
+            Quantity::K2 | Quantity::C2 => {
+                // to_model is linear: divide by the model value of one unit
                 let one = self.to_model(1.0, vehicle, units).unwrap_or(f64::NAN);
                 x / one
             }
@@ -128,26 +145,41 @@ impl Quantity {
             Quantity::Speed => x * units.length() / vehicle.v0,
             Quantity::K2 => {
                 // eps2 = 2 k2 l^2 / (m V0^2), all in SI
-                let d = vehicle.dimensional.as_ref().ok_or_else(|| {
-                    Error::Request(format!(
-                        "axis k2 needs a vehicle given by [dimensional] parameters (the wheelset mass); \
-                         vehicle {} is non-dimensional: use eps2",
-                        vehicle.name
-                    ))
-                })?;
-                let m_kg = match d.units {
-                    Units::Imperial => d.m * SLUG,
-                    Units::Si => d.m,
-                };
+                let m_kg = wheelset_mass_kg(vehicle, "k2")?;
                 let k2_si = match units {
                     Units::Imperial => x * crate::model::LBF / crate::model::FT,
                     Units::Si => x,
                 };
                 2.0 * k2_si * vehicle.l * vehicle.l / (m_kg * vehicle.v0 * vehicle.v0)
             }
+            Quantity::C2 => {
+                // eta = 2 c2 l / (m V0), all in SI
+                let m_kg = wheelset_mass_kg(vehicle, "c2")?;
+                let c2_si = match units {
+                    Units::Imperial => x * crate::model::LBF / crate::model::FT,
+                    Units::Si => x,
+                };
+                2.0 * c2_si * vehicle.l / (m_kg * vehicle.v0)
+            }
             _ => x,
         })
     }
+}
+
+/// The wheelset mass in kg, which k2 and c2 need to become eps2 and eta.
+fn wheelset_mass_kg(vehicle: &Vehicle, what: &str) -> Result<f64> {
+    let d = vehicle.dimensional.as_ref().ok_or_else(|| {
+        Error::Request(format!(
+            "axis {what} needs a vehicle given by [dimensional] parameters (the wheelset mass); \
+             vehicle {} is non-dimensional: use {}",
+            vehicle.name,
+            if what == "k2" { "eps2" } else { "eta" }
+        ))
+    })?;
+    Ok(match d.units {
+        Units::Imperial => d.m * SLUG,
+        Units::Si => d.m,
+    })
 }
 
 /// One grid axis in the user's units.

@@ -286,18 +286,20 @@ fn run(command: Command) -> Result<()> {
             );
             match opt.speed_ft_s {
                 Some(s) => println!(
-                    "optimum in the bounds: {} = {:.6}, g = {:.4}: lowest critical speed {:.2} ft/s, limited by {}",
+                    "optimum in the bounds: {} = {:.6}, {} = {:.4}: lowest critical speed {:.2} ft/s, limited by {}",
                     req.stiffness.quantity.name(),
                     req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
-                    opt.g,
+                    req.damping.quantity.name(),
+                    req.damping.quantity.from_model(opt.g, &req.vehicle, req.units),
                     s,
                     opt.governing.name()
                 ),
                 None => println!(
-                    "optimum in the bounds: {} = {:.6}, g = {:.4} is stable over the whole speed range",
+                    "optimum in the bounds: {} = {:.6}, {} = {:.4} is stable over the whole speed range",
                     req.stiffness.quantity.name(),
                     req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
-                    opt.g
+                    req.damping.quantity.name(),
+                    req.damping.quantity.from_model(opt.g, &req.vehicle, req.units)
                 ),
             }
             let (g, at) = huntmap::design::margin(&req, &opt)?;

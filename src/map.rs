@@ -169,6 +169,7 @@ fn to_point<T: Real>(p: &Params) -> Point<T> {
         eps2g: T::from_f64(p.eps2g),
         g: T::from_f64(p.g),
         kappa: T::from_f64(p.kappa),
+        eta: T::from_f64(p.eta),
         v: T::from_f64(p.v),
     }
 }

@@ -73,6 +73,8 @@ pub struct Dimensional {
     pub delta0: f64,
     /// Reference speed V0.
     pub v0: f64,
+    /// Viscous lateral damper per side c2, in parallel with k2 (0: none).
+    pub c2: f64,
 }
 
 impl Dimensional {
@@ -98,6 +100,8 @@ impl Dimensional {
             r_rail: self.r_rail * l,
             delta0: self.delta0,
             v0: self.v0 * l,
+            // force per speed: force / (length / time)
+            c2: self.c2 * f / l,
         }
     }
 
@@ -125,6 +129,7 @@ impl Dimensional {
             mu_lat: 2.0 * self.f_lat * self.l / mv2,
             eps2: 2.0 * self.k2 * self.l * self.l / mv2,
             eps2g: self.w * self.epsilon() * self.l / mv2,
+            eta: 2.0 * self.c2 * self.l / (self.m * self.v0),
         }
     }
 }
@@ -150,6 +155,8 @@ pub struct NonDim {
     pub eps2: f64,
     /// Gravitational stiffness eps2~ = W eps l/(m V0^2).
     pub eps2g: f64,
+    /// Viscous suspension damping eta = 2 c2 l/(m V0): K(s) = eps2 + eta s.
+    pub eta: f64,
 }
 
 /// The two independent three-degree-of-freedom groups (MODEL.md §1).
@@ -210,6 +217,7 @@ impl Vehicle {
             eps2g: self.nd.eps2g,
             g: self.g,
             kappa: self.kappa,
+            eta: self.nd.eta,
             v,
         }
     }
@@ -279,6 +287,7 @@ pub fn check_groups(context: &str, nd: &NonDim, g: f64, kappa: f64) -> Result<()
         ("alpha", nd.alpha),
         ("eps2", nd.eps2),
         ("eps2g", nd.eps2g),
+        ("eta", nd.eta),
         ("g", g),
         ("kappa", kappa),
     ] {
@@ -308,6 +317,8 @@ pub struct Params {
     pub eps2g: f64,
     pub g: f64,
     pub kappa: f64,
+    /// Viscous suspension damping group: K(s) = eps2 (1 + i g) + eta s.
+    pub eta: f64,
     /// Non-dimensional speed V/V0.
     pub v: f64,
 }
@@ -323,6 +334,8 @@ pub enum Param {
     Kappa = 3,
     Eps2g = 4,
     Alpha = 5,
+    /// Viscous damping group eta.
+    Eta = 6,
 }
 
 impl Param {
@@ -334,6 +347,7 @@ impl Param {
             Param::Kappa => "kappa",
             Param::Eps2g => "epsg",
             Param::Alpha => "alpha",
+            Param::Eta => "eta",
         }
     }
 
@@ -345,9 +359,10 @@ impl Param {
             "kappa" => Param::Kappa,
             "epsg" | "eps2g" => Param::Eps2g,
             "alpha" => Param::Alpha,
+            "eta" => Param::Eta,
             _ => {
                 return Err(Error::Request(format!(
-                    "unknown parameter `{name}`: expected one of speed, eps2, g, kappa, epsg, alpha"
+                    "unknown parameter `{name}`: expected one of speed, eps2, g, kappa, epsg, alpha, eta"
                 )))
             }
         })
@@ -363,6 +378,7 @@ impl Params {
             Param::Kappa => self.kappa,
             Param::Eps2g => self.eps2g,
             Param::Alpha => self.alpha,
+            Param::Eta => self.eta,
         }
     }
 
@@ -374,6 +390,7 @@ impl Params {
             Param::Kappa => self.kappa = value,
             Param::Eps2g => self.eps2g = value,
             Param::Alpha => self.alpha = value,
+            Param::Eta => self.eta = value,
         }
         self
     }
@@ -393,6 +410,7 @@ impl Params {
             ("eps2g", self.eps2g),
             ("g", self.g),
             ("kappa", self.kappa),
+            ("eta", self.eta),
             ("speed", self.v),
         ];
         for (name, x) in fields {
@@ -426,6 +444,7 @@ impl Params {
             ("eps2g", self.eps2g),
             ("g", self.g),
             ("kappa", self.kappa),
+            ("eta", self.eta),
         ] {
             if x < 0.0 {
                 return Err(Error::invalid(ctx, name, x, "must be >= 0"));

@@ -66,11 +66,11 @@ fn vehicle_json(v: &Vehicle) -> Value {
     let d = v.dimensional.as_ref().map(|d| {
         json!({"units": d.units.name(), "m": d.m, "m_body": d.m_body, "C": d.c, "C_body": d.c_body, "k2": d.k2,
                "h": d.h, "l": d.l, "r0": d.r0, "f": d.f, "f_lat": d.f_lat, "W": d.w, "R": d.r_wheel,
-               "R_rail": d.r_rail, "delta0": d.delta0, "V0": d.v0})
+               "R_rail": d.r_rail, "delta0": d.delta0, "V0": d.v0, "c2": d.c2})
     });
     json!({"name": v.name, "v0": v.v0, "l": v.l, "g": v.g, "kappa": v.kappa,
            "nd": {"alpha": n.alpha, "rho": n.rho, "sigma": n.sigma, "h": n.h, "j": n.j, "mu": n.mu,
-                  "mu_lat": n.mu_lat, "eps2": n.eps2, "eps2g": n.eps2g},
+                  "mu_lat": n.mu_lat, "eps2": n.eps2, "eps2g": n.eps2g, "eta": n.eta},
            "dimensional": d})
 }
 
@@ -126,6 +126,7 @@ fn vehicle_from(v: &Value, path: &Path) -> Result<Vehicle> {
         mu_lat: num(n, "mu_lat", path)?,
         eps2: num(n, "eps2", path)?,
         eps2g: num(n, "eps2g", path)?,
+        eta: num(n, "eta", path)?,
     };
     let d = &v["dimensional"];
     let dimensional = if d.is_null() {
@@ -148,6 +149,7 @@ fn vehicle_from(v: &Value, path: &Path) -> Result<Vehicle> {
             r_rail: num(d, "R_rail", path)?,
             delta0: num(d, "delta0", path)?,
             v0: num(d, "V0", path)?,
+            c2: num(d, "c2", path)?,
         })
     };
     Ok(Vehicle {

@@ -19,6 +19,7 @@ const TOP_FIELDS: &[&str] = &[
     "name",
     "description",
     "units",
+    "damping",
     "g",
     "kappa",
     "dimensional",
@@ -46,6 +47,7 @@ const DIM_FIELDS: &[(&str, &str, &str)] = &[
     ("R_rail", "rail head radius of curvature R'", "length"),
     ("delta0", "contact-plane slope", "-"),
     ("V0", "reference speed", "length/s"),
+    ("c2", "viscous lateral damper per side (optional)", "force s/length"),
 ];
 
 const NONDIM_FIELDS: &[(&str, &str, &str)] = &[
@@ -58,6 +60,7 @@ const NONDIM_FIELDS: &[(&str, &str, &str)] = &[
     ("mu_lat", "lateral creep group 2 f' l/(m V0^2)", "-"),
     ("eps2", "suspension stiffness 2 k2 l^2/(m V0^2)", "-"),
     ("eps2g", "gravitational stiffness W eps l/(m V0^2)", "-"),
+    ("eta", "viscous damping group 2 c2 l/(m V0) (optional)", "-"),
     ("V0", "reference speed", "length/s"),
     ("l", "half the contact-point spacing", "length"),
 ];
@@ -174,6 +177,30 @@ pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
             (nd, v0 * len, l * len, None)
         }
     };
+    match table.get("damping") {
+        None => {}
+        Some(Value::String(d)) if d == "hysteretic" || d == "viscous" => {}
+        Some(v) => {
+            return Err(Error::invalid(
+                context,
+                "damping",
+                v,
+                "must be \"hysteretic\" (loss factor g) or \"viscous\" (damper c2 or eta)",
+            ))
+        }
+    }
+    let viscous = table.get("damping").and_then(|v| v.as_str()) == Some("viscous");
+    if viscous && g != 0.0 {
+        return Err(Error::invalid(context, "g", g, "must be 0 with damping = \"viscous\" (the damper is c2 or eta)"));
+    }
+    if !viscous && nd.eta != 0.0 {
+        return Err(Error::invalid(
+            context,
+            "damping",
+            "\"hysteretic\"",
+            "must be \"viscous\" where a damper c2 or eta is given",
+        ));
+    }
     crate::model::check_groups(context, &nd, g, kappa)?;
     Ok(Vehicle {
         name,
@@ -284,6 +311,19 @@ fn number(context: &str, field: &str, v: &Value) -> Result<f64> {
     Ok(x)
 }
 
+/// Puts the table name in front of the field an error names.
+fn prefix_field(e: Error, prefix: &str) -> Error {
+    match e {
+        Error::Invalid { context, field, value, rule } => Error::Invalid {
+            context,
+            field: format!("{prefix}{field}"),
+            value,
+            rule,
+        },
+        other => other,
+    }
+}
+
 fn optional_number(context: &str, t: &Table, key: &str, default: f64) -> Result<f64> {
     t.get(key)
         .map(|v| number(context, key, v))
@@ -353,6 +393,7 @@ fn parse_dimensional(context: &str, t: &Table, units: Units) -> Result<Dimension
         r_rail: get("R_rail")?,
         delta0: get("delta0")?,
         v0: get("V0")?,
+        c2: optional_number(context, t, "c2", 0.0).map_err(|e| prefix_field(e, pre))?,
     };
     for (key, x) in [
         ("m", d.m),
@@ -372,6 +413,7 @@ fn parse_dimensional(context: &str, t: &Table, units: Units) -> Result<Dimension
         check(context, &format!("{pre}{key}"), x, x > 0.0, "must be > 0")?;
     }
     check(context, "dimensional.k2", d.k2, d.k2 >= 0.0, "must be >= 0")?;
+    check(context, "dimensional.c2", d.c2, d.c2 >= 0.0, "must be >= 0")?;
     check(
         context,
         "dimensional.R",
@@ -398,6 +440,7 @@ fn parse_nondimensional(context: &str, t: &Table, units: Units) -> Result<(NonDi
         mu_lat: get("mu_lat")?,
         eps2: get("eps2")?,
         eps2g: get("eps2g")?,
+        eta: optional_number(context, t, "eta", 0.0).map_err(|e| prefix_field(e, pre))?,
     };
     let v0 = get("V0")?;
     let l = get("l")?;
@@ -413,7 +456,7 @@ fn parse_nondimensional(context: &str, t: &Table, units: Units) -> Result<(NonDi
     ] {
         check(context, &format!("{pre}{key}"), x, x > 0.0, "must be > 0")?;
     }
-    for (key, x) in [("eps2", nd.eps2), ("eps2g", nd.eps2g)] {
+    for (key, x) in [("eps2", nd.eps2), ("eps2g", nd.eps2g), ("eta", nd.eta)] {
         check(context, &format!("{pre}{key}"), x, x >= 0.0, "must be >= 0")?;
     }
     Ok((nd, v0, l))

@@ -20,6 +20,7 @@ pub const P_G: u32 = 2;
 pub const P_KAPPA: u32 = 3;
 pub const P_EPS2G: u32 = 4;
 pub const P_ALPHA: u32 = 5;
+pub const P_ETA: u32 = 6;
 /// "This axis is absent" (a one-axis grid has no y).
 pub const P_NONE: u32 = 255;
 /// Values per output point: largest growth rate, its frequency, body growth rate,
@@ -48,6 +49,7 @@ pub struct Point<T> {
     pub eps2g: T,
     pub g: T,
     pub kappa: T,
+    pub eta: T,
     pub v: T,
 }
 
@@ -74,12 +76,14 @@ impl<T: Real> Point<T> {
             P_KAPPA => self.kappa = value,
             P_EPS2G => self.eps2g = value,
             P_ALPHA => self.alpha = value,
+            P_ETA => self.eta = value,
             _ => {}
         }
     }
 }
 
-/// Coefficients of P(s) = c Z + K (Z + c b_y) (MODEL.md §3), ascending, and degree.
+/// Coefficients of P(s) = c Z + K(s) (Z + c b_y) (MODEL.md §3) with
+/// K(s) = eps2 (1 + i g) + eta s, ascending, and degree.
 pub fn coefficients<T: Real>(p: &Point<T>) -> ([Cx<T>; MAXD + 1], usize) {
     let w = T::ONE / p.v;
     let z0 = p.mu * p.mu_lat * p.alpha;
@@ -110,6 +114,9 @@ pub fn coefficients<T: Real>(p: &Point<T>) -> ([Cx<T>; MAXD + 1], usize) {
     let mut c = [Cx::zero(); MAXD + 1];
     for k in 0..=MAXD {
         c[k] = Cx::new(r[k] + p.eps2 * q[k], kg * q[k]);
+        if k > 0 {
+            c[k].re += p.eta * q[k - 1];
+        }
     }
     let mut n = MAXD;
     while n > 0 && c[n].re == T::ZERO && c[n].im == T::ZERO {
@@ -388,7 +395,7 @@ pub fn classify<T: Real>(
     } else {
         T::from_f64(1e-9)
     };
-    let k = Cx::new(p.eps2, p.eps2 * p.g);
+    let k0 = Cx::new(p.eps2, p.eps2 * p.g);
     let half = p.rho_b * T::from_f64(0.5);
     let mut best = [usize::MAX; 2];
     let mut best_o = [T::ONE; 2];
@@ -438,6 +445,8 @@ pub fn classify<T: Real>(
         if i == usize::MAX {
             continue;
         }
+        // K(s) = eps2 (1 + i g) + eta s at this root
+        let k = k0.add(s[i].scale(p.eta));
         let ck = s[i].mul(s[i]).scale(half).add(k);
         // |psi_b/psi_w| = |K| / |c + K| >= 1  <=>  |K|^2 >= |c + K|^2
         if k.norm_sq() >= ck.norm_sq() {
