@@ -130,9 +130,14 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
             "--stiffness must be an eps2 or k2 axis".into(),
         ));
     }
-    if req.damping.quantity != Quantity::G || req.speed.quantity != Quantity::Speed {
+    if !matches!(
+        req.damping.quantity,
+        Quantity::G | Quantity::Eta | Quantity::C2
+    ) || req.speed.quantity != Quantity::Speed
+    {
         return Err(Error::Request(
-            "--damping must be a g axis and --speed a speed axis".into(),
+            "--damping must be a g (hysteretic), eta or c2 (viscous) axis and --speed a speed axis"
+                .into(),
         ));
     }
     let grid = Grid::new(
@@ -271,7 +276,10 @@ fn objective(
     let hi = req.speed.quantity.to_model(req.speed.end, v, req.units)?;
     let at: Vec<Params> = bases
         .iter()
-        .map(|b| b.with(Param::Eps2, eps2).with(req.damping.quantity.param(), g))
+        .map(|b| {
+            b.with(Param::Eps2, eps2)
+                .with(req.damping.quantity.param(), g)
+        })
         .collect();
     Ok(match lowest_onset(v, &at, &req.groups, lo, hi, 400)? {
         Some((vc, _, gov)) => (vc, gov, false),

@@ -29,7 +29,9 @@ pub enum Quantity {
     C2,
 }
 
-pub const QUANTITY_NAMES: &[&str] = &["speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2"];
+pub const QUANTITY_NAMES: &[&str] = &[
+    "speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2",
+];
 
 impl Quantity {
     pub fn parse(name: &str) -> Result<Quantity> {

@@ -47,7 +47,11 @@ const DIM_FIELDS: &[(&str, &str, &str)] = &[
     ("R_rail", "rail head radius of curvature R'", "length"),
     ("delta0", "contact-plane slope", "-"),
     ("V0", "reference speed", "length/s"),
-    ("c2", "viscous lateral damper per side (optional)", "force s/length"),
+    (
+        "c2",
+        "viscous lateral damper per side (optional)",
+        "force s/length",
+    ),
 ];
 
 const NONDIM_FIELDS: &[(&str, &str, &str)] = &[
@@ -191,7 +195,12 @@ pub fn parse(text: &str, context: &str) -> Result<Vehicle> {
     }
     let viscous = table.get("damping").and_then(|v| v.as_str()) == Some("viscous");
     if viscous && g != 0.0 {
-        return Err(Error::invalid(context, "g", g, "must be 0 with damping = \"viscous\" (the damper is c2 or eta)"));
+        return Err(Error::invalid(
+            context,
+            "g",
+            g,
+            "must be 0 with damping = \"viscous\" (the damper is c2 or eta)",
+        ));
     }
     if !viscous && nd.eta != 0.0 {
         return Err(Error::invalid(
@@ -314,7 +323,12 @@ fn number(context: &str, field: &str, v: &Value) -> Result<f64> {
 /// Puts the table name in front of the field an error names.
 fn prefix_field(e: Error, prefix: &str) -> Error {
     match e {
-        Error::Invalid { context, field, value, rule } => Error::Invalid {
+        Error::Invalid {
+            context,
+            field,
+            value,
+            rule,
+        } => Error::Invalid {
             context,
             field: format!("{prefix}{field}"),
             value,

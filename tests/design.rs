@@ -168,3 +168,50 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
     assert_eq!((img.width(), img.height()), (1600, 1200));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_viscous_design_chart_has_the_damper_as_its_axis() {
+    let mut req = request(250.0);
+    req.damping = Axis {
+        quantity: Quantity::Eta,
+        start: 0.0,
+        end: 2.0,
+        count: 10,
+        log: false,
+    };
+    let d = design(&req).unwrap();
+    assert_eq!(d.grid.axes[1].quantity, Quantity::Eta);
+    let v = builtin();
+    let xs = d.grid.model_values(0, &v).unwrap();
+    let ys = d.grid.model_values(1, &v).unwrap();
+    // spot checks against a direct sweep with the damper set
+    for k in (0..d.cells.len()).step_by(37) {
+        let (ix, iy) = (k % d.nx, k / d.nx);
+        let mut best: Option<f64> = None;
+        for group in [Group::Lateral, Group::Yaw] {
+            let mut p = v.params(group, 1.0);
+            (p.eps2, p.g, p.kappa, p.eta) = (xs[ix], 0.0, 1.0, ys[iy]);
+            let sweep = Sweep::new(
+                Param::Speed,
+                v.v_from_ft_s(1.0),
+                v.v_from_ft_s(250.0),
+                3000,
+                false,
+            )
+            .unwrap();
+            if let Some(c) = critical_values(&p, &sweep, ModeSel::LeastStable)
+                .unwrap()
+                .into_iter()
+                .find(|c| c.onset)
+            {
+                let s = v.speed_ft_s(c.value);
+                best = Some(best.map_or(s, |b: f64| b.min(s)));
+            }
+        }
+        match (d.cells[k].speed_ft_s, best) {
+            (Some(a), Some(b)) => assert!(((a - b) / b).abs() < 1e-8, "({ix},{iy}) {a} vs {b}"),
+            (None, None) => {}
+            other => panic!("({ix},{iy}) {other:?}"),
+        }
+    }
+}
