@@ -330,6 +330,15 @@ fn vieta_ok(d: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>) -> bo
     return cnorm1(sum - want_sum) <= tol * size && cnorm1(prod - want_prod) <= tol * cnorm1(want_prod);
 }
 
+// imaginary parts below eps^2 |z| set to zero (no subnormal warm starts)
+fn snap_real(z: ptr<function, array<vec2<f32>, 6>>, m: u32) {
+    for (var i = 0u; i < m; i = i + 1u) {
+        if (abs((*z)[i].y) <= EPS * EPS * abs((*z)[i].x)) {
+            (*z)[i].y = 0.0;
+        }
+    }
+}
+
 struct PointRoots {
     m: u32,
     zeros: u32,
@@ -358,11 +367,13 @@ fn point_roots(c: Poly, z: ptr<function, array<vec2<f32>, 6>>, warm_m: u32) -> P
         var trial = *z;
         if (newton(&d, &trial) && vieta_ok(&d, &trial)) {
             *z = trial;
+            snap_real(z, m);
             return PointRoots(m, zeros, true);
         }
     }
     newton_polygon_start(&d, z);
     let ok = aberth(&d, z, COLD_ITER) && vieta_ok(&d, z);
+    snap_real(z, m);
     return PointRoots(m, zeros, ok);
 }
 

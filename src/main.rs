@@ -10,6 +10,13 @@ mod cli;
 use cli::{Cli, Command};
 
 fn main() -> ExitCode {
+    // a closed pipe (huntmap ... | head) ends the process quietly, as it does
+    // for other command-line tools, instead of a panic in println!
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     huntmap::output::install_interrupt_handler();
     match run(cli.command) {

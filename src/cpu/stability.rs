@@ -336,12 +336,26 @@ pub fn point_roots<T: Real>(
         let mut trial = *z;
         if newton(&d, m, &mut trial) && vieta_ok(&d, m, &trial) {
             *z = trial;
+            snap_real(z, m);
             return (m, zeros, true, true);
         }
     }
     newton_polygon_start(&d, m, z);
     let ok = aberth(&d, m, z, COLD_ITER) && vieta_ok(&d, m, z);
+    snap_real(z, m);
     (m, zeros, ok, false)
+}
+
+/// Sets imaginary parts below eps^2 |Re z| to zero: a real root's imaginary part
+/// would otherwise decay into subnormal numbers, which the warm starts carry on
+/// and which are many times slower to compute with.
+fn snap_real<T: Real>(z: &mut [Cx<T>; MAXD], m: usize) {
+    let tiny = T::EPSILON * T::EPSILON;
+    for zi in z.iter_mut().take(m) {
+        if zi.im.abs() <= tiny * zi.re.abs() {
+            zi.im = T::ZERO;
+        }
+    }
 }
 
 /// (Re s)^2 / |s|^2: the squared |Re s|/|s|, 0 on the imaginary axis, 1 on the
