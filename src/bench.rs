@@ -173,3 +173,48 @@ pub fn boundary_time(
     })?;
     Ok((seconds, b.stats))
 }
+
+/// End-to-end time of the default design chart (1024 x 64 x 512 stiffness x damping
+/// x speed, both groups, kappa = 1, CPU): map, reduce, refine, optimum, render (to
+/// memory). Returns (seconds, lowest critical speed at the optimum, ft/s).
+pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
+    use crate::design::{chart, design, optimum, DesignRequest};
+    let start = Instant::now();
+    let req = DesignRequest {
+        vehicle: vehicle.clone(),
+        stiffness: Axis {
+            quantity: Quantity::Eps2,
+            start: 0.01,
+            end: 100.0,
+            count: 1024,
+            log: true,
+        },
+        damping: Axis {
+            quantity: Quantity::G,
+            start: 0.0,
+            end: 2.0,
+            count: 64,
+            log: false,
+        },
+        speed: Axis {
+            quantity: Quantity::Speed,
+            start: 1.0,
+            end: 250.0,
+            count: 512,
+            log: false,
+        },
+        kappa: 1.0,
+        groups: vec![Group::Lateral, Group::Yaw],
+        units: Units::Imperial,
+        options: MapOptions {
+            backend: Backend::Cpu,
+            quiet: true,
+            ..MapOptions::default()
+        },
+    };
+    let d = design(&req)?;
+    let o = optimum(&req, &d)?;
+    let png = crate::render::render(&chart(&req, &d, &o)?)?;
+    std::hint::black_box(png);
+    Ok((start.elapsed().as_secs_f64(), o.speed_ft_s))
+}

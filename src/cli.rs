@@ -172,6 +172,9 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Grid points along each axis of the mapping benchmark.
         #[arg(long, default_value_t = 2048, value_name = "N")]
         size: usize,
+        /// Also time the default design chart end to end (about 20 s).
+        #[arg(long)]
+        design: bool,
         /// Grid points along each axis of the boundary benchmark.
         #[arg(long, default_value_t = 4096, value_name = "N")]
         boundary_size: usize,

@@ -392,6 +392,7 @@ fn run(command: Command) -> Result<()> {
             size,
             roots_size,
             boundary_size,
+            design,
         } => {
             for (flag, n) in [
                 ("--size", size),
@@ -436,6 +437,13 @@ fn run(command: Command) -> Result<()> {
                 "boundaries: Fig. 6 plane (speed x eps2, g = 0.5, kappa = 0, lateral) at {boundary_size} x {boundary_size}: trace and refine {:.3} s, grid evaluation excluded ({} vertices: {} Newton, {} bisection, {} dropped)",
                 secs, st.vertices, st.newton, st.fallback, st.dropped
             );
+            if design {
+                let (secs, best) = huntmap::bench::design_time(&v)?;
+                println!(
+                    "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, optimum and render in {secs:.1} s (optimum {} ft/s)",
+                    best.map_or("stable".to_string(), |s| format!("{s:.2}"))
+                );
+            }
             let grid = RootsGrid {
                 n_speed: roots_size,
                 n_eps2: roots_size,
