@@ -89,9 +89,8 @@ pub fn roots_throughput(vehicle: &Vehicle, grid: &RootsGrid, threads: usize) -> 
     })
 }
 
-/// The stated grid of the mapping benchmark: speed 5-250 ft/s x eps2 0.01-100 (log),
-/// lateral group, kappa = 1, g = 0.5.
-pub fn map_bench_grid(size: usize) -> Result<Grid> {
+/// Speed 5-250 ft/s x eps2 0.01-100 (log), `size` points each, with `g` and `kappa`.
+fn speed_eps2_grid(size: usize, g: f64, kappa: f64) -> Result<Grid> {
     Grid::new(
         vec![
             Axis {
@@ -109,9 +108,15 @@ pub fn map_bench_grid(size: usize) -> Result<Grid> {
                 log: true,
             },
         ],
-        vec![(Quantity::G, 0.5), (Quantity::Kappa, 1.0)],
+        vec![(Quantity::G, g), (Quantity::Kappa, kappa)],
         Units::Imperial,
     )
+}
+
+/// The stated grid of the mapping benchmark: speed 5-250 ft/s x eps2 0.01-100 (log),
+/// lateral group, kappa = 1, g = 0.5.
+pub fn map_bench_grid(size: usize) -> Result<Grid> {
+    speed_eps2_grid(size, 0.5, 1.0)
 }
 
 /// One mapping run of the benchmark grid on one backend, outputs discarded.
@@ -138,26 +143,7 @@ pub fn boundary_time(
     vehicle: &Vehicle,
     size: usize,
 ) -> Result<(f64, crate::boundary::BoundaryStats)> {
-    let grid = Grid::new(
-        vec![
-            Axis {
-                quantity: Quantity::Speed,
-                start: 5.0,
-                end: 250.0,
-                count: size,
-                log: false,
-            },
-            Axis {
-                quantity: Quantity::Eps2,
-                start: 0.01,
-                end: 100.0,
-                count: size,
-                log: true,
-            },
-        ],
-        vec![(Quantity::G, 0.5), (Quantity::Kappa, 0.0)],
-        Units::Imperial,
-    )?;
+    let grid = speed_eps2_grid(size, 0.5, 0.0)?;
     let mut b = crate::boundary::Boundaries::new(vehicle, &grid, &[Group::Lateral])?;
     let opts = MapOptions {
         backend: Backend::Cpu,

@@ -620,12 +620,7 @@ pub fn write_outputs(
             "unrefined_cells": d.unrefined,
             "optimum": {"eps2": opt.eps2, "g": opt.g, "lowest_critical_speed_ft_s": opt.speed_ft_s, "governing": opt.governing.name()},
         });
-        write_atomic(
-            &sidecar_path(f),
-            serde_json::to_string_pretty(&json)
-                .expect("json")
-                .as_bytes(),
-        )?;
+        crate::output::write_json(&sidecar_path(f), &json)?;
     }
     if let Some(c) = csv {
         write_atomic(c, to_csv(req, d)?.as_bytes())?;

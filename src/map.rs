@@ -561,12 +561,7 @@ impl<'a> Outputs<'a> {
         if let (Some(w), Some(f)) = (self.writer, &req.field) {
             w.finish()?;
             let json = sidecar(req, summary);
-            write_atomic(
-                &sidecar_path(f),
-                serde_json::to_string_pretty(&json)
-                    .expect("json")
-                    .as_bytes(),
-            )?;
+            crate::output::write_json(&sidecar_path(f), &json)?;
         }
         if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {
             let fig = crate::figures::map_figure(

@@ -197,6 +197,16 @@ impl Drop for AtomicFile {
     }
 }
 
+/// Writes a JSON value, pretty-printed, to `path` atomically.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    write_atomic(
+        path,
+        serde_json::to_string_pretty(value)
+            .expect("a JSON value serialises")
+            .as_bytes(),
+    )
+}
+
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut f = AtomicFile::create(path)?;
