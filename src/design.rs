@@ -65,7 +65,6 @@ pub struct Cell {
 /// The lowest onset of instability over `groups` for speeds in [lo, hi] (non-
 /// dimensional), exact: (v, nu, group, label).
 pub fn lowest_onset(
-    vehicle: &Vehicle,
     base: &[Params],
     groups: &[Group],
     lo: f64,
@@ -92,7 +91,6 @@ pub fn lowest_onset(
             }
         }
     }
-    let _ = vehicle;
     Ok(best)
 }
 
@@ -146,7 +144,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         req.units,
     )?;
     let v = &req.vehicle;
-    let (nx, ny, nz) = (grid.nx(), grid.ny(), grid.nz());
+    let (nx, ny) = (grid.nx(), grid.ny());
     let speeds = grid.model_values(2, v)?;
     // per column: the first unstable speed index, and the negative local maxima of
     // each group's growth rate before it (a narrow window of instability between
@@ -199,7 +197,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
             for &(iw, s) in &windows[k] {
                 let (lo, hi) = (speeds[iw - 1], speeds[iw + 1]);
                 if let Some((vc, nu, gov)) =
-                    lowest_onset(v, &at[s..s + 1], &req.groups[s..s + 1], lo, hi, 3)?
+                    lowest_onset(&at[s..s + 1], &req.groups[s..s + 1], lo, hi, 3)?
                 {
                     return Ok(Cell {
                         speed_ft_s: Some(v.speed_ft_s(vc)),
@@ -223,7 +221,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
             } else {
                 (speeds[iz - 1], speeds[iz], 2)
             };
-            match lowest_onset(v, &at, &req.groups, lo, hi, samples)? {
+            match lowest_onset(&at, &req.groups, lo, hi, samples)? {
                 Some((vc, nu, gov)) => Ok(Cell {
                     speed_ft_s: Some(v.speed_ft_s(vc)),
                     frequency_hz: v.hz(nu),
@@ -241,7 +239,6 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         .collect();
     let cells: Vec<Cell> = cells.into_iter().collect::<Result<_>>()?;
     let unrefined = cells.iter().filter(|c| !c.refined).count();
-    let _ = nz;
     Ok(Design {
         grid,
         cells,
@@ -281,7 +278,7 @@ fn objective(
                 .with(req.damping.quantity.param(), g)
         })
         .collect();
-    Ok(match lowest_onset(v, &at, &req.groups, lo, hi, 400)? {
+    Ok(match lowest_onset(&at, &req.groups, lo, hi, 400)? {
         Some((vc, _, gov)) => (vc, gov, false),
         None => (hi, Governing::None, true),
     })
@@ -404,7 +401,6 @@ pub fn paper_routes(v: &Vehicle) -> String {
 
 /// CSV of the reduced field.
 pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
-    let v = &req.vehicle;
     let (sq, dq) = (req.stiffness.quantity, req.damping.quantity);
     let mut o = format!(
         "{},{},lowest_critical_speed_{},frequency_hz,governing,stable_over_range,refined\n",
@@ -434,7 +430,6 @@ pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
             c.refined
         );
     }
-    let _ = v;
     Ok(o)
 }
 
@@ -561,7 +556,6 @@ pub fn chart(req: &DesignRequest, d: &Design, opt: &Optimum) -> Result<Figure> {
             Swatch::Line(LineStyle::solid(palette::BLACK, 1)),
         ),
     ];
-    let _ = v;
     Ok(Figure {
         title: format!(
             "Design chart: lowest critical speed over {}-{} {}; vehicle {}, {}, κ = {}",

@@ -218,10 +218,9 @@ fn run(command: Command) -> Result<()> {
             let v = vehicle::builtin();
             let opts = MapOptions {
                 backend,
-                quiet: true,
+                quiet,
                 ..MapOptions::default()
             };
-            let _ = quiet;
             for f in figures::all_figures(&v, &opts)? {
                 huntmap::output::check_interrupt()?;
                 let png = out.join(format!("{}.png", f.stem));
