@@ -8,8 +8,9 @@ use clap::{Parser, Subcommand};
     version,
     about = "Linear lateral stability (hunting) of railway vehicles after Wickens (1965)",
     long_about = "Linear lateral stability (hunting) of railway vehicles after Wickens (1965).\n\
-        Exact f64 critical speeds beside the paper's closed forms, for the built-in\n\
-        vehicle `wickens1965` or a vehicle file (see vehicles/ for examples)."
+        Exact f64 critical speeds beside the paper's closed forms, stability maps over any\n\
+        parameters on the GPU or the CPU, refined boundaries, the paper's figures and design\n\
+        charts, for the built-in vehicle `wickens1965` or a vehicle file (see vehicles/)."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -28,11 +29,12 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Map stability over a grid of one to three parameters and write the largest
-    /// growth rate as a numpy field and/or a quick PNG.
+    /// Map stability over a grid of one to three parameters: the largest growth rate
+    /// as a numpy field, a stability map picture, refined boundaries.
     #[command(
         after_help = "Axes are NAME:START:END:COUNT[:log] with NAME one of speed (ft/s, or m/s with \
---units si), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha.\n\
+--units si), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha, \
+eta or c2 (a viscous damper; c2 in lbf s/ft or N s/m, dimensional vehicles only).\n\
 Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0.5 --field fig6.npy --png fig6.png"
     )]
     Map {
@@ -54,7 +56,7 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// A parameter held fixed, NAME=VALUE (repeatable); the vehicle's value otherwise.
         #[arg(long, value_name = "NAME=VALUE")]
         fixed: Vec<String>,
-        /// Units of speed and k2 on axes and fixed values: imperial or si.
+        /// Units of speed, k2 and c2 on axes and fixed values: imperial or si.
         #[arg(long, default_value = "imperial", value_name = "UNITS")]
         units: String,
         /// auto (hardware GPU if any, else CPU), gpu (any adapter, software included), cpu.
