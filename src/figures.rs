@@ -445,8 +445,27 @@ fn region_panel(title: &str, grid: &Grid, data: &MapData, style: LineStyle, labe
     p
 }
 
-fn png(fig: &Figure) -> Result<Vec<u8>> {
-    crate::render::render(fig)
+/// Draws a figure and packs it with its CSV and its one line of explanation.
+fn rendered(
+    stem: &'static str,
+    about: &'static str,
+    title: String,
+    panels: Vec<Panel>,
+    (width, height): (u32, u32),
+    csv: String,
+) -> Result<Rendered> {
+    let fig = Figure {
+        title,
+        width,
+        height,
+        panels,
+    };
+    Ok(Rendered {
+        stem,
+        png: crate::render::render(&fig)?,
+        csv,
+        about,
+    })
 }
 
 /// Fig. 3: root locus of the lateral group, g = 0, kappa = 1.
@@ -598,18 +617,14 @@ fn fig03(v: &Vehicle) -> Result<Rendered> {
     ];
     a.legend = legend.clone();
     b.legend = legend[..3].to_vec();
-    let fig = Figure {
-        title: format!("Fig. 3: roots of the complete vehicle as speed rises; vehicle {}, lateral group, g = 0, κ = 1", v.name),
-        width: 3200,
-        height: 1300,
-        panels: vec![a, b],
-    };
-    Ok(Rendered {
-        stem: "fig03-root-locus",
-        png: png(&fig)?,
+    rendered(
+        "fig03-root-locus",
+        "Root locus of the lateral group (g = 0, kappa = 1) as speed rises: growth rate against frequency with speeds marked, and frequency against speed; the body-fixed wheelset dashed.",
+        format!("Fig. 3: roots of the complete vehicle as speed rises; vehicle {}, lateral group, g = 0, κ = 1", v.name),
+        vec![a, b],
+        (3200, 1300),
         csv,
-        about: "Root locus of the lateral group (g = 0, kappa = 1) as speed rises: growth rate against frequency with speeds marked, and frequency against speed; the body-fixed wheelset dashed.",
-    })
+    )
 }
 
 /// Fig. 4: both sides of eq. 16 against Omega^2 (kappa = 0).
@@ -687,18 +702,14 @@ fn fig04(v: &Vehicle) -> Result<Rendered> {
         "intersection: critical speed (eq. 17)".into(),
         Swatch::Marker(palette::BLACK),
     ));
-    let fig = Figure {
-        title: format!("Fig. 4: eq. 16 as LHS = RHS against Ω²; intersections are the critical frequencies; vehicle {}, lateral group, κ = 0", v.name),
-        width: 1600,
-        height: 1200,
-        panels: vec![panel],
-    };
-    Ok(Rendered {
-        stem: "fig04-eq16-graphical",
-        png: png(&fig)?,
+    rendered(
+        "fig04-eq16-graphical",
+        "Eq. 16 solved graphically: the stiffness ratio (LHS) against the body-suspension side (RHS) over Omega^2 for several g; each intersection is a critical frequency, labelled with its critical speed.",
+        format!("Fig. 4: eq. 16 as LHS = RHS against Ω²; intersections are the critical frequencies; vehicle {}, lateral group, κ = 0", v.name),
+        vec![panel],
+        (1600, 1200),
         csv,
-        about: "Eq. 16 solved graphically: the stiffness ratio (LHS) against the body-suspension side (RHS) over Omega^2 for several g; each intersection is a critical frequency, labelled with its critical speed.",
-    })
+    )
 }
 
 /// eps2 giving the stiffness ratio r with the vehicle's eps2~.
@@ -728,18 +739,14 @@ fn fig05(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
             "critical speed",
         ));
     }
-    let fig = Figure {
-        title: format!("Fig. 5: critical speeds against suspension damping g; vehicle {}, lateral group, κ = 0", v.name),
-        width: 3200,
-        height: 1200,
+    rendered(
+        "fig05-critical-speed-vs-damping",
+        "Critical speeds against the loss factor g at stiffness ratios 0.5 and 2 (kappa = 0): unstable between the two critical speeds, stable at all speeds inside the damping window of eq. 21.",
+        format!("Fig. 5: critical speeds against suspension damping g; vehicle {}, lateral group, κ = 0", v.name),
         panels,
-    };
-    Ok(Rendered {
-        stem: "fig05-critical-speed-vs-damping",
-        png: png(&fig)?,
+        (3200, 1200),
         csv,
-        about: "Critical speeds against the loss factor g at stiffness ratios 0.5 and 2 (kappa = 0): unstable between the two critical speeds, stable at all speeds inside the damping window of eq. 21.",
-    })
+    )
 }
 
 fn fig06_pair(v: &Vehicle, opts: &MapOptions, kappa: f64) -> Result<(Panel, String)> {
@@ -796,37 +803,29 @@ fn fig06_pair(v: &Vehicle, opts: &MapOptions, kappa: f64) -> Result<(Panel, Stri
 
 fn fig06(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
     let (panel, csv) = fig06_pair(v, opts, 0.0)?;
-    let fig = Figure {
-        title: format!("Fig. 6: stability boundary in the speed-stiffness plane; vehicle {}, lateral group, κ = 0", v.name),
-        width: 1600,
-        height: 1200,
-        panels: vec![panel],
-    };
-    Ok(Rendered {
-        stem: "fig06-speed-stiffness",
-        png: png(&fig)?,
+    rendered(
+        "fig06-speed-stiffness",
+        "Speed against suspension stiffness eps2 (kappa = 0), regions at g = 0.5 with its boundary solid and the g = 0 boundary dashed: stable at all speeds for small eps2, a band of instability for large eps2 whose lower edge rises to the eq. 12 limit.",
+        format!("Fig. 6: stability boundary in the speed-stiffness plane; vehicle {}, lateral group, κ = 0", v.name),
+        vec![panel],
+        (1600, 1200),
         csv,
-        about: "Speed against suspension stiffness eps2 (kappa = 0), regions at g = 0.5 with its boundary solid and the g = 0 boundary dashed: stable at all speeds for small eps2, a band of instability for large eps2 whose lower edge rises to the eq. 12 limit.",
-    })
+    )
 }
 
 fn fig06b(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
     let (panel, csv) = fig06_pair(v, opts, 1.0)?;
-    let fig = Figure {
-        title: format!(
+    rendered(
+        "fig06b-speed-stiffness-kappa1",
+        "Fig. 6 with full wheelset inertia (kappa = 1): the wheelset instability appears at high speed for every stiffness.",
+        format!(
             "Fig. 6b: as Fig. 6 with full wheelset inertia; vehicle {}, lateral group, κ = 1",
             v.name
         ),
-        width: 1600,
-        height: 1200,
-        panels: vec![panel],
-    };
-    Ok(Rendered {
-        stem: "fig06b-speed-stiffness-kappa1",
-        png: png(&fig)?,
+        vec![panel],
+        (1600, 1200),
         csv,
-        about: "Fig. 6 with full wheelset inertia (kappa = 1): the wheelset instability appears at high speed for every stiffness.",
-    })
+    )
 }
 
 /// Fig. 7: critical speeds against R'/R with R' fixed (lambda and eps both move).
@@ -919,18 +918,14 @@ fn fig07(v: &Vehicle) -> Result<Rendered> {
         format!("the example vehicle, R'/R = 0.875: {v_ex:.1} ft/s at g = 0"),
         Swatch::Marker(palette::VERMILLION),
     ));
-    let fig = Figure {
-        title: format!("Fig. 7: critical speed against R'/R, R' fixed (λ and ε both move); vehicle {}, lateral group, κ = 0", v.name),
-        width: 1600,
-        height: 1200,
-        panels: vec![panel],
-    };
-    Ok(Rendered {
-        stem: "fig07-critical-speed-vs-profile",
-        png: png(&fig)?,
+    rendered(
+        "fig07-critical-speed-vs-profile",
+        "Critical speed against R'/R with the rail radius fixed, at g = 0 and g = 0.5 (kappa = 0): closer conformity raises both the conicity and the gravitational stiffness.",
+        format!("Fig. 7: critical speed against R'/R, R' fixed (λ and ε both move); vehicle {}, lateral group, κ = 0", v.name),
+        vec![panel],
+        (1600, 1200),
         csv,
-        about: "Critical speed against R'/R with the rail radius fixed, at g = 0 and g = 0.5 (kappa = 0): closer conformity raises both the conicity and the gravitational stiffness.",
-    })
+    )
 }
 
 fn fig08(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
@@ -949,18 +944,14 @@ fn fig08(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
         LineStyle::solid(palette::BLACK, 3),
         "critical speeds",
     );
-    let fig = Figure {
-        title: format!("Fig. 8: critical speeds against wheelset inertia; vehicle {}, lateral group, ε₂ = 0.3, g = 0.5", v.name),
-        width: 1600,
-        height: 1200,
-        panels: vec![panel],
-    };
-    Ok(Rendered {
-        stem: "fig08-critical-speed-vs-wheelset-inertia",
-        png: png(&fig)?,
+    rendered(
+        "fig08-critical-speed-vs-wheelset-inertia",
+        "Critical speeds against the wheelset-inertia factor kappa (eps2 = 0.3, g = 0.5): past a certain inertia the boundary folds and three critical speeds occur.",
+        format!("Fig. 8: critical speeds against wheelset inertia; vehicle {}, lateral group, ε₂ = 0.3, g = 0.5", v.name),
+        vec![panel],
+        (1600, 1200),
         csv,
-        about: "Critical speeds against the wheelset-inertia factor kappa (eps2 = 0.3, g = 0.5): past a certain inertia the boundary folds and three critical speeds occur.",
-    })
+    )
 }
 
 fn fig09(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
@@ -1004,18 +995,14 @@ fn fig09(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
             .push(("wheelset boundary".into(), Swatch::Line(wheel)));
         panels.push(p);
     }
-    let fig = Figure {
-        title: format!("Fig. 9: regions of body and wheelset instability, damping against speed; vehicle {}, lateral group, κ = 1", v.name),
-        width: 3200,
-        height: 1200,
+    rendered(
+        "fig09-body-wheelset-regions",
+        "Regions of body and wheelset instability in the plane of damping g and speed (kappa = 1) for a large (2) and a small (0.5) stiffness ratio.",
+        format!("Fig. 9: regions of body and wheelset instability, damping against speed; vehicle {}, lateral group, κ = 1", v.name),
         panels,
-    };
-    Ok(Rendered {
-        stem: "fig09-body-wheelset-regions",
-        png: png(&fig)?,
+        (3200, 1200),
         csv,
-        about: "Regions of body and wheelset instability in the plane of damping g and speed (kappa = 1) for a large (2) and a small (0.5) stiffness ratio.",
-    })
+    )
 }
 
 fn fig10(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
@@ -1065,18 +1052,14 @@ fn fig10(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
         p.lines.extend(lines_of(&data.curves, group, field, style));
         p.legend.push((name.to_string(), Swatch::Line(style)));
     }
-    let fig = Figure {
-        title: format!("Fig. 10: the four critical speeds against lateral suspension stiffness; vehicle {}, both groups, g = 0.5, κ = 1", v.name),
-        width: 1600,
-        height: 1200,
-        panels: vec![p],
-    };
-    Ok(Rendered {
-        stem: "fig10-four-critical-speeds",
-        png: png(&fig)?,
+    rendered(
+        "fig10-four-critical-speeds",
+        "The four critical speeds against eps2 (g = 0.5, kappa = 1): body lateral, body yaw, wheelsets in phase and in antiphase, over the regions of body and wheelset instability of both groups.",
+        format!("Fig. 10: the four critical speeds against lateral suspension stiffness; vehicle {}, both groups, g = 0.5, κ = 1", v.name),
+        vec![p],
+        (1600, 1200),
         csv,
-        about: "The four critical speeds against eps2 (g = 0.5, kappa = 1): body lateral, body yaw, wheelsets in phase and in antiphase, over the regions of body and wheelset instability of both groups.",
-    })
+    )
 }
 
 /// Every figure, in order. `opts` chooses the backend of the maps.

@@ -46,11 +46,16 @@ fn request(speed_hi: f64) -> DesignRequest {
 
 /// Lowest onset by a fine, independent speed sweep of each group (1-hi ft/s).
 fn independent(eps2: f64, g: f64, hi: f64) -> Option<f64> {
+    independent_with(eps2, Param::G, g, hi)
+}
+
+/// The same with the damping `damping` (g or eta) set to `value`.
+fn independent_with(eps2: f64, damping: Param, value: f64, hi: f64) -> Option<f64> {
     let v = builtin();
     let mut best: Option<f64> = None;
     for group in [Group::Lateral, Group::Yaw] {
-        let mut p = v.params(group, 1.0);
-        (p.eps2, p.g, p.kappa) = (eps2, g, 1.0);
+        let mut p = v.params(group, 1.0).with(damping, value);
+        (p.eps2, p.kappa) = (eps2, 1.0);
         let sweep = Sweep::new(
             Param::Speed,
             v.v_from_ft_s(1.0),
@@ -187,27 +192,8 @@ fn a_viscous_design_chart_has_the_damper_as_its_axis() {
     // spot checks against a direct sweep with the damper set
     for k in (0..d.cells.len()).step_by(37) {
         let (ix, iy) = (k % d.nx, k / d.nx);
-        let mut best: Option<f64> = None;
-        for group in [Group::Lateral, Group::Yaw] {
-            let mut p = v.params(group, 1.0);
-            (p.eps2, p.g, p.kappa, p.eta) = (xs[ix], 0.0, 1.0, ys[iy]);
-            let sweep = Sweep::new(
-                Param::Speed,
-                v.v_from_ft_s(1.0),
-                v.v_from_ft_s(250.0),
-                3000,
-                false,
-            )
-            .unwrap();
-            if let Some(c) = critical_values(&p, &sweep, ModeSel::LeastStable)
-                .unwrap()
-                .into_iter()
-                .find(|c| c.onset)
-            {
-                let s = v.speed_ft_s(c.value);
-                best = Some(best.map_or(s, |b: f64| b.min(s)));
-            }
-        }
+        // the vehicle's g is 0: only the damper damps
+        let best = independent_with(xs[ix], Param::Eta, ys[iy], 250.0);
         match (d.cells[k].speed_ft_s, best) {
             (Some(a), Some(b)) => assert!(((a - b) / b).abs() < 1e-8, "({ix},{iy}) {a} vs {b}"),
             (None, None) => {}
