@@ -14,6 +14,20 @@ fn tmpdir(name: &str) -> PathBuf {
     d
 }
 
+/// A 512 x 512 map whose 1 MiB field outgrows the small limits of these tests;
+/// the field's path follows.
+const MAP_512: [&str; 9] = [
+    "map",
+    "--x",
+    "speed:5:250:512",
+    "--y",
+    "eps2:0.01:100:512:log",
+    "--backend",
+    "cpu",
+    "--quiet",
+    "--field",
+];
+
 fn names(d: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(d)
         .unwrap()
@@ -84,18 +98,7 @@ fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
     let d = tmpdir("fsize");
     let f = d.join("f.npy");
     let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
-    c.args([
-        "map",
-        "--x",
-        "speed:5:250:512",
-        "--y",
-        "eps2:0.01:100:512:log",
-        "--backend",
-        "cpu",
-        "--quiet",
-        "--field",
-    ])
-    .arg(&f);
+    c.args(MAP_512).arg(&f);
     // SAFETY: only async-signal-safe calls between fork and exec
     unsafe {
         c.pre_exec(|| {
@@ -133,17 +136,7 @@ fn a_real_full_file_system_is_refused_before_work_where_tmpfs_can_be_mounted() {
     }
     let f = d.join("f.npy");
     let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args([
-            "map",
-            "--x",
-            "speed:5:250:512",
-            "--y",
-            "eps2:0.01:100:512:log",
-            "--backend",
-            "cpu",
-            "--quiet",
-            "--field",
-        ])
+        .args(MAP_512)
         .arg(&f)
         .output()
         .unwrap();
