@@ -403,6 +403,68 @@ fn sign_settled(c: ptr<function, Poly>, zeros: u32, m: u32, s: vec2<f32>) -> boo
     return abs(s.x) * cnorm1(dp) > gamma * size;
 }
 
+struct StaticRoot {
+    // 0: none, 1: divergent (root in x), 2: failed
+    kind: u32,
+    x: f32,
+}
+
+// The zero-frequency rule (twin of static_divergence in src/cpu/stability.rs; README,
+// "How it computes"): at zero frequency the loss-factor law gives K = eps2, so the
+// non-oscillatory modes are the real roots of the real polynomial P0 (g = 0). Only
+// a positive real root (a divergence) is looked for, and only where P0's
+// coefficients change sign (Descartes), i.e. alpha < 0.
+fn static_divergence(p: Point, real_tol: f32) -> StaticRoot {
+    var p0 = p;
+    p0.g = 0.0;
+    var c = coefficients(p0);
+    let n = c.n;
+    var zeros = 0u;
+    while (zeros < n && c.c[zeros].x == 0.0 && c.c[zeros].y == 0.0) {
+        zeros = zeros + 1u;
+    }
+    let m = n - zeros;
+    var neg = false;
+    var pos = false;
+    for (var k = zeros; k <= n; k = k + 1u) {
+        neg = neg || c.c[k].x < 0.0;
+        pos = pos || c.c[k].x > 0.0;
+    }
+    if (m == 0u || !(neg && pos)) {
+        return StaticRoot(0u, 0.0);
+    }
+    var d: Poly;
+    for (var k = 0u; k <= MAXD; k = k + 1u) {
+        d.c[k] = vec2<f32>(0.0, 0.0);
+    }
+    for (var k = 0u; k <= m; k = k + 1u) {
+        d.c[k] = c.c[k + zeros];
+    }
+    d.n = m;
+    var z: array<vec2<f32>, 6>;
+    newton_polygon_start(&d, &z);
+    if (!(aberth(&d, &z, COLD_ITER) && vieta_ok(&d, &z))) {
+        return StaticRoot(2u, 0.0);
+    }
+    var found = false;
+    var best = 0.0;
+    for (var i = 0u; i < m; i = i + 1u) {
+        if (abs(z[i].y) <= real_tol * cnorm1(z[i]) && z[i].x > 0.0) {
+            if (!found || z[i].x > best) {
+                best = z[i].x;
+                found = true;
+            }
+        }
+    }
+    if (!found) {
+        return StaticRoot(0u, 0.0);
+    }
+    if (sign_settled(&c, zeros, m, vec2<f32>(best, 0.0))) {
+        return StaticRoot(1u, best);
+    }
+    return StaticRoot(2u, 0.0);
+}
+
 fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 6>>, m: u32, zeros: u32) -> vec4<f32> {
     let real_poly = p.g == 0.0 || p.eps2 == 0.0;
     // f32 roots of a real polynomial come with |Im| of a few ulps of |s|
@@ -416,7 +478,8 @@ fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 
     var max_g = ABSENT;
     var max_f = 0.0;
     var top = none;
-    if (zeros > 0u && real_poly) {
+    // an exact zero root is a static mode of growth 0 for any g (zero-frequency rule)
+    if (zeros > 0u) {
         max_g = 0.0;
     }
     for (var i = 0u; i < m; i = i + 1u) {
@@ -468,11 +531,9 @@ fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 
             wheel = max(wheel, s[i].x);
         }
     }
-    if (max_g == ABSENT) {
-        max_g = FAILED;
-    }
     // the signs reported must be settled at this precision
     // (the largest growth rate is usually one of the constituents': each root once)
+    var failed = false;
     let check = array<u32, 3>(best[0], best[1], top);
     for (var q = 0u; q < 3u; q = q + 1u) {
         let i = check[q];
@@ -480,8 +541,20 @@ fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 
             continue;
         }
         if (!sign_settled(c, zeros, m, s[i])) {
-            max_g = FAILED;
+            failed = true;
         }
+    }
+    if (!real_poly) {
+        let sd = static_divergence(p, real_tol);
+        if (sd.kind == 2u) {
+            failed = true;
+        } else if (sd.kind == 1u && sd.x > max_g) {
+            max_g = sd.x;
+            max_f = 0.0;
+        }
+    }
+    if (max_g == ABSENT || failed) {
+        max_g = FAILED;
     }
     return vec4<f32>(max_g, max_f, body, wheel);
 }

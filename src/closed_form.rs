@@ -194,3 +194,19 @@ pub fn eq32_isolated_wheelset(p: &Params) -> f64 {
 pub fn eq33_speed(p: &Params) -> f64 {
     (p.mu * p.eps2g / (p.alpha * (p.j * p.mu_lat + (1.0 + 0.5 * p.rho_b) * p.mu))).sqrt()
 }
+
+/// What a closed form that needs alpha > 0 is for alpha <= 0 (negative or zero
+/// conicity): the forms above take sqrt(alpha) or divide by it, and they describe
+/// hunting, while such a vehicle diverges (D(0) = eps2 mu mu' alpha <= 0; README,
+/// "How it computes").
+pub const NOT_DEFINED_ALPHA: &str = "not defined for alpha <= 0 (a divergence, not hunting)";
+
+/// `x` with `decimals` decimals and `unit`, or [`NOT_DEFINED_ALPHA`] where alpha <= 0
+/// (never NaN or inf printed for a closed form that needs alpha > 0).
+pub fn fmt_alpha_form(x: f64, alpha: f64, decimals: usize, unit: &str) -> String {
+    if alpha <= 0.0 {
+        NOT_DEFINED_ALPHA.to_string()
+    } else {
+        format!("{x:.decimals$}{unit}")
+    }
+}

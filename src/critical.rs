@@ -128,7 +128,7 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
             brent(|x| g(x).unwrap_or(f64::NAN), x0, x1, g0, g1)
         };
         let (lo, hi) = (x0.min(x1), x0.max(x1));
-        if let Some(c) = refine(base, sweep.param, x_root, sel, onset)
+        if let Some(c) = refine(base, sweep.param, x_root, sel, onset, true)
             .filter(|c| c.value >= lo * (1.0 - 1e-12) && c.value <= hi * (1.0 + 1e-12))
         {
             out.push(c);
@@ -137,7 +137,7 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
     if let (Some(Some(g0)), Some(Some(g1))) = (gs.first(), gs.get(1)) {
         if *g0 == 0.0 {
             // a crossing exactly at the start of the range
-            if let Some(c) = refine(base, sweep.param, xs[0], sel, *g1 > 0.0) {
+            if let Some(c) = refine(base, sweep.param, xs[0], sel, *g1 > 0.0, false) {
                 out.push(c);
             }
         }
@@ -209,9 +209,23 @@ fn maximise(f: impl Fn(f64) -> f64, a: f64, b: f64, log: bool) -> (f64, f64) {
 
 /// Checks that the mode really sits on the imaginary axis at `x` (a jump of a mode's
 /// label can also change the sign of its growth rate), then polishes with Newton.
-fn refine(base: &Params, param: Param, x: f64, sel: ModeSel, onset: bool) -> Option<Critical> {
+/// A real mode crossing zero (`crossing`: between two samples) is a divergence
+/// boundary: there the static determinant P0(0) = eps2 mu mu' alpha vanishes
+/// (the zero-frequency rule, README "How it computes"), and the critical value is
+/// its root, at nu = 0.
+fn refine(
+    base: &Params,
+    param: Param,
+    x: f64,
+    sel: ModeSel,
+    onset: bool,
+    crossing: bool,
+) -> Option<Critical> {
     let m = base.with(param, x).modes().ok()?;
     let mode = *m.select(sel)?;
+    if mode.s.im == 0.0 && crossing {
+        return static_crossing(base, param, x, onset);
+    }
     let scale = mode.s.norm().max(1e-300);
     if mode.s.re.abs() > 1e-7 * scale || mode.s.im <= 0.0 {
         return None;
@@ -228,6 +242,42 @@ fn refine(base: &Params, param: Param, x: f64, sel: ModeSel, onset: bool) -> Opt
         onset,
         residual: p.relative_residual(s),
         newton,
+    })
+}
+
+/// The root of the static determinant P0(0; x) = eps2 mu mu' alpha (g = 0) near x0,
+/// by Newton's method (it is linear in alpha and eps2, so one step is exact).
+fn static_crossing(base: &Params, param: Param, x0: f64, onset: bool) -> Option<Critical> {
+    let d0 = |x: f64| base.with(param, x).with(Param::G, 0.0).char_poly().c[0].re;
+    let mut x = x0;
+    for _ in 0..30 {
+        let f = d0(x);
+        if f == 0.0 {
+            break;
+        }
+        let h = 1e-6 * x.abs().max(1e-9);
+        let df = (d0(x + h) - d0(x - h)) / (2.0 * h);
+        if df == 0.0 || !df.is_finite() {
+            return None;
+        }
+        let dx = f / df;
+        x -= dx;
+        if !x.is_finite() {
+            return None;
+        }
+        if dx.abs() <= 1e-15 * x.abs() {
+            break;
+        }
+    }
+    // |P0(0)| against the size of P0's terms at |s| = 1
+    let p0 = base.with(param, x).with(Param::G, 0.0).char_poly();
+    let size: f64 = p0.coeffs().iter().map(|c| c.norm()).sum();
+    Some(Critical {
+        value: x,
+        nu: 0.0,
+        onset,
+        residual: p0.c[0].norm() / size,
+        newton: true,
     })
 }
 

@@ -280,8 +280,25 @@ fn objective(
         .collect();
     Ok(match lowest_onset(&at, &req.groups, lo, hi, 400)? {
         Some((vc, _, gov)) => (vc, gov, false),
-        None => (hi, Governing::None, true),
+        // no crossing: stable over the range, or unstable from its lowest speed on
+        // (a divergence, alpha < 0: README, "How it computes")
+        None => match unstable_at(&at, &req.groups, lo)? {
+            Some(gov) => (lo, gov, false),
+            None => (hi, Governing::None, true),
+        },
     })
+}
+
+/// What is unstable at speed v over `groups`, if anything.
+fn unstable_at(base: &[Params], groups: &[Group], v: f64) -> Result<Option<Governing>> {
+    for (p, g) in base.iter().zip(groups) {
+        if let Some(m) = p.with(Param::Speed, v).modes()?.least_stable() {
+            if m.s.re > 0.0 {
+                return Ok(Some(Governing::of(*g, m.label)));
+            }
+        }
+    }
+    Ok(None)
 }
 
 /// Pattern search in (ln eps2, g) from the chart's best cell.
@@ -377,6 +394,14 @@ pub fn paper_routes(v: &Vehicle) -> String {
     let mut o = String::new();
     let lat = v.params(Group::Lateral, 1.0);
     let yaw = v.params(Group::Yaw, 1.0);
+    if v.nd.alpha <= 0.0 {
+        let _ = writeln!(
+            o,
+            "paper's design routes (eqs. 21, 32, 33): {}",
+            cf::NOT_DEFINED_ALPHA
+        );
+        return o;
+    }
     let _ = writeln!(
         o,
         "paper, stiff suspension (eq. 33, eps2 -> infinity, kappa = 1, an approximation): {:.1} ft/s lateral, {:.1} ft/s yaw",

@@ -4,7 +4,7 @@
 
 use crate::characteristic::C64;
 use crate::error::Result;
-use crate::model::Params;
+use crate::model::{Param, Params};
 use crate::roots::roots;
 
 /// What a mode is, from its eigenvector and its root.
@@ -144,7 +144,9 @@ impl Params {
                 if s.im < 0.0 {
                     continue;
                 }
-            } else if s.im <= 0.0 {
+            } else if s.im < 0.0 || (s.im == 0.0 && s.re != 0.0) {
+                // Im s < 0 belongs to the mirrored problem with -g; an exact zero
+                // root (alpha = 0) is a static mode and stays
                 continue;
             }
             let (kb, cw) = self.body_wheelset_amplitudes(s);
@@ -155,12 +157,56 @@ impl Params {
                 label: Label::Other,
             });
         }
+        if !real_poly {
+            let statics = self.with(Param::G, 0.0);
+            for s in static_divergences(&statics)? {
+                let (kb, cw) = statics.body_wheelset_amplitudes(s);
+                modes.push(Mode {
+                    s,
+                    body_ratio: if cw == 0.0 { f64::INFINITY } else { kb / cw },
+                    label: Label::Other,
+                });
+            }
+        }
         label_constituents(&mut modes);
         Ok(Modes {
             modes,
             max_residual: r.max_residual,
         })
     }
+}
+
+/// The zero-frequency rule (README, "How it computes"). The loss-factor law
+/// K = eps2 (1 + i g) holds for positive frequencies; a real motion needs
+/// K(-nu) = conj K(nu), so at zero frequency Im K = 0 and K = eps2, the static
+/// stiffness. The non-oscillatory modes are the real roots of the real polynomial
+/// P0 of `statics` (g = 0), not the near-real roots of the complex polynomial,
+/// which leave the real axis by O(g) to either side: a divergence at
+/// Im s = -2e-7 would otherwise be dropped with the mirrored roots. Only P0's
+/// positive real roots (divergences) are returned: they are the ones that decide
+/// stability, and by Descartes' rule of signs there are none unless P0's
+/// coefficients change sign, i.e. unless alpha < 0 (D(0) = eps2 mu mu' alpha < 0).
+/// The mapping kernel (`cpu::stability::classify`, the shader) applies the same rule.
+fn static_divergences(statics: &Params) -> Result<Vec<C64>> {
+    let p0 = statics.char_poly();
+    let live = p0
+        .coeffs()
+        .iter()
+        .skip_while(|c| c.re == 0.0 && c.im == 0.0);
+    let (mut neg, mut pos) = (false, false);
+    for c in live {
+        neg |= c.re < 0.0;
+        pos |= c.re > 0.0;
+    }
+    if !(neg && pos) {
+        return Ok(Vec::new());
+    }
+    let r = roots(&p0)?;
+    Ok(r.as_slice()
+        .iter()
+        .filter(|s| s.im.abs() <= REAL_TOL * s.norm() && s.re > 0.0)
+        .map(|s| C64::new(s.re, 0.0))
+        .collect())
 }
 
 /// |Re s| / |s|: 0 on the imaginary axis, 1 on the real axis.

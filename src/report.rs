@@ -55,6 +55,12 @@ pub struct GroupReport {
     /// kappa = 1 then kappa = 0.
     pub exact: [ExactSpeeds; 2],
     pub closed: ClosedForms,
+    /// The conicity group alpha of the vehicle.
+    pub alpha: f64,
+    /// Growth rate of a divergence (a real root s > 0 of the g = 0, kappa = 1
+    /// polynomial) at the lowest speed searched, if any: for alpha < 0,
+    /// D(0) = eps2 mu mu' alpha < 0 at every speed, so the onset is at zero speed.
+    pub divergence: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -114,6 +120,19 @@ pub fn closed_forms(vehicle: &Vehicle, group: Group) -> ClosedForms {
     }
 }
 
+/// The growth rate of a divergence (a real positive root, g = 0, kappa = 1) at v.
+fn divergence_at(vehicle: &Vehicle, group: Group, v: f64) -> Result<Option<f64>> {
+    let mut p = vehicle.params(group, v);
+    p.g = 0.0;
+    p.kappa = 1.0;
+    Ok(p.modes()?
+        .modes
+        .iter()
+        .filter(|m| m.s.im == 0.0 && m.s.re > 0.0)
+        .map(|m| m.s.re)
+        .max_by(f64::total_cmp))
+}
+
 pub fn report(vehicle: &Vehicle) -> Result<Report> {
     let mut groups = Vec::new();
     for group in Group::ALL {
@@ -129,6 +148,8 @@ pub fn report(vehicle: &Vehicle) -> Result<Report> {
             rho_b: vehicle.rho_b(group),
             exact: [exact_at(1.0)?, exact_at(0.0)?],
             closed: closed_forms(vehicle, group),
+            alpha: vehicle.nd.alpha,
+            divergence: divergence_at(vehicle, group, vehicle.v_from_ft_s(SEARCH_FT_S.0))?,
         });
     }
     Ok(Report {
@@ -171,10 +192,12 @@ impl Report {
                 "eq32_isolated_wheelset_ft_s": c.eq32_isolated_wheelset_ft_s,
                 "eq33_speed_ft_s": c.eq33_speed_ft_s,
             });
-            groups.insert(
-                g.group.name().to_string(),
-                json!({"exact": exact, "closed_form": closed}),
-            );
+            let mut entry = json!({"exact": exact, "closed_form": closed});
+            if let Some(d) = g.divergence {
+                entry["divergence"] =
+                    json!({"onset_speed_ft_s": 0.0, "growth_rate_at_lowest_speed": d});
+            }
+            groups.insert(g.group.name().to_string(), entry);
         }
         json!({
             "vehicle": self.vehicle,
@@ -240,14 +263,22 @@ impl Report {
                     }
                 }
             }
+            if let Some(d) = g.divergence {
+                let _ = writeln!(
+                    o,
+                    "    divergence (a real root s > 0; D(0) = eps2 mu mu' alpha < 0 at every speed): unstable from zero speed on, growth rate {d:.4e} at {} ft/s",
+                    SEARCH_FT_S.0
+                );
+            }
             let _ = writeln!(
                 o,
                 "  the paper's closed forms, g = 0 (approximations; eqs. 10-11 are exact at kappa = 0):"
             );
+            let a = |x: f64, unit: &str| cf::fmt_alpha_form(x, g.alpha, 4, unit);
             let rows: [(&str, String); 11] = [
                 (
                     "eq. 10 body critical speed, kappa = 0",
-                    format!("{:.4} ft/s", c.eq10_speed_ft_s),
+                    a(c.eq10_speed_ft_s, " ft/s"),
                 ),
                 (
                     "eq. 11 its frequency",
@@ -255,19 +286,21 @@ impl Report {
                 ),
                 (
                     "eq. 12 limit, eps2 -> inf",
-                    format!("{:.4} ft/s", c.eq12_limit_stiff_suspension_ft_s),
+                    a(c.eq12_limit_stiff_suspension_ft_s, " ft/s"),
                 ),
                 (
                     "eq. 12 limit, eps2~ -> inf",
-                    format!("{:.4} ft/s", c.eq12_limit_stiff_gravity_ft_s),
+                    a(c.eq12_limit_stiff_gravity_ft_s, " ft/s"),
                 ),
                 (
                     "eq. 13 low-speed damping factor eta2/nu2",
-                    format!("{:.4}", c.eq13_damping_factor),
+                    a(c.eq13_damping_factor, ""),
                 ),
                 (
                     "eq. 21 least g for stability at all speeds",
-                    if c.eq21_min_damping_g.is_nan() {
+                    if g.alpha <= 0.0 {
+                        cf::NOT_DEFINED_ALPHA.to_string()
+                    } else if c.eq21_min_damping_g.is_nan() {
                         "none (needs eps2~ > eps2)".to_string()
                     } else {
                         format!("{:.4}", c.eq21_min_damping_g)
@@ -279,19 +312,19 @@ impl Report {
                 ),
                 (
                     "eq. 31 body critical speed, kappa = 1",
-                    format!("{:.4} ft/s", c.eq31_speed_ft_s),
+                    a(c.eq31_speed_ft_s, " ft/s"),
                 ),
                 (
                     "eq. 32 wheelset critical speed, kappa = 1",
-                    format!("{:.4} ft/s", c.eq32_speed_ft_s),
+                    a(c.eq32_speed_ft_s, " ft/s"),
                 ),
                 (
                     "eq. 32 isolated wheelset (rho -> inf)",
-                    format!("{:.4} ft/s", c.eq32_isolated_wheelset_ft_s),
+                    a(c.eq32_isolated_wheelset_ft_s, " ft/s"),
                 ),
                 (
                     "eq. 33 limit eps2 -> inf, kappa = 1",
-                    format!("{:.4} ft/s", c.eq33_speed_ft_s),
+                    a(c.eq33_speed_ft_s, " ft/s"),
                 ),
             ];
             for (what, val) in rows {
@@ -318,15 +351,18 @@ impl Report {
                 ),
             ] {
                 match exact {
-                    Some(x) => {
+                    Some(x) if g.alpha > 0.0 => {
                         let _ = writeln!(
                             o,
                             "    {what:<44} {x:.4} / {approx:.4} ft/s ({:+.2} %)",
                             100.0 * (approx - x) / x
                         );
                     }
+                    Some(x) => {
+                        let _ = writeln!(o, "    {what:<44} {x:.4} / {}", a(approx, " ft/s"));
+                    }
                     None => {
-                        let _ = writeln!(o, "    {what:<44} none / {approx:.4} ft/s");
+                        let _ = writeln!(o, "    {what:<44} none / {}", a(approx, " ft/s"));
                     }
                 }
             }

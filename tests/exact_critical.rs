@@ -174,3 +174,27 @@ fn zero_or_negative_speed_is_rejected() {
         .to_string();
     assert!(e.contains("speed"), "{e}");
 }
+
+#[test]
+fn the_divergence_boundary_in_alpha_is_where_d0_vanishes() {
+    // D(0) = eps2 mu mu' alpha (MODEL.md §3) changes sign at alpha = 0 exactly: for
+    // alpha < 0 a real root is positive for every g (the zero-frequency rule), so a
+    // sweep of alpha through zero restabilises there, at zero frequency
+    let sweep = Sweep::new(Param::Alpha, -0.5, 0.3, 81, false).unwrap();
+    for group in [Group::Lateral, Group::Yaw] {
+        for g in [0.0, 1e-12, 0.5] {
+            for kappa in [0.0, 1.0] {
+                let p = params(group, 0.05, g, kappa);
+                let list = critical_values(&p, &sweep, ModeSel::LeastStable).unwrap();
+                let at_zero: Vec<_> = list.iter().filter(|c| c.nu == 0.0).collect();
+                assert_eq!(at_zero.len(), 1, "{group:?} g {g} kappa {kappa}: {list:?}");
+                let c = at_zero[0];
+                assert!(c.value.abs() <= 1e-12, "{c:?}");
+                assert!(!c.onset, "{c:?}");
+                // unstable just below, for every g
+                let below = p.with(Param::Alpha, -1e-3).modes().unwrap();
+                assert!(below.least_stable().unwrap().s.re > 0.0);
+            }
+        }
+    }
+}

@@ -419,7 +419,9 @@ pub fn classify<T: Real>(
     let mut max_g = absent;
     let mut max_f = T::ZERO;
     let mut top = usize::MAX;
-    if zeros > 0 && real_poly {
+    // an exact zero root is a static (zero-frequency) mode of growth 0 for any g:
+    // the zero-frequency rule, see `static_divergence`
+    if zeros > 0 {
         max_g = T::ZERO;
     }
     for i in 0..m {
@@ -469,21 +471,100 @@ pub fn classify<T: Real>(
             wheel = wheel.max(s[i].re);
         }
     }
-    if max_g == absent {
-        // no physical root at all: let the reference decide
-        max_g = T::from_f64(FAILED);
-    }
     // the signs reported must be settled at this precision (the largest growth
     // rate is usually one of the constituents': check each root once)
+    let mut failed = false;
     for (q, i) in [best[0], best[1], top].into_iter().enumerate() {
         if i == usize::MAX || (q == 2 && (i == best[0] || i == best[1])) {
             continue;
         }
         if !sign_settled(c, zeros, m, s[i]) {
-            max_g = T::from_f64(FAILED);
+            failed = true;
         }
     }
+    if !real_poly {
+        match static_divergence(p, real_tol) {
+            StaticRoot::None => {}
+            StaticRoot::Failed => failed = true,
+            StaticRoot::Divergent(x) => {
+                if x > max_g {
+                    max_g = x;
+                    max_f = T::ZERO;
+                }
+            }
+        }
+    }
+    if max_g == absent || failed {
+        // no physical root at all, or a sign not settled: let the reference decide
+        max_g = T::from_f64(FAILED);
+    }
     [max_g, max_f, body, wheel]
+}
+
+/// The largest non-negative real root of the static polynomial, if any.
+enum StaticRoot<T> {
+    None,
+    Divergent(T),
+    Failed,
+}
+
+/// The zero-frequency rule (README, "How it computes"; MODEL.md §3). The loss-factor
+/// law K = eps2 (1 + i g) holds for positive frequencies; a real motion needs
+/// K(-nu) = conj K(nu), so at zero frequency Im K = 0 and K = eps2, the static
+/// stiffness. The non-oscillatory modes are therefore the real roots of the real
+/// polynomial P0 (g = 0), not the near-real roots of the complex one, which leave
+/// the real axis by O(g) to either side (a divergence at Im s = -2e-7 would be
+/// dropped by the positive-frequency rule). Only a positive real root of P0 (a
+/// divergence) can change the largest growth rate's sign; by Descartes' rule of
+/// signs P0 has none when its coefficients do not change sign, which holds for
+/// alpha >= 0 (every coefficient >= 0): then nothing is computed and the result
+/// is the positive-frequency rule's. Otherwise (alpha < 0, where D(0) = eps2 mu mu'
+/// alpha < 0) P0's roots are found cold and the largest positive real one returned,
+/// its sign checked as the other roots' are.
+fn static_divergence<T: Real>(p: &Point<T>, real_tol: T) -> StaticRoot<T> {
+    let mut p0 = *p;
+    p0.g = T::ZERO;
+    let (c, n) = coefficients(&p0);
+    let mut zeros = 0;
+    while zeros < n && c[zeros].re == T::ZERO && c[zeros].im == T::ZERO {
+        zeros += 1;
+    }
+    let m = n - zeros;
+    // Descartes: a positive root needs a sign change in the coefficients
+    let mut neg = false;
+    let mut pos = false;
+    for ck in c.iter().take(n + 1).skip(zeros) {
+        neg |= ck.re < T::ZERO;
+        pos |= ck.re > T::ZERO;
+    }
+    if m == 0 || !(neg && pos) {
+        return StaticRoot::None;
+    }
+    let mut d = [Cx::zero(); MAXD + 1];
+    d[..=m].copy_from_slice(&c[zeros..=n]);
+    let mut z = [Cx::zero(); MAXD];
+    newton_polygon_start(&d, m, &mut z);
+    if !(aberth(&d, m, &mut z, COLD_ITER) && vieta_ok(&d, m, &z)) {
+        return StaticRoot::Failed;
+    }
+    let mut best: Option<Cx<T>> = None;
+    for zi in z.iter().take(m) {
+        if zi.im.abs() <= real_tol * zi.norm1() && zi.re > T::ZERO {
+            if best.map_or(true, |b| zi.re > b.re) {
+                best = Some(*zi);
+            }
+        }
+    }
+    match best {
+        None => StaticRoot::None,
+        Some(b) => {
+            if sign_settled(&c, zeros, m, Cx::real(b.re)) {
+                StaticRoot::Divergent(b.re)
+            } else {
+                StaticRoot::Failed
+            }
+        }
+    }
 }
 
 /// One run: the points ix0 .. ix0 + run_len (clipped to nx) of row iy, group slot

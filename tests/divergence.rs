@@ -1,0 +1,302 @@
+//! The zero-frequency rule (README, "How it computes"): a divergence (negative
+//! conicity, alpha < 0) is unstable for every loss factor g, on every backend.
+//!
+//! The independent truth is the real state matrix of the equations of motion with
+//! the static stiffness K = eps2 (what the loss-factor law gives at zero frequency),
+//! whose eigenvalues nalgebra's real Schur decomposition finds without the
+//! characteristic polynomial; and the sign of D(0) = eps2 mu mu' alpha.
+
+mod common;
+
+use huntmap::fuzz::Rng;
+use huntmap::grid::{Axis, Grid, Quantity};
+use huntmap::map::{map_grid, Backend, MapOptions, Precision};
+use huntmap::model::{Group, Params, Units, Vehicle};
+use huntmap::vehicle::builtin;
+use nalgebra::DMatrix;
+use std::process::Command;
+
+fn random_negative_cone(rng: &mut Rng) -> Vehicle {
+    let mut v = builtin();
+    let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
+    v.nd.alpha = -spread(v.nd.alpha);
+    v.nd.rho = spread(v.nd.rho);
+    v.nd.sigma = spread(v.nd.sigma);
+    v.nd.h = spread(v.nd.h);
+    v.nd.j = spread(v.nd.j);
+    v.nd.mu = spread(v.nd.mu);
+    v.nd.mu_lat = spread(v.nd.mu_lat);
+    v.nd.eps2 = spread(v.nd.eps2);
+    v.nd.eps2g = spread(v.nd.eps2g);
+    if rng.chance(0.2) {
+        // down to the edge of the range: alpha = -1e-6 (the issue's case)
+        v.nd.alpha = -rng.log_uniform(1e-6, 1e-3);
+    }
+    v
+}
+
+/// Largest real eigenvalue of the state matrix [[0, I], [-M^-1 K, -M^-1 C]] of
+/// M q'' + C q' + K q = 0 (MODEL.md §3, s = d/dt, coordinates psi_w, psi_y, psi_b)
+/// with the static stiffness K = eps2; kappa > 0. Also the largest Re of all.
+fn static_state_matrix_roots(p: &Params) -> (Option<f64>, f64) {
+    assert!(p.kappa > 0.0);
+    let m = [p.kappa, p.kappa * p.j, 0.5 * p.rho_b];
+    let c = [
+        [p.mu_lat / p.v + p.eta, 0.0, -p.eta],
+        [0.0, p.mu / p.v, 0.0],
+        [-p.eta, 0.0, p.eta],
+    ];
+    let k = [
+        [p.eps2g + p.eps2, -p.mu_lat, -p.eps2],
+        [p.mu * p.alpha, 0.0, 0.0],
+        [-p.eps2, 0.0, p.eps2],
+    ];
+    let a = DMatrix::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(i == j - 3),
+        (false, true) => -k[i - 3][j] / m[i - 3],
+        (false, false) => -c[i - 3][j - 3] / m[i - 3],
+    });
+    let ev = a.complex_eigenvalues();
+    let scale = ev.iter().map(|e| e.norm()).fold(0.0, f64::max);
+    let real = ev
+        .iter()
+        .filter(|e| e.im.abs() <= 1e-9 * scale)
+        .map(|e| e.re)
+        .fold(None, |acc: Option<f64>, x| {
+            Some(acc.map_or(x, |a| a.max(x)))
+        });
+    let top = ev.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
+    (real, top)
+}
+
+/// The largest growth rate of each point of a speed axis, lateral then yaw, or None
+/// where the GPU backend is not available.
+fn growths(v: &Vehicle, grid: &Grid, backend: Backend, precision: Precision) -> Option<Vec<f32>> {
+    let opts = MapOptions {
+        backend,
+        cpu_precision: precision,
+        quiet: true,
+        ..MapOptions::default()
+    };
+    let nx = grid.nx();
+    let mut out = vec![0.0f32; 2 * nx];
+    let s = map_grid(v, grid, &[Group::Lateral, Group::Yaw], &opts, |t| {
+        for slot in 0..2 {
+            for i in 0..t.rows * nx {
+                out[slot * nx + t.row0 * nx + i] = t.data[(slot * t.rows * nx + i) * 4];
+            }
+        }
+        Ok(())
+    })
+    .unwrap();
+    if backend == Backend::Gpu && !s.backend.starts_with("gpu") {
+        assert!(std::env::var_os("CI").is_none(), "CI needs the GPU adapter");
+        return None;
+    }
+    Some(out)
+}
+
+#[test]
+fn negative_conicity_diverges_for_every_loss_factor_on_every_backend() {
+    let mut rng = Rng::new(11);
+    let mut checked = 0;
+    for case in 0..10 {
+        let v = random_negative_cone(&mut rng);
+        let kappa = if case % 4 == 3 {
+            0.0
+        } else {
+            rng.log_uniform(0.1, 4.0)
+        };
+        let nx = 24;
+        let speeds = Axis {
+            quantity: Quantity::Speed,
+            start: rng.uniform(1.0, 10.0),
+            end: rng.uniform(100.0, 400.0),
+            count: nx,
+            log: true,
+        };
+        let xs = speeds.values();
+        for g in [0.0, 1e-12, 0.5] {
+            let grid = Grid::new(
+                vec![speeds],
+                vec![(Quantity::G, g), (Quantity::Kappa, kappa)],
+                Units::Imperial,
+            )
+            .unwrap();
+            let runs = [
+                (Backend::Cpu, Precision::F64, 1e-6), // stored as f32
+                (Backend::Cpu, Precision::F32, 1e-3),
+                (Backend::Gpu, Precision::F64, 1e-3),
+            ];
+            for (backend, precision, tol) in runs {
+                let Some(f) = growths(&v, &grid, backend, precision) else {
+                    continue;
+                };
+                for (slot, group) in [Group::Lateral, Group::Yaw].into_iter().enumerate() {
+                    for (ix, &speed) in xs.iter().enumerate() {
+                        let mut p = v.params(group, v.v_from_ft_s(speed));
+                        (p.g, p.kappa) = (g, kappa);
+                        let got = f[slot * nx + ix] as f64;
+                        let what = format!(
+                            "{backend:?} {precision:?} g {g} kappa {kappa} {group:?} at {speed} ft/s, {:?}",
+                            v.nd
+                        );
+                        // D(0) = eps2 mu mu' alpha < 0: a real root s > 0 exists
+                        assert!(p.eps2 * p.mu * p.mu_lat * p.alpha < 0.0);
+                        assert!(got > 0.0, "stable? {got} {what}");
+                        if kappa > 0.0 {
+                            let (div, top) = static_state_matrix_roots(&p);
+                            let div = div.expect("a real eigenvalue");
+                            assert!(div > 0.0, "{div} {what}");
+                            // the largest growth rate is at least the divergence's
+                            assert!(got >= div * (1.0 - tol), "{got} < {div} {what}");
+                            if g == 0.0 {
+                                // every root is physical: the whole spectrum
+                                assert!(
+                                    (got - top).abs() <= tol * top.abs().max(div),
+                                    "{got} vs {top} {what}"
+                                );
+                            }
+                            // the f64 reference lists the divergence as a real mode
+                            let m = p.modes().unwrap();
+                            assert!(
+                                m.modes
+                                    .iter()
+                                    .any(|x| x.s.im == 0.0 && common::rel(x.s.re, div) < 1e-6),
+                                "{:?} {div} {what}",
+                                m.modes
+                            );
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked >= 10 * 3 * 2 * 2 * 24, "{checked}");
+}
+
+#[test]
+fn positive_conicity_is_left_to_the_positive_frequency_rule() {
+    // alpha > 0: every coefficient of P0 is >= 0, so (Descartes) no positive real
+    // root, and the static polynomial adds no mode; the state matrix agrees
+    let mut rng = Rng::new(5);
+    for _ in 0..200 {
+        let mut v = random_negative_cone(&mut rng);
+        v.nd.alpha = -v.nd.alpha;
+        let mut p = v.params(Group::Lateral, rng.log_uniform(0.01, 4.0));
+        p.kappa = rng.log_uniform(0.1, 4.0);
+        let (div, _) = static_state_matrix_roots(&p);
+        assert!(div.is_none_or(|d| d < 0.0), "{div:?} {p:?}");
+        p.g = 0.5;
+        let m = p.modes().unwrap();
+        assert!(m.modes.iter().all(|x| x.s.im > 0.0), "{:?}", m.modes);
+    }
+}
+
+fn negative_cone_file(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/wickens1965.toml"
+    ))
+    .unwrap()
+    .replace("alpha = 0.5714285714285714", "alpha = -0.2")
+    .replace("name = \"wickens1965\"", "name = \"negcone\"");
+    assert!(text.contains("alpha = -0.2"));
+    let path = dir.join("negcone.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn huntmap(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("huntmap-div-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn the_issue_command_is_unstable_everywhere_for_every_g() {
+    for g in ["0", "1e-12", "0.5"] {
+        let fixed = format!("g={g}");
+        let (ok, out, err) = huntmap(&[
+            "map",
+            "--x",
+            "speed:5:250:50",
+            "--fixed",
+            "alpha=-1",
+            "--fixed",
+            &fixed,
+            "--backend",
+            "cpu",
+        ]);
+        assert!(ok, "{err}");
+        assert!(out.contains("unstable at 50 of 50 points"), "g {g}: {out}");
+    }
+}
+
+#[test]
+fn design_of_a_negative_cone_is_never_stable_over_the_range() {
+    let dir = temp_dir("design");
+    let veh = negative_cone_file(&dir);
+    let (ok, out, err) = huntmap(&[
+        "design",
+        "--vehicle",
+        veh.to_str().unwrap(),
+        "--stiffness",
+        "eps2:0.01:100:8:log",
+        "--damping",
+        "g:0:2:4",
+        "--speed",
+        "speed:1:250:16",
+        "--backend",
+        "cpu",
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains(", 0 stable over the whole range"), "{out}");
+    assert!(
+        !out.contains("is stable over the whole speed range"),
+        "{out}"
+    );
+    assert!(out.contains("divergence"), "{out}");
+    assert!(!out.contains("NaN"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn report_of_a_negative_cone_gives_the_divergence_and_no_nan() {
+    let dir = temp_dir("report");
+    let veh = negative_cone_file(&dir);
+    let (ok, out, err) = huntmap(&["report", "--vehicle", veh.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(!out.contains("NaN"), "{out}");
+    assert_eq!(
+        out.matches("divergence (a real root s > 0").count(),
+        2,
+        "{out}"
+    );
+    assert!(out.contains("not defined for alpha <= 0"), "{out}");
+    let (ok, json, err) = huntmap(&["report", "--vehicle", veh.to_str().unwrap(), "--json"]);
+    assert!(ok, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for group in ["lateral", "yaw"] {
+        let d = &j["groups"][group]["divergence"];
+        assert_eq!(d["onset_speed_ft_s"], 0.0, "{json}");
+        assert!(d["growth_rate_at_lowest_speed"].as_f64().unwrap() > 0.0);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
