@@ -267,6 +267,8 @@ pub struct Boundaries<'a> {
     iz: usize,
     pub curves: Vec<Curve>,
     pub stats: BoundaryStats,
+    /// No progress bar for the refinement.
+    pub quiet: bool,
 }
 
 impl<'a> Boundaries<'a> {
@@ -292,6 +294,7 @@ impl<'a> Boundaries<'a> {
             iz: 0,
             curves: Vec::new(),
             stats: BoundaryStats::default(),
+            quiet: false,
         })
     }
 
@@ -335,6 +338,11 @@ impl<'a> Boundaries<'a> {
             let field = FieldKind::ALL[t_index % FieldKind::ALL.len()];
             let group = self.groups[slot];
             let (lines, ends) = t.finish();
+            let bar = crate::output::progress(
+                lines.iter().map(|l| l.len() as u64).sum(),
+                "boundary vertices refined",
+                self.quiet,
+            );
             let mut base = self.grid.base_params(self.vehicle, group)?;
             let z = if let Some(za) = self.grid.axes.get(2) {
                 base = base.with(za.quantity.param(), self.zs[iz]);
@@ -343,6 +351,8 @@ impl<'a> Boundaries<'a> {
                 None
             };
             for line in lines {
+                crate::output::check_interrupt()?;
+                bar.inc(line.len() as u64);
                 let closed = line.len() > 2 && line.first() == line.last();
                 let edges: &[Edge] = if closed {
                     &line[..line.len() - 1]
@@ -553,13 +563,21 @@ impl Boundaries<'_> {
     /// CSV: `curve,x,y[,z],frequency_hz,group,mode,unstable_side,field`, one row per
     /// vertex, curves in order.
     pub fn to_csv(&self) -> String {
-        let mut o = String::from(if self.has_z() {
-            "curve,x,y,z,frequency_hz,group,mode,unstable_side,field\n"
+        let mut o = Vec::new();
+        self.write_csv(&mut o).expect("writing to memory");
+        String::from_utf8(o).expect("CSV is UTF-8")
+    }
+
+    /// [`Self::to_csv`] streamed to `w`, row by row.
+    pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        w.write_all(if self.has_z() {
+            b"curve,x,y,z,frequency_hz,group,mode,unstable_side,field\n"
         } else {
-            "curve,x,y,frequency_hz,group,mode,unstable_side,field\n"
-        });
+            b"curve,x,y,frequency_hz,group,mode,unstable_side,field\n"
+        })?;
         for (id, c) in self.curves.iter().enumerate() {
             for v in &c.vertices {
+                let mut o = String::with_capacity(128);
                 o.push_str(&id.to_string());
                 o.push(',');
                 o.push_str(&fmt_num(v.x));
@@ -577,38 +595,75 @@ impl Boundaries<'_> {
                     v.unstable_side,
                     c.field.name()
                 ));
+                w.write_all(o.as_bytes())?;
             }
         }
-        o
+        Ok(())
+    }
+
+    /// `serde_json::to_string_pretty(&self.to_json(..))`, streamed to `w` one
+    /// curve at a time, so memory holds one curve's JSON, never the file's.
+    pub fn write_json(&self, vehicle_source: &str, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        let mut head = self.json_without_curves(vehicle_source);
+        head["curves"] = serde_json::json!([]);
+        let text = serde_json::to_string_pretty(&head).map_err(std::io::Error::other)?;
+        let mark = "\"curves\": []";
+        let at = text.find(mark).expect("the curves key is in the text");
+        if self.curves.is_empty() {
+            return w.write_all(text.as_bytes());
+        }
+        w.write_all(text[..at + mark.len() - 1].as_bytes())?;
+        for (id, c) in self.curves.iter().enumerate() {
+            w.write_all(if id == 0 { b"\n" } else { b",\n" })?;
+            let one = serde_json::to_string_pretty(&self.curve_json(id, c)).map_err(std::io::Error::other)?;
+            for (k, line) in one.lines().enumerate() {
+                if k > 0 {
+                    w.write_all(b"\n")?;
+                }
+                w.write_all(b"    ")?;
+                w.write_all(line.as_bytes())?;
+            }
+        }
+        w.write_all(b"\n  ]")?;
+        w.write_all(text[at + mark.len()..].as_bytes())
+    }
+
+    fn curve_json(&self, id: usize, c: &Curve) -> serde_json::Value {
+        use serde_json::json;
+        let verts: Vec<_> = c
+            .vertices
+            .iter()
+            .map(|v| {
+                json!({"x": v.x, "y": v.y, "x_nd": v.x_nd, "y_nd": v.y_nd,
+                       "frequency_hz": v.frequency_hz, "nu": v.nu, "mode": v.mode.name(),
+                       "unstable_side": v.unstable_side, "refined_by": if v.fallback { "bisection" } else { "newton" },
+                       "residual": v.residual})
+            })
+            .collect();
+        let mut obj = json!({"curve": id, "group": c.group.name(), "field": c.field.name(),
+                             "closed": c.closed, "vertices": verts});
+        if let Some((iz, z, z_nd)) = c.z {
+            obj["z"] = json!({"index": iz, "value": z, "value_nd": z_nd});
+        }
+        obj
     }
 
     /// JSON: the curves as polylines with metadata.
     pub fn to_json(&self, vehicle_source: &str) -> serde_json::Value {
-        use serde_json::json;
-        let g = self.grid;
         let curves: Vec<_> = self
             .curves
             .iter()
             .enumerate()
-            .map(|(id, c)| {
-                let verts: Vec<_> = c
-                    .vertices
-                    .iter()
-                    .map(|v| {
-                        json!({"x": v.x, "y": v.y, "x_nd": v.x_nd, "y_nd": v.y_nd,
-                               "frequency_hz": v.frequency_hz, "nu": v.nu, "mode": v.mode.name(),
-                               "unstable_side": v.unstable_side, "refined_by": if v.fallback { "bisection" } else { "newton" },
-                               "residual": v.residual})
-                    })
-                    .collect();
-                let mut obj = json!({"curve": id, "group": c.group.name(), "field": c.field.name(),
-                                     "closed": c.closed, "vertices": verts});
-                if let Some((iz, z, z_nd)) = c.z {
-                    obj["z"] = json!({"index": iz, "value": z, "value_nd": z_nd});
-                }
-                obj
-            })
+            .map(|(id, c)| self.curve_json(id, c))
             .collect();
+        let mut v = self.json_without_curves(vehicle_source);
+        v["curves"] = serde_json::Value::Array(curves);
+        v
+    }
+
+    fn json_without_curves(&self, vehicle_source: &str) -> serde_json::Value {
+        use serde_json::json;
+        let g = self.grid;
         json!({
             "vehicle": {"name": self.vehicle.name, "source": vehicle_source},
             "units": g.units.name(),
@@ -628,7 +683,6 @@ impl Boundaries<'_> {
             },
             "stats": {"vertices": self.stats.vertices, "newton": self.stats.newton,
                       "fallback": self.stats.fallback, "dropped": self.stats.dropped},
-            "curves": curves,
         })
     }
 }

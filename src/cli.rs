@@ -148,6 +148,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// The part files (FILE.part-I-of-N), in any order.
         #[arg(required = true, value_name = "PART")]
         parts: Vec<std::path::PathBuf>,
+        /// Directory for the merged outputs (default: the first part's); they keep
+        /// the file names the split run was given.
+        #[arg(long, value_name = "DIR")]
+        dir: Option<std::path::PathBuf>,
     },
     /// Run a fuzzing campaign: random and mutated inputs for the vehicle-file
     /// parser, the axis and --fixed parsers, and map on small random grids; stops

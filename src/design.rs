@@ -121,6 +121,18 @@ pub struct Design {
     pub seconds_refine: f64,
 }
 
+/// Working memory of a design over `nx` x `ny` cells, bytes: the per-cell
+/// reduction state (first unstable speed, the last two growth rates of each
+/// group, the windows found) and the refined cells, held twice while they are
+/// collected; the map's tiles are bounded apart from this.
+pub fn memory_estimate(nx: usize, ny: usize) -> u64 {
+    let per_cell = std::mem::size_of::<Option<usize>>()
+        + std::mem::size_of::<[[f32; 2]; 2]>()
+        + std::mem::size_of::<Vec<(usize, usize)>>()
+        + 2 * std::mem::size_of::<Result<Cell>>();
+    (nx as u64) * (ny as u64) * per_cell as u64 + (64 << 20)
+}
+
 /// Maps the volume and reduces it along speed.
 pub fn design(req: &DesignRequest) -> Result<Design> {
     if req.stiffness.quantity != Quantity::Eps2 && req.stiffness.quantity != Quantity::K2 {
@@ -145,6 +157,10 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
     )?;
     let v = &req.vehicle;
     let (nx, ny) = (grid.nx(), grid.ny());
+    crate::output::check_memory(
+        &format!("a design over {nx} x {ny} (stiffness x damping) cells"),
+        memory_estimate(nx, ny),
+    )?;
     let speeds = grid.model_values(2, v)?;
     // per column: the first unstable speed index, and the negative local maxima of
     // each group's growth rate before it (a narrow window of instability between
@@ -185,9 +201,12 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         .map(|g| grid.base_params(v, *g))
         .collect::<Result<_>>()?;
     let damping = req.damping.quantity.param();
+    let bar = crate::output::progress((nx * ny) as u64, "cells refined", req.options.quiet);
     let cells: Vec<Result<Cell>> = (0..nx * ny)
         .into_par_iter()
         .map(|k| {
+            crate::output::check_interrupt()?;
+            bar.inc(1);
             let (ix, iy) = (k % nx, k / nx);
             let at: Vec<Params> = bases
                 .iter()
@@ -584,7 +603,8 @@ pub fn write_outputs(
     field: Option<&std::path::Path>,
     csv: Option<&std::path::Path>,
 ) -> Result<()> {
-    use crate::output::{check_output_path, sidecar_path, write_atomic, NpyWriter};
+    use crate::output::{bytes_file, check_output_path, commit_all, json_file, sidecar_path, NpyWriter};
+    let mut files = Vec::new();
     for (p, flag) in [(png, "--png"), (field, "--field"), (csv, "--csv")] {
         if let Some(p) = p {
             check_output_path(p, flag)?;
@@ -599,7 +619,7 @@ pub fn write_outputs(
             .collect();
         let mut w = NpyWriter::create(f, &[d.ny, d.nx])?;
         w.write(&values)?;
-        w.finish()?;
+        files.push(w.into_file()?);
         let json = serde_json::json!({
             "field": "lowest critical speed over the speed axis, in the units of the speed axis; -1 where stable over the whole speed range",
             "dtype": "float32",
@@ -614,13 +634,14 @@ pub fn write_outputs(
             "unrefined_cells": d.unrefined,
             "optimum": {"eps2": opt.eps2, "g": opt.g, "lowest_critical_speed_ft_s": opt.speed_ft_s, "governing": opt.governing.name()},
         });
-        crate::output::write_json(&sidecar_path(f), &json)?;
+        files.push(json_file(&sidecar_path(f), &json)?);
     }
     if let Some(c) = csv {
-        write_atomic(c, to_csv(req, d)?.as_bytes())?;
+        files.push(bytes_file(c, to_csv(req, d)?.as_bytes())?);
     }
     if let Some(p) = png {
-        write_atomic(p, &crate::render::render(&chart(req, d, opt)?)?)?;
+        files.push(bytes_file(p, &crate::render::render(&chart(req, d, opt)?)?)?);
     }
-    Ok(())
+    // all outputs or none
+    commit_all(files)
 }

@@ -1062,6 +1062,20 @@ fn fig10(v: &Vehicle, opts: &MapOptions) -> Result<Rendered> {
     )
 }
 
+/// The file stems of [`all_figures`], in order: `figures` checks every output
+/// path (`STEM.png`, `STEM.csv`) before the work.
+pub const STEMS: [&str; 9] = [
+    "fig03-root-locus",
+    "fig04-eq16-graphical",
+    "fig05-critical-speed-vs-damping",
+    "fig06-speed-stiffness",
+    "fig06b-speed-stiffness-kappa1",
+    "fig07-critical-speed-vs-profile",
+    "fig08-critical-speed-vs-wheelset-inertia",
+    "fig09-body-wheelset-regions",
+    "fig10-four-critical-speeds",
+];
+
 /// Every figure, in order. `opts` chooses the backend of the maps.
 pub fn all_figures(v: &Vehicle, opts: &MapOptions) -> Result<Vec<Rendered>> {
     if v.name != crate::vehicle::BUILTIN {
@@ -1069,15 +1083,17 @@ pub fn all_figures(v: &Vehicle, opts: &MapOptions) -> Result<Vec<Rendered>> {
             "the figures are drawn for the built-in vehicle wickens1965".into(),
         ));
     }
+    // a signal is honoured between figures too (the maps check every tile)
+    let c = crate::output::check_interrupt;
     Ok(vec![
         fig03(v)?,
-        fig04(v)?,
-        fig05(v, opts)?,
-        fig06(v, opts)?,
-        fig06b(v, opts)?,
-        fig07(v)?,
-        fig08(v, opts)?,
-        fig09(v, opts)?,
-        fig10(v, opts)?,
+        { c()?; fig04(v)? },
+        { c()?; fig05(v, opts)? },
+        { c()?; fig06(v, opts)? },
+        { c()?; fig06b(v, opts)? },
+        { c()?; fig07(v)? },
+        { c()?; fig08(v, opts)? },
+        { c()?; fig09(v, opts)? },
+        { c()?; fig10(v, opts)? },
     ])
 }

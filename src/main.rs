@@ -10,23 +10,35 @@ mod cli;
 use cli::{Cli, Command};
 
 fn main() -> ExitCode {
-    // a closed pipe (huntmap ... | head) ends the process quietly, as it does
-    // for other command-line tools, instead of a panic in println!
-    #[cfg(unix)]
-    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
+    // SIGPIPE stays ignored (Rust's default), so a closed stderr never kills a
+    // run that holds temporaries: library diagnostics ignore the write's error
+    // (huntmap::output::note). A closed stdout (huntmap ... | head) still ends
+    // the process quietly: println!'s panic unwinds (removing temporaries) and
+    // is silenced here.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map_or("", |s| s.as_str());
+        if !msg.starts_with("failed printing to stdout") {
+            default_hook(info)
+        }
+    }));
     let cli = Cli::parse();
     huntmap::output::install_interrupt_handler();
-    match run(cli.command) {
+    let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(cli.command))) {
+        Ok(r) => r,
+        Err(_) => return ExitCode::from(141),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Error::Interrupted) => {
-            eprintln!("huntmap: {}", Error::Interrupted);
+            huntmap::output::note(&format!("huntmap: {}", Error::Interrupted));
             ExitCode::from(130)
         }
         Err(e) => {
-            eprintln!("huntmap: error: {e}");
+            huntmap::output::note(&format!("huntmap: error: {e}"));
             ExitCode::FAILURE
         }
     }
@@ -221,13 +233,25 @@ fn run(command: Command) -> Result<()> {
                 quiet,
                 ..MapOptions::default()
             };
-            for f in figures::all_figures(&v, &opts)? {
+            // every output checked before the work, all committed or none
+            for stem in figures::STEMS {
+                for ext in ["png", "csv"] {
+                    let p = out.join(format!("{stem}.{ext}"));
+                    huntmap::output::check_output_path(&p, "--out")?;
+                }
+            }
+            let all = figures::all_figures(&v, &opts)?;
+            let mut files = Vec::new();
+            for f in &all {
                 huntmap::output::check_interrupt()?;
                 let png = out.join(format!("{}.png", f.stem));
                 let csv = out.join(format!("{}.csv", f.stem));
-                huntmap::output::write_atomic(&png, &f.png)?;
-                huntmap::output::write_atomic(&csv, f.csv.as_bytes())?;
-                println!("{}: {}", png.display(), f.about);
+                files.push(huntmap::output::bytes_file(&png, &f.png)?);
+                files.push(huntmap::output::bytes_file(&csv, f.csv.as_bytes())?);
+            }
+            huntmap::output::commit_all(files)?;
+            for f in &all {
+                println!("{}: {}", out.join(format!("{}.png", f.stem)).display(), f.about);
             }
             println!("all figures in {:.1} s", start.elapsed().as_secs_f64());
             Ok(())
@@ -262,11 +286,20 @@ fn run(command: Command) -> Result<()> {
                     ..MapOptions::default()
                 },
             };
+            let mut outs = Vec::new();
             for (p, flag) in [(&png, "--png"), (&field, "--field"), (&csv, "--csv")] {
                 if let Some(p) = p {
                     huntmap::output::check_output_path(p, flag)?;
+                    outs.push((flag.to_string(), p.clone()));
                 }
             }
+            if let Some(f) = &field {
+                let s = huntmap::output::sidecar_path(f);
+                huntmap::output::check_output_path(&s, "--field's sidecar")?;
+                outs.push(("--field's sidecar".to_string(), s));
+            }
+            let input = vec![("--vehicle".to_string(), std::path::PathBuf::from(&vehicle))];
+            huntmap::output::check_distinct(&outs, &input)?;
             let d = design(&req)?;
             let opt = optimum(&req, &d)?;
             write_outputs(
@@ -320,8 +353,8 @@ fn run(command: Command) -> Result<()> {
             print!("{}", paper_routes(&req.vehicle));
             Ok(())
         }
-        Command::Merge { parts } => {
-            let s = huntmap::map::merge(&parts)?;
+        Command::Merge { parts, dir } => {
+            let s = huntmap::map::merge(&parts, dir.as_deref())?;
             println!(
                 "merged {} parts: {} points; {} point(s) recomputed with the f64 reference; {} GPU tile(s) re-run on the CPU",
                 parts.len(),
@@ -349,7 +382,7 @@ fn run(command: Command) -> Result<()> {
                     Some(x) => vec![*x],
                     None => {
                         return Err(Error::Request(format!(
-                            "--target {t}: expected all, vehicle-file, axis, fixed or map"
+                            "--target {t}: expected all, vehicle-file, axis, fixed, map or part"
                         )))
                     }
                 },
@@ -359,6 +392,7 @@ fn run(command: Command) -> Result<()> {
             let mut total = 0;
             for t in targets {
                 let start = std::time::Instant::now();
+                huntmap::output::check_interrupt()?;
                 match campaign(t, cases, seed) {
                     Ok(s) => {
                         total += s.cases;
@@ -383,6 +417,7 @@ fn run(command: Command) -> Result<()> {
                     }
                 }
             }
+            huntmap::output::check_interrupt()?;
             println!("{total} cases in all without a failure");
             Ok(())
         }

@@ -271,7 +271,7 @@ pub fn map_grid(
 
     let mut engine = open_engine(opts, &mut summary.notices);
     for n in &summary.notices {
-        eprintln!("huntmap: {n}");
+        crate::output::note(&format!("huntmap: {n}"));
     }
     let mut tile_points = opts.tile_points.max(1);
     summary.backend = match &engine {
@@ -351,7 +351,7 @@ pub fn map_grid(
                                 "GPU tile {} failed ({e}); recomputing it on the CPU",
                                 tile_index
                             );
-                            eprintln!("huntmap: {n}");
+                            crate::output::note(&format!("huntmap: {n}"));
                             summary.notices.push(n);
                             summary.gpu_tiles_failed += 1;
                             cpu_tile(
@@ -432,13 +432,38 @@ pub const MAX_PNG_PIXELS: usize = 1 << 24;
 /// Size of a map picture, pixels.
 pub const PNG_SIZE: (u32, u32) = (1600, 1200);
 
-/// Checks every requested output before any work: paths, kinds, grid shape, space.
-fn check_outputs(req: &MapRequest) -> Result<()> {
-    use crate::output::{check_output_path, check_space, sidecar_path};
+/// Every file a request writes, named by the flag that asks for it: with
+/// `slab`, the part file only; else the field, its sidecar, the picture and
+/// the boundary exports.
+pub fn output_files(req: &MapRequest) -> Result<Vec<(String, std::path::PathBuf)>> {
+    use crate::output::sidecar_path;
+    if let Some(slab) = req.slab {
+        return Ok(vec![(
+            "--tile's part file".to_string(),
+            crate::slab::part_path(req, slab)?,
+        )]);
+    }
+    let mut outs = Vec::new();
+    if let Some(f) = &req.field {
+        outs.push(("--field".to_string(), f.clone()));
+        outs.push(("--field's sidecar".to_string(), sidecar_path(f)));
+    }
+    if let Some(p) = &req.png {
+        outs.push(("--png".to_string(), p.clone()));
+    }
+    for b in &req.boundary {
+        outs.push(("--boundary".to_string(), b.clone()));
+    }
+    Ok(outs)
+}
+
+/// Checks every requested output before any work: paths, kinds, grid shape,
+/// collisions with each other and with `inputs`, space.
+fn check_outputs(req: &MapRequest, inputs: &[(String, std::path::PathBuf)]) -> Result<()> {
+    use crate::output::{check_distinct, check_output_path, check_space};
     let grid = &req.grid;
     let mut needs = Vec::new();
     if let Some(f) = &req.field {
-        check_output_path(f, "--field")?;
         if f.extension().is_some_and(|e| e == "json") {
             return Err(Error::Request(format!(
                 "--field {}: the field is .npy; its JSON sidecar goes beside it",
@@ -446,10 +471,9 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
             )));
         }
         needs.push((f.clone(), 128 + 4 * grid.points()));
-        needs.push((sidecar_path(f), 16 * 1024));
+        needs.push((crate::output::sidecar_path(f), 16 * 1024));
     }
     if let Some(p) = &req.png {
-        check_output_path(p, "--png")?;
         if grid.axes.len() != 2 {
             return Err(Error::Request(format!(
                 "--png needs a two-axis grid (--x and --y), this one has {}",
@@ -466,7 +490,6 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
         needs.push((p.clone(), 3 * (PNG_SIZE.0 * PNG_SIZE.1) as u64 + 4096));
     }
     for b in &req.boundary {
-        check_output_path(b, "--boundary")?;
         match b.extension().and_then(|e| e.to_str()) {
             Some("csv") | Some("json") => {}
             _ => {
@@ -485,7 +508,29 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
         let edges = 2 * grid.points() / grid.nx().min(grid.ny()).max(1) as u64 * 8;
         needs.push((b.clone(), 120 * edges));
     }
+    let outs = output_files(req)?;
+    for (flag, p) in &outs {
+        check_output_path(p, flag)?;
+    }
+    check_distinct(&outs, inputs)?;
+    if let Some(slab) = req.slab {
+        // only the part is written now: its header, rows and trailer
+        let total = grid.ny() * grid.nz();
+        let (a, b) = crate::slab::slab_rows(total, slab);
+        let bytes = ((b - a) * grid.nx() * req.groups.len() * 16) as u64 + 64 * 1024;
+        needs = vec![(outs[0].1.clone(), bytes)];
+    }
     check_space(&needs)
+}
+
+/// The inputs a request must not overwrite: its vehicle file.
+fn request_inputs(req: &MapRequest) -> Vec<(String, std::path::PathBuf)> {
+    let p = std::path::PathBuf::from(&req.vehicle_source);
+    if p.is_file() {
+        vec![("--vehicle".to_string(), p)]
+    } else {
+        vec![]
+    }
 }
 
 /// The outputs of a run, fed tile by tile in map order.
@@ -514,11 +559,9 @@ impl<'a> Outputs<'a> {
             tracer: if req.boundary.is_empty() && req.png.is_none() {
                 None
             } else {
-                Some(crate::boundary::Boundaries::new(
-                    &req.vehicle,
-                    grid,
-                    &req.groups,
-                )?)
+                let mut b = crate::boundary::Boundaries::new(&req.vehicle, grid, &req.groups)?;
+                b.quiet = req.options.quiet;
+                Some(b)
             },
             unstable: 0,
         })
@@ -540,30 +583,37 @@ impl<'a> Outputs<'a> {
     }
 
     fn finish(self, summary: &mut MapSummary) -> Result<()> {
-        use crate::output::{sidecar_path, write_atomic};
+        use crate::output::{bytes_file, commit_all, json_file, sidecar_path, AtomicFile};
         let req = self.req;
         summary.unstable_points = self.unstable;
+        // every file is written under its temporary name, then all are renamed
+        let mut files: Vec<AtomicFile> = Vec::new();
         if let Some(t) = &self.tracer {
             if !req.boundary.is_empty() {
                 summary.boundary = Some(t.stats);
             }
             for b in &req.boundary {
-                let bytes = if b.extension().is_some_and(|e| e == "csv") {
-                    t.to_csv().into_bytes()
+                crate::output::check_interrupt()?;
+                let mut f = AtomicFile::create(b)?;
+                if b.extension().is_some_and(|e| e == "csv") {
+                    t.write_csv(&mut f)
                 } else {
-                    serde_json::to_string_pretty(&t.to_json(&req.vehicle_source))
-                        .expect("json")
-                        .into_bytes()
-                };
-                write_atomic(b, &bytes)?;
+                    t.write_json(&req.vehicle_source, &mut f)
+                }
+                .map_err(|e| Error::Io {
+                    path: b.display().to_string(),
+                    source: e,
+                })?;
+                files.push(f);
             }
         }
         if let (Some(w), Some(f)) = (self.writer, &req.field) {
-            w.finish()?;
+            files.push(w.into_file()?);
             let json = sidecar(req, summary);
-            crate::output::write_json(&sidecar_path(f), &json)?;
+            files.push(json_file(&sidecar_path(f), &json)?);
         }
         if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {
+            crate::output::check_interrupt()?;
             let fig = crate::figures::map_figure(
                 &req.vehicle,
                 &req.grid,
@@ -573,9 +623,9 @@ impl<'a> Outputs<'a> {
                 req.color,
                 PNG_SIZE,
             )?;
-            write_atomic(p, &crate::render::render(&fig)?)?;
+            files.push(bytes_file(p, &crate::render::render(&fig)?)?);
         }
-        Ok(())
+        commit_all(files)
     }
 }
 
@@ -583,7 +633,7 @@ impl<'a> Outputs<'a> {
 /// the boundaries, each complete or not at all. With `req.slab`, computes only that
 /// slab and writes it as a part file for [`merge`].
 pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
-    check_outputs(req)?;
+    check_outputs(req, &request_inputs(req))?;
     if let Some(slab) = req.slab {
         return crate::slab::write_part(req, slab);
     }
@@ -596,13 +646,40 @@ pub fn run_map(req: &MapRequest) -> Result<MapSummary> {
 }
 
 /// Joins the part files of a split run into the files the single run writes.
-pub fn merge(parts: &[std::path::PathBuf]) -> Result<MapSummary> {
-    let (req, mut summary, readers) = crate::slab::open_parts(parts)?;
-    check_outputs(&req)?;
+///
+/// The parts are checked whole (format, checksum, values, the request
+/// validated as a command line is) before any work; the outputs go into `dir`
+/// (by default the directory of the first part) under the file names the
+/// split run was given, never under a directory a part names.
+pub fn merge(parts: &[std::path::PathBuf], dir: Option<&std::path::Path>) -> Result<MapSummary> {
+    let (mut req, mut summary, readers) = crate::slab::open_parts(parts)?;
+    let dir = match dir {
+        Some(d) => d.to_path_buf(),
+        None => match parts[0].parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        },
+    };
+    req.field = req.field.map(|f| dir.join(f));
+    req.png = req.png.map(|f| dir.join(f));
+    req.boundary = req.boundary.iter().map(|f| dir.join(f)).collect();
+    let mut inputs: Vec<(String, std::path::PathBuf)> = parts
+        .iter()
+        .map(|p| ("part".to_string(), p.clone()))
+        .collect();
+    inputs.extend(request_inputs(&req));
+    check_outputs(&req, &inputs)?;
     let mut out = Outputs::new(&req)?;
+    let rows: u64 = (req.grid.ny() * req.grid.nz()) as u64;
+    let bar = crate::output::progress(rows, "rows merged", false);
     for r in readers {
-        r.tiles(&req, &mut summary, |tile| out.push(tile))?;
+        r.tiles(&req, &mut summary, |tile| {
+            crate::output::check_interrupt()?;
+            bar.inc(tile.rows as u64);
+            out.push(tile)
+        })?;
     }
+    drop(bar);
     out.finish(&mut summary)?;
     Ok(summary)
 }

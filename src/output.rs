@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// True once SIGINT or SIGTERM arrived (after [`install_interrupt_handler`]).
+/// True once SIGINT, SIGTERM or SIGHUP arrived (after [`install_interrupt_handler`]).
 pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)
 }
@@ -44,6 +44,63 @@ pub fn install_interrupt_handler() {
         let h = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
         libc::signal(libc::SIGINT, h);
         libc::signal(libc::SIGTERM, h);
+        libc::signal(libc::SIGHUP, h);
+    }
+}
+
+/// One line on stderr. A closed or broken stderr never ends the run (the
+/// binary ignores SIGPIPE and this ignores the write's error), so the outputs
+/// in progress are still completed or removed.
+pub fn note(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+/// A progress bar on stderr for `len` steps, drawn only once the work has run
+/// for a second (and never with `quiet`); `what` names the steps.
+pub fn progress(len: u64, what: &str, quiet: bool) -> Progress {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(len),
+        indicatif::ProgressDrawTarget::hidden(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, about {{eta}} left"
+        ))
+        .expect("a valid template"),
+    );
+    Progress {
+        bar,
+        quiet,
+        shown: std::sync::atomic::AtomicBool::new(false),
+        start: std::time::Instant::now(),
+    }
+}
+
+/// See [`progress`]; shared between threads.
+pub struct Progress {
+    bar: indicatif::ProgressBar,
+    quiet: bool,
+    shown: std::sync::atomic::AtomicBool,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    pub fn inc(&self, n: u64) {
+        self.bar.inc(n);
+        if !self.quiet
+            && self.start.elapsed().as_secs_f64() > 1.0
+            && !self.shown.swap(true, Ordering::SeqCst)
+        {
+            self.bar
+                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
     }
 }
 
@@ -54,10 +111,19 @@ fn io_err(path: &Path, e: std::io::Error) -> Error {
     }
 }
 
-/// Checks, before any work, that `path` can be written: its directory exists and
-/// is a directory, and `path` is not a directory itself.
+/// Checks, before any work, that `path` can be written: it names a file (no
+/// trailing `/`), its directory exists, is a directory and takes a new file
+/// (a probe temporary is made there and removed), and `path` is not a
+/// directory, device, pipe or socket.
 pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
     let dir = parent_dir(path);
+    let text = path.as_os_str().to_string_lossy();
+    if text.ends_with('/') || path.file_name().is_none() {
+        return Err(Error::Request(format!(
+            "{flag} {}: names a directory, not a file",
+            path.display()
+        )));
+    }
     if !dir.is_dir() {
         return Err(Error::Request(format!(
             "{flag} {}: directory {} does not exist",
@@ -77,6 +143,120 @@ pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
             return Err(Error::Request(format!(
                 "{flag} {}: exists and is not a regular file",
                 path.display()
+            )));
+        }
+    }
+    if let Err(e) = tempfile::Builder::new()
+        .prefix(".huntmap-probe-")
+        .tempfile_in(&dir)
+    {
+        return Err(Error::Request(format!(
+            "{flag} {}: cannot write in directory {}: {e}",
+            path.display(),
+            dir.display()
+        )));
+    }
+    #[cfg(unix)]
+    if let Some(why) = sticky_refusal(path, &dir) {
+        return Err(Error::Request(format!("{flag} {}: {why}", path.display())));
+    }
+    Ok(())
+}
+
+/// In a sticky directory (such as /tmp) only the owner of a file (or of the
+/// directory) may replace it: say so before the work, not at the rename.
+#[cfg(unix)]
+fn sticky_refusal(path: &Path, dir: &Path) -> Option<String> {
+    use std::os::unix::fs::MetadataExt;
+    let d = std::fs::metadata(dir).ok()?;
+    let f = std::fs::symlink_metadata(path).ok()?;
+    // SAFETY: geteuid has no preconditions.
+    let me = unsafe { libc::geteuid() };
+    if d.mode() & 0o1000 != 0 && me != 0 && f.uid() != me && d.uid() != me {
+        return Some(format!(
+            "exists in the sticky directory {} and belongs to another user (uid {}), so it cannot be replaced",
+            dir.display(),
+            f.uid()
+        ));
+    }
+    None
+}
+
+/// What a path will be once written: the file it names where one exists
+/// (device and inode, so hard links and symbolic links are the same file),
+/// else its canonical directory joined with its name.
+#[derive(Debug, PartialEq, Eq)]
+enum Identity {
+    Inode(u64, u64),
+    Path(PathBuf),
+}
+
+fn identity(path: &Path) -> Identity {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let Ok(m) = std::fs::metadata(path) {
+            return Identity::Inode(m.dev(), m.ino());
+        }
+    }
+    let dir = parent_dir(path);
+    let dir = dir.canonicalize().unwrap_or(dir);
+    match path.file_name() {
+        Some(n) => Identity::Path(dir.join(n)),
+        None => Identity::Path(dir),
+    }
+}
+
+/// Refuses, before any work, two outputs that are one file however spelled
+/// (`x` and `./x`, hard and symbolic links, a sidecar or part file that is
+/// another output), and an output that is one of the inputs. Each entry is
+/// (what names it, e.g. "--field" or "--field's sidecar", path).
+pub fn check_distinct(outputs: &[(String, PathBuf)], inputs: &[(String, PathBuf)]) -> Result<()> {
+    let ids: Vec<Identity> = outputs.iter().map(|(_, p)| identity(p)).collect();
+    for i in 0..outputs.len() {
+        for j in 0..i {
+            if ids[i] == ids[j] {
+                return Err(Error::Request(format!(
+                    "{} {} and {} {} are the same file: give each output its own name",
+                    outputs[j].0,
+                    outputs[j].1.display(),
+                    outputs[i].0,
+                    outputs[i].1.display()
+                )));
+            }
+        }
+        for (flag, p) in inputs {
+            if p.exists() && identity(p) == ids[i] {
+                return Err(Error::Request(format!(
+                    "{} {} is the input {flag} {}: refusing to overwrite an input",
+                    outputs[i].0,
+                    outputs[i].1.display(),
+                    p.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Memory the system can still give this process, bytes (Linux's
+/// MemAvailable), where the platform tells.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuses a run whose working memory (estimated at `bytes`) is more than the
+/// system has available.
+pub fn check_memory(what: &str, bytes: u64) -> Result<()> {
+    if let Some(free) = available_memory() {
+        if bytes > free {
+            return Err(Error::Request(format!(
+                "{what} needs about {} of memory but only {} is available; use fewer points",
+                human_bytes(bytes),
+                human_bytes(free)
             )));
         }
     }
@@ -150,11 +330,16 @@ pub fn human_bytes(b: u64) -> String {
 }
 
 /// A file written under a temporary name and renamed into place by
-/// [`AtomicFile::commit`]; dropped without commit, the temporary is removed.
+/// [`AtomicFile::commit`] (or, with the other outputs of a run, by
+/// [`commit_all`]); dropped without commit, the temporary is removed.
+///
+/// The temporary is made by the `tempfile` crate: created exclusively (O_EXCL,
+/// so never through a symbolic link planted at its name, dangling or not) under
+/// an unpredictable name `.NAME.tmp-RANDOM` beside the final path, with the
+/// permissions a plain `File::create` gives (0666 less the umask).
 pub struct AtomicFile {
     path: PathBuf,
-    tmp: PathBuf,
-    writer: Option<BufWriter<File>>,
+    writer: Option<BufWriter<tempfile::NamedTempFile>>,
 }
 
 impl AtomicFile {
@@ -163,13 +348,25 @@ impl AtomicFile {
             .file_name()
             .map(|n| n.to_string_lossy().to_string())
             .unwrap_or_else(|| "out".into());
-        let tmp = parent_dir(path).join(format!(".{name}.tmp-{}", std::process::id()));
-        let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+        let dir = parent_dir(path);
+        let prefix = format!(".{name}.tmp-");
+        let mut b = tempfile::Builder::new();
+        b.prefix(&prefix).rand_bytes(10);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            b.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let f = b.tempfile_in(&dir).map_err(|e| io_err(path, e))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
-            tmp,
             writer: Some(BufWriter::with_capacity(1 << 20, f)),
         })
+    }
+
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
@@ -177,24 +374,119 @@ impl AtomicFile {
         w.write_all(bytes).map_err(|e| io_err(&self.path, e))
     }
 
-    /// Flushes, syncs and renames into place.
-    pub fn commit(mut self) -> Result<()> {
-        let w = self.writer.take().expect("open");
-        let f = w
-            .into_inner()
-            .map_err(|e| io_err(&self.path, e.into_error()))?;
-        f.sync_all().map_err(|e| io_err(&self.path, e))?;
-        drop(f);
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| io_err(&self.path, e))
+    /// Flushes and syncs; the data stays under the temporary name.
+    fn sync(&mut self) -> Result<()> {
+        let w = self.writer.as_mut().expect("open");
+        w.flush().map_err(|e| io_err(&self.path, e))?;
+        w.get_ref()
+            .as_file()
+            .sync_all()
+            .map_err(|e| io_err(&self.path, e))
+    }
+
+    /// Flushes, syncs and renames into place; on any failure the temporary is
+    /// removed.
+    pub fn commit(self) -> Result<()> {
+        commit_all(vec![self])
     }
 }
 
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.writer.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer.as_mut().expect("open").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.as_mut().expect("open").flush()
+    }
+}
+
+/// An exclusive advisory lock (flock) on a directory, held while a run renames
+/// its outputs into it: two runs writing the same outputs commit one after the
+/// other, so a field and its sidecar always come from the same run.
+struct DirLock {
+    #[cfg(unix)]
+    _dir: File,
+}
+
+impl DirLock {
+    fn take(dir: &Path) -> Result<DirLock> {
+        #[cfg(unix)]
+        {
+            use std::os::unix::io::AsRawFd;
+            let f = File::open(dir).map_err(|e| io_err(dir, e))?;
+            loop {
+                // SAFETY: flock on a file descriptor we own.
+                let rc = unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX) };
+                if rc == 0 {
+                    break;
+                }
+                let e = std::io::Error::last_os_error();
+                if e.kind() != std::io::ErrorKind::Interrupted {
+                    return Err(io_err(dir, e));
+                }
+            }
+            Ok(DirLock { _dir: f })
+        }
+        #[cfg(not(unix))]
+        {
+            let _ = dir;
+            Ok(DirLock {})
         }
     }
+}
+
+/// Commits the outputs of one run, all or none: every file is flushed and
+/// synced under its temporary name first, then (holding a lock on each
+/// directory) all are renamed into place. When any step fails, the temporaries
+/// are removed and so are the files this call had already renamed.
+pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
+    for f in files.iter_mut() {
+        f.sync()?;
+    }
+    check_interrupt()?;
+    let mut dirs: Vec<PathBuf> = files
+        .iter()
+        .map(|f| {
+            let d = parent_dir(&f.path);
+            d.canonicalize().unwrap_or(d)
+        })
+        .collect();
+    dirs.sort();
+    dirs.dedup();
+    let _locks = dirs
+        .iter()
+        .map(|d| DirLock::take(d))
+        .collect::<Result<Vec<_>>>()?;
+    let mut done: Vec<PathBuf> = Vec::new();
+    for mut f in files {
+        let w = f.writer.take().expect("open");
+        let result = match w.into_inner() {
+            Ok(tmp) => tmp.persist(&f.path).map(|_| ()).map_err(|e| e.error),
+            Err(e) => Err(e.into_error()),
+        };
+        if let Err(e) = result {
+            for p in &done {
+                let _ = std::fs::remove_file(p);
+            }
+            return Err(io_err(&f.path, e));
+        }
+        done.push(f.path.clone());
+    }
+    Ok(())
+}
+
+/// A complete file of `bytes`, not yet committed.
+pub fn bytes_file(path: &Path, bytes: &[u8]) -> Result<AtomicFile> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes)?;
+    Ok(f)
+}
+
+/// A pretty-printed JSON file, not yet committed.
+pub fn json_file(path: &Path, value: &serde_json::Value) -> Result<AtomicFile> {
+    let mut f = AtomicFile::create(path)?;
+    serde_json::to_writer_pretty(&mut f, value).map_err(|e| io_err(path, e.into()))?;
+    Ok(f)
 }
 
 /// Writes a JSON value, pretty-printed, to `path` atomically.
@@ -263,13 +555,18 @@ impl NpyWriter {
     }
 
     pub fn finish(self) -> Result<()> {
+        self.into_file()?.commit()
+    }
+
+    /// The complete file, not yet committed (for [`commit_all`]).
+    pub fn into_file(self) -> Result<AtomicFile> {
         if self.written != self.expected {
             return Err(Error::Numerical(format!(
                 "field has {} values, expected {}",
                 self.written, self.expected
             )));
         }
-        self.file.commit()
+        Ok(self.file)
     }
 }
 

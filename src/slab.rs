@@ -6,13 +6,18 @@
 //! output for its rows (16 bytes per point and group): the boundaries are traced
 //! and refined at merge time, across slab seams.
 //!
-//! Part file: one JSON line (format, slab, rows, the whole request), the rows as
-//! little-endian f32 (per row: per group: per x: largest growth, frequency, body
-//! and wheelset growth), one JSON line with the slab's counts.
+//! Part file: one JSON line (format and version, slab, rows, the whole request,
+//! outputs by file name only), the rows as little-endian f32 (per row: per
+//! group: per x: largest growth, frequency, body and wheelset growth), one JSON
+//! line with the slab's counts and the FNV-1a 64 checksum of the rows. Nothing
+//! follows. `merge` trusts nothing in a part: every line is read with a bound,
+//! the request is validated as a command line is, the rows are checksummed and
+//! must be finite, and outputs go beside the parts (or where `merge --dir`
+//! says), never to a directory a part names.
 
 use crate::error::{Error, Result};
 use crate::figures::ColorMode;
-use crate::grid::{Axis, Grid, Quantity};
+use crate::grid::{Axis, Grid};
 use crate::map::{map_grid, MapRequest, MapSummary, Tile};
 use crate::model::{Dimensional, Group, NonDim, Units, Vehicle};
 use crate::output::AtomicFile;
@@ -20,7 +25,38 @@ use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 
-pub const FORMAT: &str = "huntmap-part-1";
+pub const FORMAT: &str = "huntmap-part-2";
+/// Version of the part format (2: file-name outputs, checksum, bounded lines).
+pub const VERSION: u64 = 2;
+/// Longest header or trailer line a part may have.
+pub const MAX_LINE: u64 = 1 << 20;
+
+/// FNV-1a, 64 bits: a checksum of a part's rows against corruption (not an
+/// authentication: a part is as trustworthy as whoever can write it).
+#[derive(Clone, Copy)]
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Fnv {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn update(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn hex(self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// The FNV-1a 64 checksum of `bytes` as a part's trailer records it.
+pub fn checksum_hex(bytes: &[u8]) -> String {
+    let mut f = Fnv::new();
+    f.update(bytes);
+    f.hex()
+}
 
 /// Parses `I/N` (1 <= I <= N).
 pub fn parse_tile(s: &str) -> Result<(usize, usize)> {
@@ -76,7 +112,12 @@ fn vehicle_json(v: &Vehicle) -> Value {
 
 fn request_json(req: &MapRequest) -> Value {
     let g = &req.grid;
-    let path = |p: &Option<PathBuf>| p.as_ref().map(|p| p.display().to_string());
+    // outputs by file name only: `merge` puts them beside the parts
+    let name = |p: &Path| {
+        p.file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().to_string())
+    };
+    let path = |p: &Option<PathBuf>| p.as_deref().map(name);
     json!({
         "vehicle": vehicle_json(&req.vehicle),
         "vehicle_source": req.vehicle_source,
@@ -89,7 +130,7 @@ fn request_json(req: &MapRequest) -> Value {
         "field": path(&req.field),
         "png": path(&req.png),
         "color": match req.color { ColorMode::Regions => "regions", ColorMode::Growth => "growth" },
-        "boundary": req.boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "boundary": req.boundary.iter().map(|p| name(p)).collect::<Vec<_>>(),
     })
 }
 
@@ -163,35 +204,75 @@ fn vehicle_from(v: &Value, path: &Path) -> Result<Vehicle> {
     })
 }
 
+/// Validates a number from a part as the command line validates its text: the
+/// same parser and rules (`Axis::parse`, `parse_fixed`); `{}` of an f64 is its
+/// exact shortest representation, so nothing is lost on the way.
+fn cli_checked<T>(path: &Path, what: &str, r: Result<T>) -> Result<T> {
+    r.map_err(|e| malformed(path, &format!("{what}: {e}")))
+}
+
+/// An output named in a part: a plain file name, nothing else.
+fn output_name(v: &Value, path: &Path) -> Result<Option<PathBuf>> {
+    let Some(s) = v.as_str() else {
+        return if v.is_null() {
+            Ok(None)
+        } else {
+            Err(malformed(path, "an output name is not a string"))
+        };
+    };
+    let p = PathBuf::from(s);
+    let plain = p.components().count() == 1
+        && matches!(p.components().next(), Some(std::path::Component::Normal(_)));
+    if !plain {
+        return Err(malformed(
+            path,
+            &format!("names the output `{s}`: a part names its outputs by file name only (they go beside the parts)"),
+        ));
+    }
+    Ok(Some(p))
+}
+
 fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
     let g = &r["grid"];
     let mut axes = Vec::new();
-    for a in g["axes"]
+    let flags = ["--x", "--y", "--z"];
+    let list = g["axes"]
         .as_array()
-        .ok_or_else(|| malformed(path, "no axes"))?
-    {
-        axes.push(Axis {
-            quantity: Quantity::parse(a["quantity"].as_str().unwrap_or(""))?,
-            start: num(a, "start", path)?,
-            end: num(a, "end", path)?,
-            count: a["count"]
+        .ok_or_else(|| malformed(path, "no axes"))?;
+    if list.is_empty() || list.len() > 3 {
+        return Err(malformed(path, &format!("has {} axes, not 1 to 3", list.len())));
+    }
+    for (k, a) in list.iter().enumerate() {
+        let spec = format!(
+            "{}:{}:{}:{}{}",
+            a["quantity"].as_str().unwrap_or("?"),
+            num(a, "start", path)?,
+            num(a, "end", path)?,
+            a["count"]
                 .as_u64()
-                .ok_or_else(|| malformed(path, "bad count"))? as usize,
-            log: a["log"].as_bool().unwrap_or(false),
-        });
+                .ok_or_else(|| malformed(path, "an axis count is not a whole number"))?,
+            if a["log"].as_bool().unwrap_or(false) { ":log" } else { "" }
+        );
+        axes.push(cli_checked(path, "axis", Axis::parse(&spec, flags[k]))?);
     }
     let mut fixed = Vec::new();
     for f in g["fixed"]
         .as_array()
         .ok_or_else(|| malformed(path, "no fixed values"))?
     {
-        fixed.push((
-            Quantity::parse(f[0].as_str().unwrap_or(""))?,
+        let spec = format!(
+            "{}={}",
+            f[0].as_str().unwrap_or("?"),
             f[1].as_f64()
-                .ok_or_else(|| malformed(path, "bad fixed value"))?,
-        ));
+                .ok_or_else(|| malformed(path, "bad fixed value"))?
+        );
+        fixed.push(cli_checked(path, "fixed value", crate::grid::parse_fixed(&spec))?);
     }
-    let grid = Grid::new(axes, fixed, units(g["units"].as_str().unwrap_or(""), path)?)?;
+    let grid = cli_checked(
+        path,
+        "grid",
+        Grid::new(axes, fixed, units(g["units"].as_str().unwrap_or(""), path)?),
+    )?;
     let groups = r["groups"]
         .as_array()
         .ok_or_else(|| malformed(path, "no groups"))?
@@ -202,26 +283,61 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
             _ => Err(malformed(path, "unknown group")),
         })
         .collect::<Result<Vec<_>>>()?;
-    let path_of = |v: &Value| v.as_str().map(PathBuf::from);
+    if groups.is_empty() || groups.len() > 2 || (groups.len() == 2 && groups[0] == groups[1]) {
+        return Err(malformed(path, "groups must be lateral, yaw or both"));
+    }
+    let vehicle = vehicle_from(&r["vehicle"], path)?;
+    check_vehicle(&vehicle, path)?;
+    let boundary = match &r["boundary"] {
+        Value::Array(b) => b
+            .iter()
+            .map(|v| output_name(v, path)?.ok_or_else(|| malformed(path, "a boundary output is null")))
+            .collect::<Result<Vec<_>>>()?,
+        _ => return Err(malformed(path, "no boundary list")),
+    };
     Ok(MapRequest {
-        vehicle: vehicle_from(&r["vehicle"], path)?,
+        vehicle,
         vehicle_source: r["vehicle_source"].as_str().unwrap_or("").to_string(),
         grid,
         groups,
         options: Default::default(),
-        field: path_of(&r["field"]),
-        png: path_of(&r["png"]),
-        color: if r["color"] == "growth" {
-            ColorMode::Growth
-        } else {
-            ColorMode::Regions
+        field: output_name(&r["field"], path)?,
+        png: output_name(&r["png"], path)?,
+        color: match r["color"].as_str() {
+            Some("growth") => ColorMode::Growth,
+            Some("regions") => ColorMode::Regions,
+            _ => return Err(malformed(path, "color must be regions or growth")),
         },
-        boundary: r["boundary"]
-            .as_array()
-            .map(|b| b.iter().filter_map(path_of).collect())
-            .unwrap_or_default(),
+        boundary,
         slab: None,
     })
+}
+
+/// A part's vehicle under the rules a vehicle file's is checked by.
+fn check_vehicle(v: &Vehicle, path: &Path) -> Result<()> {
+    let context = format!("part file {}: vehicle", path.display());
+    if !(v.g >= 0.0) {
+        return Err(Error::invalid(&context, "g", v.g, "must be >= 0 (loss factor)"));
+    }
+    if !(v.kappa >= 0.0) {
+        return Err(Error::invalid(&context, "kappa", v.kappa, "must be >= 0"));
+    }
+    for (name, x) in [("V0", v.v0), ("l", v.l)] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(Error::invalid(&context, name, x, "must be a finite number > 0"));
+        }
+    }
+    crate::model::check_groups(&context, &v.nd, v.g, v.kappa)?;
+    if let Some(d) = &v.dimensional {
+        let vals = [
+            d.m, d.m_body, d.c, d.c_body, d.k2, d.h, d.l, d.r0, d.f, d.f_lat, d.w, d.r_wheel,
+            d.r_rail, d.delta0, d.v0, d.c2,
+        ];
+        if vals.iter().any(|x| !x.is_finite()) {
+            return Err(malformed(path, "a dimensional vehicle value is not finite"));
+        }
+    }
+    Ok(())
 }
 
 /// Computes slab `slab` of `req` and writes its part file.
@@ -236,14 +352,14 @@ pub fn write_part(req: &MapRequest, slab: (usize, usize)) -> Result<MapSummary> 
     }
     let rows = slab_rows(total, slab);
     let path = part_path(req, slab)?;
-    crate::output::check_output_path(&path, "--tile")?;
     let mut file = AtomicFile::create(&path)?;
-    let header = json!({"format": FORMAT, "slab": [slab.0, slab.1], "rows": [rows.0, rows.1], "request": request_json(req)});
+    let header = json!({"format": FORMAT, "version": VERSION, "slab": [slab.0, slab.1], "rows": [rows.0, rows.1], "request": request_json(req)});
     file.write_all(format!("{header}\n").as_bytes())?;
     let mut opts = req.options.clone();
     opts.rows = Some(rows);
     let slots = req.groups.len();
     let nx = grid.nx();
+    let mut sum = Fnv::new();
     let mut summary = map_grid(&req.vehicle, grid, &req.groups, &opts, |t| {
         let mut buf = Vec::with_capacity(t.rows * slots * nx * 16);
         for r in 0..t.rows {
@@ -254,10 +370,12 @@ pub fn write_part(req: &MapRequest, slab: (usize, usize)) -> Result<MapSummary> 
                 }
             }
         }
+        sum.update(&buf);
         file.write_all(&buf)
     })?;
     let trailer = json!({"points": (rows.1 - rows.0) * nx, "recomputed_points": summary.recomputed_points,
-                         "gpu_tiles_failed": summary.gpu_tiles_failed, "backend": summary.backend});
+                         "gpu_tiles_failed": summary.gpu_tiles_failed, "backend": summary.backend,
+                         "checksum_fnv1a64": sum.hex()});
     file.write_all(format!("{trailer}\n").as_bytes())?;
     file.commit()?;
     summary
@@ -266,48 +384,101 @@ pub fn write_part(req: &MapRequest, slab: (usize, usize)) -> Result<MapSummary> 
     Ok(summary)
 }
 
-/// One opened part, positioned at its data.
+/// One opened part, checked whole, positioned at its data.
 pub struct PartReader {
     path: PathBuf,
     reader: BufReader<std::fs::File>,
     rows: (usize, usize),
+    trailer: Value,
 }
 
-fn read_line(r: &mut BufReader<std::fs::File>, path: &Path) -> Result<Value> {
-    let mut line = String::new();
-    r.read_line(&mut line).map_err(|e| Error::Io {
-        path: path.display().to_string(),
+fn io(path: &Path, e: std::io::Error) -> Error {
+    Error::Io {
+        path: format!("part file {}", path.display()),
         source: e,
-    })?;
-    serde_json::from_str(line.trim_end())
-        .map_err(|_| malformed(path, "not a huntmap part file (bad JSON line)"))
+    }
+}
+
+/// One JSON line of at most [`MAX_LINE`] bytes; its length in bytes.
+fn read_line(r: &mut impl BufRead, path: &Path) -> Result<(Value, u64)> {
+    let mut line = Vec::new();
+    let n = r
+        .take(MAX_LINE)
+        .read_until(b'\n', &mut line)
+        .map_err(|e| io(path, e))?;
+    if line.last() != Some(&b'\n') {
+        return Err(malformed(
+            path,
+            if n as u64 >= MAX_LINE {
+                "not a huntmap part file (no line end in its first MiB)"
+            } else {
+                "not a huntmap part file (truncated line)"
+            },
+        ));
+    }
+    let v = std::str::from_utf8(&line)
+        .ok()
+        .and_then(|t| serde_json::from_str(t.trim_end()).ok())
+        .ok_or_else(|| malformed(path, "not a huntmap part file (bad JSON line)"))?;
+    Ok((v, n as u64))
+}
+
+fn pair(v: &Value, path: &Path, what: &str) -> Result<(usize, usize)> {
+    match (v[0].as_u64(), v[1].as_u64(), v.as_array().map(|a| a.len())) {
+        (Some(a), Some(b), Some(2)) => Ok((a as usize, b as usize)),
+        _ => Err(malformed(path, &format!("`{what}` is not two whole numbers"))),
+    }
+}
+
+/// Reads a part's rows (`rows` of `row_bytes`), checks that every value is
+/// finite and returns their checksum.
+fn checksum_rows(r: &mut impl Read, rows: usize, row_bytes: usize, path: &Path) -> Result<Fnv> {
+    let mut sum = Fnv::new();
+    let mut buf = vec![0u8; row_bytes];
+    for row in 0..rows {
+        crate::output::check_interrupt()?;
+        r.read_exact(&mut buf)
+            .map_err(|_| malformed(path, "is truncated"))?;
+        sum.update(&buf);
+        if buf
+            .chunks_exact(4)
+            .any(|c| !f32::from_le_bytes([c[0], c[1], c[2], c[3]]).is_finite())
+        {
+            return Err(malformed(path, &format!("holds a non-finite value in row {row} of its slab")));
+        }
+    }
+    Ok(sum)
 }
 
 /// Opens and checks the parts of one split run: the request, the counts summed,
-/// and the parts in slab order.
+/// and the parts in slab order. Every part is read whole and checked (format
+/// version, bounded lines, request validated, checksum, finite values, nothing
+/// after the trailer) before any output is begun.
 pub fn open_parts(paths: &[PathBuf]) -> Result<(MapRequest, MapSummary, Vec<PartReader>)> {
     if paths.is_empty() {
         return Err(Error::Request("merge: name the part files".into()));
     }
-    let mut parts: Vec<(usize, usize, Value, PartReader)> = Vec::new();
+    let mut parts: Vec<(usize, usize, Value, PartReader, u64)> = Vec::new();
     for p in paths {
-        let f = std::fs::File::open(p).map_err(|e| Error::Io {
-            path: format!("part file {}", p.display()),
-            source: e,
-        })?;
-        let mut reader = BufReader::new(f);
-        let h = read_line(&mut reader, p)?;
-        if h["format"] != FORMAT {
-            return Err(malformed(p, "not a huntmap part file"));
+        let f = std::fs::File::open(p).map_err(|e| io(p, e))?;
+        let meta = f.metadata().map_err(|e| io(p, e))?;
+        if !meta.is_file() {
+            return Err(malformed(p, "is not a regular file"));
         }
-        let (i, n) = (
-            h["slab"][0].as_u64().unwrap_or(0) as usize,
-            h["slab"][1].as_u64().unwrap_or(0) as usize,
-        );
-        let rows = (
-            h["rows"][0].as_u64().unwrap_or(0) as usize,
-            h["rows"][1].as_u64().unwrap_or(0) as usize,
-        );
+        let mut reader = BufReader::new(f);
+        let (h, len) = read_line(&mut reader, p)?;
+        if h["format"] != FORMAT || h["version"] != VERSION {
+            let seen = h["format"].as_str().unwrap_or("none");
+            return Err(malformed(
+                p,
+                &format!("format `{seen}` is not {FORMAT} (version {VERSION}); rerun the slab with this huntmap"),
+            ));
+        }
+        let (i, n) = pair(&h["slab"], p, "slab")?;
+        let rows = pair(&h["rows"], p, "rows")?;
+        if i == 0 || i > n {
+            return Err(malformed(p, &format!("slab {i} of {n} is not 1 <= I <= N")));
+        }
         parts.push((
             i,
             n,
@@ -316,13 +487,15 @@ pub fn open_parts(paths: &[PathBuf]) -> Result<(MapRequest, MapSummary, Vec<Part
                 path: p.clone(),
                 reader,
                 rows,
+                trailer: Value::Null,
             },
+            len,
         ));
     }
     parts.sort_by_key(|p| p.0);
     let n = parts[0].1;
     let request = parts[0].2.clone();
-    for (k, (i, ni, r, part)) in parts.iter().enumerate() {
+    for (k, (i, ni, r, part, _)) in parts.iter().enumerate() {
         if *ni != n || r != &request {
             return Err(malformed(
                 &part.path,
@@ -349,12 +522,32 @@ pub fn open_parts(paths: &[PathBuf]) -> Result<(MapRequest, MapSummary, Vec<Part
     }
     let req = request_from(&request, &parts[0].3.path)?;
     let total = req.grid.ny() * req.grid.nz();
+    let row_bytes = req.groups.len() * req.grid.nx() * 16;
     let mut expect = 0;
-    for (i, _, _, part) in &parts {
+    for (i, _, _, part, header_len) in parts.iter_mut() {
         if part.rows != slab_rows(total, (*i, n)) || part.rows.0 != expect {
             return Err(malformed(&part.path, "rows do not match its slab"));
         }
         expect = part.rows.1;
+        let count = part.rows.1 - part.rows.0;
+        let sum = checksum_rows(&mut part.reader, count, row_bytes, &part.path)?;
+        let (t, _) = read_line(&mut part.reader, &part.path)?;
+        if t["checksum_fnv1a64"].as_str() != Some(sum.hex().as_str()) {
+            return Err(malformed(&part.path, "its rows do not match their checksum (the file is damaged)"));
+        }
+        if t["points"].as_u64() != Some((count * req.grid.nx()) as u64) {
+            return Err(malformed(&part.path, "its point count does not match its rows"));
+        }
+        let mut extra = [0u8; 1];
+        if part.reader.read(&mut extra).map_err(|e| io(&part.path, e))? != 0 {
+            return Err(malformed(&part.path, "has data after its last line"));
+        }
+        part.trailer = t;
+        // back to the first row
+        use std::io::Seek;
+        part.reader
+            .seek(std::io::SeekFrom::Start(*header_len))
+            .map_err(|e| io(&part.path, e))?;
     }
     let summary = MapSummary {
         points: req.grid.points(),
@@ -365,7 +558,7 @@ pub fn open_parts(paths: &[PathBuf]) -> Result<(MapRequest, MapSummary, Vec<Part
 
 impl PartReader {
     /// Streams the part's rows to `sink` as tiles (never across a z slice), then
-    /// adds its counts to `summary`.
+    /// adds its counts to `summary`; the rows are checksummed again on the way.
     pub fn tiles(
         mut self,
         req: &MapRequest,
@@ -378,6 +571,7 @@ impl PartReader {
         let chunk = (crate::map::TILE_POINTS / nx).max(1);
         let mut row = self.rows.0;
         let mut buf = vec![0u8; row_bytes];
+        let mut sum = Fnv::new();
         while row < self.rows.1 {
             let iz = row / ny;
             let rows = chunk.min(self.rows.1 - row).min((iz + 1) * ny - row);
@@ -386,6 +580,7 @@ impl PartReader {
                 self.reader
                     .read_exact(&mut buf)
                     .map_err(|_| malformed(&self.path, "is truncated"))?;
+                sum.update(&buf);
                 for s in 0..slots {
                     let dst = (s * rows + r) * nx * 4;
                     for (k, c) in buf[s * nx * 16..(s + 1) * nx * 16]
@@ -406,7 +601,10 @@ impl PartReader {
             })?;
             row += rows;
         }
-        let t = read_line(&mut self.reader, &self.path)?;
+        let t = &self.trailer;
+        if t["checksum_fnv1a64"].as_str() != Some(sum.hex().as_str()) {
+            return Err(malformed(&self.path, "changed while it was merged"));
+        }
         summary.recomputed_points += t["recomputed_points"].as_u64().unwrap_or(0);
         summary.gpu_tiles_failed += t["gpu_tiles_failed"].as_u64().unwrap_or(0) as usize;
         let backend = t["backend"].as_str().unwrap_or("").to_string();

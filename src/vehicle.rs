@@ -97,14 +97,34 @@ pub fn builtin() -> Vehicle {
     parse(BUILTIN_TOML, "built-in vehicle wickens1965").expect("the built-in vehicle is valid")
 }
 
+/// Longest vehicle file read.
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
 /// A vehicle by file path, or the built-in one by its name.
 pub fn load(path_or_name: &str) -> Result<Vehicle> {
     if path_or_name == BUILTIN {
         return Ok(builtin());
     }
-    let text = std::fs::read_to_string(path_or_name).map_err(|e| Error::Io {
+    // bounded: /dev/zero or a runaway file is refused, never read until memory runs out
+    let io = |e| Error::Io {
         path: format!("vehicle file {path_or_name}"),
         source: e,
+    };
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::fs::File::open(path_or_name).map_err(io)?, MAX_FILE_BYTES + 1),
+        &mut bytes,
+    )
+    .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(Error::Malformed {
+            context: format!("vehicle file {path_or_name}"),
+            message: format!("is larger than {} MiB: not a vehicle file", MAX_FILE_BYTES >> 20),
+        });
+    }
+    let text = String::from_utf8(bytes).map_err(|_| Error::Malformed {
+        context: format!("vehicle file {path_or_name}"),
+        message: "is not UTF-8 text".into(),
     })?;
     parse(&text, &format!("vehicle file {path_or_name}"))
 }
