@@ -403,11 +403,11 @@ fn base_part() -> &'static [u8] {
 fn part_input(rng: &mut Rng) -> (Vec<u8>, String) {
     let mut b = base_part().to_vec();
     let header_end = b.iter().position(|&c| c == b'\n').expect("a header line") + 1;
-    let trailer_start = b[..b.len() - 1]
-        .iter()
-        .rposition(|&c| c == b'\n')
-        .expect("a trailer line")
-        + 1;
+    // the trailer is the last line, and its first key is "backend"
+    let trailer_start = b
+        .windows(10)
+        .rposition(|w| w == b"{\"backend\"")
+        .expect("a trailer line");
     match rng.below(7) {
         0 => {
             let n = 1 + rng.below(4);

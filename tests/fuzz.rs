@@ -43,3 +43,9 @@ fn fuzz_fixed_values() {
 fn fuzz_maps() {
     run(Target::Map, 1_500);
 }
+
+#[test]
+fn fuzz_part_files() {
+    // mutated part headers and data through `merge`
+    run(Target::Part, 400);
+}

@@ -197,3 +197,197 @@ fn parts_of_different_runs_and_bad_tiles_are_refused() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("only 20 rows"));
     std::fs::remove_dir_all(&d).ok();
 }
+
+// ---- rel-io: merge trusts nothing in a part; SI vehicles merge byte for byte ----
+
+/// A two-axle SI wagon (issue #10: 1400 kg wheelsets, 20 t body, 0.5 MN/m,
+/// 9 m wheelbase, 10 MN creep), whose groups come out with 17 significant
+/// digits that a lossy JSON float parser rounds differently.
+const WAGON_SI: &str = r#"name = "wagon"
+units = "si"
+g = 0.3
+kappa = 1.0
+
+[dimensional]
+m = 1400.0
+m_body = 20000.0
+C = 700.0
+C_body = 180000.0
+k2 = 500000.0
+h = 6.0
+l = 0.75
+r0 = 0.46
+f = 10000000.0
+f_lat = 10000000.0
+W = 100000.0
+R = 0.3
+R_rail = 0.25
+delta0 = 0.04
+V0 = 30.0
+"#;
+
+#[test]
+fn a_split_si_vehicle_merges_to_the_same_bytes() {
+    let d = tmpdir("si");
+    let veh = d.join("wagon.toml");
+    std::fs::write(&veh, WAGON_SI).unwrap();
+    let v = veh.display().to_string();
+    split_and_merge(
+        "si-run",
+        &[
+            "map",
+            "--vehicle",
+            &v,
+            "--units",
+            "si",
+            "--x",
+            "speed:1:60:48",
+            "--y",
+            "k2:1e4:1e7:40:log",
+            "--backend",
+            "cpu",
+            "--quiet",
+        ],
+        &["c.npy", "c.csv", "c.json.b.json"],
+        4,
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A valid single part (1 of 1) of a small run in `d`, its bytes.
+fn one_part(d: &Path) -> (PathBuf, Vec<u8>) {
+    let f = d.join("f.npy");
+    let o = huntmap(&[
+        "map".into(),
+        "--x".into(),
+        "speed:5:250:12".into(),
+        "--y".into(),
+        "eps2:0.01:100:9:log".into(),
+        "--fixed".into(),
+        "g=0.5".into(),
+        "--backend".into(),
+        "cpu".into(),
+        "--quiet".into(),
+        "--field".into(),
+        f.display().to_string(),
+        "--tile".into(),
+        "1/1".into(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = d.join("f.npy.part-1-of-1");
+    let b = std::fs::read(&p).unwrap();
+    (p, b)
+}
+
+/// Merging `bytes` as a part is refused with a one-line error containing `want`,
+/// exit status 1 (not a panic), and nothing is written.
+fn merge_refuses(d: &Path, bytes: &[u8], want: &str) {
+    let p = d.join("f.npy.part-1-of-1");
+    std::fs::write(&p, bytes).unwrap();
+    let o = huntmap(&["merge".into(), p.display().to_string()]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{want}: {err}");
+    assert!(err.contains(want), "expected {want:?}, got {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 1, "{want}: files left");
+}
+
+fn split(b: &[u8]) -> (String, Vec<u8>) {
+    let end = b.iter().position(|&c| c == b'\n').unwrap() + 1;
+    (String::from_utf8(b[..end].to_vec()).unwrap(), b[end..].to_vec())
+}
+
+fn with_header(header: &str, rest: &[u8]) -> Vec<u8> {
+    let mut v = header.as_bytes().to_vec();
+    v.extend_from_slice(rest);
+    v
+}
+
+#[test]
+fn merge_validates_a_part_as_a_command_line_is_validated() {
+    let d = tmpdir("validate");
+    let d = d.join("one");
+    let (_, good) = one_part(&d);
+    let (h, rest) = split(&good);
+    assert!(h.contains("\"count\":12"), "{h}");
+    // an axis count of 0 panicked (divide by zero)
+    merge_refuses(&d, &with_header(&h.replacen("\"count\":12", "\"count\":0", 1), &rest), "COUNT must be >= 2");
+    // speed 0, start > end, a log axis through zero
+    merge_refuses(&d, &with_header(&h.replacen("\"start\":5.0", "\"start\":0.0", 1), &rest), "speed must be > 0");
+    merge_refuses(&d, &with_header(&h.replacen("\"start\":5.0", "\"start\":300.0", 1), &rest), "must be below END");
+    merge_refuses(&d, &with_header(&h.replacen("\"start\":0.01", "\"start\":-1.0", 1), &rest), "must be >= 0");
+    // a vehicle with g < 0 or rho <= 0
+    merge_refuses(&d, &with_header(&h.replacen("\"g\":0.0", "\"g\":-1.0", 1), &rest), "field `g`: must be >= 0");
+    let rho = h.find("\"rho\":").unwrap();
+    let end = rho + h[rho..].find(',').unwrap();
+    merge_refuses(&d, &with_header(&format!("{}\"rho\":0.0{}", &h[..rho], &h[end..]), &rest), "non-dimensional group rho");
+    // output paths in the header: absolute, or with a directory
+    for evil in ["/tmp/huntmap-evil.npy", "../evil.npy", "sub/evil.npy"] {
+        merge_refuses(
+            &d,
+            &with_header(&h.replacen("\"field\":\"f.npy\"", &format!("\"field\":\"{evil}\""), 1), &rest),
+            "by file name only",
+        );
+    }
+    assert!(!Path::new("/tmp/huntmap-evil.npy").exists());
+    // an older format
+    merge_refuses(&d, &with_header(&h.replacen("huntmap-part-2", "huntmap-part-1", 1), &rest), "is not huntmap-part-2");
+    std::fs::remove_dir_all(d.parent().unwrap()).ok();
+}
+
+#[test]
+fn merge_detects_damaged_data_trailing_garbage_and_files_that_are_not_parts() {
+    let d = tmpdir("damage");
+    let d = d.join("one");
+    let (p, good) = one_part(&d);
+    let (h, rest) = split(&good);
+    // random bytes in the rows
+    let mut flipped = good.clone();
+    flipped[h.len() + 100] ^= 0x5a;
+    merge_refuses(&d, &flipped, "do not match their checksum");
+    // NaN in the rows with the checksum recomputed: the value check catches it
+    let trailer_at = good.windows(10).rposition(|w| w == b"{\"backend\"").unwrap();
+    let mut nan = good[..trailer_at].to_vec();
+    nan[h.len() + 8..h.len() + 12].copy_from_slice(&f32::NAN.to_le_bytes());
+    let trailer = String::from_utf8(good[trailer_at..].to_vec()).unwrap();
+    let sum = huntmap::slab::checksum_hex(&nan[h.len()..]);
+    let k = trailer.find("\"checksum_fnv1a64\":\"").unwrap() + 20;
+    nan.extend_from_slice(format!("{}{sum}{}", &trailer[..k], &trailer[k + 16..]).as_bytes());
+    merge_refuses(&d, &nan, "non-finite value");
+    // trailing garbage, truncation
+    let mut tail = good.clone();
+    tail.extend_from_slice(b"garbage");
+    merge_refuses(&d, &tail, "data after its last line");
+    merge_refuses(&d, &good[..good.len() - 300], "truncated");
+    let _ = rest;
+    // an .npy given as a part, and a header with no line end
+    let mut npy = b"\x93NUMPY\x01\x00v\x00{'descr': '<f4'}\n".to_vec();
+    npy.extend_from_slice(&[0u8; 64]);
+    merge_refuses(&d, &npy, "not a huntmap part file");
+    merge_refuses(&d, &vec![b'{'; 3 << 20], "no line end in its first MiB");
+    // /dev/zero: refused at once, not read until memory runs out
+    let t0 = std::time::Instant::now();
+    let o = huntmap(&["merge".into(), "/dev/zero".into()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("part file /dev/zero"), "{err}");
+    assert!(t0.elapsed().as_secs() < 10);
+    // the untouched part still merges, beside itself or where --dir says
+    std::fs::write(&p, &good).unwrap();
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = huntmap(&["merge".into(), p.display().to_string(), "--dir".into(), out.display().to_string()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("f.npy").is_file() && out.join("f.json").is_file());
+    std::fs::remove_dir_all(d.parent().unwrap()).ok();
+}
+
+#[test]
+fn report_reads_at_most_a_bounded_vehicle_file() {
+    let t0 = std::time::Instant::now();
+    let o = huntmap(&["report".into(), "--vehicle".into(), "/dev/zero".into()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("vehicle file /dev/zero: is larger than 256 MiB"), "{err}");
+    assert!(t0.elapsed().as_secs() < 20);
+}
