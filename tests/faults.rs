@@ -225,3 +225,378 @@ fn a_gpu_failing_on_every_tile_gives_the_cpu_field_byte_for_byte() {
         std::fs::read(d.join("cpu.npy")).unwrap()
     );
 }
+
+// ---- rel-io: temporaries, collisions, signals in every loop, all or none ----
+
+fn hm() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    c.stdout(Stdio::null()).stderr(Stdio::piped());
+    c
+}
+
+fn small_map(c: &mut Command) -> &mut Command {
+    c.args([
+        "map",
+        "--x",
+        "speed:5:250:64",
+        "--y",
+        "eps2:0.01:100:48:log",
+        "--backend",
+        "cpu",
+        "--quiet",
+    ])
+}
+
+#[test]
+fn a_symlink_planted_at_a_predictable_temporary_name_is_never_followed() {
+    let d = tmpdir("symlink");
+    let victim = d.join("victim");
+    std::fs::write(&victim, "precious").unwrap();
+    // the names the temporaries had: .NAME.tmp-PID, with PID the shell's, which exec keeps
+    let script = format!(
+        "cd {} && for n in f.npy f.json b.csv; do ln -s victim .$n.tmp-$$; done && exec {} map --x speed:5:250:64 --y eps2:0.01:100:48:log --backend cpu --quiet --field f.npy --boundary b.csv",
+        d.display(),
+        env!("CARGO_BIN_EXE_huntmap")
+    );
+    let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+    for n in ["f.npy", "f.json", "b.csv"] {
+        let m = std::fs::symlink_metadata(d.join(n)).unwrap();
+        assert!(m.file_type().is_file(), "{n} is not a regular file");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Runs `c`, expecting a refusal naming every one of `want` before any work
+/// (quickly) and nothing new in `d` but `keep`.
+fn refused(c: &mut Command, want: &[&str], d: &Path, keep: &[&str]) {
+    let t0 = std::time::Instant::now();
+    let o = c.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    for w in want {
+        assert!(err.contains(w), "expected {w:?} in {err}");
+    }
+    assert!(t0.elapsed().as_secs() < 10, "refused only after {:?}", t0.elapsed());
+    let mut keep: Vec<String> = keep.iter().map(|s| s.to_string()).collect();
+    keep.sort();
+    assert_eq!(names(d), keep, "{err}");
+}
+
+#[test]
+fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_flags() {
+    let d = tmpdir("collide");
+    let veh = d.join("veh.toml");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/wickens1965.toml"),
+        &veh,
+    )
+    .unwrap();
+    let before = std::fs::read(&veh).unwrap();
+    let p = |n: &str| d.join(n);
+    refused(
+        small_map(&mut hm()).arg("--png").arg(p("b.csv")).arg("--boundary").arg(p("b.csv")),
+        &["--png", "--boundary", "are the same file"],
+        &d,
+        &["veh.toml"],
+    );
+    refused(
+        small_map(&mut hm()).arg("--field").arg(p("c.npy")).arg("--boundary").arg(p("c.json")),
+        &["--field's sidecar", "--boundary", "are the same file"],
+        &d,
+        &["veh.toml"],
+    );
+    // ./x and x
+    refused(
+        small_map(&mut hm())
+            .current_dir(&d)
+            .args(["--boundary", "b.csv", "--boundary", "./b.csv"]),
+        &["--boundary b.csv and --boundary ./b.csv are the same file"],
+        &d,
+        &["veh.toml"],
+    );
+    // the input vehicle, directly, through a hard link and a symbolic link
+    std::fs::hard_link(&veh, p("hard.npy")).unwrap();
+    std::os::unix::fs::symlink(&veh, p("soft.csv")).unwrap();
+    let keep = ["hard.npy", "soft.csv", "veh.toml"];
+    refused(
+        small_map(&mut hm()).arg("--vehicle").arg(&veh).arg("--field").arg(&veh),
+        &["--field", "is the input --vehicle", "refusing to overwrite an input"],
+        &d,
+        &keep,
+    );
+    refused(
+        small_map(&mut hm()).arg("--vehicle").arg(&veh).arg("--field").arg(p("hard.npy")),
+        &["--field", "--vehicle"],
+        &d,
+        &keep,
+    );
+    refused(
+        small_map(&mut hm()).arg("--vehicle").arg(&veh).arg("--boundary").arg(p("soft.csv")),
+        &["--boundary", "--vehicle"],
+        &d,
+        &keep,
+    );
+    refused(
+        hm().args([
+            "design",
+            "--stiffness",
+            "eps2:0.01:100:8:log",
+            "--damping",
+            "g:0:1:4",
+            "--speed",
+            "speed:1:250:8",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--vehicle",
+        ])
+        .arg(&veh)
+        .arg("--csv")
+        .arg(&veh),
+        &["--csv", "--vehicle", "refusing to overwrite an input"],
+        &d,
+        &keep,
+    );
+    // a part file that is the input vehicle
+    std::fs::copy(&veh, p("f.npy.part-1-of-2")).unwrap();
+    refused(
+        small_map(&mut hm())
+            .arg("--vehicle")
+            .arg(p("f.npy.part-1-of-2"))
+            .arg("--field")
+            .arg(p("f.npy"))
+            .args(["--tile", "1/2"]),
+        &["--tile's part file", "is the input --vehicle"],
+        &d,
+        &["f.npy.part-1-of-2", "hard.npy", "soft.csv", "veh.toml"],
+    );
+    assert_eq!(std::fs::read(&veh).unwrap(), before);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn output_paths_are_checked_before_the_work_in_every_command() {
+    let d = tmpdir("paths");
+    // a directory spelled as the field
+    refused(
+        small_map(&mut hm()).current_dir(&d).args(["--field", "out/"]),
+        &["--field out/: names a directory, not a file"],
+        &d,
+        &[],
+    );
+    // a directory standing at one of the figures' outputs: refused at once
+    std::fs::create_dir_all(d.join("fig07-critical-speed-vs-profile.csv")).unwrap();
+    refused(
+        hm().args(["figures", "--backend", "cpu", "--quiet", "--out"]).arg(&d),
+        &["fig07-critical-speed-vs-profile.csv: is a directory"],
+        &d,
+        &["fig07-critical-speed-vs-profile.csv"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_failure_at_commit_leaves_no_output_of_the_run() {
+    // the picture's path turns into a directory while the map runs: the field and
+    // sidecar renamed before it are removed again, and no temporary stays
+    let d = tmpdir("allornone");
+    let f = d.join("f.npy");
+    let png = d.join("m.png");
+    let child = hm()
+        .args([
+            "map",
+            "--x",
+            "speed:5:250:1400",
+            "--y",
+            "eps2:0.01:100:1400:log",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--field",
+        ])
+        .arg(&f)
+        .arg("--png")
+        .arg(&png)
+        .spawn()
+        .unwrap();
+    wait_for_temporary(&d);
+    std::fs::create_dir(&png).unwrap();
+    std::fs::write(png.join("keep"), "x").unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("m.png"), "{err}");
+    assert_eq!(names(&d), ["m.png"], "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Sends `sig` to a child once `ready` says so; the child must exit 130 within
+/// two seconds, leaving only `keep` in `d`.
+fn stops_on(mut c: Command, sig: i32, ready: impl Fn() -> bool, d: &Path, keep: &[&str]) {
+    let child = c.spawn().unwrap();
+    let t0 = std::time::Instant::now();
+    while !ready() {
+        assert!(t0.elapsed().as_secs() < 120, "never ready");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // SAFETY: sending a signal to our own child
+    unsafe { libc::kill(child.id() as i32, sig) };
+    let t1 = std::time::Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "signal {sig}: {err}");
+    assert!(t1.elapsed().as_secs_f64() < 2.0, "took {:?} to stop", t1.elapsed());
+    assert!(err.contains("interrupted"), "{err}");
+    let mut keep: Vec<String> = keep.iter().map(|s| s.to_string()).collect();
+    keep.sort();
+    assert_eq!(names(d), keep);
+}
+
+#[test]
+fn design_refinement_stops_on_sighup_and_sigterm() {
+    for sig in [libc::SIGHUP, libc::SIGTERM] {
+        let d = tmpdir(&format!("design{sig}"));
+        let mut c = hm();
+        // a fast map (3 speeds) and a long refinement (every column crosses)
+        c.args([
+            "design",
+            "--stiffness",
+            "eps2:0.01:100:600:log",
+            "--damping",
+            "g:0:1:300",
+            "--speed",
+            "speed:1:250:3",
+            "--backend",
+            "cpu",
+            "--csv",
+        ])
+        .arg(d.join("d.csv"))
+        .arg("--field")
+        .arg(d.join("d.npy"));
+        let t0 = std::time::Instant::now();
+        stops_on(c, sig, || t0.elapsed().as_secs_f64() > 2.0, &d, &[]);
+        std::fs::remove_dir_all(&d).ok();
+    }
+}
+
+#[test]
+fn merge_and_its_boundary_refinement_stop_on_sigterm() {
+    let d = tmpdir("mergesig");
+    let f = d.join("f.npy");
+    let o = hm()
+        .args([
+            "map",
+            "--x",
+            "speed:5:250:1024",
+            "--y",
+            "eps2:0.01:100:1024:log",
+            "--fixed",
+            "g=0.5",
+            "--group",
+            "both",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--field",
+        ])
+        .arg(&f)
+        .arg("--boundary")
+        .arg(d.join("b.json"))
+        .args(["--tile", "1/1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut c = hm();
+    c.arg("merge").arg(d.join("f.npy.part-1-of-1"));
+    let dd = d.clone();
+    stops_on(
+        c,
+        libc::SIGTERM,
+        move || names(&dd).iter().any(|n| n.contains(".tmp-")),
+        &d,
+        &["f.npy.part-1-of-1"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_fuzz_campaign_stops_on_sigint() {
+    let d = tmpdir("fuzzsig");
+    let mut c = hm();
+    c.args(["fuzz", "--target", "map", "--cases", "100000000"]);
+    let t0 = std::time::Instant::now();
+    stops_on(c, libc::SIGINT, || t0.elapsed().as_secs_f64() > 1.0, &d, &[]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_design_too_large_for_memory_is_refused_with_the_figure() {
+    let o = hm()
+        .args([
+            "design",
+            "--stiffness",
+            "eps2:0.01:100:65536:log",
+            "--damping",
+            "g:0:2:65536",
+            "--speed",
+            "speed:1:250:2",
+            "--backend",
+            "cpu",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("a design over 65536 x 65536 (stiffness x damping) cells needs about")
+            && err.contains("GiB of memory but only"),
+        "{err}"
+    );
+}
+
+#[test]
+fn two_concurrent_runs_on_one_field_leave_a_field_and_sidecar_of_one_run() {
+    let d = tmpdir("race");
+    let f = d.join("f.npy");
+    let run = |n: usize| {
+        let mut c = hm();
+        c.args(["map", "--x", &format!("speed:5:250:{n}"), "--y", "eps2:0.01:100:8:log"])
+            .args(["--backend", "cpu", "--quiet", "--field"])
+            .arg(&f);
+        c.spawn().unwrap()
+    };
+    for _ in 0..30 {
+        let (a, b) = (run(300), run(301));
+        assert!(a.wait_with_output().unwrap().status.success());
+        assert!(b.wait_with_output().unwrap().status.success());
+        let npy = std::fs::read(&f).unwrap();
+        let nx = if npy.len() == 128 + 4 * 8 * 300 { 300 } else { 301 };
+        let side: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("f.json")).unwrap()).unwrap();
+        assert_eq!(side["shape"][1], nx, "field and sidecar from different runs");
+    }
+    assert_eq!(names(&d), ["f.json", "f.npy"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_closed_stderr_does_not_kill_a_run_holding_temporaries() {
+    let d = tmpdir("stderr");
+    let f = d.join("f.npy");
+    // the default backend writes a notice on stderr after the field's temporary
+    // was made; the reader of stderr is gone by then
+    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    c.args(["map", "--x", "speed:5:250:256", "--y", "eps2:0.01:100:256:log", "--quiet", "--field"])
+        .arg(&f)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    let mut child = c.spawn().unwrap();
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    assert_eq!(names(&d), ["f.json", "f.npy"]);
+    std::fs::remove_dir_all(&d).ok();
+}
