@@ -556,3 +556,39 @@ fn boundary_csv_and_json_with_and_without_z() {
         "must end in .csv or .json",
     );
 }
+
+// ---- rel-io: streamed boundary output ----
+
+/// The boundary JSON streamed curve by curve is the whole-document JSON
+/// (serde_json's pretty printer over the full value), byte for byte.
+#[test]
+fn streamed_boundary_files_equal_the_whole_documents() {
+    use huntmap::boundary::Boundaries;
+    use huntmap::grid::{Axis, Grid, Quantity};
+    use huntmap::map::{map_grid, Backend, MapOptions};
+    use huntmap::model::{Group, Units};
+    let v = huntmap::vehicle::builtin();
+    let grid = Grid::new(
+        vec![
+            Axis::parse("speed:5:250:60", "--x").unwrap(),
+            Axis::parse("eps2:0.01:100:40:log", "--y").unwrap(),
+            Axis::parse("g:0:1:3", "--z").unwrap(),
+        ],
+        vec![(Quantity::Kappa, 1.0)],
+        Units::Imperial,
+    )
+    .unwrap();
+    let groups = [Group::Lateral, Group::Yaw];
+    let mut b = Boundaries::new(&v, &grid, &groups).unwrap();
+    let opts = MapOptions {
+        backend: Backend::Cpu,
+        quiet: true,
+        ..MapOptions::default()
+    };
+    map_grid(&v, &grid, &groups, &opts, |t| b.push_tile(t)).unwrap();
+    assert!(b.curves.len() > 3, "{} curves", b.curves.len());
+    let mut streamed = Vec::new();
+    b.write_json("src", &mut streamed).unwrap();
+    let whole = serde_json::to_string_pretty(&b.to_json("src")).unwrap();
+    assert!(streamed == whole.as_bytes(), "streamed JSON differs");
+}
