@@ -15,6 +15,10 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Show what the graphics stack (Vulkan loader, drivers) prints while huntmap
+    /// looks for a GPU; quiet otherwise.
+    #[arg(long, global = true)]
+    pub verbose: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -22,23 +26,27 @@ pub enum Command {
     /// Exact critical speeds (g = 0, kappa = 1 and 0, body and wheelset modes) and the
     /// paper's closed forms, for both mode groups.
     Report {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// One JSON object on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Units speeds and lengths are printed in first: imperial (ft/s) or si (m/s);
+        /// the vehicle file's units by default.
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
     },
     /// Map stability over a grid of one to three parameters: the largest growth rate
     /// as a numpy field, a stability map picture, refined boundaries.
     #[command(
-        after_help = "Axes are NAME:START:END:COUNT[:log] with NAME one of speed (ft/s, or m/s with \
---units si), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha, \
+        after_help = "Axes are NAME:START:END:COUNT[:log] with NAME one of speed (ft/s or m/s: the \
+vehicle file's units, or --units), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha, \
 eta or c2 (a viscous damper; c2 in lbf s/ft or N s/m, dimensional vehicles only).\n\
 Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0.5 --field fig6.npy --png fig6.png"
     )]
     Map {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// Mode group(s): lateral, yaw or both.
@@ -56,9 +64,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// A parameter held fixed, NAME=VALUE (repeatable); the vehicle's value otherwise.
         #[arg(long, value_name = "NAME=VALUE")]
         fixed: Vec<String>,
-        /// Units of speed, k2 and c2 on axes and fixed values: imperial or si.
-        #[arg(long, default_value = "imperial", value_name = "UNITS")]
-        units: String,
+        /// Units of speed, k2 and c2 on axes and fixed values: imperial or si; the
+        /// vehicle file's units by default (imperial for the built-in vehicle).
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
         /// auto (hardware GPU if any, else CPU), gpu (any adapter, software included), cpu.
         #[arg(long, default_value = "auto", value_name = "BACKEND")]
         backend: String,
@@ -105,7 +114,7 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
     /// lowest critical speed at each (stiffness, damping), refine it in f64, find
     /// the best design, and compare with the paper's two design routes.
     Design {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// Stiffness axis (x): eps2 or k2.
@@ -123,9 +132,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Mode group(s): lateral, yaw or both.
         #[arg(long, default_value = "both", value_name = "GROUP")]
         group: String,
-        /// Units of speed and k2: imperial or si.
-        #[arg(long, default_value = "imperial", value_name = "UNITS")]
-        units: String,
+        /// Units of speed, k2 and c2: imperial or si; the vehicle file's units by
+        /// default (imperial for the built-in vehicle).
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
         /// auto, gpu or cpu.
         #[arg(long, default_value = "auto", value_name = "BACKEND")]
         backend: String,
@@ -168,7 +178,7 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
     /// boundary trace and refinement of the Fig. 6 plane (4096 x 4096), and the f64
     /// reference roots (512 x 512).
     Bench {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// Grid points along each axis of the mapping benchmark.

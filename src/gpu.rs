@@ -3,7 +3,7 @@
 
 use crate::cpu::stability::{Setup, OUT_WIDTH, RUN};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{mpsc, Arc, Mutex, OnceLock};
 use std::time::Duration;
 
 const SHADER: &str = include_str!("../shaders/stability.wgsl");
@@ -61,6 +61,100 @@ impl From<&Setup<f32>> for GpuParams {
     }
 }
 
+/// Whether the graphics stack may print to stderr while huntmap probes it
+/// (`--verbose`).
+static VERBOSE: AtomicBool = AtomicBool::new(false);
+
+/// `--verbose`: let the Vulkan loader and the drivers print what they print while
+/// huntmap looks for an adapter (quiet by default).
+pub fn set_verbose(on: bool) {
+    VERBOSE.store(on, Ordering::SeqCst);
+}
+
+/// The adapter, probed once per process: instance creation and adapter
+/// enumeration load every installed driver and implicit layer (Mesa's device-select
+/// layer prints "error: XDG_RUNTIME_DIR is invalid or not set" on a machine without
+/// a display), so they run once, with stderr silenced unless `--verbose`.
+pub fn probe() -> Option<wgpu::Adapter> {
+    static ADAPTER: OnceLock<Option<(wgpu::Instance, wgpu::Adapter)>> = OnceLock::new();
+    ADAPTER
+        .get_or_init(|| {
+            quietly(|| {
+                let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+                desc.backends = wgpu::Backends::PRIMARY.with_env();
+                let instance = wgpu::Instance::new(desc);
+                let adapter =
+                    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                        power_preference: wgpu::PowerPreference::HighPerformance,
+                        force_fallback_adapter: false,
+                        compatible_surface: None,
+                        apply_limit_buckets: false,
+                    }))
+                    .ok()?;
+                Some((instance, adapter))
+            })
+        })
+        .as_ref()
+        .map(|(_, a)| a.clone())
+}
+
+/// True the first time a notice is seen in this process: a fallback notice
+/// ("no GPU adapter found ...") is printed once, however many maps a command runs.
+pub fn first_notice(notice: &str) -> bool {
+    static SEEN: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
+    if seen.iter().any(|n| n == notice) {
+        false
+    } else {
+        seen.push(notice.to_string());
+        true
+    }
+}
+
+/// Runs `f` with file descriptor 2 pointed at /dev/null (unless `--verbose`), and
+/// restores it afterwards, on panic too. Only the graphics stack's own set-up runs
+/// inside: huntmap prints nothing there, and no other thread of huntmap writes to
+/// stderr while the adapter is probed (it is probed before any work starts).
+fn quietly<T>(f: impl FnOnce() -> T) -> T {
+    if VERBOSE.load(Ordering::SeqCst) {
+        return f();
+    }
+    #[cfg(unix)]
+    {
+        use std::io::Write;
+        use std::os::fd::AsRawFd;
+        struct Restore(i32);
+        impl Drop for Restore {
+            fn drop(&mut self) {
+                // SAFETY: self.0 is the duplicate of fd 2 made below, still open.
+                unsafe {
+                    libc::dup2(self.0, 2);
+                    libc::close(self.0);
+                }
+            }
+        }
+        let _ = std::io::stderr().flush();
+        let Ok(null) = std::fs::OpenOptions::new().write(true).open("/dev/null") else {
+            return f();
+        };
+        // SAFETY: dup and dup2 on open descriptors; fd 2 is restored by `Restore`.
+        let saved = unsafe { libc::dup(2) };
+        if saved < 0 {
+            return f();
+        }
+        let _restore = Restore(saved);
+        // SAFETY: both descriptors are open.
+        if unsafe { libc::dup2(null.as_raw_fd(), 2) } < 0 {
+            return f();
+        }
+        f()
+    }
+    #[cfg(not(unix))]
+    {
+        f()
+    }
+}
+
 /// Why a tile did not come back from the GPU.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuError(pub String);
@@ -100,21 +194,12 @@ pub struct GpuContext {
 
 impl GpuContext {
     /// Opens the first adapter wgpu offers (Vulkan, Metal or DX12; `WGPU_BACKEND`
-    /// overrides). `Ok(None)` when there is none.
+    /// overrides). `Ok(None)` when there is none. The adapter is probed once per
+    /// process ([`probe`]); each call opens its own device on it.
     pub fn open() -> Result<Option<GpuContext>, GpuError> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = wgpu::Backends::PRIMARY.with_env();
-        let instance = wgpu::Instance::new(desc);
-        let adapter =
-            match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter: false,
-                compatible_surface: None,
-                apply_limit_buckets: false,
-            })) {
-                Ok(a) => a,
-                Err(_) => return Ok(None),
-            };
+        let Some(adapter) = probe() else {
+            return Ok(None);
+        };
         let info = adapter.get_info();
         let supported = adapter.limits();
         if supported.max_compute_workgroup_size_x < WORKGROUP
@@ -132,14 +217,16 @@ impl GpuContext {
         required.max_buffer_size = supported.max_buffer_size;
         required.max_compute_workgroups_per_dimension =
             supported.max_compute_workgroups_per_dimension;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("huntmap"),
-            required_features: wgpu::Features::empty(),
-            required_limits: required.clone(),
-            experimental_features: wgpu::ExperimentalFeatures::disabled(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: wgpu::Trace::Off,
-        }))
+        let (device, queue) = quietly(|| {
+            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+                label: Some("huntmap"),
+                required_features: wgpu::Features::empty(),
+                required_limits: required.clone(),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            }))
+        })
         .map_err(|e| GpuError(format!("cannot open device on {}: {e}", info.name)))?;
         let lost = Arc::new(AtomicBool::new(false));
         let flag = lost.clone();

@@ -33,6 +33,46 @@ pub const QUANTITY_NAMES: &[&str] = &[
     "speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2",
 ];
 
+/// Names that are not axes, and exactly how to give what they mean: quantities the
+/// model derives (conicity, profile radii), vehicle properties that are not swept,
+/// and engineers' names for axes that exist.
+const NOT_AXES: &[(&[&str], &str)] = &[
+    (
+        &["lambda", "conicity", "equivalent_conicity", "gamma"],
+        "the conicity lambda enters the model only as the conicity group alpha = lambda l/r0 \
+         (l half the contact-point spacing, r0 the rolling radius; wickens1965: alpha = 1.4286 lambda): \
+         give alpha, or set `conicity` in a copy of the vehicle file",
+    ),
+    (
+        &["delta0", "r_rail", "r'", "eps", "epsilon"],
+        "the wheel and rail profiles enter the model as alpha (conicity group lambda l/r0) and epsg \
+         (gravitational stiffness W eps l/(m V0^2), eps = l/(R - R')): give those, or change the \
+         profile in a copy of the vehicle file",
+    ),
+    (
+        &["v", "v0", "velocity", "u"],
+        "the vehicle's speed is `speed`, in ft/s or m/s (the run's units)",
+    ),
+    (
+        &["k", "ky", "stiffness", "lateral_stiffness"],
+        "the suspension stiffness is `k2` (per side, lbf/ft or N/m; dimensional vehicles) or `eps2` \
+         (non-dimensional, 2 k2 l^2/(m V0^2))",
+    ),
+    (
+        &["c", "damper", "damping", "loss_factor"],
+        "suspension damping is `g` (hysteretic loss factor), `c2` (viscous damper per side, lbf s/ft \
+         or N s/m; dimensional vehicles) or `eta` (non-dimensional, 2 c2 l/(m V0))",
+    ),
+    (
+        &[
+            "mu", "mu_lat", "f", "f_lat", "rho", "sigma", "j", "h", "wheelbase", "m", "m_body",
+            "mass", "c_body", "w", "l", "r0", "r", "axle_load", "gauge",
+        ],
+        "a property of the vehicle: change it in a copy of the vehicle file \
+         (docs/MODEL.md §2 lists the fields)",
+    ),
+];
+
 impl Quantity {
     pub fn parse(name: &str) -> Result<Quantity> {
         Ok(match name {
@@ -41,18 +81,34 @@ impl Quantity {
             "k2" => Quantity::K2,
             "g" => Quantity::G,
             "kappa" => Quantity::Kappa,
-            "epsg" => Quantity::Epsg,
+            "epsg" | "eps2g" => Quantity::Epsg,
             "alpha" => Quantity::Alpha,
             "eta" => Quantity::Eta,
             "c2" => Quantity::C2,
             _ => {
-                let nearest = QUANTITY_NAMES
+                let axes = QUANTITY_NAMES.join(", ");
+                let lower = name.to_lowercase();
+                if let Some((_, how)) = NOT_AXES.iter().find(|(names, _)| names.contains(&lower.as_str())) {
+                    return Err(Error::Request(format!(
+                        "`{}` is not an axis: {how} (axes: {axes})",
+                        name.escape_debug()
+                    )));
+                }
+                let (nearest, d) = QUANTITY_NAMES
                     .iter()
-                    .min_by_key(|n| edit_distance(name, n))
+                    .map(|n| (*n, edit_distance(&lower, n)))
+                    .min_by_key(|x| x.1)
                     .unwrap();
+                // a near spelling only: at most 2 edits, fewer than half the letters
+                if d <= 2 && 2 * d < lower.chars().count().max(nearest.len()) {
+                    return Err(Error::Request(format!(
+                        "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
+                        name.escape_debug()
+                    )));
+                }
                 return Err(Error::Request(format!(
-                    "unknown axis `{name}`; did you mean `{nearest}`? (axes: {})",
-                    QUANTITY_NAMES.join(", ")
+                    "unknown axis `{}` (axes: {axes})",
+                    name.escape_debug()
                 )));
             }
         })

@@ -18,6 +18,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    huntmap::gpu::set_verbose(cli.verbose);
     huntmap::output::install_interrupt_handler();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
@@ -40,6 +41,21 @@ fn parse_units(s: &str) -> Result<Units> {
             "--units {other}: expected imperial or si"
         ))),
     }
+}
+
+/// `--units`, or the vehicle's own units where it is not given.
+fn units_or(s: Option<&str>, vehicle_units: Units) -> Result<Units> {
+    s.map_or(Ok(vehicle_units), parse_units)
+}
+
+/// A vehicle and its file's units; its plausibility warnings go to stderr, one
+/// line each.
+fn load_vehicle(name: &str) -> Result<(huntmap::model::Vehicle, Units)> {
+    let l = vehicle::load_full(name)?;
+    for w in &l.warnings {
+        eprintln!("huntmap: warning: {w}");
+    }
+    Ok((l.vehicle, l.units))
 }
 
 fn parse_groups(s: &str) -> Result<Vec<Group>> {
@@ -65,10 +81,25 @@ fn parse_backend(s: &str) -> Result<Backend> {
 }
 
 fn run(command: Command) -> Result<()> {
+    // `--vehicle list` (or help) names the built-in vehicles
+    if let Command::Report { vehicle, .. }
+    | Command::Map { vehicle, .. }
+    | Command::Design { vehicle, .. }
+    | Command::Bench { vehicle, .. } = &command
+    {
+        if vehicle == "list" || vehicle == "help" {
+            print!("{}", vehicle::builtin_list());
+            return Ok(());
+        }
+    }
     match command {
-        Command::Report { vehicle, json } => {
-            let v = vehicle::load(&vehicle)?;
-            let r = report::report(&v)?;
+        Command::Report {
+            vehicle,
+            json,
+            units,
+        } => {
+            let (v, file_units) = load_vehicle(&vehicle)?;
+            let r = report::report_in(&v, units_or(units.as_deref(), file_units)?)?;
             if json {
                 println!(
                     "{}",
@@ -106,7 +137,7 @@ fn run(command: Command) -> Result<()> {
                     )))
                 }
             };
-            let v = vehicle::load(&vehicle)?;
+            let (v, file_units) = load_vehicle(&vehicle)?;
             let mut axes = vec![Axis::parse(&x, "--x")?];
             if let Some(y) = y {
                 axes.push(Axis::parse(&y, "--y")?);
@@ -121,7 +152,7 @@ fn run(command: Command) -> Result<()> {
                 .iter()
                 .map(|f| parse_fixed(f))
                 .collect::<Result<Vec<_>>>()?;
-            let units = parse_units(&units)?;
+            let units = units_or(units.as_deref(), file_units)?;
             let groups = parse_groups(&group)?;
             let backend = parse_backend(&backend)?;
             let cpu_precision = match precision.as_str() {
@@ -248,14 +279,15 @@ fn run(command: Command) -> Result<()> {
         } => {
             use huntmap::design::{design, optimum, paper_routes, write_outputs, DesignRequest};
             let start = std::time::Instant::now();
+            let (v, file_units) = load_vehicle(&vehicle)?;
             let req = DesignRequest {
-                vehicle: vehicle::load(&vehicle)?,
+                vehicle: v,
                 stiffness: Axis::parse(&stiffness, "--stiffness")?,
                 damping: Axis::parse(&damping, "--damping")?,
                 speed: Axis::parse(&speed, "--speed")?,
                 kappa,
                 groups: parse_groups(&group)?,
-                units: parse_units(&units)?,
+                units: units_or(units.as_deref(), file_units)?,
                 options: MapOptions {
                     backend: parse_backend(&backend)?,
                     quiet,
@@ -404,7 +436,7 @@ fn run(command: Command) -> Result<()> {
                     )));
                 }
             }
-            let v = vehicle::load(&vehicle)?;
+            let (v, _) = load_vehicle(&vehicle)?;
             println!(
                 "mapping kernel: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, vehicle {}, {} CPU thread(s)",
                 v.name,

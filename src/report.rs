@@ -3,7 +3,7 @@
 use crate::closed_form as cf;
 use crate::critical::{critical_values, Sweep};
 use crate::error::Result;
-use crate::model::{Group, Param, Vehicle};
+use crate::model::{Group, Param, Units, Vehicle, FT};
 use crate::modes::ModeSel;
 use serde_json::{json, Map, Value};
 use std::fmt::Write;
@@ -23,7 +23,7 @@ pub struct CriticalSpeed {
     pub onset: bool,
 }
 
-/// Exact critical speeds of one group at one kappa, g = 0.
+/// Exact critical speeds of one group at one kappa, with the vehicle's damping.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExactSpeeds {
     pub kappa: f64,
@@ -31,7 +31,7 @@ pub struct ExactSpeeds {
     pub wheelset: Vec<CriticalSpeed>,
 }
 
-/// The closed forms of MODEL.md §4 for one group, speeds in ft/s.
+/// The closed forms of docs/MODEL.md §4 for one group, undamped (g = 0), speeds in ft/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosedForms {
     pub eq10_speed_ft_s: f64,
@@ -55,19 +55,95 @@ pub struct GroupReport {
     /// kappa = 1 then kappa = 0.
     pub exact: [ExactSpeeds; 2],
     pub closed: ClosedForms,
+    /// Eqs. 16-18 at kappa = 0 with the vehicle's loss factor g (exact at kappa = 0;
+    /// the undamped eq. 10 speed where g = 0), inside the searched range, ascending.
+    pub eq16_18: Vec<CriticalSpeed>,
+}
+
+/// The suspension damping a report was computed with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Damping {
+    /// No damping: g = 0, no damper.
+    None,
+    /// The paper's hysteretic law K = eps2 (1 + i g).
+    Hysteretic { g: f64 },
+    /// A viscous damper per side: K(s) = eps2 + eta s; `c2` in the report's units
+    /// (lbf s/ft or N s/m) where the vehicle is dimensional.
+    Viscous { eta: f64, c2: Option<f64> },
+}
+
+impl Damping {
+    pub fn of(vehicle: &Vehicle, units: Units) -> Damping {
+        if vehicle.nd.eta != 0.0 {
+            let c2 = vehicle
+                .dimensional
+                .as_ref()
+                .map(|d| d.to_units(units).c2);
+            Damping::Viscous {
+                eta: vehicle.nd.eta,
+                c2,
+            }
+        } else if vehicle.g != 0.0 {
+            Damping::Hysteretic { g: vehicle.g }
+        } else {
+            Damping::None
+        }
+    }
+
+    /// "hysteretic, loss factor g = 0.3 (K = eps2 (1 + i g))" and the like.
+    pub fn describe(&self, units: Units) -> String {
+        match *self {
+            Damping::None => "none (g = 0, no damper)".into(),
+            Damping::Hysteretic { g } => {
+                format!("hysteretic, loss factor g = {} (K = eps2 (1 + i g))", fmt_g(g))
+            }
+            Damping::Viscous { eta, c2 } => {
+                let c2 = c2.map_or(String::new(), |c| {
+                    format!(
+                        "c2 = {} {} per side, ",
+                        fmt_g(c),
+                        crate::grid::Quantity::C2.unit(units)
+                    )
+                });
+                format!("viscous damper, {c2}eta = 2 c2 l/(m V0) = {eta:.6} (K(s) = eps2 + eta s)")
+            }
+        }
+    }
+
+    /// "g = 0.3", "viscous eta = 0.2", "g = 0" for table headings.
+    pub fn short(&self) -> String {
+        match *self {
+            Damping::None => "g = 0".into(),
+            Damping::Hysteretic { g } => format!("g = {}", fmt_g(g)),
+            Damping::Viscous { eta, .. } => format!("viscous damper eta = {eta:.4}"),
+        }
+    }
+
+    pub fn to_json(&self, units: Units) -> Value {
+        match *self {
+            Damping::None => json!({"law": "none", "g": 0.0}),
+            Damping::Hysteretic { g } => json!({"law": "hysteretic", "g": g}),
+            Damping::Viscous { eta, c2 } => json!({"law": "viscous", "eta": eta, "c2": c2,
+                "c2_unit": crate::grid::Quantity::C2.unit(units)}),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
     pub vehicle: String,
+    /// The units speeds and lengths are printed in first.
+    pub units: Units,
     pub v0_ft_s: f64,
     pub l_ft: f64,
     pub stiffness_ratio: f64,
+    /// The damping of the exact speeds (the vehicle's).
+    pub damping: Damping,
     pub groups: Vec<GroupReport>,
 }
 
-/// Exact critical speeds of `mode` for one group of `vehicle` at g = 0 and the given
-/// kappa, over [`SEARCH_FT_S`].
+/// Exact critical speeds of `mode` for one group of `vehicle` with its own damping
+/// (loss factor g or viscous damper eta) and the given kappa, over [`SEARCH_FT_S`].
 pub fn exact_speeds(
     vehicle: &Vehicle,
     group: Group,
@@ -75,7 +151,6 @@ pub fn exact_speeds(
     mode: ModeSel,
 ) -> Result<Vec<CriticalSpeed>> {
     let mut base = vehicle.params(group, 1.0);
-    base.g = 0.0;
     base.kappa = kappa;
     let sweep = Sweep::new(
         Param::Speed,
@@ -114,7 +189,38 @@ pub fn closed_forms(vehicle: &Vehicle, group: Group) -> ClosedForms {
     }
 }
 
+/// Eqs. 16-18 (kappa = 0) at the vehicle's loss factor, inside [`SEARCH_FT_S`].
+pub fn eq16_18_speeds(vehicle: &Vehicle, group: Group) -> Vec<CriticalSpeed> {
+    let mut p = vehicle.params(group, 1.0);
+    p.kappa = 0.0;
+    p.eta = 0.0;
+    let crit = cf::eq16_18_critical(&p);
+    let n = crit.len();
+    crit.into_iter()
+        .enumerate()
+        .map(|(i, (v, nu))| CriticalSpeed {
+            speed_ft_s: vehicle.speed_ft_s(v),
+            speed_m_s: vehicle.speed_m_s(v),
+            frequency_hz: vehicle.hz(nu),
+            // unstable between two critical speeds, above a single one
+            onset: i == 0 || n == 1,
+        })
+        .filter(|c| (SEARCH_FT_S.0..=SEARCH_FT_S.1).contains(&c.speed_ft_s))
+        .collect()
+}
+
+/// The report in the units of the vehicle file (imperial for a non-dimensional
+/// vehicle: use [`report_in`] to choose).
 pub fn report(vehicle: &Vehicle) -> Result<Report> {
+    let units = vehicle
+        .dimensional
+        .as_ref()
+        .map_or(Units::Imperial, |d| d.units);
+    report_in(vehicle, units)
+}
+
+/// The report with speeds and lengths first in `units`.
+pub fn report_in(vehicle: &Vehicle, units: Units) -> Result<Report> {
     let mut groups = Vec::new();
     for group in Group::ALL {
         let exact_at = |kappa: f64| -> Result<ExactSpeeds> {
@@ -129,21 +235,35 @@ pub fn report(vehicle: &Vehicle) -> Result<Report> {
             rho_b: vehicle.rho_b(group),
             exact: [exact_at(1.0)?, exact_at(0.0)?],
             closed: closed_forms(vehicle, group),
+            eq16_18: eq16_18_speeds(vehicle, group),
         });
     }
     Ok(Report {
         vehicle: vehicle.name.clone(),
+        units,
         v0_ft_s: vehicle.v0_ft_s(),
-        l_ft: vehicle.l / crate::model::FT,
+        l_ft: vehicle.l / FT,
         stiffness_ratio: vehicle.stiffness_ratio(),
+        damping: Damping::of(vehicle, units),
         groups,
     })
+}
+
+fn onset_text(onset: bool) -> &'static str {
+    if onset {
+        "unstable above"
+    } else {
+        "stable above"
+    }
 }
 
 fn speeds_json(list: &[CriticalSpeed]) -> Value {
     Value::Array(
         list.iter()
-            .map(|c| json!({"speed_ft_s": c.speed_ft_s, "frequency_hz": c.frequency_hz}))
+            .map(|c| {
+                json!({"speed_ft_s": c.speed_ft_s, "speed_m_s": c.speed_m_s,
+                       "frequency_hz": c.frequency_hz, "onset": onset_text(c.onset)})
+            })
             .collect(),
     )
 }
@@ -158,7 +278,7 @@ impl Report {
                 "kappa1": {"body": speeds_json(&g.exact[0].body), "wheelset": speeds_json(&g.exact[0].wheelset)},
                 "kappa0": {"body": speeds_json(&g.exact[1].body), "wheelset": speeds_json(&g.exact[1].wheelset)},
             });
-            let closed = json!({
+            let mut closed = json!({
                 "eq10_speed_ft_s": c.eq10_speed_ft_s,
                 "eq10_frequency_hz": c.eq10_frequency_hz,
                 "eq12_limit_stiff_suspension_ft_s": c.eq12_limit_stiff_suspension_ft_s,
@@ -171,6 +291,17 @@ impl Report {
                 "eq32_isolated_wheelset_ft_s": c.eq32_isolated_wheelset_ft_s,
                 "eq33_speed_ft_s": c.eq33_speed_ft_s,
             });
+            // every speed in m/s too
+            let obj = closed.as_object_mut().expect("object");
+            let twins: Vec<(String, Value)> = obj
+                .iter()
+                .filter_map(|(k, v)| {
+                    let base = k.strip_suffix("_ft_s")?;
+                    Some((format!("{base}_m_s"), json!(v.as_f64()? * FT)))
+                })
+                .collect();
+            obj.extend(twins);
+            obj.insert("eq16_18_kappa0".into(), speeds_json(&g.eq16_18));
             groups.insert(
                 g.group.name().to_string(),
                 json!({"exact": exact, "closed_form": closed}),
@@ -178,20 +309,49 @@ impl Report {
         }
         json!({
             "vehicle": self.vehicle,
+            "units": self.units.name(),
+            "v0_m_s": self.v0_ft_s * FT,
+            "l_m": self.l_ft * FT,
+            "damping": self.damping.to_json(self.units),
             "stiffness_ratio": self.stiffness_ratio,
             "groups": groups,
         })
     }
 
-    /// The table for people.
+    /// The table for people: speeds first in the report's units, then in the other.
     pub fn to_text(&self) -> String {
+        let si = self.units == Units::Si;
+        let (u1, u2) = if si { ("m/s", "ft/s") } else { ("ft/s", "m/s") };
+        // a speed in ft/s, in the first unit
+        let first = |ft_s: f64| if si { ft_s * FT } else { ft_s };
+        let both = |c: &CriticalSpeed| {
+            if si {
+                (c.speed_m_s, c.speed_ft_s)
+            } else {
+                (c.speed_ft_s, c.speed_m_s)
+            }
+        };
         let mut o = String::new();
+        let (v0, l) = if si {
+            (
+                format!("{} m/s", fmt_g(self.v0_ft_s * FT)),
+                format!("{} m", fmt_g(self.l_ft * FT)),
+            )
+        } else {
+            (
+                format!("{} ft/s", fmt_g(self.v0_ft_s)),
+                format!("{} ft", fmt_g(self.l_ft)),
+            )
+        };
         let _ = writeln!(
             o,
-            "huntmap report: vehicle {} (V0 = {} ft/s, l = {} ft)",
-            self.vehicle,
-            fmt_g(self.v0_ft_s),
-            fmt_g(self.l_ft)
+            "huntmap report: vehicle {} (V0 = {v0}, l = {l})",
+            self.vehicle
+        );
+        let _ = writeln!(
+            o,
+            "suspension damping: {}",
+            self.damping.describe(self.units)
         );
         let _ = writeln!(
             o,
@@ -207,15 +367,23 @@ impl Report {
                 g.group.name(),
                 g.rho_b
             );
+            let (lo, hi) = (first(SEARCH_FT_S.0), first(SEARCH_FT_S.1));
             let _ = writeln!(
                 o,
-                "  exact critical speeds, g = 0, searched {}-{} ft/s:",
-                SEARCH_FT_S.0, SEARCH_FT_S.1
+                "  exact critical speeds, {}, searched {}-{} {u1}:",
+                self.damping.short(),
+                fmt_g(lo),
+                fmt_g(hi)
             );
             let _ = writeln!(
                 o,
-                "    {:<6} {:<9} {:>11} {:>10} {:>9}  {}",
-                "kappa", "mode", "speed ft/s", "speed m/s", "freq Hz", "as speed rises"
+                "    {:<6} {:<9} {:>11} {:>11} {:>9}  {}",
+                "kappa",
+                "mode",
+                format!("speed {u1}"),
+                format!("speed {u2}"),
+                "freq Hz",
+                "as speed rises"
             );
             for e in &g.exact {
                 for (mode, list) in [("body", &e.body), ("wheelset", &e.wheelset)] {
@@ -223,50 +391,36 @@ impl Report {
                         let _ = writeln!(o, "    {:<6} {:<9} {:>11}", fmt_g(e.kappa), mode, "none");
                     }
                     for s in list {
+                        let (a, b) = both(s);
                         let _ = writeln!(
                             o,
-                            "    {:<6} {:<9} {:>11.4} {:>10.4} {:>9.4}  {}",
+                            "    {:<6} {:<9} {:>11.4} {:>11.4} {:>9.4}  {}",
                             fmt_g(e.kappa),
                             mode,
-                            s.speed_ft_s,
-                            s.speed_m_s,
+                            a,
+                            b,
                             s.frequency_hz,
-                            if s.onset {
-                                "unstable above"
-                            } else {
-                                "stable above"
-                            }
+                            onset_text(s.onset)
                         );
                     }
                 }
             }
             let _ = writeln!(
                 o,
-                "  the paper's closed forms, g = 0 (approximations; eqs. 10-11 are exact at kappa = 0):"
+                "  the paper's closed forms, undamped (g = 0; approximations; eqs. 10-11 are exact at kappa = 0):"
             );
-            let rows: [(&str, String); 11] = [
+            let sp = |x: f64| format!("{:.4} {u1}", first(x));
+            let mut rows: Vec<(String, String)> = vec![
+                ("eq. 10 body critical speed, kappa = 0".into(), sp(c.eq10_speed_ft_s)),
+                ("eq. 11 its frequency".into(), format!("{:.4} Hz", c.eq10_frequency_hz)),
+                ("eq. 12 limit, eps2 -> inf".into(), sp(c.eq12_limit_stiff_suspension_ft_s)),
+                ("eq. 12 limit, eps2~ -> inf".into(), sp(c.eq12_limit_stiff_gravity_ft_s)),
                 (
-                    "eq. 10 body critical speed, kappa = 0",
-                    format!("{:.4} ft/s", c.eq10_speed_ft_s),
-                ),
-                (
-                    "eq. 11 its frequency",
-                    format!("{:.4} Hz", c.eq10_frequency_hz),
-                ),
-                (
-                    "eq. 12 limit, eps2 -> inf",
-                    format!("{:.4} ft/s", c.eq12_limit_stiff_suspension_ft_s),
-                ),
-                (
-                    "eq. 12 limit, eps2~ -> inf",
-                    format!("{:.4} ft/s", c.eq12_limit_stiff_gravity_ft_s),
-                ),
-                (
-                    "eq. 13 low-speed damping factor eta2/nu2",
+                    "eq. 13 low-speed damping factor eta2/nu2".into(),
                     format!("{:.4}", c.eq13_damping_factor),
                 ),
                 (
-                    "eq. 21 least g for stability at all speeds",
+                    "eq. 21 least g for stability at all speeds".into(),
                     if c.eq21_min_damping_g.is_nan() {
                         "none (needs eps2~ > eps2)".to_string()
                     } else {
@@ -274,60 +428,80 @@ impl Report {
                     },
                 ),
                 (
-                    "eqs. 24-25 body/wheelset amplitude a6/a4",
+                    "eqs. 24-25 body/wheelset amplitude a6/a4".into(),
                     format!("{:.4}", c.eq24_amplitude_ratio),
                 ),
-                (
-                    "eq. 31 body critical speed, kappa = 1",
-                    format!("{:.4} ft/s", c.eq31_speed_ft_s),
-                ),
-                (
-                    "eq. 32 wheelset critical speed, kappa = 1",
-                    format!("{:.4} ft/s", c.eq32_speed_ft_s),
-                ),
-                (
-                    "eq. 32 isolated wheelset (rho -> inf)",
-                    format!("{:.4} ft/s", c.eq32_isolated_wheelset_ft_s),
-                ),
-                (
-                    "eq. 33 limit eps2 -> inf, kappa = 1",
-                    format!("{:.4} ft/s", c.eq33_speed_ft_s),
-                ),
+                ("eq. 31 body critical speed, kappa = 1".into(), sp(c.eq31_speed_ft_s)),
+                ("eq. 32 wheelset critical speed, kappa = 1".into(), sp(c.eq32_speed_ft_s)),
+                ("eq. 32 isolated wheelset (rho -> inf)".into(), sp(c.eq32_isolated_wheelset_ft_s)),
+                ("eq. 33 limit eps2 -> inf, kappa = 1".into(), sp(c.eq33_speed_ft_s)),
             ];
+            if let Damping::Hysteretic { g: loss } = self.damping {
+                let list = if g.eq16_18.is_empty() {
+                    "none in the searched range".to_string()
+                } else {
+                    g.eq16_18
+                        .iter()
+                        .map(|s| format!("{:.4} {u1} ({})", both(s).0, onset_text(s.onset)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                rows.push((
+                    format!("eqs. 16-18 at g = {}, kappa = 0 (exact)", fmt_g(loss)),
+                    list,
+                ));
+            }
             for (what, val) in rows {
                 let _ = writeln!(o, "    {what:<44} {val}");
             }
-            // exact against approximate, side by side
-            let first = |l: &Vec<CriticalSpeed>| l.first().map(|s| s.speed_ft_s);
+            // exact against approximate, side by side, like with like
             let _ = writeln!(o, "  exact against closed form:");
-            for (what, exact, approx) in [
-                (
-                    "body, kappa = 0: exact / eq. 10",
-                    first(&g.exact[1].body),
-                    c.eq10_speed_ft_s,
-                ),
-                (
-                    "body, kappa = 1: exact / eq. 31",
-                    first(&g.exact[0].body),
-                    c.eq31_speed_ft_s,
-                ),
-                (
-                    "wheelset, kappa = 1: exact / eq. 32",
-                    first(&g.exact[0].wheelset),
-                    c.eq32_speed_ft_s,
-                ),
-            ] {
+            let compare = |o: &mut String, what: &str, exact: Option<&CriticalSpeed>, approx_ft_s: f64| {
+                let approx = first(approx_ft_s);
                 match exact {
-                    Some(x) => {
+                    Some(s) => {
+                        let x = both(s).0;
                         let _ = writeln!(
                             o,
-                            "    {what:<44} {x:.4} / {approx:.4} ft/s ({:+.2} %)",
+                            "    {what:<44} {x:.4} / {approx:.4} {u1} ({:+.2} %)",
                             100.0 * (approx - x) / x
                         );
                     }
                     None => {
-                        let _ = writeln!(o, "    {what:<44} none / {approx:.4} ft/s");
+                        let _ = writeln!(o, "    {what:<44} none / {approx:.4} {u1}");
                     }
+                }
+            };
+            match self.damping {
+                Damping::None => {
+                    compare(&mut o, "body, kappa = 0: exact / eq. 10", g.exact[1].body.first(), c.eq10_speed_ft_s);
+                    compare(&mut o, "body, kappa = 1: exact / eq. 31", g.exact[0].body.first(), c.eq31_speed_ft_s);
+                    compare(&mut o, "wheelset, kappa = 1: exact / eq. 32", g.exact[0].wheelset.first(), c.eq32_speed_ft_s);
+                }
+                Damping::Hysteretic { .. } => {
+                    let n = g.exact[1].body.len().max(g.eq16_18.len());
+                    if n == 0 {
+                        let _ = writeln!(o, "    {:<44} none / none", "body, kappa = 0: exact / eqs. 16-18");
+                    }
+                    for i in 0..n {
+                        let approx = g.eq16_18.get(i).map_or(f64::NAN, |s| s.speed_ft_s);
+                        compare(
+                            &mut o,
+                            &format!("body, kappa = 0: exact / eqs. 16-18, #{}", i + 1),
+                            g.exact[1].body.get(i),
+                            approx,
+                        );
+                    }
+                    let _ = writeln!(
+                        o,
+                        "    (eqs. 10, 31 and 32 are undamped: not compared with the damped exact speeds)"
+                    );
+                }
+                Damping::Viscous { .. } => {
+                    let _ = writeln!(
+                        o,
+                        "    the paper has no closed form with a viscous damper; the closed forms above are the undamped vehicle's"
+                    );
                 }
             }
         }

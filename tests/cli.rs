@@ -22,36 +22,59 @@ fn report_json_has_exactly_the_documented_keys() {
     let out = huntmap(&["report", "--json"]);
     assert!(out.status.success());
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(keys(&v), ["groups", "stiffness_ratio", "vehicle"]);
+    assert_eq!(
+        keys(&v),
+        ["damping", "groups", "l_m", "stiffness_ratio", "units", "v0_m_s", "vehicle"]
+    );
+    assert_eq!(v["units"], "imperial");
+    assert_eq!(v["damping"]["law"], "none");
     assert!((v["stiffness_ratio"].as_f64().unwrap() - 0.6539 / 0.06912).abs() < 1e-12);
     assert_eq!(keys(&v["groups"]), ["lateral", "yaw"]);
     let closed_keys = [
         "eq10_frequency_hz",
         "eq10_speed_ft_s",
+        "eq10_speed_m_s",
         "eq12_limit_stiff_gravity_ft_s",
+        "eq12_limit_stiff_gravity_m_s",
         "eq12_limit_stiff_suspension_ft_s",
+        "eq12_limit_stiff_suspension_m_s",
         "eq13_damping_factor",
+        "eq16_18_kappa0",
         "eq21_min_damping_g",
         "eq24_amplitude_ratio",
         "eq31_speed_ft_s",
+        "eq31_speed_m_s",
         "eq32_isolated_wheelset_ft_s",
+        "eq32_isolated_wheelset_m_s",
         "eq32_speed_ft_s",
+        "eq32_speed_m_s",
         "eq33_speed_ft_s",
+        "eq33_speed_m_s",
     ];
     for group in ["lateral", "yaw"] {
         let g = &v["groups"][group];
         assert_eq!(keys(g), ["closed_form", "exact"]);
         assert_eq!(keys(&g["closed_form"]), closed_keys);
         for k in closed_keys {
-            assert!(g["closed_form"][k].is_number(), "{group}.{k}");
+            let x = &g["closed_form"][k];
+            assert!(x.is_number() || k == "eq16_18_kappa0", "{group}.{k}");
+            if let Some(base) = k.strip_suffix("_m_s") {
+                let ft = g["closed_form"][format!("{base}_ft_s")].as_f64().unwrap();
+                assert!((x.as_f64().unwrap() - ft * 0.3048).abs() <= 1e-12 * ft, "{k}");
+            }
         }
         assert_eq!(keys(&g["exact"]), ["kappa0", "kappa1"]);
         for kappa in ["kappa0", "kappa1"] {
             assert_eq!(keys(&g["exact"][kappa]), ["body", "wheelset"]);
             for mode in ["body", "wheelset"] {
                 for item in g["exact"][kappa][mode].as_array().unwrap() {
-                    assert_eq!(keys(item), ["frequency_hz", "speed_ft_s"]);
+                    assert_eq!(
+                        keys(item),
+                        ["frequency_hz", "onset", "speed_ft_s", "speed_m_s"]
+                    );
                     assert!(item["speed_ft_s"].is_number() && item["frequency_hz"].is_number());
+                    // the built-in vehicle at g = 0: every critical speed is an onset
+                    assert_eq!(item["onset"], "unstable above");
                 }
             }
         }

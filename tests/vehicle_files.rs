@@ -274,3 +274,222 @@ fn groups_outside_the_computable_range_are_refused() {
     let e = err(&with_line("g", "g = 1e308"));
     assert!(e.contains("`g`") || e.contains("group g"), "{e}");
 }
+
+// ---- the SI two-axle wagon of issue 10 (tests/data/) ----
+
+const WAGON: &str = include_str!("data/wagon.toml");
+
+fn wagon_with(key: &str, line: &str) -> String {
+    let mut out = String::new();
+    let mut replaced = false;
+    for l in WAGON.lines() {
+        let t = l.trim_start();
+        if !replaced && t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
+            out.push_str(line);
+            replaced = true;
+        } else {
+            out.push_str(l);
+        }
+        out.push('\n');
+    }
+    assert!(replaced, "no line for {key}");
+    out
+}
+
+fn warnings(text: &str) -> Vec<String> {
+    huntmap::vehicle::parse_full(text, "vehicle file w.toml")
+        .unwrap()
+        .warnings
+}
+
+#[test]
+fn the_wagon_files_load_in_si_without_warnings() {
+    for f in [
+        "tests/data/wagon.toml",
+        "tests/data/wagon-g.toml",
+        "tests/data/wagon-visc.toml",
+        "tests/data/wagon-engineer.toml",
+        "vehicles/wickens1965.toml",
+        "vehicles/wickens1965-imperial.toml",
+        "vehicles/wickens1965-si.toml",
+    ] {
+        let l = huntmap::vehicle::load_full(f).unwrap();
+        assert!(l.warnings.is_empty(), "{f}: {:?}", l.warnings);
+        let want = if f.contains("wagon") || f.ends_with("-si.toml") {
+            huntmap::model::Units::Si
+        } else {
+            huntmap::model::Units::Imperial
+        };
+        assert_eq!(l.units, want, "{f}");
+    }
+    // the wagon's groups by hand (docs/MODEL.md §2)
+    let v = load("tests/data/wagon.toml").unwrap();
+    let mv2 = 1400.0 * 30.0 * 30.0;
+    assert!(rel(v.nd.mu, 2.0 * 1e7 * 0.75 / mv2) < 1e-14);
+    assert!(rel(v.nd.eps2, 2.0 * 5e5 * 0.75 * 0.75 / mv2) < 1e-14);
+    assert!(rel(v.nd.eps2g, 111834.0 * (0.75 / 0.1) * 0.75 / mv2) < 1e-12);
+    assert!(rel(v.nd.alpha, 0.2 * 0.75 / 0.46) < 1e-12);
+    assert!(rel(v.nd.h, 6.0) < 1e-15);
+}
+
+#[test]
+fn conicity_and_wheelbase_stand_for_delta0_and_h() {
+    let a = load("tests/data/wagon.toml").unwrap();
+    let b = load("tests/data/wagon-engineer.toml").unwrap();
+    let d = b.dimensional.as_ref().unwrap();
+    assert!((d.lambda() - 0.2).abs() < 1e-15, "{}", d.lambda());
+    assert!(rel(2.0 * d.h * d.l, 9.0) < 1e-15);
+    for (x, y) in [
+        (a.nd.alpha, b.nd.alpha),
+        (a.nd.h, b.nd.h),
+        (a.nd.eps2g, b.nd.eps2g),
+        (a.nd.mu, b.nd.mu),
+        (a.nd.sigma, b.nd.sigma),
+    ] {
+        assert!(rel(x, y) < 1e-14, "{x} vs {y}");
+    }
+    // one of each pair, never both
+    let e = err(&wagon_with("delta0", "delta0 = 0.05\nconicity = 0.2"));
+    assert!(e.contains("give `dimensional.delta0` or `dimensional.conicity`, not both"), "{e}");
+    let e = err(&wagon_with("h", "h = 6.0\nwheelbase = 9.0"));
+    assert!(e.contains("`dimensional.h` or `dimensional.wheelbase`, not both"), "{e}");
+    // the engineer's names for fields are suggested as the fields they mean
+    for (typed, meant) in [
+        ("lambda", "conicity"),
+        ("gauge", "l"),
+        ("wheel_radius", "r0"),
+        ("axle_load", "W"),
+        ("wheelbase_m", "wheelbase"),
+    ] {
+        let e = err(&wagon_with("delta0", &format!("delta0 = 0.05\n{typed} = 1.0")));
+        assert!(
+            e.contains(&format!("unknown field `dimensional.{typed}`"))
+                && e.contains(&format!("did you mean `dimensional.{meant}`")),
+            "{typed}: {e}"
+        );
+    }
+    // nothing near: every field is listed, not a misleading neighbour
+    let e = err(&wagon_with("delta0", "delta0 = 0.05\nbogie_pitch = 1.0"));
+    assert!(
+        e.contains("the fields of [dimensional] are m, m_body") && !e.contains("did you mean"),
+        "{e}"
+    );
+}
+
+#[test]
+fn missing_fields_are_reported_all_at_once() {
+    let text = wagon_with("W", "").replace("V0 = 30.0", "").replace("delta0 = 0.05", "");
+    let e = err(&text);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    for want in [
+        "missing 3 fields",
+        "`dimensional.W` (axle load, N)",
+        "`dimensional.V0` (reference speed, m/s)",
+        "`dimensional.delta0` (contact-plane slope, non-dimensional) or `dimensional.conicity`",
+    ] {
+        assert!(e.contains(want), "{want}: {e}");
+    }
+    let nd = huntmap::vehicle::BUILTIN_TOML
+        .replace("rho = 4.4", "")
+        .replace("mu = 16.64", "");
+    let e = err(&nd);
+    assert!(
+        e.contains("missing 2 fields")
+            && e.contains("`nondimensional.rho`")
+            && e.contains("`nondimensional.mu`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn viscous_damping_needs_a_damper() {
+    let e = err(&WAGON.replace("units = \"si\"", "units = \"si\"\ndamping = \"viscous\""));
+    assert!(
+        e.contains("field `damping`: needs a damper: give `dimensional.c2` (N s/m, > 0)"),
+        "{e}"
+    );
+    let nd = huntmap::vehicle::BUILTIN_TOML.replace("g = 0.0 ", "damping = \"viscous\" ");
+    let e = err(&nd);
+    assert!(e.contains("give `nondimensional.eta`"), "{e}");
+}
+
+#[test]
+fn control_characters_in_names_are_refused() {
+    for bad in ["\\u001b[2J\\u001b[31mwagon", "two\\nlines", "tab\\there"] {
+        let e = err(&WAGON.replace("name = \"two-axle wagon\"", &format!("name = \"{bad}\"")));
+        assert!(
+            e.contains("field `name`: must not contain control characters"),
+            "{e}"
+        );
+        assert!(!e.chars().any(char::is_control), "raw control character in {e:?}");
+    }
+    let e = err(&WAGON.replace("units = \"si\"", "units = \"si\"\ndescription = \"a\\u0007b\""));
+    assert!(e.contains("field `description`"), "{e}");
+}
+
+#[test]
+fn implausible_values_warn_naming_the_field() {
+    // masses in tonnes, stiffness in MN/m, creep in MN: every value a unit slip
+    let tonnes = WAGON
+        .replace("m = 1400.0", "m = 1.4")
+        .replace("m_body = 20000.0", "m_body = 20.0")
+        .replace("C = 700.0", "C = 0.7")
+        .replace("C_body = 340000.0", "C_body = 340.0")
+        .replace("k2 = 5.0e5", "k2 = 0.5")
+        .replace("f = 1.0e7", "f = 10.0")
+        .replace("f_lat = 1.0e7", "f_lat = 10.0");
+    let w = warnings(&tonnes);
+    for field in ["m", "m_body", "W", "f", "f_lat", "k2"] {
+        assert!(
+            w.iter()
+                .any(|x| x.starts_with(&format!("vehicle file w.toml: field `dimensional.{field}`: "))),
+            "{field}: {w:#?}"
+        );
+    }
+    assert!(w.iter().any(|x| x.contains("masses in tonnes?")), "{w:#?}");
+    // lengths in mm
+    let mm = WAGON
+        .replace("l = 0.75", "l = 750.0")
+        .replace("r0 = 0.46", "r0 = 460.0")
+        .replace("R = 0.4 ", "R = 400.0 ")
+        .replace("R_rail = 0.3", "R_rail = 300.0");
+    let w = warnings(&mm);
+    for field in ["l", "r0", "R_rail", "h"] {
+        assert!(
+            w.iter().any(|x| x.contains(&format!("field `dimensional.{field}`: "))),
+            "{field}: {w:#?}"
+        );
+    }
+    assert!(w.iter().any(|x| x.contains("lengths in mm?")), "{w:#?}");
+    // the axle load against the masses: (1400 + 20000/2) x 9.80665 = 111 796 N
+    // (the creep coefficients, compared with that load, warn too)
+    let w = warnings(&wagon_with("W", "W = 111.834"));
+    assert!(w[0].contains("field `dimensional.W`") && w[0].contains("111796 N"), "{}", w[0]);
+    assert!(
+        w[1..].iter().all(|x| x.contains("`dimensional.f") && x.contains("times the axle load")),
+        "{w:#?}"
+    );
+    // a loss factor given as a percentage
+    let w = warnings(&WAGON.replace("units = \"si\"", "units = \"si\"\ng = 30"));
+    assert_eq!(w.len(), 1, "{w:#?}");
+    assert!(w[0].contains("field `g`") && w[0].contains("not a percentage"), "{}", w[0]);
+    // every warning is one line
+    for x in warnings(&tonnes).iter().chain(&warnings(&mm)) {
+        assert!(!x.contains('\n'), "{x}");
+    }
+}
+
+#[test]
+fn built_in_vehicles_by_name_and_near_misses() {
+    let si = load("wickens1965-si").unwrap();
+    let file = load("vehicles/wickens1965-si.toml").unwrap();
+    assert_eq!(si.nd, file.nd);
+    let e = load("wickens").unwrap_err().to_string();
+    assert!(
+        e.contains("did you mean `wickens1965`?") && e.contains("wickens1965-imperial, wickens1965-si"),
+        "{e}"
+    );
+    // a path that does not exist stays an I/O error naming it
+    let e = load("wagon.toml").unwrap_err().to_string();
+    assert!(e.contains("vehicle file wagon.toml: No such file"), "{e}");
+}
