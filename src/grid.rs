@@ -88,7 +88,10 @@ impl Quantity {
             _ => {
                 let axes = QUANTITY_NAMES.join(", ");
                 let lower = name.to_lowercase();
-                if let Some((_, how)) = NOT_AXES.iter().find(|(names, _)| names.contains(&lower.as_str())) {
+                if let Some((_, how)) = NOT_AXES
+                    .iter()
+                    .find(|(names, _)| names.contains(&lower.as_str()))
+                {
                     return Err(Error::Request(format!(
                         "`{}` is not an axis: {how} (axes: {axes})",
                         name.escape_debug()

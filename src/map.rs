@@ -270,7 +270,11 @@ pub fn map_grid(
     base.with(x_param, xs[0]).validate()?;
 
     let mut engine = open_engine(opts, &mut summary.notices);
-    for n in summary.notices.iter().filter(|n| crate::gpu::first_notice(n)) {
+    for n in summary
+        .notices
+        .iter()
+        .filter(|n| crate::gpu::first_notice(n))
+    {
         eprintln!("huntmap: {n}");
     }
     let mut tile_points = opts.tile_points.max(1);

@@ -75,10 +75,7 @@ pub enum Damping {
 impl Damping {
     pub fn of(vehicle: &Vehicle, units: Units) -> Damping {
         if vehicle.nd.eta != 0.0 {
-            let c2 = vehicle
-                .dimensional
-                .as_ref()
-                .map(|d| d.to_units(units).c2);
+            let c2 = vehicle.dimensional.as_ref().map(|d| d.to_units(units).c2);
             Damping::Viscous {
                 eta: vehicle.nd.eta,
                 c2,
@@ -95,7 +92,10 @@ impl Damping {
         match *self {
             Damping::None => "none (g = 0, no damper)".into(),
             Damping::Hysteretic { g } => {
-                format!("hysteretic, loss factor g = {} (K = eps2 (1 + i g))", fmt_g(g))
+                format!(
+                    "hysteretic, loss factor g = {} (K = eps2 (1 + i g))",
+                    fmt_g(g)
+                )
             }
             Damping::Viscous { eta, c2 } => {
                 let c2 = c2.map_or(String::new(), |c| {
@@ -411,10 +411,22 @@ impl Report {
             );
             let sp = |x: f64| format!("{:.4} {u1}", first(x));
             let mut rows: Vec<(String, String)> = vec![
-                ("eq. 10 body critical speed, kappa = 0".into(), sp(c.eq10_speed_ft_s)),
-                ("eq. 11 its frequency".into(), format!("{:.4} Hz", c.eq10_frequency_hz)),
-                ("eq. 12 limit, eps2 -> inf".into(), sp(c.eq12_limit_stiff_suspension_ft_s)),
-                ("eq. 12 limit, eps2~ -> inf".into(), sp(c.eq12_limit_stiff_gravity_ft_s)),
+                (
+                    "eq. 10 body critical speed, kappa = 0".into(),
+                    sp(c.eq10_speed_ft_s),
+                ),
+                (
+                    "eq. 11 its frequency".into(),
+                    format!("{:.4} Hz", c.eq10_frequency_hz),
+                ),
+                (
+                    "eq. 12 limit, eps2 -> inf".into(),
+                    sp(c.eq12_limit_stiff_suspension_ft_s),
+                ),
+                (
+                    "eq. 12 limit, eps2~ -> inf".into(),
+                    sp(c.eq12_limit_stiff_gravity_ft_s),
+                ),
                 (
                     "eq. 13 low-speed damping factor eta2/nu2".into(),
                     format!("{:.4}", c.eq13_damping_factor),
@@ -431,10 +443,22 @@ impl Report {
                     "eqs. 24-25 body/wheelset amplitude a6/a4".into(),
                     format!("{:.4}", c.eq24_amplitude_ratio),
                 ),
-                ("eq. 31 body critical speed, kappa = 1".into(), sp(c.eq31_speed_ft_s)),
-                ("eq. 32 wheelset critical speed, kappa = 1".into(), sp(c.eq32_speed_ft_s)),
-                ("eq. 32 isolated wheelset (rho -> inf)".into(), sp(c.eq32_isolated_wheelset_ft_s)),
-                ("eq. 33 limit eps2 -> inf, kappa = 1".into(), sp(c.eq33_speed_ft_s)),
+                (
+                    "eq. 31 body critical speed, kappa = 1".into(),
+                    sp(c.eq31_speed_ft_s),
+                ),
+                (
+                    "eq. 32 wheelset critical speed, kappa = 1".into(),
+                    sp(c.eq32_speed_ft_s),
+                ),
+                (
+                    "eq. 32 isolated wheelset (rho -> inf)".into(),
+                    sp(c.eq32_isolated_wheelset_ft_s),
+                ),
+                (
+                    "eq. 33 limit eps2 -> inf, kappa = 1".into(),
+                    sp(c.eq33_speed_ft_s),
+                ),
             ];
             if let Damping::Hysteretic { g: loss } = self.damping {
                 let list = if g.eq16_18.is_empty() {
@@ -456,32 +480,52 @@ impl Report {
             }
             // exact against approximate, side by side, like with like
             let _ = writeln!(o, "  exact against closed form:");
-            let compare = |o: &mut String, what: &str, exact: Option<&CriticalSpeed>, approx_ft_s: f64| {
-                let approx = first(approx_ft_s);
-                match exact {
-                    Some(s) => {
-                        let x = both(s).0;
-                        let _ = writeln!(
-                            o,
-                            "    {what:<44} {x:.4} / {approx:.4} {u1} ({:+.2} %)",
-                            100.0 * (approx - x) / x
-                        );
+            let compare =
+                |o: &mut String, what: &str, exact: Option<&CriticalSpeed>, approx_ft_s: f64| {
+                    let approx = first(approx_ft_s);
+                    match exact {
+                        Some(s) => {
+                            let x = both(s).0;
+                            let _ = writeln!(
+                                o,
+                                "    {what:<44} {x:.4} / {approx:.4} {u1} ({:+.2} %)",
+                                100.0 * (approx - x) / x
+                            );
+                        }
+                        None => {
+                            let _ = writeln!(o, "    {what:<44} none / {approx:.4} {u1}");
+                        }
                     }
-                    None => {
-                        let _ = writeln!(o, "    {what:<44} none / {approx:.4} {u1}");
-                    }
-                }
-            };
+                };
             match self.damping {
                 Damping::None => {
-                    compare(&mut o, "body, kappa = 0: exact / eq. 10", g.exact[1].body.first(), c.eq10_speed_ft_s);
-                    compare(&mut o, "body, kappa = 1: exact / eq. 31", g.exact[0].body.first(), c.eq31_speed_ft_s);
-                    compare(&mut o, "wheelset, kappa = 1: exact / eq. 32", g.exact[0].wheelset.first(), c.eq32_speed_ft_s);
+                    compare(
+                        &mut o,
+                        "body, kappa = 0: exact / eq. 10",
+                        g.exact[1].body.first(),
+                        c.eq10_speed_ft_s,
+                    );
+                    compare(
+                        &mut o,
+                        "body, kappa = 1: exact / eq. 31",
+                        g.exact[0].body.first(),
+                        c.eq31_speed_ft_s,
+                    );
+                    compare(
+                        &mut o,
+                        "wheelset, kappa = 1: exact / eq. 32",
+                        g.exact[0].wheelset.first(),
+                        c.eq32_speed_ft_s,
+                    );
                 }
                 Damping::Hysteretic { .. } => {
                     let n = g.exact[1].body.len().max(g.eq16_18.len());
                     if n == 0 {
-                        let _ = writeln!(o, "    {:<44} none / none", "body, kappa = 0: exact / eqs. 16-18");
+                        let _ = writeln!(
+                            o,
+                            "    {:<44} none / none",
+                            "body, kappa = 0: exact / eqs. 16-18"
+                        );
                     }
                     for i in 0..n {
                         let approx = g.eq16_18.get(i).map_or(f64::NAN, |s| s.speed_ft_s);

@@ -461,7 +461,13 @@ fn suggestion(key: &str, valid: &[&'static str]) -> Option<&'static str> {
 }
 
 /// Rejects unknown keys, naming the field meant (or every valid one) and the line.
-fn check_fields(text: &str, context: &str, prefix: &str, t: &Table, valid: &[&'static str]) -> Result<()> {
+fn check_fields(
+    text: &str,
+    context: &str,
+    prefix: &str,
+    t: &Table,
+    valid: &[&'static str],
+) -> Result<()> {
     for key in t.keys() {
         if !valid.contains(&key.as_str()) {
             let at = line_of(text, key)
@@ -645,15 +651,41 @@ fn parse_dimensional(context: &str, t: &Table, units: Units) -> Result<Dimension
         "m", "m_body", "C", "C_body", "k2", "l", "r0", "f", "f_lat", "W", "R", "R_rail", "V0",
     ];
     let (values, mut missing) = read_table(context, pre, t, DIM_FIELDS, units, &always)?;
-    one_of(context, pre, &values, ("h", "wheelbase"), units, &mut missing)?;
-    one_of(context, pre, &values, ("delta0", "conicity"), units, &mut missing)?;
+    one_of(
+        context,
+        pre,
+        &values,
+        ("h", "wheelbase"),
+        units,
+        &mut missing,
+    )?;
+    one_of(
+        context,
+        pre,
+        &values,
+        ("delta0", "conicity"),
+        units,
+        &mut missing,
+    )?;
     if !missing.is_empty() {
         return Err(missing_error(context, &missing));
     }
     let get = |k: &str| values.get(k).copied();
     for key in [
-        "m", "m_body", "C", "C_body", "h", "wheelbase", "l", "r0", "f", "f_lat", "W", "R_rail",
-        "R", "V0",
+        "m",
+        "m_body",
+        "C",
+        "C_body",
+        "h",
+        "wheelbase",
+        "l",
+        "r0",
+        "f",
+        "f_lat",
+        "W",
+        "R_rail",
+        "R",
+        "V0",
     ] {
         if let Some(x) = get(key) {
             check(context, &format!("{pre}{key}"), x, x > 0.0, "must be > 0")?;
@@ -795,10 +827,30 @@ fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String
     let range = |x: f64, (lo, hi): (f64, f64)| x < lo || x > hi;
     // lengths, in m
     let lengths: [(&str, f64, (f64, f64), &str); 4] = [
-        ("l", d.l, (0.25, 1.0), "half the contact-point spacing is 0.3-0.85 m on gauges of 600-1676 mm"),
-        ("r0", d.r0, (0.1, 1.0), "rolling radii of railway wheels are 0.15-0.65 m"),
-        ("R_rail", d.r_rail, (0.01, 2.0), "rail head radii are 0.01-2 m"),
-        ("R", d.r_wheel, (0.01, f64::INFINITY), "wheel tread radii are above 0.01 m"),
+        (
+            "l",
+            d.l,
+            (0.25, 1.0),
+            "half the contact-point spacing is 0.3-0.85 m on gauges of 600-1676 mm",
+        ),
+        (
+            "r0",
+            d.r0,
+            (0.1, 1.0),
+            "rolling radii of railway wheels are 0.15-0.65 m",
+        ),
+        (
+            "R_rail",
+            d.r_rail,
+            (0.01, 2.0),
+            "rail head radii are 0.01-2 m",
+        ),
+        (
+            "R",
+            d.r_wheel,
+            (0.01, f64::INFINITY),
+            "wheel tread radii are above 0.01 m",
+        ),
     ];
     for (field, x, r, why) in lengths {
         if range(x * len, r) {
@@ -813,7 +865,11 @@ fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String
     }
     let wheelbase = 2.0 * d.h * d.l * len;
     if range(wheelbase, (1.0, 30.0)) {
-        let field = if t.contains_key("wheelbase") { "wheelbase" } else { "h" };
+        let field = if t.contains_key("wheelbase") {
+            "wheelbase"
+        } else {
+            "h"
+        };
         out(
             field,
             format!(
@@ -918,7 +974,11 @@ fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String
     }
     let lambda = d.lambda();
     if lambda.abs() > 1.0 {
-        let field = if t.contains_key("conicity") { "conicity" } else { "delta0" };
+        let field = if t.contains_key("conicity") {
+            "conicity"
+        } else {
+            "delta0"
+        };
         out(
             field,
             format!(
@@ -935,9 +995,19 @@ fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String
 fn nondimensional_warnings(context: &str, nd: &NonDim) -> Vec<String> {
     let mut w = Vec::new();
     for (field, x, (lo, hi), what) in [
-        ("rho", nd.rho, (0.2, 200.0), "the body/wheelset mass ratio m'/m"),
+        (
+            "rho",
+            nd.rho,
+            (0.2, 200.0),
+            "the body/wheelset mass ratio m'/m",
+        ),
         ("j", nd.j, (0.1, 10.0), "the wheelset yaw inertia C/(m l^2)"),
-        ("h", nd.h, (0.6, 60.0), "the wheelbase factor (wheelbase 2 h l)"),
+        (
+            "h",
+            nd.h,
+            (0.6, 60.0),
+            "the wheelbase factor (wheelbase 2 h l)",
+        ),
     ] {
         if x < lo || x > hi {
             w.push(format!(

@@ -24,7 +24,15 @@ fn report_json_has_exactly_the_documented_keys() {
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         keys(&v),
-        ["damping", "groups", "l_m", "stiffness_ratio", "units", "v0_m_s", "vehicle"]
+        [
+            "damping",
+            "groups",
+            "l_m",
+            "stiffness_ratio",
+            "units",
+            "v0_m_s",
+            "vehicle"
+        ]
     );
     assert_eq!(v["units"], "imperial");
     assert_eq!(v["damping"]["law"], "none");
@@ -60,7 +68,10 @@ fn report_json_has_exactly_the_documented_keys() {
             assert!(x.is_number() || k == "eq16_18_kappa0", "{group}.{k}");
             if let Some(base) = k.strip_suffix("_m_s") {
                 let ft = g["closed_form"][format!("{base}_ft_s")].as_f64().unwrap();
-                assert!((x.as_f64().unwrap() - ft * 0.3048).abs() <= 1e-12 * ft, "{k}");
+                assert!(
+                    (x.as_f64().unwrap() - ft * 0.3048).abs() <= 1e-12 * ft,
+                    "{k}"
+                );
             }
         }
         assert_eq!(keys(&g["exact"]), ["kappa0", "kappa1"]);
@@ -134,4 +145,310 @@ fn bench_rejects_an_absurd_size() {
     let out = huntmap(&["bench", "--size", "1"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8(out.stderr).unwrap().contains("--size"));
+}
+
+fn huntmap_env(args: &[&str], env: &[(&str, &str)], remove: &[&str]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    for k in remove {
+        c.env_remove(k);
+    }
+    c.output().expect("run huntmap")
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("huntmap-cli-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stdout(o: &std::process::Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+#[test]
+fn an_si_file_is_reported_and_mapped_in_si_by_default() {
+    let out = huntmap(&["report", "--vehicle", "tests/data/wagon.toml"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(
+        text.starts_with("huntmap report: vehicle two-axle wagon (V0 = 30 m/s, l = 0.75 m)"),
+        "{text}"
+    );
+    let header = text.lines().find(|l| l.contains("speed m/s")).unwrap();
+    assert!(
+        header.find("speed m/s") < header.find("speed ft/s"),
+        "{header}"
+    );
+    assert!(text.contains("eq. 10 body critical speed, kappa = 0") && text.contains(" m/s\n"));
+    let out = huntmap(&[
+        "report",
+        "--vehicle",
+        "tests/data/wagon.toml",
+        "--units",
+        "imperial",
+    ]);
+    assert!(stdout(&out).starts_with(
+        "huntmap report: vehicle two-axle wagon (V0 = 98.425197 ft/s, l = 2.46063 ft)"
+    ));
+    let out = huntmap(&["report", "--units", "si"]);
+    assert!(
+        stdout(&out).contains("(V0 = 30.48 m/s, l = 0.762 m)"),
+        "{}",
+        stdout(&out)
+    );
+    let out = huntmap(&["report", "--units", "furlongs"]);
+    assert_eq!(out.status.code(), Some(1));
+
+    // mapped without --units: the axis is read in m/s. The wagon's lateral body
+    // critical speed is 9.26 m/s (30.4 ft/s): 9 and 9.5 m/s straddle it, 9 and
+    // 9.5 ft/s are both far below it.
+    let dir = temp_dir("si-map");
+    let field = dir.join("f.npy");
+    let map = |extra: &[&str]| {
+        let mut args = vec![
+            "map",
+            "--vehicle",
+            "tests/data/wagon.toml",
+            "--group",
+            "lateral",
+            "--backend",
+            "cpu",
+            "--x",
+            "speed:9:9.5:2",
+            "--quiet",
+            "--field",
+            field.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        std::fs::remove_file(&field).ok();
+        std::fs::remove_file(huntmap::output::sidecar_path(&field)).ok();
+        huntmap(&args)
+    };
+    let out = map(&[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("unstable at 1 of 2 points"),
+        "{}",
+        stdout(&out)
+    );
+    let sidecar = std::fs::read_to_string(huntmap::output::sidecar_path(&field)).unwrap();
+    let sidecar: Value = serde_json::from_str(&sidecar).unwrap();
+    assert_eq!(sidecar["axes"][0]["unit"], "m/s", "{sidecar}");
+    let out = map(&["--units", "imperial"]);
+    assert!(
+        stdout(&out).contains("unstable at 0 of 2 points"),
+        "{}",
+        stdout(&out)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn report_says_which_damping_and_json_has_the_onset() {
+    let out = huntmap(&["report", "--vehicle", "tests/data/wagon-g.toml", "--json"]);
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["units"], "si");
+    assert_eq!(v["damping"]["law"], "hysteretic");
+    assert_eq!(v["damping"]["g"], 0.3);
+    let body = v["groups"]["lateral"]["exact"]["kappa0"]["body"]
+        .as_array()
+        .unwrap();
+    let onsets: Vec<&str> = body.iter().map(|b| b["onset"].as_str().unwrap()).collect();
+    assert_eq!(onsets, ["unstable above", "stable above"]);
+    // the same values as eqs. 16-18 in the JSON (exact at kappa = 0)
+    let eq = v["groups"]["lateral"]["closed_form"]["eq16_18_kappa0"]
+        .as_array()
+        .unwrap();
+    for (a, b) in body.iter().zip(eq) {
+        let (x, y) = (
+            a["speed_m_s"].as_f64().unwrap(),
+            b["speed_m_s"].as_f64().unwrap(),
+        );
+        assert!(((x - y) / y).abs() < 1e-8, "{x} {y}");
+    }
+    // the text table: the law in the header, the same onsets
+    let text = stdout(&huntmap(&[
+        "report",
+        "--vehicle",
+        "tests/data/wagon-g.toml",
+    ]));
+    assert!(
+        text.contains("suspension damping: hysteretic, loss factor g = 0.3"),
+        "{text}"
+    );
+    assert!(!text.contains("exact critical speeds, g = 0,"), "{text}");
+    let text = stdout(&huntmap(&[
+        "report",
+        "--vehicle",
+        "tests/data/wagon-visc.toml",
+    ]));
+    assert!(
+        text.contains("suspension damping: viscous damper, c2 = 20000 N s/m per side"),
+        "{text}"
+    );
+    let v: Value = serde_json::from_slice(
+        &huntmap(&[
+            "report",
+            "--vehicle",
+            "tests/data/wagon-visc.toml",
+            "--json",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(v["damping"]["law"], "viscous");
+    assert_eq!(v["damping"]["c2"], 20000.0);
+    assert_eq!(v["damping"]["c2_unit"], "N s/m");
+}
+
+#[test]
+fn no_adapter_is_one_line_on_stderr_for_every_command() {
+    // WGPU_BACKEND=dx12 has no adapter on Linux: one notice, however many maps
+    let dir = temp_dir("figures");
+    let out = huntmap_env(
+        &["figures", "--out", dir.to_str().unwrap(), "--quiet"],
+        &[("WGPU_BACKEND", "dx12")],
+        &[],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        "huntmap: no GPU adapter found; using the CPU backend\n"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    // the default backends with no display: nothing from the graphics stack (Mesa's
+    // device-select layer prints "error: XDG_RUNTIME_DIR is invalid ..." when it
+    // is loaded), at most the one notice
+    let mut env = vec![];
+    let lvp = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+    if std::path::Path::new(lvp).exists() {
+        env.push(("VK_DRIVER_FILES", lvp));
+    }
+    let args = ["map", "--x", "speed:10:100:8", "--quiet"];
+    let out = huntmap_env(&args, &env, &["XDG_RUNTIME_DIR", "WGPU_BACKEND"]);
+    assert!(out.status.success());
+    let err = stderr(&out);
+    assert!(err.lines().count() <= 1, "{err}");
+    assert!(err.lines().all(|l| l.starts_with("huntmap: ")), "{err}");
+    // --verbose lets it through (where the stack prints anything at all)
+    let mut verbose = vec!["--verbose"];
+    verbose.extend_from_slice(&args);
+    let loud = stderr(&huntmap_env(
+        &verbose,
+        &env,
+        &["XDG_RUNTIME_DIR", "WGPU_BACKEND"],
+    ));
+    assert!(loud.ends_with(&err), "{loud}");
+}
+
+#[test]
+fn warnings_are_one_line_each_and_the_run_goes_on() {
+    let dir = temp_dir("warn");
+    let path = dir.join("tonnes.toml");
+    let text = include_str!("data/wagon.toml")
+        .replace("m = 1400.0", "m = 1.4")
+        .replace("m_body = 20000.0", "m_body = 20.0")
+        .replace("units = \"si\"", "units = \"si\"\ng = 30");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let out = huntmap(&["report", "--vehicle", p]);
+    assert!(out.status.success());
+    let err = stderr(&out);
+    let prefix = format!("huntmap: warning: vehicle file {p}: field `");
+    assert!(err.lines().count() >= 3, "{err}");
+    assert!(err.lines().all(|l| l.starts_with(&prefix)), "{err}");
+    for field in [
+        "`g`",
+        "`dimensional.m`",
+        "`dimensional.m_body`",
+        "`dimensional.W`",
+    ] {
+        assert!(err.contains(&format!("field {field}: ")), "{field}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn derived_names_say_how_to_give_them() {
+    let out = huntmap(&["map", "--x", "speed:10:100:8", "--fixed", "lambda=0.2"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains("--fixed lambda=0.2: `lambda` is not an axis")
+            && err.contains("alpha = lambda l/r0")
+            && !err.contains("did you mean `kappa`"),
+        "{err}"
+    );
+    let err = stderr(&huntmap(&[
+        "map",
+        "--x",
+        "wheelbase:1:2:8",
+        "--fixed",
+        "speed=10",
+    ]));
+    assert!(err.contains("a property of the vehicle"), "{err}");
+    let err = stderr(&huntmap(&["map", "--x", "sped:10:100:8"]));
+    assert!(err.contains("did you mean `speed`?"), "{err}");
+    // eps2g is accepted for epsg
+    let out = huntmap(&[
+        "map",
+        "--x",
+        "speed:10:100:4",
+        "--fixed",
+        "eps2g=0.5",
+        "--backend",
+        "cpu",
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn vehicle_list_and_near_misses_name_the_built_in_vehicles() {
+    for arg in ["list", "help"] {
+        let out = huntmap(&["report", "--vehicle", arg]);
+        assert!(out.status.success());
+        let text = stdout(&out);
+        for name in ["wickens1965 ", "wickens1965-imperial", "wickens1965-si"] {
+            assert!(text.contains(name), "{text}");
+        }
+    }
+    let out = huntmap(&["map", "--vehicle", "wickens", "--x", "speed:10:100:8"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("did you mean `wickens1965`?"), "{err}");
+    let out = huntmap(&["report", "--vehicle", "wickens1965-si"]);
+    assert!(stdout(&out).contains("(V0 = 30.48 m/s"), "{}", stdout(&out));
+}
+
+#[test]
+fn control_characters_in_a_name_never_reach_the_terminal() {
+    let dir = temp_dir("esc");
+    let path = dir.join("esc.toml");
+    let text = include_str!("data/wagon.toml").replace(
+        "name = \"two-axle wagon\"",
+        "name = \"\\u001b]0;pwned\\u0007\\u001b[2Jwagon\\nline\"",
+    );
+    std::fs::write(&path, text).unwrap();
+    let out = huntmap(&["report", "--vehicle", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("field `name`: must not contain control characters"),
+        "{err}"
+    );
+    assert!(!err.trim_end().chars().any(char::is_control), "{err:?}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -350,9 +350,15 @@ fn conicity_and_wheelbase_stand_for_delta0_and_h() {
     }
     // one of each pair, never both
     let e = err(&wagon_with("delta0", "delta0 = 0.05\nconicity = 0.2"));
-    assert!(e.contains("give `dimensional.delta0` or `dimensional.conicity`, not both"), "{e}");
+    assert!(
+        e.contains("give `dimensional.delta0` or `dimensional.conicity`, not both"),
+        "{e}"
+    );
     let e = err(&wagon_with("h", "h = 6.0\nwheelbase = 9.0"));
-    assert!(e.contains("`dimensional.h` or `dimensional.wheelbase`, not both"), "{e}");
+    assert!(
+        e.contains("`dimensional.h` or `dimensional.wheelbase`, not both"),
+        "{e}"
+    );
     // the engineer's names for fields are suggested as the fields they mean
     for (typed, meant) in [
         ("lambda", "conicity"),
@@ -361,7 +367,10 @@ fn conicity_and_wheelbase_stand_for_delta0_and_h() {
         ("axle_load", "W"),
         ("wheelbase_m", "wheelbase"),
     ] {
-        let e = err(&wagon_with("delta0", &format!("delta0 = 0.05\n{typed} = 1.0")));
+        let e = err(&wagon_with(
+            "delta0",
+            &format!("delta0 = 0.05\n{typed} = 1.0"),
+        ));
         assert!(
             e.contains(&format!("unknown field `dimensional.{typed}`"))
                 && e.contains(&format!("did you mean `dimensional.{meant}`")),
@@ -378,7 +387,9 @@ fn conicity_and_wheelbase_stand_for_delta0_and_h() {
 
 #[test]
 fn missing_fields_are_reported_all_at_once() {
-    let text = wagon_with("W", "").replace("V0 = 30.0", "").replace("delta0 = 0.05", "");
+    let text = wagon_with("W", "")
+        .replace("V0 = 30.0", "")
+        .replace("delta0 = 0.05", "");
     let e = err(&text);
     assert_eq!(e.lines().count(), 1, "{e}");
     for want in [
@@ -421,9 +432,15 @@ fn control_characters_in_names_are_refused() {
             e.contains("field `name`: must not contain control characters"),
             "{e}"
         );
-        assert!(!e.chars().any(char::is_control), "raw control character in {e:?}");
+        assert!(
+            !e.chars().any(char::is_control),
+            "raw control character in {e:?}"
+        );
     }
-    let e = err(&WAGON.replace("units = \"si\"", "units = \"si\"\ndescription = \"a\\u0007b\""));
+    let e = err(&WAGON.replace(
+        "units = \"si\"",
+        "units = \"si\"\ndescription = \"a\\u0007b\"",
+    ));
     assert!(e.contains("field `description`"), "{e}");
 }
 
@@ -441,8 +458,9 @@ fn implausible_values_warn_naming_the_field() {
     let w = warnings(&tonnes);
     for field in ["m", "m_body", "W", "f", "f_lat", "k2"] {
         assert!(
-            w.iter()
-                .any(|x| x.starts_with(&format!("vehicle file w.toml: field `dimensional.{field}`: "))),
+            w.iter().any(|x| x.starts_with(&format!(
+                "vehicle file w.toml: field `dimensional.{field}`: "
+            ))),
             "{field}: {w:#?}"
         );
     }
@@ -456,7 +474,8 @@ fn implausible_values_warn_naming_the_field() {
     let w = warnings(&mm);
     for field in ["l", "r0", "R_rail", "h"] {
         assert!(
-            w.iter().any(|x| x.contains(&format!("field `dimensional.{field}`: "))),
+            w.iter()
+                .any(|x| x.contains(&format!("field `dimensional.{field}`: "))),
             "{field}: {w:#?}"
         );
     }
@@ -464,15 +483,25 @@ fn implausible_values_warn_naming_the_field() {
     // the axle load against the masses: (1400 + 20000/2) x 9.80665 = 111 796 N
     // (the creep coefficients, compared with that load, warn too)
     let w = warnings(&wagon_with("W", "W = 111.834"));
-    assert!(w[0].contains("field `dimensional.W`") && w[0].contains("111796 N"), "{}", w[0]);
     assert!(
-        w[1..].iter().all(|x| x.contains("`dimensional.f") && x.contains("times the axle load")),
+        w[0].contains("field `dimensional.W`") && w[0].contains("111796 N"),
+        "{}",
+        w[0]
+    );
+    assert!(
+        w[1..]
+            .iter()
+            .all(|x| x.contains("`dimensional.f") && x.contains("times the axle load")),
         "{w:#?}"
     );
     // a loss factor given as a percentage
     let w = warnings(&WAGON.replace("units = \"si\"", "units = \"si\"\ng = 30"));
     assert_eq!(w.len(), 1, "{w:#?}");
-    assert!(w[0].contains("field `g`") && w[0].contains("not a percentage"), "{}", w[0]);
+    assert!(
+        w[0].contains("field `g`") && w[0].contains("not a percentage"),
+        "{}",
+        w[0]
+    );
     // every warning is one line
     for x in warnings(&tonnes).iter().chain(&warnings(&mm)) {
         assert!(!x.contains('\n'), "{x}");
@@ -486,10 +515,113 @@ fn built_in_vehicles_by_name_and_near_misses() {
     assert_eq!(si.nd, file.nd);
     let e = load("wickens").unwrap_err().to_string();
     assert!(
-        e.contains("did you mean `wickens1965`?") && e.contains("wickens1965-imperial, wickens1965-si"),
+        e.contains("did you mean `wickens1965`?")
+            && e.contains("wickens1965-imperial, wickens1965-si"),
         "{e}"
     );
     // a path that does not exist stays an I/O error naming it
     let e = load("wagon.toml").unwrap_err().to_string();
     assert!(e.contains("vehicle file wagon.toml: No such file"), "{e}");
+}
+
+/// K*(v, nu) of docs/MODEL.md §3, the complex suspension stiffness that puts a root
+/// of one group at s = i nu, written out here from the rank-one formula.
+fn k_star(
+    v: &huntmap::model::Vehicle,
+    group: huntmap::model::Group,
+    kappa: f64,
+    speed: f64,
+    nu: f64,
+) -> nalgebra::Complex<f64> {
+    use nalgebra::Complex;
+    let p = v.params(group, speed);
+    let s = Complex::new(0.0, nu);
+    let a = s * s * kappa + s * (p.mu_lat / speed) + p.eps2g;
+    let by = s * s * (kappa * p.j) + s * (p.mu / speed);
+    let z = a * by + p.mu * p.mu_lat * p.alpha;
+    let body = s * s * (p.rho_b / 2.0);
+    -body * z / (body * by + z)
+}
+
+#[test]
+fn report_uses_the_files_damping() {
+    use huntmap::model::Units;
+    use huntmap::report::report_in;
+    let undamped = report_in(&load("tests/data/wagon.toml").unwrap(), Units::Si).unwrap();
+    // hysteretic g = 0.3: at kappa = 0 the exact speeds are those of eqs. 16-18
+    // (exact there) with the file's g, and differ from the undamped vehicle's
+    let v = load("tests/data/wagon-g.toml").unwrap();
+    assert_eq!(v.g, 0.3);
+    let r = report_in(&v, Units::Si).unwrap();
+    assert_eq!(r.damping, huntmap::report::Damping::Hysteretic { g: 0.3 });
+    let mut compared = 0;
+    for (gr, gu) in r.groups.iter().zip(&undamped.groups) {
+        let mut p = v.params(gr.group, 1.0);
+        p.kappa = 0.0;
+        let expected = huntmap::closed_form::eq16_18_critical(&p);
+        assert_eq!(expected.len(), 2, "{expected:?}");
+        let exact = &gr.exact[1].body;
+        assert_eq!(exact.len(), 2, "{exact:?}");
+        for (e, (speed, nu)) in exact.iter().zip(&expected) {
+            assert!(
+                rel(e.speed_m_s, speed * 30.0) < 1e-8,
+                "{} vs {}",
+                e.speed_m_s,
+                speed * 30.0
+            );
+            let hz = nu * 30.0 / (2.0 * std::f64::consts::PI * 0.75);
+            assert!(rel(e.frequency_hz, hz) < 1e-8);
+            compared += 1;
+        }
+        assert!(exact[0].onset && !exact[1].onset);
+        // the undamped wagon has one kappa = 0 onset, lower
+        assert_eq!(gu.exact[1].body.len(), 1);
+        assert!(gu.exact[1].body[0].speed_m_s < exact[0].speed_m_s - 0.1);
+        // kappa = 1: every critical point has K* = eps2 (1 + i g)
+        for c in gr.exact[0].body.iter().chain(&gr.exact[0].wheelset) {
+            let speed = c.speed_m_s / 30.0;
+            let nu = c.frequency_hz * 2.0 * std::f64::consts::PI * 0.75 / 30.0;
+            let k = k_star(&v, gr.group, 1.0, speed, nu);
+            assert!(
+                rel(k.re, v.nd.eps2) < 1e-7 && (k.im / k.re - 0.3).abs() < 1e-7,
+                "{k}"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 8, "{compared}");
+    let text = r.to_text();
+    assert!(
+        text.contains("suspension damping: hysteretic, loss factor g = 0.3"),
+        "{text}"
+    );
+    assert!(
+        text.contains("exact critical speeds, g = 0.3, searched"),
+        "{text}"
+    );
+
+    // viscous c2 = 20 kN s/m: every critical point has K* = eps2 + i eta nu
+    let v = load("tests/data/wagon-visc.toml").unwrap();
+    let eta = 2.0 * 2.0e4 * 0.75 / (1400.0 * 30.0);
+    assert!(rel(v.nd.eta, eta) < 1e-14);
+    let r = report_in(&v, Units::Si).unwrap();
+    let mut compared = 0;
+    for gr in &r.groups {
+        for (e, kappa) in gr.exact.iter().zip([1.0, 0.0]) {
+            for c in e.body.iter().chain(&e.wheelset) {
+                let speed = c.speed_m_s / 30.0;
+                let nu = c.frequency_hz * 2.0 * std::f64::consts::PI * 0.75 / 30.0;
+                let k = k_star(&v, gr.group, kappa, speed, nu);
+                assert!(rel(k.re, v.nd.eps2) < 1e-7, "{k} vs {}", v.nd.eps2);
+                assert!(rel(k.im, eta * nu) < 1e-7, "{k} vs eta nu {}", eta * nu);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 6, "{compared}");
+    let text = r.to_text();
+    assert!(
+        text.contains("viscous damper, c2 = 20000 N s/m per side, eta = 2 c2 l/(m V0) = 0.714286"),
+        "{text}"
+    );
 }
