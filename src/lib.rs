@@ -1,7 +1,7 @@
 //! huntmap: linear lateral stability ("hunting") of a railway vehicle after
 //! Wickens (1965), mapped over parameter space.
 //!
-//! The mathematics is in `MODEL.md` (shared with the project). One module per
+//! The mathematics is in `docs/MODEL.md` (in the repository). One module per
 //! mathematical object:
 //! - [`model`]: parameters, mode groups, non-dimensionalisation;
 //! - [`vehicle`]: vehicle files and the built-in vehicle `wickens1965`;

@@ -1,5 +1,5 @@
 //! The vehicle: dimensional parameters, the non-dimensional groups of Wickens (1965)
-//! (MODEL.md §2), the two mode groups, and the parameter set of one 3x3 system.
+//! (docs/MODEL.md §2), the two mode groups, and the parameter set of one 3x3 system.
 
 use crate::error::{Error, Result};
 
@@ -39,7 +39,7 @@ impl Units {
     }
 }
 
-/// The dimensional parameters of MODEL.md §2, in the units of `units`.
+/// The dimensional parameters of docs/MODEL.md §2, in the units of `units`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dimensional {
     pub units: Units,
@@ -115,7 +115,7 @@ impl Dimensional {
         self.r_wheel * self.delta0 / (self.r_wheel - self.r_rail)
     }
 
-    /// The non-dimensional groups of MODEL.md §2.
+    /// The non-dimensional groups of docs/MODEL.md §2.
     pub fn nondimensional(&self) -> NonDim {
         let mv2 = self.m * self.v0 * self.v0;
         let ml2 = self.m * self.l * self.l;
@@ -134,7 +134,7 @@ impl Dimensional {
     }
 }
 
-/// The paper's non-dimensional groups (MODEL.md §2).
+/// The paper's non-dimensional groups (docs/MODEL.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NonDim {
     /// alpha = lambda l / r0 (conicity group).
@@ -159,7 +159,7 @@ pub struct NonDim {
     pub eta: f64,
 }
 
-/// The two independent three-degree-of-freedom groups (MODEL.md §1).
+/// The two independent three-degree-of-freedom groups (docs/MODEL.md §1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Group {
     /// Eq. 6: wheelsets in phase, body lateral; body inertia rho.

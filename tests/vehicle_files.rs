@@ -17,7 +17,7 @@ fn sig4(x: f64) -> f64 {
 fn imperial_file_derives_the_model_md_groups_to_4_figures() {
     let v = load("vehicles/wickens1965-imperial.toml").unwrap();
     let nd = v.nd;
-    // MODEL.md §5 table, as printed
+    // docs/MODEL.md §5 table, as printed
     for (name, got, printed) in [
         ("alpha", nd.alpha, 4.0 / 7.0),
         ("rho", nd.rho, 4.4),
