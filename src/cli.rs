@@ -81,7 +81,9 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         #[arg(long, value_name = "I/N")]
         tile: Option<String>,
         /// Write the refined stability boundaries: FILE.csv (one row per vertex) or
-        /// FILE.json (polylines with metadata); repeatable.
+        /// FILE.json (polylines with metadata); repeatable. On a one-axis grid: the
+        /// critical values along the axis (refined in f64, with frequency, mode and
+        /// onset direction), one row each.
         #[arg(long, value_name = "FILE.csv|FILE.json")]
         boundary: Vec<std::path::PathBuf>,
         /// No progress bar.

@@ -33,6 +33,7 @@ pub mod render;
 pub mod report;
 pub mod roots;
 pub mod slab;
+pub mod sweep;
 pub mod vehicle;
 
 pub use error::{Error, Result};

@@ -202,6 +202,17 @@ fn run(command: Command) -> Result<()> {
                     boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
                 );
             }
+            if let Some(c) = &s.criticals {
+                println!(
+                    "critical values along {} (refined in f64): {} found; written to {}",
+                    req.grid.axes[0].quantity.name(),
+                    c.len(),
+                    boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                );
+                for line in huntmap::sweep::summary_lines(&req.grid, c) {
+                    println!("  {line}");
+                }
+            }
             Ok(())
         }
         Command::Figures {

@@ -108,6 +108,8 @@ pub struct MapSummary {
     pub unstable_points: u64,
     /// Boundary refinement counts, where boundaries were asked for.
     pub boundary: Option<crate::boundary::BoundaryStats>,
+    /// The critical values along a one-axis grid, where boundaries were asked for.
+    pub criticals: Option<Vec<crate::sweep::AxisCritical>>,
     pub notices: Vec<String>,
     /// Wall time of the whole run.
     pub seconds: f64,
@@ -476,11 +478,6 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
                 )))
             }
         }
-        if grid.axes.len() < 2 {
-            return Err(Error::Request(
-                "--boundary needs a two- or three-axis grid (--x and --y)".into(),
-            ));
-        }
         // a generous bound: every cell edge of every slice crossed, 120 bytes a row
         let edges = 2 * grid.points() / grid.nx().min(grid.ny()).max(1) as u64 * 8;
         needs.push((b.clone(), 120 * edges));
@@ -511,7 +508,7 @@ impl<'a> Outputs<'a> {
                 .as_ref()
                 .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
             // the picture draws the boundaries too
-            tracer: if req.boundary.is_empty() && req.png.is_none() {
+            tracer: if (req.boundary.is_empty() || grid.axes.len() < 2) && req.png.is_none() {
                 None
             } else {
                 Some(crate::boundary::Boundaries::new(
@@ -557,6 +554,9 @@ impl<'a> Outputs<'a> {
                 };
                 write_atomic(b, &bytes)?;
             }
+        }
+        if req.grid.axes.len() == 1 && !req.boundary.is_empty() {
+            summary.criticals = Some(write_axis_criticals(req)?);
         }
         if let (Some(w), Some(f)) = (self.writer, &req.field) {
             w.finish()?;
@@ -638,4 +638,21 @@ pub fn sidecar(req: &MapRequest, summary: &MapSummary) -> serde_json::Value {
         "recomputed_points": summary.recomputed_points,
         "gpu_tiles_failed": summary.gpu_tiles_failed,
     })
+}
+
+/// A one-axis grid's `--boundary` outputs: the critical values along the axis
+/// (`crate::sweep`), refined in f64, as CSV or JSON by extension.
+fn write_axis_criticals(req: &MapRequest) -> Result<Vec<crate::sweep::AxisCritical>> {
+    use crate::sweep::{axis_criticals, to_csv, to_json};
+    let crits = axis_criticals(&req.vehicle, &req.grid, &req.groups)?;
+    for b in &req.boundary {
+        let bytes = if b.extension().is_some_and(|e| e == "csv") {
+            to_csv(&req.grid, &crits).into_bytes()
+        } else {
+            let json = to_json(&req.vehicle, &req.vehicle_source, &req.grid, &req.groups, &crits);
+            serde_json::to_string_pretty(&json).expect("json").into_bytes()
+        };
+        crate::output::write_atomic(b, &bytes)?;
+    }
+    Ok(crits)
 }

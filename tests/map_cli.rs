@@ -540,10 +540,6 @@ fn boundary_csv_and_json_with_and_without_z() {
         .collect();
     assert_eq!(zs.into_iter().collect::<Vec<_>>(), ["0.2", "0.4", "0.6"]);
     fails_with(
-        &["map", "--x", "speed:5:250:40", "--boundary", "/tmp/b.csv"],
-        "--boundary needs a two- or three-axis grid",
-    );
-    fails_with(
         &[
             "map",
             "--x",
