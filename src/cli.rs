@@ -90,6 +90,36 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         #[arg(long)]
         quiet: bool,
     },
+    /// Eigenvalues against speed for any vehicle: frequency (Hz), growth rate (1/s)
+    /// and damping ratio (%) of every physical mode, with its body/wheelset label,
+    /// as CSV/JSON and a root-locus picture.
+    #[command(
+        after_help = "Example: huntmap locus --vehicle vehicles/wickens1965-si.toml --speed 1:60:400 --csv locus.csv --png locus.png"
+    )]
+    Locus {
+        /// Vehicle file (TOML), or the name of the built-in vehicle; its own g,
+        /// kappa and damper are used.
+        #[arg(long, default_value = "wickens1965", value_name = "FILE")]
+        vehicle: String,
+        /// Speed range START:END:COUNT[:log] in the run's units (ft/s or m/s).
+        #[arg(long, value_name = "START:END:COUNT[:log]")]
+        speed: String,
+        /// Mode group(s): lateral, yaw or both.
+        #[arg(long, default_value = "both", value_name = "GROUP")]
+        group: String,
+        /// Units of speed: imperial (ft/s) or si (m/s); the vehicle file's by default.
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
+        /// One row per mode and speed, with units in the column names.
+        #[arg(long, value_name = "FILE.csv")]
+        csv: Option<std::path::PathBuf>,
+        /// The same records with metadata (vehicle, units, columns).
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<std::path::PathBuf>,
+        /// Root locus, frequency and damping ratio against speed (4200 x 1300).
+        #[arg(long, value_name = "FILE.png")]
+        png: Option<std::path::PathBuf>,
+    },
     /// Render every figure of the paper for the built-in vehicle as PNG, with its
     /// boundary data as CSV beside it.
     Figures {

@@ -25,6 +25,8 @@ pub mod figures;
 pub mod fuzz;
 pub mod gpu;
 pub mod grid;
+pub mod locus;
+pub mod locus_figure;
 pub mod map;
 pub mod model;
 pub mod modes;

@@ -215,6 +215,56 @@ fn run(command: Command) -> Result<()> {
             }
             Ok(())
         }
+        Command::Locus {
+            vehicle,
+            speed,
+            group,
+            units,
+            csv,
+            json,
+            png,
+        } => {
+            use huntmap::locus::{locus, parse_speed, vehicle_units};
+            let v = vehicle::load(&vehicle)?;
+            let units = match units {
+                Some(u) => parse_units(&u)?,
+                None => vehicle_units(&v),
+            };
+            let axis = parse_speed(&speed)?;
+            let groups = parse_groups(&group)?;
+            let outputs = [(&csv, "--csv", "csv"), (&json, "--json", "json"), (&png, "--png", "png")];
+            for (p, flag, ext) in outputs {
+                if let Some(p) = p {
+                    huntmap::output::check_output_path(p, flag)?;
+                    if p.extension().and_then(|e| e.to_str()) != Some(ext) {
+                        return Err(Error::Request(format!(
+                            "{flag} {}: the file must end in .{ext}",
+                            p.display()
+                        )));
+                    }
+                }
+            }
+            let l = locus(&v, &groups, &axis, units)?;
+            // everything computed before anything is written: all outputs or none
+            let png_bytes = match &png {
+                Some(_) => Some(huntmap::render::render(&huntmap::locus_figure::locus_figure(&l)?)?),
+                None => None,
+            };
+            println!("{}", l.summary());
+            if let Some(p) = &csv {
+                huntmap::output::write_atomic(p, l.to_csv().as_bytes())?;
+                println!("csv: {}", p.display());
+            }
+            if let Some(p) = &json {
+                huntmap::output::write_json(p, &l.to_json(&vehicle))?;
+                println!("json: {}", p.display());
+            }
+            if let (Some(p), Some(b)) = (&png, png_bytes) {
+                huntmap::output::write_atomic(p, &b)?;
+                println!("png: {}", p.display());
+            }
+            Ok(())
+        }
         Command::Figures {
             out,
             backend,
