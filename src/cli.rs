@@ -68,6 +68,12 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it).
         #[arg(long, value_name = "FILE.npy")]
         field: Option<std::path::PathBuf>,
+        /// Layers of --field, comma-separated, of the least stable mode over the groups:
+        /// growth (non-dimensional), growth_per_s (1/s), frequency (Hz), damping
+        /// (damping ratio, %), label (0 other, 1 body, 2 wheelset), group (0 lateral,
+        /// 1 yaw). The field gains a last axis, one entry per layer in this order.
+        #[arg(long, value_name = "LAYER,...")]
+        layers: Option<String>,
         /// Write a stability map picture (two-axis grids), 1600 x 1200, with axes,
         /// the boundaries, and a legend or colour bar.
         #[arg(long, value_name = "FILE.png")]

@@ -25,6 +25,7 @@ pub mod figures;
 pub mod fuzz;
 pub mod gpu;
 pub mod grid;
+pub mod layers;
 pub mod locus;
 pub mod locus_figure;
 pub mod map;

@@ -90,6 +90,7 @@ fn run(command: Command) -> Result<()> {
             backend,
             precision,
             field,
+            layers,
             png,
             color,
             boundary,
@@ -150,6 +151,11 @@ fn run(command: Command) -> Result<()> {
                 color,
                 boundary: boundary.clone(),
                 slab,
+                layers: layers
+                    .as_deref()
+                    .map(huntmap::layers::parse_layers)
+                    .transpose()?
+                    .unwrap_or_default(),
             };
             let s = run_map(&req)?;
             if let Some((i, n)) = slab {
@@ -182,6 +188,18 @@ fn run(command: Command) -> Result<()> {
                 s.gpu_tiles_failed
             );
             if let Some(f) = &field {
+                let mut shape = shape.clone();
+                if !req.layers.is_empty() {
+                    shape.push(req.layers.len().to_string());
+                    println!(
+                        "layers (last axis): {}",
+                        req.layers
+                            .iter()
+                            .map(|l| format!("{} [{}]", l.name(), l.unit()))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
                 println!(
                     "field: {} (float32, shape ({})), sidecar {}",
                     f.display(),

@@ -426,6 +426,9 @@ pub struct MapRequest {
     pub boundary: Vec<std::path::PathBuf>,
     /// Compute only slab I of N (1-based) and write it as a part file.
     pub slab: Option<(usize, usize)>,
+    /// Layers of the field (`--layers`, a last numpy axis); empty: the largest
+    /// growth rate alone, shape as the grid.
+    pub layers: Vec<crate::layers::Layer>,
 }
 
 /// Largest grid slice a PNG is drawn from, in points.
@@ -447,8 +450,13 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
                 f.display()
             )));
         }
-        needs.push((f.clone(), 128 + 4 * grid.points()));
+        needs.push((f.clone(), 128 + 4 * grid.points() * req.layers.len().max(1) as u64));
         needs.push((sidecar_path(f), 16 * 1024));
+    }
+    if !req.layers.is_empty() && req.field.is_none() {
+        return Err(Error::Request(
+            "--layers needs --field FILE.npy (the layers are the field's last axis)".into(),
+        ));
     }
     if let Some(p) = &req.png {
         check_output_path(p, "--png")?;
@@ -500,7 +508,13 @@ impl<'a> Outputs<'a> {
         Ok(Outputs {
             req,
             writer: match &req.field {
-                Some(f) => Some(crate::output::NpyWriter::create(f, &grid.shape())?),
+                Some(f) => {
+                    let mut shape = grid.shape();
+                    if !req.layers.is_empty() {
+                        shape.push(req.layers.len());
+                    }
+                    Some(crate::output::NpyWriter::create(f, &shape)?)
+                }
                 None => None,
             },
             raster: req
@@ -525,7 +539,11 @@ impl<'a> Outputs<'a> {
         let g = tile.max_growth();
         self.unstable += g.iter().filter(|&&x| x > 0.0).count() as u64;
         if let Some(w) = self.writer.as_mut() {
-            w.write(&g)?;
+            if self.req.layers.is_empty() {
+                w.write(&g)?;
+            } else {
+                w.write(&crate::layers::tile_layers(tile, &self.req.layers, &self.req.vehicle))?;
+            }
         }
         if let Some(r) = self.raster.as_mut() {
             r.push_tile(tile);
@@ -560,7 +578,8 @@ impl<'a> Outputs<'a> {
         }
         if let (Some(w), Some(f)) = (self.writer, &req.field) {
             w.finish()?;
-            let json = sidecar(req, summary);
+            let mut json = sidecar(req, summary);
+            crate::layers::describe(&mut json, &req.layers);
             crate::output::write_json(&sidecar_path(f), &json)?;
         }
         if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {

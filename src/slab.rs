@@ -90,6 +90,7 @@ fn request_json(req: &MapRequest) -> Value {
         "png": path(&req.png),
         "color": match req.color { ColorMode::Regions => "regions", ColorMode::Growth => "growth" },
         "boundary": req.boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "layers": req.layers.iter().map(|l| l.name()).collect::<Vec<_>>(),
     })
 }
 
@@ -221,6 +222,12 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
             .map(|b| b.iter().filter_map(path_of).collect())
             .unwrap_or_default(),
         slab: None,
+        layers: match r["layers"].as_array() {
+            Some(l) if !l.is_empty() => crate::layers::parse_layers(
+                &l.iter().filter_map(|x| x.as_str()).collect::<Vec<_>>().join(","),
+            )?,
+            _ => Vec::new(),
+        },
     })
 }
 
