@@ -242,11 +242,11 @@ fn run(command: Command) -> Result<()> {
             json,
             png,
         } => {
-            use huntmap::locus::{locus, parse_speed, vehicle_units};
+            use huntmap::locus::{file_units, locus, parse_speed, vehicle_units};
             let v = vehicle::load(&vehicle)?;
             let units = match units {
                 Some(u) => parse_units(&u)?,
-                None => vehicle_units(&v),
+                None => file_units(&vehicle).unwrap_or_else(|| vehicle_units(&v)),
             };
             let axis = parse_speed(&speed)?;
             let groups = parse_groups(&group)?;

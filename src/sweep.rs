@@ -61,6 +61,16 @@ pub fn column_name(q: Quantity, units: Units) -> String {
     }
 }
 
+/// The column of the model's value: `eps2` for k2, `eta` for c2, `speed_nd`
+/// (V/V0) for speed, `<name>_nd` otherwise.
+pub fn nd_column_name(q: Quantity) -> String {
+    match q {
+        Quantity::K2 => "eps2".into(),
+        Quantity::C2 => "eta".into(),
+        _ => format!("{}_nd", q.name()),
+    }
+}
+
 /// The critical values along the grid's one axis, per group (in the order given),
 /// then per field (least stable, body, wheelset), ascending along the axis.
 pub fn axis_criticals(
@@ -104,12 +114,12 @@ pub fn axis_criticals(
 }
 
 /// CSV, one row per critical value:
-/// `group,field,<axis>_<unit>,<axis>_nd,frequency_hz,nu,mode,onset,refined_by,residual`.
+/// `group,field,<axis>_<unit>,<model value>,frequency_hz,nu,mode,onset,refined_by,residual`.
 pub fn to_csv(grid: &Grid, crits: &[AxisCritical]) -> String {
-    let col = column_name(grid.axes[0].quantity, grid.units);
-    let name = grid.axes[0].quantity.name();
-    let mut o =
-        format!("group,field,{col},{name}_nd,frequency_hz,nu,mode,onset,refined_by,residual\n");
+    let q = grid.axes[0].quantity;
+    let col = column_name(q, grid.units);
+    let nd = nd_column_name(q);
+    let mut o = format!("group,field,{col},{nd},frequency_hz,nu,mode,onset,refined_by,residual\n");
     for c in crits {
         o.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{:e}\n",

@@ -316,3 +316,35 @@ fn bad_input_is_one_line_naming_the_flag() {
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
+
+#[test]
+fn a_nondimensional_si_file_gives_speeds_in_m_s() {
+    // the built-in groups with V0 and l in metres: the file says si, so m/s
+    let text = std::fs::read_to_string("vehicles/wickens1965.toml")
+        .unwrap()
+        .replace("units = \"imperial\"", "units = \"si\"")
+        .replace("V0 = 100.0", "V0 = 30.48")
+        .replace("l = 2.5 ", "l = 0.762 ");
+    assert!(text.contains("units = \"si\"") && text.contains("V0 = 30.48"));
+    let d = tmpdir("nd-si");
+    let (file, csv) = (d.join("nd-si.toml"), d.join("l.csv"));
+    std::fs::write(&file, text).unwrap();
+    let o = huntmap(&[
+        "locus",
+        "--vehicle",
+        file.to_str().unwrap(),
+        "--speed",
+        "10:20:3",
+        "--group",
+        "lateral",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = std::fs::read_to_string(&csv).unwrap();
+    assert!(out.starts_with("group,speed_m_s,"), "{out}");
+    // 10 m/s is V/V0 = 10/30.48
+    let first: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
+    assert!((first[2].parse::<f64>().unwrap() - 10.0 / 30.48).abs() < 1e-12);
+    let _ = std::fs::remove_dir_all(&d);
+}
