@@ -414,6 +414,9 @@ fn run(command: Command) -> Result<()> {
                     b.vertices, b.newton, b.fallback, b.dropped
                 );
             }
+            if let Some(c) = &s.criticals {
+                println!("critical values along the axis (refined in f64): {} found", c.len());
+            }
             Ok(())
         }
         Command::Fuzz {
