@@ -77,6 +77,12 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it).
         #[arg(long, value_name = "FILE.npy")]
         field: Option<std::path::PathBuf>,
+        /// Layers of --field, comma-separated, of the least stable mode over the groups:
+        /// growth (non-dimensional), growth_per_s (1/s), frequency (Hz), damping
+        /// (damping ratio, %), label (0 other, 1 body, 2 wheelset), group (0 lateral,
+        /// 1 yaw). The field gains a last axis, one entry per layer in this order.
+        #[arg(long, value_name = "LAYER,...")]
+        layers: Option<String>,
         /// Write a stability map picture (two-axis grids), 1600 x 1200, with axes,
         /// the boundaries, and a legend or colour bar.
         #[arg(long, value_name = "FILE.png")]
@@ -90,12 +96,44 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         #[arg(long, value_name = "I/N")]
         tile: Option<String>,
         /// Write the refined stability boundaries: FILE.csv (one row per vertex) or
-        /// FILE.json (polylines with metadata); repeatable.
+        /// FILE.json (polylines with metadata); repeatable. On a one-axis grid: the
+        /// critical values along the axis (refined in f64, with frequency, mode and
+        /// onset direction), one row each.
         #[arg(long, value_name = "FILE.csv|FILE.json")]
         boundary: Vec<std::path::PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Eigenvalues against speed for any vehicle: frequency (Hz), growth rate (1/s)
+    /// and damping ratio (%) of every physical mode, with its body/wheelset label,
+    /// as CSV/JSON and a root-locus picture.
+    #[command(
+        after_help = "Example: huntmap locus --vehicle vehicles/wickens1965-si.toml --speed 1:60:400 --csv locus.csv --png locus.png"
+    )]
+    Locus {
+        /// Vehicle file (TOML), or the name of the built-in vehicle; its own g,
+        /// kappa and damper are used.
+        #[arg(long, default_value = "wickens1965", value_name = "FILE")]
+        vehicle: String,
+        /// Speed range START:END:COUNT[:log] in the run's units (ft/s or m/s).
+        #[arg(long, value_name = "START:END:COUNT[:log]")]
+        speed: String,
+        /// Mode group(s): lateral, yaw or both.
+        #[arg(long, default_value = "both", value_name = "GROUP")]
+        group: String,
+        /// Units of speed: imperial (ft/s) or si (m/s); the vehicle file's by default.
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
+        /// One row per mode and speed, with units in the column names.
+        #[arg(long, value_name = "FILE.csv")]
+        csv: Option<std::path::PathBuf>,
+        /// The same records with metadata (vehicle, units, columns).
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<std::path::PathBuf>,
+        /// Root locus, frequency and damping ratio against speed (4200 x 1300).
+        #[arg(long, value_name = "FILE.png")]
+        png: Option<std::path::PathBuf>,
     },
     /// Render every figure of the paper for the built-in vehicle as PNG, with its
     /// boundary data as CSV beside it.

@@ -389,6 +389,7 @@ fn base_part() -> &'static [u8] {
             color: crate::figures::ColorMode::Regions,
             boundary: vec![dir.join("b.csv")],
             slab: Some((1, 1)),
+            layers: Vec::new(),
         };
         crate::map::run_map(&req).expect("the base part");
         let b = std::fs::read(dir.join("f.npy.part-1-of-1")).expect("the base part");

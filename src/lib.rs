@@ -25,6 +25,9 @@ pub mod figures;
 pub mod fuzz;
 pub mod gpu;
 pub mod grid;
+pub mod layers;
+pub mod locus;
+pub mod locus_figure;
 pub mod map;
 pub mod model;
 pub mod modes;
@@ -33,6 +36,7 @@ pub mod render;
 pub mod report;
 pub mod roots;
 pub mod slab;
+pub mod sweep;
 pub mod vehicle;
 
 pub use error::{Error, Result};

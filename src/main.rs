@@ -133,6 +133,7 @@ fn run(command: Command) -> Result<()> {
             backend,
             precision,
             field,
+            layers,
             png,
             color,
             boundary,
@@ -193,6 +194,11 @@ fn run(command: Command) -> Result<()> {
                 color,
                 boundary: boundary.clone(),
                 slab,
+                layers: layers
+                    .as_deref()
+                    .map(huntmap::layers::parse_layers)
+                    .transpose()?
+                    .unwrap_or_default(),
             };
             let s = run_map(&req)?;
             if let Some((i, n)) = slab {
@@ -225,6 +231,18 @@ fn run(command: Command) -> Result<()> {
                 s.gpu_tiles_failed
             );
             if let Some(f) = &field {
+                let mut shape = shape.clone();
+                if !req.layers.is_empty() {
+                    shape.push(req.layers.len().to_string());
+                    println!(
+                        "layers (last axis): {}",
+                        req.layers
+                            .iter()
+                            .map(|l| format!("{} [{}]", l.name(), l.unit()))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
                 println!(
                     "field: {} (float32, shape ({})), sidecar {}",
                     f.display(),
@@ -244,6 +262,67 @@ fn run(command: Command) -> Result<()> {
                     b.dropped,
                     boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
                 );
+            }
+            if let Some(c) = &s.criticals {
+                println!(
+                    "critical values along {} (refined in f64): {} found; written to {}",
+                    req.grid.axes[0].quantity.name(),
+                    c.len(),
+                    boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                );
+                for line in huntmap::sweep::summary_lines(&req.grid, c) {
+                    println!("  {line}");
+                }
+            }
+            Ok(())
+        }
+        Command::Locus {
+            vehicle,
+            speed,
+            group,
+            units,
+            csv,
+            json,
+            png,
+        } => {
+            use huntmap::locus::{file_units, locus, parse_speed, vehicle_units};
+            let v = vehicle::load(&vehicle)?;
+            let units = match units {
+                Some(u) => parse_units(&u)?,
+                None => file_units(&vehicle).unwrap_or_else(|| vehicle_units(&v)),
+            };
+            let axis = parse_speed(&speed)?;
+            let groups = parse_groups(&group)?;
+            let outputs = [(&csv, "--csv", "csv"), (&json, "--json", "json"), (&png, "--png", "png")];
+            for (p, flag, ext) in outputs {
+                if let Some(p) = p {
+                    huntmap::output::check_output_path(p, flag)?;
+                    if p.extension().and_then(|e| e.to_str()) != Some(ext) {
+                        return Err(Error::Request(format!(
+                            "{flag} {}: the file must end in .{ext}",
+                            p.display()
+                        )));
+                    }
+                }
+            }
+            let l = locus(&v, &groups, &axis, units)?;
+            // everything computed before anything is written: all outputs or none
+            let png_bytes = match &png {
+                Some(_) => Some(huntmap::render::render(&huntmap::locus_figure::locus_figure(&l)?)?),
+                None => None,
+            };
+            println!("{}", l.summary());
+            if let Some(p) = &csv {
+                huntmap::output::write_atomic(p, l.to_csv().as_bytes())?;
+                println!("csv: {}", p.display());
+            }
+            if let Some(p) = &json {
+                huntmap::output::write_json(p, &l.to_json(&vehicle))?;
+                println!("json: {}", p.display());
+            }
+            if let (Some(p), Some(b)) = (&png, png_bytes) {
+                huntmap::output::write_atomic(p, &b)?;
+                println!("png: {}", p.display());
             }
             Ok(())
         }
@@ -399,6 +478,9 @@ fn run(command: Command) -> Result<()> {
                     "boundaries: {} vertices refined ({} by Newton on D, {} by bisection), {} sign changes dropped",
                     b.vertices, b.newton, b.fallback, b.dropped
                 );
+            }
+            if let Some(c) = &s.criticals {
+                println!("critical values along the axis (refined in f64): {} found", c.len());
             }
             Ok(())
         }

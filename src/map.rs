@@ -108,6 +108,8 @@ pub struct MapSummary {
     pub unstable_points: u64,
     /// Boundary refinement counts, where boundaries were asked for.
     pub boundary: Option<crate::boundary::BoundaryStats>,
+    /// The critical values along a one-axis grid, where boundaries were asked for.
+    pub criticals: Option<Vec<crate::sweep::AxisCritical>>,
     pub notices: Vec<String>,
     /// Wall time of the whole run.
     pub seconds: f64,
@@ -428,6 +430,9 @@ pub struct MapRequest {
     pub boundary: Vec<std::path::PathBuf>,
     /// Compute only slab I of N (1-based) and write it as a part file.
     pub slab: Option<(usize, usize)>,
+    /// Layers of the field (`--layers`, a last numpy axis); empty: the largest
+    /// growth rate alone, shape as the grid.
+    pub layers: Vec<crate::layers::Layer>,
 }
 
 /// Largest grid slice a PNG is drawn from, in points.
@@ -474,8 +479,13 @@ fn check_outputs(req: &MapRequest, inputs: &[(String, std::path::PathBuf)]) -> R
                 f.display()
             )));
         }
-        needs.push((f.clone(), 128 + 4 * grid.points()));
+        needs.push((f.clone(), 128 + 4 * grid.points() * req.layers.len().max(1) as u64));
         needs.push((crate::output::sidecar_path(f), 16 * 1024));
+    }
+    if !req.layers.is_empty() && req.field.is_none() {
+        return Err(Error::Request(
+            "--layers needs --field FILE.npy (the layers are the field's last axis)".into(),
+        ));
     }
     if let Some(p) = &req.png {
         if grid.axes.len() != 2 {
@@ -502,11 +512,6 @@ fn check_outputs(req: &MapRequest, inputs: &[(String, std::path::PathBuf)]) -> R
                     b.display()
                 )))
             }
-        }
-        if grid.axes.len() < 2 {
-            return Err(Error::Request(
-                "--boundary needs a two- or three-axis grid (--x and --y)".into(),
-            ));
         }
         // a generous bound: every cell edge of every slice crossed, 120 bytes a row
         let edges = 2 * grid.points() / grid.nx().min(grid.ny()).max(1) as u64 * 8;
@@ -552,7 +557,13 @@ impl<'a> Outputs<'a> {
         Ok(Outputs {
             req,
             writer: match &req.field {
-                Some(f) => Some(crate::output::NpyWriter::create(f, &grid.shape())?),
+                Some(f) => {
+                    let mut shape = grid.shape();
+                    if !req.layers.is_empty() {
+                        shape.push(req.layers.len());
+                    }
+                    Some(crate::output::NpyWriter::create(f, &shape)?)
+                }
                 None => None,
             },
             raster: req
@@ -560,7 +571,7 @@ impl<'a> Outputs<'a> {
                 .as_ref()
                 .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
             // the picture draws the boundaries too
-            tracer: if req.boundary.is_empty() && req.png.is_none() {
+            tracer: if (req.boundary.is_empty() || grid.axes.len() < 2) && req.png.is_none() {
                 None
             } else {
                 let mut b = crate::boundary::Boundaries::new(&req.vehicle, grid, &req.groups)?;
@@ -575,7 +586,11 @@ impl<'a> Outputs<'a> {
         let g = tile.max_growth();
         self.unstable += g.iter().filter(|&&x| x > 0.0).count() as u64;
         if let Some(w) = self.writer.as_mut() {
-            w.write(&g)?;
+            if self.req.layers.is_empty() {
+                w.write(&g)?;
+            } else {
+                w.write(&crate::layers::tile_layers(tile, &self.req.layers, &self.req.vehicle))?;
+            }
         }
         if let Some(r) = self.raster.as_mut() {
             r.push_tile(tile);
@@ -611,9 +626,13 @@ impl<'a> Outputs<'a> {
                 files.push(f);
             }
         }
+        if req.grid.axes.len() == 1 && !req.boundary.is_empty() {
+            summary.criticals = Some(write_axis_criticals(req, &mut files)?);
+        }
         if let (Some(w), Some(f)) = (self.writer, &req.field) {
             files.push(w.into_file()?);
-            let json = sidecar(req, summary);
+            let mut json = sidecar(req, summary);
+            crate::layers::describe(&mut json, &req.layers);
             files.push(json_file(&sidecar_path(f), &json)?);
         }
         if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {
@@ -719,4 +738,27 @@ pub fn sidecar(req: &MapRequest, summary: &MapSummary) -> serde_json::Value {
         "recomputed_points": summary.recomputed_points,
         "gpu_tiles_failed": summary.gpu_tiles_failed,
     })
+}
+
+/// A one-axis grid's `--boundary` outputs: the critical values along the axis
+/// (`crate::sweep`), refined in f64, as CSV or JSON by extension.
+fn write_axis_criticals(
+    req: &MapRequest,
+    files: &mut Vec<crate::output::AtomicFile>,
+) -> Result<Vec<crate::sweep::AxisCritical>> {
+    use crate::sweep::{axis_criticals, to_csv, to_json};
+    let crits = axis_criticals(&req.vehicle, &req.grid, &req.groups)?;
+    for b in &req.boundary {
+        let bytes = if b.extension().is_some_and(|e| e == "csv") {
+            to_csv(&req.grid, &crits).into_bytes()
+        } else {
+            let json = to_json(&req.vehicle, &req.vehicle_source, &req.grid, &req.groups, &crits);
+            serde_json::to_string_pretty(&json).expect("json").into_bytes()
+        };
+        // committed with the run's other outputs, all or none
+        let mut f = crate::output::AtomicFile::create(b)?;
+        f.write_all(&bytes)?;
+        files.push(f);
+    }
+    Ok(crits)
 }

@@ -131,6 +131,7 @@ fn request_json(req: &MapRequest) -> Value {
         "png": path(&req.png),
         "color": match req.color { ColorMode::Regions => "regions", ColorMode::Growth => "growth" },
         "boundary": req.boundary.iter().map(|p| name(p)).collect::<Vec<_>>(),
+        "layers": req.layers.iter().map(|l| l.name()).collect::<Vec<_>>(),
     })
 }
 
@@ -310,6 +311,12 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
         },
         boundary,
         slab: None,
+        layers: match r["layers"].as_array() {
+            Some(l) if !l.is_empty() => crate::layers::parse_layers(
+                &l.iter().filter_map(|x| x.as_str()).collect::<Vec<_>>().join(","),
+            )?,
+            _ => Vec::new(),
+        },
     })
 }
 
