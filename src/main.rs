@@ -225,7 +225,11 @@ fn run(command: Command) -> Result<()> {
                     "critical values along {} (refined in f64): {} found; written to {}",
                     req.grid.axes[0].quantity.name(),
                     c.len(),
-                    boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                    boundary
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 );
                 for line in huntmap::sweep::summary_lines(&req.grid, c) {
                     println!("  {line}");
@@ -250,7 +254,11 @@ fn run(command: Command) -> Result<()> {
             };
             let axis = parse_speed(&speed)?;
             let groups = parse_groups(&group)?;
-            let outputs = [(&csv, "--csv", "csv"), (&json, "--json", "json"), (&png, "--png", "png")];
+            let outputs = [
+                (&csv, "--csv", "csv"),
+                (&json, "--json", "json"),
+                (&png, "--png", "png"),
+            ];
             for (p, flag, ext) in outputs {
                 if let Some(p) = p {
                     huntmap::output::check_output_path(p, flag)?;
@@ -265,7 +273,9 @@ fn run(command: Command) -> Result<()> {
             let l = locus(&v, &groups, &axis, units)?;
             // everything computed before anything is written: all outputs or none
             let png_bytes = match &png {
-                Some(_) => Some(huntmap::render::render(&huntmap::locus_figure::locus_figure(&l)?)?),
+                Some(_) => Some(huntmap::render::render(
+                    &huntmap::locus_figure::locus_figure(&l)?,
+                )?),
                 None => None,
             };
             println!("{}", l.summary());
@@ -415,7 +425,10 @@ fn run(command: Command) -> Result<()> {
                 );
             }
             if let Some(c) = &s.criticals {
-                println!("critical values along the axis (refined in f64): {} found", c.len());
+                println!(
+                    "critical values along the axis (refined in f64): {} found",
+                    c.len()
+                );
             }
             Ok(())
         }

@@ -450,7 +450,10 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
                 f.display()
             )));
         }
-        needs.push((f.clone(), 128 + 4 * grid.points() * req.layers.len().max(1) as u64));
+        needs.push((
+            f.clone(),
+            128 + 4 * grid.points() * req.layers.len().max(1) as u64,
+        ));
         needs.push((sidecar_path(f), 16 * 1024));
     }
     if !req.layers.is_empty() && req.field.is_none() {
@@ -542,7 +545,11 @@ impl<'a> Outputs<'a> {
             if self.req.layers.is_empty() {
                 w.write(&g)?;
             } else {
-                w.write(&crate::layers::tile_layers(tile, &self.req.layers, &self.req.vehicle))?;
+                w.write(&crate::layers::tile_layers(
+                    tile,
+                    &self.req.layers,
+                    &self.req.vehicle,
+                ))?;
             }
         }
         if let Some(r) = self.raster.as_mut() {
@@ -668,8 +675,16 @@ fn write_axis_criticals(req: &MapRequest) -> Result<Vec<crate::sweep::AxisCritic
         let bytes = if b.extension().is_some_and(|e| e == "csv") {
             to_csv(&req.grid, &crits).into_bytes()
         } else {
-            let json = to_json(&req.vehicle, &req.vehicle_source, &req.grid, &req.groups, &crits);
-            serde_json::to_string_pretty(&json).expect("json").into_bytes()
+            let json = to_json(
+                &req.vehicle,
+                &req.vehicle_source,
+                &req.grid,
+                &req.groups,
+                &crits,
+            );
+            serde_json::to_string_pretty(&json)
+                .expect("json")
+                .into_bytes()
         };
         crate::output::write_atomic(b, &bytes)?;
     }

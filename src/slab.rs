@@ -224,7 +224,10 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
         slab: None,
         layers: match r["layers"].as_array() {
             Some(l) if !l.is_empty() => crate::layers::parse_layers(
-                &l.iter().filter_map(|x| x.as_str()).collect::<Vec<_>>().join(","),
+                &l.iter()
+                    .filter_map(|x| x.as_str())
+                    .collect::<Vec<_>>()
+                    .join(","),
             )?,
             _ => Vec::new(),
         },
