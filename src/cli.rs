@@ -28,6 +28,12 @@ pub enum Command {
         /// One JSON object on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Speed range searched for a vehicle of members and elements ([[wheelset]]
+        /// files and the built-in wickens1965-general, restrained-wheelset,
+        /// two-axle-wagon, bogie, bogie-vehicle), in m/s, with the number of
+        /// log-spaced samples (default 0.1:500:2000).
+        #[arg(long, value_name = "START:END[:SAMPLES]")]
+        speed: Option<String>,
     },
     /// Map stability over a grid of one to three parameters: the largest growth rate
     /// as a numpy field, a stability map picture, refined boundaries.

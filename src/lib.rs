@@ -11,6 +11,7 @@
 //! - [`critical`]: critical values of a swept parameter;
 //! - [`closed_form`]: the paper's closed forms (approximations);
 //! - [`report`]: the `huntmap report` tables;
+//! - [`general`]: any linear vehicle of wheelsets, bodies, springs and dampers;
 //! - [`bench`]: throughput measurements behind `huntmap bench`.
 
 pub mod bench;
@@ -23,6 +24,7 @@ pub mod design;
 pub mod error;
 pub mod figures;
 pub mod fuzz;
+pub mod general;
 pub mod gpu;
 pub mod grid;
 pub mod map;

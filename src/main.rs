@@ -66,7 +66,29 @@ fn parse_backend(s: &str) -> Result<Backend> {
 
 fn run(command: Command) -> Result<()> {
     match command {
-        Command::Report { vehicle, json } => {
+        Command::Report {
+            vehicle,
+            json,
+            speed,
+        } => {
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let speed = speed
+                    .as_deref()
+                    .map(huntmap::general::report::parse_speed)
+                    .transpose()?;
+                let r = huntmap::general::report::report(&gv, speed)?;
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&r.to_json()).expect("json"));
+                } else {
+                    print!("{}", r.to_text());
+                }
+                return Ok(());
+            }
+            if speed.is_some() {
+                return Err(Error::Request(
+                    "--speed applies to vehicles of members and elements ([[wheelset]] files); the 3 x 3 report searches 1-1000 ft/s".into(),
+                ));
+            }
             let v = vehicle::load(&vehicle)?;
             let r = report::report(&v)?;
             if json {

@@ -1,0 +1,274 @@
+//! The physical spectrum at a speed, critical speeds over a speed range and the mode
+//! shape of each.
+//!
+//! Positive-frequency rule (MODEL.md §3, extended to any vehicle): with loss factors
+//! the stiffness K + i K_loss holds for harmonic motion of positive frequency, so of
+//! the complex state matrix only the eigenvalues with Im s > 0 are physical. At zero
+//! frequency hysteretic damping dissipates nothing, so the non-oscillatory modes are
+//! the real eigenvalues of the real state matrix (loss factors dropped). Without
+//! loss factors the state matrix is real and both sets are its eigenvalues with
+//! Im s >= 0 (each conjugate pair once).
+
+use super::assemble::{complex_state_matrix, real_state_matrix};
+use super::eigen::{complex_eigenvalues, eigenvector, real_eigenvalues};
+use super::file::GeneralVehicle;
+use super::C64;
+use crate::error::{Error, Result};
+
+/// Where a physical eigenvalue comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The real state matrix (no loss factors), Im s >= 0.
+    Real,
+    /// The complex state matrix with loss factors, Im s > 0.
+    Hysteretic,
+    /// A real eigenvalue of the real state matrix of a vehicle with loss factors.
+    Static,
+}
+
+/// One physical eigenvalue: growth rate Re s (1/s), angular frequency Im s (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    pub s: C64,
+    pub source: Source,
+}
+
+/// The physical eigenvalues at one speed (the file's length unit per second).
+pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
+    let what = |k: &str| format!("vehicle {} at {speed} {}/s, {k} state matrix", v.name, unit_len(v));
+    let a0 = real_state_matrix(v, speed)?;
+    let e0 = real_eigenvalues(&a0.a, &what("real"))?;
+    if !v.hysteretic() {
+        return Ok(e0
+            .into_iter()
+            .filter(|s| s.im >= 0.0)
+            .map(|s| Mode { s, source: Source::Real })
+            .collect());
+    }
+    let ag = complex_state_matrix(v, speed)?;
+    let eg = complex_eigenvalues(&ag.a, &what("complex"))?;
+    Ok(eg
+        .into_iter()
+        .filter(|s| s.im > 0.0)
+        .map(|s| Mode { s, source: Source::Hysteretic })
+        .chain(e0.into_iter().filter(|s| s.im == 0.0).map(|s| Mode { s, source: Source::Static }))
+        .collect())
+}
+
+fn unit_len(v: &GeneralVehicle) -> &'static str {
+    match v.units {
+        crate::model::Units::Imperial => "ft",
+        crate::model::Units::Si => "m",
+    }
+}
+
+/// Growth rates below this count as zero (free rigid-body modes give eigenvalues of
+/// the size of rounding): 16 eps times the largest |s|.
+fn zero_tol(modes: &[Mode]) -> f64 {
+    16.0 * f64::EPSILON * modes.iter().map(|m| m.s.norm()).fold(0.0, f64::max)
+}
+
+/// Number of physical modes with a positive growth rate.
+pub fn unstable_count(modes: &[Mode]) -> usize {
+    let tol = zero_tol(modes);
+    modes.iter().filter(|m| m.s.re > tol).count()
+}
+
+/// The largest growth rate (1/s).
+pub fn largest_growth(modes: &[Mode]) -> f64 {
+    modes.iter().map(|m| m.s.re).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Amplitude and phase of one coordinate in a mode shape.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeEntry {
+    pub member: String,
+    /// "lateral" or "yaw".
+    pub coordinate: &'static str,
+    pub amplitude: f64,
+    /// Unit of `amplitude`: "-" for the reference coordinate's kind, rad/m (rad/ft) or m/rad (ft/rad).
+    pub unit: String,
+    /// Phase relative to the reference coordinate, degrees in (-180, 180].
+    pub phase_deg: f64,
+}
+
+/// A critical speed: a physical mode crosses Re s = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Critical {
+    /// In the vehicle file's length unit per second.
+    pub speed: f64,
+    pub speed_m_s: f64,
+    pub speed_ft_s: f64,
+    pub frequency_hz: f64,
+    /// The eigenvalue at the critical speed.
+    pub s: C64,
+    /// Instability sets in as speed rises through it (false: a mode restabilises).
+    pub onset: bool,
+    /// Number of unstable modes just below and just above.
+    pub unstable_below: usize,
+    pub unstable_above: usize,
+    pub source: Source,
+    /// Normalised to unit amplitude and zero phase of the largest lateral
+    /// displacement (of the largest yaw where no member moves laterally).
+    pub mode_shape: Vec<ShapeEntry>,
+    /// ||(A - s I) x|| / (||A|| ||x||) of the eigenvector.
+    pub residual: f64,
+}
+
+/// The result of a speed search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// Searched range, m/s.
+    pub range_m_s: (f64, f64),
+    pub samples: usize,
+    pub unstable_at_start: usize,
+    pub unstable_at_end: usize,
+    pub critical: Vec<Critical>,
+}
+
+/// Default speed range of `huntmap report` for vehicles of members, m/s.
+pub const DEFAULT_RANGE_M_S: (f64, f64) = (0.1, 500.0);
+/// Default number of log-spaced speed samples.
+pub const DEFAULT_SAMPLES: usize = 2000;
+
+/// Critical speeds over [lo, hi] m/s: the number of unstable physical modes at
+/// `samples` log-spaced speeds; each change is refined by bisection to adjacent f64
+/// speeds.
+pub fn critical_speeds(v: &GeneralVehicle, range_m_s: (f64, f64), samples: usize) -> Result<Analysis> {
+    let (lo, hi) = range_m_s;
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Err(Error::Request(format!(
+            "speed range {lo}:{hi} m/s: needs 0 < START < END"
+        )));
+    }
+    if samples < 2 {
+        return Err(Error::Request(format!("speed samples: needs at least 2, got {samples}")));
+    }
+    let len = v.units.length();
+    let (a, b) = (lo / len, hi / len);
+    let speeds: Vec<f64> = (0..samples)
+        .map(|i| {
+            if i + 1 == samples {
+                b
+            } else {
+                a * (b / a).powf(i as f64 / (samples - 1) as f64)
+            }
+        })
+        .collect();
+    let counts = speeds
+        .iter()
+        .map(|&s| spectrum(v, s).map(|m| unstable_count(&m)))
+        .collect::<Result<Vec<_>>>()?;
+    let mut critical = Vec::new();
+    for i in 0..samples - 1 {
+        // one interval may hold several crossings: take them from below, one by one
+        let (mut l, mut cl) = (speeds[i], counts[i]);
+        let (top, ctop) = (speeds[i + 1], counts[i + 1]);
+        while cl != ctop {
+            let (mut lo, mut h, mut ch) = (l, top, ctop);
+            for _ in 0..200 {
+                let m = 0.5 * (lo + h);
+                if m <= lo || m >= h {
+                    break;
+                }
+                let cm = unstable_count(&spectrum(v, m)?);
+                if cm == cl {
+                    lo = m;
+                } else {
+                    h = m;
+                    ch = cm;
+                }
+            }
+            critical.push(describe(v, 0.5 * (lo + h), cl, ch)?);
+            if h >= top {
+                break;
+            }
+            l = h;
+            cl = ch;
+        }
+    }
+    Ok(Analysis {
+        range_m_s,
+        samples,
+        unstable_at_start: counts[0],
+        unstable_at_end: counts[samples - 1],
+        critical,
+    })
+}
+
+/// The crossing mode at a critical speed, its frequency and mode shape.
+fn describe(v: &GeneralVehicle, speed: f64, below: usize, above: usize) -> Result<Critical> {
+    let modes = spectrum(v, speed)?;
+    let mode = modes
+        .iter()
+        .min_by(|x, y| x.s.re.abs().total_cmp(&y.s.re.abs()))
+        .copied()
+        .ok_or_else(|| Error::Numerical("no modes".into()))?;
+    let sm = match mode.source {
+        Source::Hysteretic => complex_state_matrix(v, speed)?,
+        _ => {
+            let r = real_state_matrix(v, speed)?;
+            super::assemble::StateMatrix {
+                a: r.a.map(|x| C64::new(x, 0.0)),
+                inertial: r.inertial,
+                first_order: r.first_order,
+            }
+        }
+    };
+    let (x, residual) = eigenvector(&sm.a, mode.s);
+    let q = sm.displacement(&x);
+    let len = v.units.length();
+    Ok(Critical {
+        speed,
+        speed_m_s: speed * len,
+        speed_ft_s: speed * len / crate::model::FT,
+        frequency_hz: mode.s.im.abs() / (2.0 * std::f64::consts::PI),
+        s: mode.s,
+        onset: above > below,
+        unstable_below: below,
+        unstable_above: above,
+        source: mode.source,
+        mode_shape: shape(v, &q),
+        residual,
+    })
+}
+
+/// Amplitude and phase per member and coordinate, normalised (see [`Critical::mode_shape`]).
+pub fn shape(v: &GeneralVehicle, q: &nalgebra::DVector<C64>) -> Vec<ShapeEntry> {
+    let n = q.len();
+    let pick = |parity: usize| {
+        (0..n)
+            .filter(|i| i % 2 == parity)
+            .max_by(|&i, &j| q[i].norm().total_cmp(&q[j].norm()))
+    };
+    let qmax = q.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let lat = pick(0).filter(|&i| q[i].norm() > 1e-9 * qmax);
+    let (r, lateral_ref) = match lat {
+        Some(i) => (i, true),
+        None => (pick(1).unwrap_or(0), false),
+    };
+    let z = if q[r].norm() > 0.0 { q[r] } else { C64::new(1.0, 0.0) };
+    let l = unit_len(v);
+    (0..n)
+        .map(|i| {
+            let w = q[i] / z;
+            let is_lat = i % 2 == 0;
+            let unit = match (is_lat, lateral_ref) {
+                (true, true) | (false, false) => "-".to_string(),
+                (false, true) => format!("rad/{l}"),
+                (true, false) => format!("{l}/rad"),
+            };
+            let mut phase = w.arg().to_degrees();
+            if phase <= -180.0 {
+                phase += 360.0;
+            }
+            ShapeEntry {
+                member: v.members[i / 2].name.clone(),
+                coordinate: if is_lat { "lateral" } else { "yaw" },
+                amplitude: w.norm(),
+                unit,
+                phase_deg: if w.norm() == 0.0 { 0.0 } else { phase },
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,727 @@
+//! Vehicle files of members and elements (issue #13): `[[wheelset]]`, `[[body]]`,
+//! `[[spring]]` and `[[damper]]` tables in SI or imperial units.
+//!
+//! Errors follow the project's style: one line naming the file, the field, the rule
+//! and the value; unknown keys get the nearest valid one; every missing field of a
+//! table is listed at once.
+
+use crate::error::{Error, Result};
+use crate::model::Units;
+use crate::vehicle::edit_distance;
+use toml::{Table, Value};
+
+/// The other end of an element fixed to the ground.
+pub const TRACK: &str = "track";
+
+/// Wheel-rail contact of one wheelset (both contacts together where said).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// Rolling radius r0 in the central position.
+    pub rolling_radius: f64,
+    /// l0: half the distance between the two contact points.
+    pub half_gauge: f64,
+    /// Effective conicity lambda (given, or R delta0 / (R - R_rail), eq. 4).
+    pub conicity: f64,
+    /// Longitudinal creep coefficient of one contact (the paper's f).
+    pub f11: f64,
+    /// Lateral creep coefficient of one contact (the paper's f').
+    pub f22: f64,
+    /// Gravitational stiffness of the wheelset (given, or W eps / l0 = W / (R - R_rail)).
+    pub gravitational_stiffness: f64,
+}
+
+/// A wheelset or a body (car body, bogie frame): lateral y and yaw psi.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Member {
+    pub name: String,
+    /// Position of the reference point along the vehicle, forward positive.
+    pub x: f64,
+    /// Mass; 0 makes the lateral coordinate first-order.
+    pub mass: f64,
+    /// Yaw moment of inertia about the reference point; 0 makes yaw first-order.
+    pub yaw_inertia: f64,
+    /// `Some` for a wheelset.
+    pub contact: Option<Contact>,
+}
+
+/// What an element acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// Lateral displacement of the attachment point, y + (x_at - x_member) psi.
+    Lateral,
+    /// Longitudinal displacement of the attachment point, -y_at psi.
+    Longitudinal,
+    /// Yaw angle difference.
+    Yaw,
+}
+
+impl Direction {
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Lateral => "lateral",
+            Direction::Longitudinal => "longitudinal",
+            Direction::Yaw => "yaw",
+        }
+    }
+}
+
+/// Spring (stiffness, possibly hysteretic) or viscous damper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ElementKind {
+    Spring,
+    Damper,
+}
+
+impl ElementKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ElementKind::Spring => "spring",
+            ElementKind::Damper => "damper",
+        }
+    }
+}
+
+/// One suspension element (or a mirrored pair).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    pub name: String,
+    pub kind: ElementKind,
+    /// Index of the first member in [`GeneralVehicle::members`].
+    pub a: usize,
+    /// Index of the second member; `None` for the track.
+    pub b: Option<usize>,
+    pub direction: Direction,
+    /// Attachment point (x, y) in vehicle coordinates (unused for yaw elements).
+    pub at: (f64, f64),
+    /// A second element at (x, -y).
+    pub mirrored: bool,
+    /// Stiffness (force/length, moment/rad for yaw) or damping (force s/length,
+    /// moment s/rad for yaw) of one element.
+    pub value: f64,
+    /// Hysteretic loss factor g of a spring: stiffness value (1 + i g) at positive frequency.
+    pub loss_factor: f64,
+}
+
+/// A vehicle of members and elements.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeneralVehicle {
+    pub name: String,
+    pub description: String,
+    pub units: Units,
+    pub members: Vec<Member>,
+    pub elements: Vec<Element>,
+}
+
+impl GeneralVehicle {
+    /// Degrees of freedom: lateral and yaw of every member.
+    pub fn dof(&self) -> usize {
+        2 * self.members.len()
+    }
+    /// Any spring with a loss factor (a complex stiffness matrix).
+    pub fn hysteretic(&self) -> bool {
+        self.elements.iter().any(|e| e.loss_factor != 0.0)
+    }
+}
+
+const TOP: &[&str] = &["name", "description", "units", "wheelset", "body", "spring", "damper"];
+const WHEELSET: &[&str] = &[
+    "name",
+    "x",
+    "mass",
+    "yaw_inertia",
+    "rolling_radius",
+    "half_gauge",
+    "conicity",
+    "R",
+    "R_rail",
+    "delta0",
+    "f11",
+    "f22",
+    "gravitational_stiffness",
+    "axle_load",
+];
+const BODY: &[&str] = &["name", "x", "mass", "yaw_inertia"];
+const SPRING: &[&str] = &[
+    "name",
+    "between",
+    "direction",
+    "at",
+    "mirrored",
+    "stiffness",
+    "loss_factor",
+];
+const DAMPER: &[&str] = &["name", "between", "direction", "at", "mirrored", "damping"];
+
+/// Whether a vehicle file's text is of members and elements (has `[[wheelset]]`).
+pub fn is_general(text: &str) -> bool {
+    match text.parse::<Table>() {
+        Ok(t) => t.contains_key("wheelset"),
+        // malformed: the general parser reports the TOML error where the text says so
+        Err(_) => text
+            .lines()
+            .any(|l| l.trim_start().starts_with("[[wheelset]]")),
+    }
+}
+
+fn malformed(context: &str, message: String) -> Error {
+    Error::Malformed {
+        context: context.to_string(),
+        message,
+    }
+}
+
+/// "not valid TOML at line L, column C: message" on one line.
+fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = e
+        .message()
+        .split('\n')
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(", ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("not valid TOML at line {line}, column {column}: {message}")
+        }
+        None => format!("not valid TOML: {message}"),
+    }
+}
+
+fn unknown_keys(context: &str, prefix: &str, t: &Table, valid: &[&str]) -> Result<()> {
+    for key in t.keys() {
+        if !valid.contains(&key.as_str()) {
+            let nearest = valid
+                .iter()
+                .min_by_key(|v| edit_distance(&key.to_lowercase(), &v.to_lowercase()))
+                .copied()
+                .unwrap_or("");
+            return Err(malformed(
+                context,
+                format!("unknown field `{prefix}{key}`; did you mean `{prefix}{nearest}`?"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The fields of one table, read with its name as the error prefix.
+struct Fields<'a> {
+    context: &'a str,
+    prefix: String,
+    t: &'a Table,
+    missing: Vec<String>,
+}
+
+impl<'a> Fields<'a> {
+    fn number(&self, key: &str) -> Result<Option<f64>> {
+        let field = format!("{}{key}", self.prefix);
+        match self.t.get(key) {
+            None => Ok(None),
+            Some(Value::Float(x)) if x.is_finite() => Ok(Some(*x)),
+            Some(Value::Integer(i)) => Ok(Some(*i as f64)),
+            Some(Value::Float(x)) => Err(Error::invalid(
+                self.context,
+                field,
+                x,
+                "must be a finite number",
+            )),
+            Some(v) => Err(Error::invalid(
+                self.context,
+                field,
+                format!("{} {v}", v.type_str()),
+                "must be a number",
+            )),
+        }
+    }
+    /// A required number; a missing one is remembered (all are reported at once).
+    fn required(&mut self, key: &str, what: &str) -> Result<f64> {
+        match self.number(key)? {
+            Some(x) => Ok(x),
+            None => {
+                self.missing.push(format!("`{}{key}` ({what})", self.prefix));
+                Ok(f64::NAN)
+            }
+        }
+    }
+    fn check(&self, key: &str, x: f64, ok: bool, rule: &str) -> Result<()> {
+        if ok || x.is_nan() {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                self.context,
+                format!("{}{key}", self.prefix),
+                x,
+                rule,
+            ))
+        }
+    }
+    fn done(&self) -> Result<()> {
+        if self.missing.is_empty() {
+            Ok(())
+        } else {
+            Err(malformed(
+                self.context,
+                format!(
+                    "missing field{} {}",
+                    if self.missing.len() > 1 { "s" } else { "" },
+                    self.missing.join(", ")
+                ),
+            ))
+        }
+    }
+}
+
+fn unit_names(units: Units) -> (&'static str, &'static str, &'static str) {
+    match units {
+        Units::Imperial => ("slug", "ft", "lbf"),
+        Units::Si => ("kg", "m", "N"),
+    }
+}
+
+fn tables<'a>(context: &str, root: &'a Table, key: &str) -> Result<Vec<&'a Table>> {
+    match root.get(key) {
+        None => Ok(Vec::new()),
+        Some(Value::Array(a)) => a
+            .iter()
+            .map(|v| {
+                v.as_table().ok_or_else(|| {
+                    malformed(
+                        context,
+                        format!("`{key}` must be an array of tables ([[{key}]]), got an array of {}", v.type_str()),
+                    )
+                })
+            })
+            .collect(),
+        Some(v) => Err(malformed(
+            context,
+            format!("`{key}` must be an array of tables ([[{key}]]), got {}", v.type_str()),
+        )),
+    }
+}
+
+fn name_of(context: &str, t: &Table, kind: &str, index: usize) -> Result<Option<String>> {
+    match t.get("name") {
+        None => Ok(None),
+        Some(Value::String(s)) if !s.trim().is_empty() => Ok(Some(s.clone())),
+        Some(v) => Err(Error::invalid(
+            context,
+            format!("{kind}[{index}].name"),
+            v,
+            "must be a non-empty string",
+        )),
+    }
+}
+
+/// Loads a vehicle file of members and elements.
+pub fn load(path: &str) -> Result<GeneralVehicle> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: format!("vehicle file {path}"),
+        source: e,
+    })?;
+    parse(&text, &format!("vehicle file {path}"))
+}
+
+/// Parses and validates the text of a vehicle file of members and elements;
+/// `context` names it in errors.
+pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
+    let root: Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| malformed(context, toml_error(text, &e)))?;
+    unknown_keys(context, "", &root, TOP)?;
+    let name = match root.get("name") {
+        None => "unnamed".to_string(),
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => return Err(Error::invalid(context, "name", v, "must be a string")),
+    };
+    let description = match root.get("description") {
+        None => String::new(),
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => return Err(Error::invalid(context, "description", v, "must be a string")),
+    };
+    let units = match root.get("units") {
+        Some(Value::String(s)) if s == "imperial" => Units::Imperial,
+        Some(Value::String(s)) if s == "si" || s == "SI" => Units::Si,
+        Some(v) => {
+            return Err(Error::invalid(
+                context,
+                "units",
+                v,
+                "must be \"imperial\" (ft, lbf, slug) or \"si\" (m, N, kg)",
+            ))
+        }
+        None => {
+            return Err(malformed(
+                context,
+                "missing field `units`: \"imperial\" (ft, lbf, slug) or \"si\" (m, N, kg)".into(),
+            ))
+        }
+    };
+    let (mass_u, len_u, force_u) = unit_names(units);
+    let mut members = Vec::new();
+    for (kind, valid) in [("wheelset", WHEELSET), ("body", BODY)] {
+        for (i, t) in tables(context, &root, kind)?.into_iter().enumerate() {
+            let given = name_of(context, t, kind, i + 1)?;
+            let label = match &given {
+                Some(n) => n.clone(),
+                None => format!("[{}]", i + 1),
+            };
+            let prefix = format!("{kind}.{label}.");
+            unknown_keys(context, &prefix, t, valid)?;
+            let mut f = Fields {
+                context,
+                prefix: prefix.clone(),
+                t,
+                missing: Vec::new(),
+            };
+            if given.is_none() {
+                f.missing.push(format!("`{prefix}name` (a name other members and elements refer to)"));
+            }
+            let x = f.required("x", &format!("position along the vehicle, forward positive, {len_u}"))?;
+            let mass = f.required("mass", &format!("{mass_u}, may be 0"))?;
+            let yaw_inertia = f.required("yaw_inertia", &format!("{mass_u} {len_u}^2, may be 0"))?;
+            f.check("mass", mass, mass >= 0.0, "must be >= 0")?;
+            f.check("yaw_inertia", yaw_inertia, yaw_inertia >= 0.0, "must be >= 0")?;
+            let contact = if kind == "wheelset" {
+                let r0 = f.required("rolling_radius", &format!("r0, {len_u}"))?;
+                let l0 = f.required("half_gauge", &format!("l0, half the contact-point spacing, {len_u}"))?;
+                let f11 = f.required("f11", &format!("longitudinal creep coefficient of one contact, {force_u}"))?;
+                let f22 = f.required("f22", &format!("lateral creep coefficient of one contact, {force_u}"))?;
+                for (k, v) in [("rolling_radius", r0), ("half_gauge", l0), ("f11", f11), ("f22", f22)] {
+                    f.check(k, v, v > 0.0, "must be > 0")?;
+                }
+                let r = f.number("R")?;
+                let r_rail = f.number("R_rail")?;
+                let delta0 = f.number("delta0")?;
+                let conicity = f.number("conicity")?;
+                let radii = |f: &mut Fields, why: &str| -> Result<Option<(f64, f64)>> {
+                    match (r, r_rail) {
+                        (Some(r), Some(rr)) => {
+                            f.check("R_rail", rr, rr > 0.0, "must be > 0")?;
+                            f.check(
+                                "R",
+                                r,
+                                r > rr,
+                                &format!("must be greater than R_rail = {rr} (eqs. 3-4 need R - R_rail > 0)"),
+                            )?;
+                            Ok(Some((r, rr)))
+                        }
+                        _ => {
+                            for (k, v) in [("R", r), ("R_rail", r_rail)] {
+                                if v.is_none() {
+                                    f.missing.push(format!("`{}{k}` ({why})", f.prefix));
+                                }
+                            }
+                            Ok(None)
+                        }
+                    }
+                };
+                let lambda = match (conicity, delta0) {
+                    (Some(_), Some(d)) => {
+                        return Err(Error::invalid(
+                            context,
+                            format!("{prefix}delta0"),
+                            d,
+                            "give either `conicity` or the profile (R, R_rail, delta0), not both",
+                        ))
+                    }
+                    (Some(c), None) => c,
+                    (None, d) => {
+                        if d.is_none() {
+                            f.missing.push(format!(
+                                "`{prefix}conicity` (effective conicity lambda; or R, R_rail and delta0)"
+                            ));
+                        }
+                        let rr = radii(&mut f, &format!("tread radius for the conicity R delta0/(R - R_rail), {len_u}"))?;
+                        match (rr, d) {
+                            (Some((r, rr)), Some(d)) => r * d / (r - rr),
+                            _ => f64::NAN,
+                        }
+                    }
+                };
+                let k_grav = match (f.number("gravitational_stiffness")?, f.number("axle_load")?) {
+                    (Some(_), Some(w)) => {
+                        return Err(Error::invalid(
+                            context,
+                            format!("{prefix}axle_load"),
+                            w,
+                            "give either `gravitational_stiffness` or `axle_load`, not both",
+                        ))
+                    }
+                    (Some(k), None) => {
+                        f.check("gravitational_stiffness", k, k >= 0.0, "must be >= 0")?;
+                        k
+                    }
+                    (None, Some(w)) => {
+                        f.check("axle_load", w, w >= 0.0, "must be >= 0")?;
+                        match radii(&mut f, &format!("profile radius for the gravitational stiffness W/(R - R_rail), {len_u}"))? {
+                            // W eps / l0 with eps = l0 / (R - R_rail), eq. 3
+                            Some((r, rr)) => w / (r - rr),
+                            None => f64::NAN,
+                        }
+                    }
+                    (None, None) => {
+                        f.missing.push(format!(
+                            "`{prefix}gravitational_stiffness` ({force_u}/{len_u}, may be 0; or axle_load with R and R_rail)"
+                        ));
+                        f64::NAN
+                    }
+                };
+                // the same radius may have been asked for twice
+                f.missing.dedup();
+                Some(Contact {
+                    rolling_radius: r0,
+                    half_gauge: l0,
+                    conicity: lambda,
+                    f11,
+                    f22,
+                    gravitational_stiffness: k_grav,
+                })
+            } else {
+                None
+            };
+            f.done()?;
+            let name = given.expect("checked by done");
+            members.push(Member {
+                name,
+                x,
+                mass,
+                yaw_inertia,
+                contact,
+            });
+        }
+    }
+    if !members.iter().any(|m| m.contact.is_some()) {
+        return Err(malformed(
+            context,
+            "no [[wheelset]]: a vehicle of members needs at least one wheelset".into(),
+        ));
+    }
+    for (i, m) in members.iter().enumerate() {
+        if m.name == TRACK {
+            return Err(Error::invalid(
+                context,
+                format!("{}.name", if m.contact.is_some() { "wheelset" } else { "body" }),
+                "\"track\"",
+                "is reserved for the ground end of an element",
+            ));
+        }
+        if members[..i].iter().any(|o| o.name == m.name) {
+            return Err(Error::invalid(
+                context,
+                "name",
+                format!("\"{}\"", m.name),
+                "must be unique among members and elements",
+            ));
+        }
+    }
+
+    let mut elements = Vec::new();
+    for (kind, key, valid) in [
+        (ElementKind::Spring, "spring", SPRING),
+        (ElementKind::Damper, "damper", DAMPER),
+    ] {
+        for (i, t) in tables(context, &root, key)?.into_iter().enumerate() {
+            let given = name_of(context, t, key, i + 1)?;
+            let label = given.clone().unwrap_or(format!("[{}]", i + 1));
+            let prefix = format!("{key}.{label}.");
+            unknown_keys(context, &prefix, t, valid)?;
+            let mut f = Fields {
+                context,
+                prefix: prefix.clone(),
+                t,
+                missing: Vec::new(),
+            };
+            let between = match t.get("between") {
+                None => {
+                    f.missing.push(format!("`{prefix}between` (two member names, or a member and \"track\")"));
+                    None
+                }
+                Some(Value::Array(a))
+                    if a.len() == 2 && a.iter().all(|v| v.as_str().is_some()) =>
+                {
+                    let a0 = a[0].as_str().unwrap_or_default();
+                    let a1 = a[1].as_str().unwrap_or_default();
+                    let find = |n: &str| -> Result<Option<usize>> {
+                        if n == TRACK {
+                            return Ok(None);
+                        }
+                        match members.iter().position(|m| m.name == n) {
+                            Some(i) => Ok(Some(i)),
+                            None => {
+                                let names: Vec<&str> =
+                                    members.iter().map(|m| m.name.as_str()).chain([TRACK]).collect();
+                                let nearest = names
+                                    .iter()
+                                    .min_by_key(|v| edit_distance(n, v))
+                                    .copied()
+                                    .unwrap_or(TRACK);
+                                Err(Error::invalid(
+                                    context,
+                                    format!("{prefix}between"),
+                                    format!("\"{n}\""),
+                                    &format!("names no member (members: {}); did you mean \"{nearest}\"?", names.join(", ")),
+                                ))
+                            }
+                        }
+                    };
+                    let (ia, ib) = (find(a0)?, find(a1)?);
+                    let (a, b) = match (ia, ib) {
+                        (None, None) => {
+                            return Err(Error::invalid(
+                                context,
+                                format!("{prefix}between"),
+                                "[\"track\", \"track\"]",
+                                "must name at least one member",
+                            ))
+                        }
+                        (Some(a), Some(b)) if a == b => {
+                            return Err(Error::invalid(
+                                context,
+                                format!("{prefix}between"),
+                                format!("[\"{a0}\", \"{a1}\"]"),
+                                "must name two different members",
+                            ))
+                        }
+                        (Some(a), b) => (a, b),
+                        (None, Some(b)) => (b, None),
+                    };
+                    Some((a, b))
+                }
+                Some(v) => {
+                    return Err(Error::invalid(
+                        context,
+                        format!("{prefix}between"),
+                        v,
+                        "must be two names, [\"member\", \"member\"] or [\"member\", \"track\"]",
+                    ))
+                }
+            };
+            let direction = match t.get("direction") {
+                None => {
+                    f.missing.push(format!("`{prefix}direction` (lateral, longitudinal or yaw)"));
+                    Direction::Lateral
+                }
+                Some(Value::String(s)) if s == "lateral" => Direction::Lateral,
+                Some(Value::String(s)) if s == "longitudinal" => Direction::Longitudinal,
+                Some(Value::String(s)) if s == "yaw" => Direction::Yaw,
+                Some(v) => {
+                    return Err(Error::invalid(
+                        context,
+                        format!("{prefix}direction"),
+                        v,
+                        "must be \"lateral\", \"longitudinal\" or \"yaw\"",
+                    ))
+                }
+            };
+            let at = match t.get("at") {
+                None if direction == Direction::Yaw || t.get("direction").is_none() => (0.0, 0.0),
+                None => {
+                    f.missing.push(format!(
+                        "`{prefix}at` (attachment point [x, y] in vehicle coordinates, {len_u})"
+                    ));
+                    (0.0, 0.0)
+                }
+                Some(Value::Array(a)) if a.len() == 2 => {
+                    let mut xy = [0.0; 2];
+                    for (k, v) in a.iter().enumerate() {
+                        xy[k] = match v {
+                            Value::Float(x) if x.is_finite() => *x,
+                            Value::Integer(i) => *i as f64,
+                            other => {
+                                return Err(Error::invalid(
+                                    context,
+                                    format!("{prefix}at"),
+                                    Value::Array(a.clone()),
+                                    &format!("must be two finite numbers [x, y], element {} is {other}", k + 1),
+                                ))
+                            }
+                        };
+                    }
+                    (xy[0], xy[1])
+                }
+                Some(v) => {
+                    return Err(Error::invalid(
+                        context,
+                        format!("{prefix}at"),
+                        v,
+                        "must be two numbers [x, y]",
+                    ))
+                }
+            };
+            let mirrored = match t.get("mirrored") {
+                None => false,
+                Some(Value::Boolean(b)) => *b,
+                Some(v) => {
+                    return Err(Error::invalid(
+                        context,
+                        format!("{prefix}mirrored"),
+                        v,
+                        "must be true or false",
+                    ))
+                }
+            };
+            let per = if direction == Direction::Yaw { "rad" } else { len_u };
+            let (value, loss_factor) = match kind {
+                ElementKind::Spring => {
+                    let k = f.required("stiffness", &format!("{force_u}/{per}{}", if direction == Direction::Yaw { format!(" x {len_u}") } else { String::new() }))?;
+                    f.check("stiffness", k, k >= 0.0, "must be >= 0")?;
+                    let g = f.number("loss_factor")?.unwrap_or(0.0);
+                    f.check("loss_factor", g, g >= 0.0, "must be >= 0 (hysteretic loss factor)")?;
+                    (k, g)
+                }
+                ElementKind::Damper => {
+                    let c = f.required("damping", &format!("{force_u} s/{per}{}", if direction == Direction::Yaw { format!(" x {len_u}") } else { String::new() }))?;
+                    f.check("damping", c, c >= 0.0, "must be >= 0")?;
+                    (c, 0.0)
+                }
+            };
+            f.done()?;
+            let (a, b) = between.expect("checked by done");
+            let name = given.unwrap_or(format!("{key}{}", i + 1));
+            elements.push(Element {
+                name,
+                kind,
+                a,
+                b,
+                direction,
+                at,
+                mirrored,
+                value,
+                loss_factor,
+            });
+        }
+    }
+    for (i, e) in elements.iter().enumerate() {
+        if e.name == TRACK
+            || members.iter().any(|m| m.name == e.name)
+            || elements[..i].iter().any(|o| o.name == e.name)
+        {
+            return Err(Error::invalid(
+                context,
+                format!("{}.name", e.kind.name()),
+                format!("\"{}\"", e.name),
+                "must be unique among members and elements (and not \"track\")",
+            ));
+        }
+    }
+    for (i, m) in members.iter().enumerate() {
+        if !elements.iter().any(|e| e.a == i || e.b == Some(i)) && m.contact.is_none() {
+            return Err(Error::invalid(
+                context,
+                format!("body.{}", m.name),
+                "no elements",
+                "a body must be tied to something by at least one spring or damper",
+            ));
+        }
+    }
+    Ok(GeneralVehicle {
+        name,
+        description,
+        units,
+        members,
+        elements,
+    })
+}

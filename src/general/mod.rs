@@ -1,0 +1,53 @@
+//! Any linear rail vehicle of wheelsets, bodies, springs and dampers, assembled from
+//! a file (issue #13; docs/GENERAL_MODEL.md):
+//! - [`file`]: the vehicle file of members and elements;
+//! - [`assemble`]: M q'' + C(V) q' + K(V) q = 0 and the first-order state matrix;
+//! - [`eigen`]: every eigenvalue in f64 (balanced Schur, residual-checked);
+//! - [`analysis`]: physical modes, critical speeds and mode shapes;
+//! - [`report`]: `huntmap report` for such vehicles.
+
+pub mod analysis;
+pub mod assemble;
+pub mod eigen;
+pub mod file;
+pub mod report;
+
+pub use file::{is_general, GeneralVehicle};
+
+/// Complex numbers of the eigenvalues.
+pub type C64 = nalgebra::Complex<f64>;
+
+/// The built-in vehicles of members and elements: (name, file text).
+pub const BUILTINS: &[(&str, &str)] = &[
+    ("wickens1965-general", include_str!("../../vehicles/wickens1965-general.toml")),
+    ("restrained-wheelset", include_str!("../../vehicles/restrained-wheelset.toml")),
+    ("two-axle-wagon", include_str!("../../vehicles/two-axle-wagon.toml")),
+    ("bogie", include_str!("../../vehicles/bogie.toml")),
+    ("bogie-vehicle", include_str!("../../vehicles/bogie-vehicle.toml")),
+];
+
+/// A built-in vehicle of members by name.
+pub fn builtin(name: &str) -> Option<crate::Result<GeneralVehicle>> {
+    BUILTINS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| file::parse(text, &format!("built-in vehicle {n}")))
+}
+
+/// The vehicle of members that `path_or_name` names, or `None` where it is a vehicle
+/// of the 3 x 3 model (`wickens1965` or a file without `[[wheelset]]`).
+pub fn load(path_or_name: &str) -> crate::Result<Option<GeneralVehicle>> {
+    if let Some(v) = builtin(path_or_name) {
+        return v.map(Some);
+    }
+    if path_or_name == crate::vehicle::BUILTIN {
+        return Ok(None);
+    }
+    match std::fs::read_to_string(path_or_name) {
+        Ok(text) if is_general(&text) => {
+            file::parse(&text, &format!("vehicle file {path_or_name}")).map(Some)
+        }
+        // the 3 x 3 loader reports its own errors, unreadable files included
+        _ => Ok(None),
+    }
+}

@@ -1,0 +1,211 @@
+//! `huntmap report` for a vehicle of members and elements: critical speeds, their
+//! frequencies, onset and mode shapes, as text or JSON.
+
+use super::analysis::{critical_speeds, Analysis, Source, DEFAULT_RANGE_M_S, DEFAULT_SAMPLES};
+use super::file::GeneralVehicle;
+use crate::error::{Error, Result};
+use serde_json::{json, Value};
+use std::fmt::Write;
+
+/// Parses `--speed START:END[:SAMPLES]` (m/s).
+pub fn parse_speed(s: &str) -> Result<((f64, f64), usize)> {
+    let bad = |why: &str| Error::Request(format!("--speed {s}: {why}"));
+    let parts: Vec<&str> = s.split(':').collect();
+    if !(2..=3).contains(&parts.len()) {
+        return Err(bad("expected START:END or START:END:SAMPLES (m/s)"));
+    }
+    let num = |p: &str, what: &str| -> Result<f64> {
+        p.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| bad(&format!("{what} must be a finite number of m/s, got `{p}`")))
+    };
+    let (a, b) = (num(parts[0], "START")?, num(parts[1], "END")?);
+    if a <= 0.0 {
+        return Err(bad(&format!("START must be > 0 m/s (creep damping is singular at rest), got {a}")));
+    }
+    if b <= a {
+        return Err(bad(&format!("END must be greater than START = {a}, got {b}")));
+    }
+    let n = match parts.get(2) {
+        None => DEFAULT_SAMPLES,
+        Some(p) => p
+            .trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (2..=1_000_000).contains(n))
+            .ok_or_else(|| bad(&format!("SAMPLES must be an integer from 2 to 1000000, got `{p}`")))?,
+    };
+    Ok(((a, b), n))
+}
+
+/// The report of a vehicle of members over a speed range.
+#[derive(Debug, Clone)]
+pub struct GeneralReport {
+    pub vehicle: GeneralVehicle,
+    pub analysis: Analysis,
+    pub states: usize,
+}
+
+/// Runs the analysis (`speed`: range in m/s and samples; the defaults otherwise).
+pub fn report(v: &GeneralVehicle, speed: Option<((f64, f64), usize)>) -> Result<GeneralReport> {
+    let (range, samples) = speed.unwrap_or((DEFAULT_RANGE_M_S, DEFAULT_SAMPLES));
+    let analysis = critical_speeds(v, range, samples)?;
+    let states = super::assemble::real_state_matrix(v, range.0 / v.units.length())?.states();
+    Ok(GeneralReport {
+        vehicle: v.clone(),
+        analysis,
+        states,
+    })
+}
+
+fn damping_rule(v: &GeneralVehicle) -> &'static str {
+    if v.hysteretic() {
+        "hysteretic loss factors: eigenvalues of the complex state matrix with Im s > 0, and the real eigenvalues of the real (zero-frequency) state matrix"
+    } else {
+        "no loss factors: real state matrix, every eigenvalue (conjugate pairs once)"
+    }
+}
+
+fn source_name(s: Source) -> &'static str {
+    match s {
+        Source::Real => "real state matrix",
+        Source::Hysteretic => "complex state matrix, Im s > 0",
+        Source::Static => "zero-frequency (real) state matrix",
+    }
+}
+
+impl GeneralReport {
+    /// The `--json` object (keys documented in the README).
+    pub fn to_json(&self) -> Value {
+        let v = &self.vehicle;
+        let a = &self.analysis;
+        let crit: Vec<Value> = a
+            .critical
+            .iter()
+            .map(|c| {
+                json!({
+                    "speed_m_s": c.speed_m_s,
+                    "speed_ft_s": c.speed_ft_s,
+                    "frequency_hz": c.frequency_hz,
+                    "onset": if c.onset { "unstable above" } else { "stable above" },
+                    "unstable_modes_below": c.unstable_below,
+                    "unstable_modes_above": c.unstable_above,
+                    "eigenvalue": {"re_per_s": c.s.re, "im_rad_per_s": c.s.im},
+                    "eigenvalue_source": source_name(c.source),
+                    "eigenvector_residual": c.residual,
+                    "mode_shape": c.mode_shape.iter().map(|e| json!({
+                        "member": e.member,
+                        "coordinate": e.coordinate,
+                        "amplitude": e.amplitude,
+                        "unit": e.unit,
+                        "phase_deg": e.phase_deg,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        json!({
+            "vehicle": v.name,
+            "model": "members and elements (docs/GENERAL_MODEL.md)",
+            "units": v.units.name(),
+            "members": v.members.iter().map(|m| json!({
+                "name": m.name,
+                "kind": if m.contact.is_some() { "wheelset" } else { "body" },
+            })).collect::<Vec<_>>(),
+            "elements": v.elements.len(),
+            "degrees_of_freedom": v.dof(),
+            "states": self.states,
+            "damping_rule": damping_rule(v),
+            "speed_range_m_s": [a.range_m_s.0, a.range_m_s.1],
+            "speed_samples": a.samples,
+            "unstable_modes_at_start": a.unstable_at_start,
+            "unstable_modes_at_end": a.unstable_at_end,
+            "critical_speeds": crit,
+        })
+    }
+
+    /// The table for people.
+    pub fn to_text(&self) -> String {
+        let v = &self.vehicle;
+        let a = &self.analysis;
+        let mut o = String::new();
+        let wheelsets = v.members.iter().filter(|m| m.contact.is_some()).count();
+        let _ = writeln!(
+            o,
+            "huntmap report: vehicle {} (members and elements, {} units): {} wheelset(s), {} bod{}, {} element(s); {} degrees of freedom, {} states",
+            v.name,
+            v.units.name(),
+            wheelsets,
+            v.members.len() - wheelsets,
+            if v.members.len() - wheelsets == 1 { "y" } else { "ies" },
+            v.elements.len(),
+            v.dof(),
+            self.states
+        );
+        if !v.description.is_empty() {
+            let _ = writeln!(o, "{}", v.description);
+        }
+        let _ = writeln!(o, "eigenvalues: {}", damping_rule(v));
+        let _ = writeln!(
+            o,
+            "critical speeds, searched {}-{} m/s ({} log-spaced speeds, each change in the number of unstable modes refined by bisection to f64):",
+            a.range_m_s.0, a.range_m_s.1, a.samples
+        );
+        if a.unstable_at_start > 0 {
+            let _ = writeln!(
+                o,
+                "  {} mode(s) already unstable at {} m/s",
+                a.unstable_at_start, a.range_m_s.0
+            );
+        }
+        if a.critical.is_empty() {
+            let _ = writeln!(
+                o,
+                "  none: {} over the whole range",
+                if a.unstable_at_start == 0 { "stable" } else { "unstable" }
+            );
+            return o;
+        }
+        let _ = writeln!(
+            o,
+            "  {:>12} {:>12} {:>9}  {}",
+            "speed m/s", "speed ft/s", "freq Hz", "as speed rises"
+        );
+        for c in &a.critical {
+            let _ = writeln!(
+                o,
+                "  {:>12.4} {:>12.4} {:>9.4}  {} (unstable modes {} -> {})",
+                c.speed_m_s,
+                c.speed_ft_s,
+                c.frequency_hz,
+                if c.onset { "unstable above" } else { "stable above" },
+                c.unstable_below,
+                c.unstable_above
+            );
+        }
+        for (k, c) in a.critical.iter().enumerate() {
+            let _ = writeln!(
+                o,
+                "mode shape at critical speed {} ({:.4} m/s, {:.4} Hz; eigenvector residual {:.1e}):",
+                k + 1,
+                c.speed_m_s,
+                c.frequency_hz,
+                c.residual
+            );
+            let _ = writeln!(
+                o,
+                "  {:<14} {:<8} {:>12} {:<7} {:>10}",
+                "member", "coord", "amplitude", "unit", "phase deg"
+            );
+            for e in &c.mode_shape {
+                let _ = writeln!(
+                    o,
+                    "  {:<14} {:<8} {:>12.5} {:<7} {:>10.2}",
+                    e.member, e.coordinate, e.amplitude, e.unit, e.phase_deg
+                );
+            }
+        }
+        o
+    }
+}
