@@ -1,0 +1,551 @@
+//! The general assembler (issue #13) against independent computations: the 3 x 3
+//! model's exact critical speeds for the paper's vehicle, closed forms derived here
+//! from first principles, and a second assembly path from the element energies.
+
+use huntmap::general::analysis::{critical_speeds, spectrum, Analysis};
+use huntmap::general::assemble::{complex_state_matrix, element_vectors, matrices, real_state_matrix};
+use huntmap::general::file::{parse, Contact, Direction, Element, ElementKind, GeneralVehicle, Member};
+use huntmap::general::{builtin, C64};
+use huntmap::model::FT;
+use nalgebra::{DMatrix, DVector};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+fn vehicle(name: &str) -> GeneralVehicle {
+    builtin(name).expect("built-in").expect("valid")
+}
+
+/// The 3 x 3 report's search range, 1-1000 ft/s, in m/s.
+const REPORT_RANGE_M_S: (f64, f64) = (1.0 * FT, 1000.0 * FT);
+
+/// (speed ft/s, frequency Hz, onset) of every exact critical speed the 3 x 3 report
+/// gives for both groups at one kappa, sorted by speed.
+fn report_speeds(kappa_index: usize) -> Vec<(f64, f64, bool)> {
+    let v = huntmap::vehicle::load("vehicles/wickens1965-imperial.toml").unwrap();
+    let r = huntmap::report::report(&v).unwrap();
+    let mut out = Vec::new();
+    for g in &r.groups {
+        let e = &g.exact[kappa_index];
+        for c in e.body.iter().chain(&e.wheelset) {
+            out.push((c.speed_ft_s, c.frequency_hz, c.onset));
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+fn general_speeds(a: &Analysis) -> Vec<(f64, f64, bool)> {
+    a.critical
+        .iter()
+        .map(|c| (c.speed_ft_s, c.frequency_hz, c.onset))
+        .collect()
+}
+
+fn assert_same(general: &[(f64, f64, bool)], three: &[(f64, f64, bool)], what: &str) {
+    assert_eq!(general.len(), three.len(), "{what}: general {general:?} against 3x3 {three:?}");
+    for (g, t) in general.iter().zip(three) {
+        assert!(rel(g.0, t.0) < 1e-9, "{what}: speed {} against {} ft/s ({:.1e})", g.0, t.0, rel(g.0, t.0));
+        assert!(rel(g.1, t.1) < 1e-9, "{what}: frequency {} against {} Hz ({:.1e})", g.1, t.1, rel(g.1, t.1));
+        assert_eq!(g.2, t.2, "{what}: onset at {} ft/s", g.0);
+    }
+}
+
+#[test]
+fn wickens1965_general_reproduces_the_3x3_report_kappa_1_both_groups() {
+    let v = vehicle("wickens1965-general");
+    let a = critical_speeds(&v, REPORT_RANGE_M_S, 2000).unwrap();
+    let three = report_speeds(0);
+    // both groups: two body and two wheelset instabilities
+    assert_eq!(three.len(), 4);
+    assert_same(&general_speeds(&a), &three, "kappa = 1");
+}
+
+#[test]
+fn wickens1965_general_reproduces_the_3x3_report_kappa_0_both_groups() {
+    // the paper's zero wheelset inertia: mass and yaw inertia 0, first-order coordinates
+    let mut v = vehicle("wickens1965-general");
+    for m in v.members.iter_mut().filter(|m| m.contact.is_some()) {
+        m.mass = 0.0;
+        m.yaw_inertia = 0.0;
+    }
+    let sm = real_state_matrix(&v, 30.0).unwrap();
+    // body y and psi second order, four wheelset coordinates first order (degree 4 per group)
+    assert_eq!(sm.states(), 8);
+    let a = critical_speeds(&v, REPORT_RANGE_M_S, 2000).unwrap();
+    let three = report_speeds(1);
+    assert_eq!(three.len(), 2);
+    assert_same(&general_speeds(&a), &three, "kappa = 0");
+}
+
+#[test]
+fn the_general_file_is_the_imperial_file_s_vehicle() {
+    let v = vehicle("wickens1965-general");
+    let d = huntmap::vehicle::load("vehicles/wickens1965-imperial.toml")
+        .unwrap()
+        .dimensional
+        .unwrap();
+    let w = v.members[0].contact.as_ref().unwrap();
+    assert!(rel(w.conicity, d.lambda()) < 1e-15);
+    // W eps / l with eps = l/(R - R'), eq. 3
+    assert!(rel(w.gravitational_stiffness, d.w * d.epsilon() / d.l) < 1e-14);
+    assert_eq!(v.members[0].x - v.members[1].x, 2.0 * d.h * d.l);
+}
+
+/// Parameters of a wheelset restrained to the track: (m, I, ky, kpsi, f11, f22, l0, lambda, r0).
+fn restrained() -> (GeneralVehicle, [f64; 9]) {
+    let v = vehicle("restrained-wheelset");
+    let w = &v.members[0];
+    let c = w.contact.as_ref().unwrap();
+    let mut ky = 0.0;
+    let mut kpsi = 0.0;
+    for e in &v.elements {
+        let n = if e.mirrored { 2.0 } else { 1.0 };
+        match e.direction {
+            Direction::Lateral => ky += n * e.value,
+            Direction::Longitudinal => kpsi += n * e.value * e.at.1 * e.at.1,
+            Direction::Yaw => kpsi += n * e.value,
+        }
+    }
+    let p = [w.mass, w.yaw_inertia, ky, kpsi, c.f11, c.f22, c.half_gauge, c.conicity, c.rolling_radius];
+    (v, p)
+}
+
+#[test]
+fn restrained_wheelset_critical_speed_in_closed_form_routh_hurwitz() {
+    // m y'' + (2 f22/V) y' + ky y - 2 f22 psi = 0
+    // I psi'' + (2 f11 l0^2/V) psi' + kpsi psi + (2 f11 l0 lambda/r0) y = 0
+    // quartic a4 s^4 + ... + a0 with u = 1/V, c1 = C1 u, c2 = C2 u:
+    // a4 = m I, a3 = u Q, a2 = m kpsi + I ky + u^2 C1 C2, a1 = u P,
+    // a0 = ky kpsi + 4 f11 f22 l0 lambda / r0, Q = m C2 + I C1, P = C1 kpsi + C2 ky.
+    // Routh-Hurwitz: a3 a2 a1 - a4 a1^2 - a3^2 a0 = u^2 [Q P (a2) - m I P^2 - Q^2 a0] = 0
+    // is linear in u^2; the crossing root is s = i w with w^2 = a1/a3 = P/Q.
+    let (v, [m, i, ky, kpsi, f11, f22, l0, lambda, r0]) = restrained();
+    let (c1, c2) = (2.0 * f22, 2.0 * f11 * l0 * l0);
+    let q = m * c2 + i * c1;
+    let p = c1 * kpsi + c2 * ky;
+    let a0 = ky * kpsi + 4.0 * f11 * f22 * l0 * lambda / r0;
+    let u2 = (m * i * p * p + q * q * a0 - q * p * (m * kpsi + i * ky)) / (q * p * c1 * c2);
+    assert!(u2 > 0.0);
+    let vc = 1.0 / u2.sqrt();
+    let fc = (p / q).sqrt() / (2.0 * std::f64::consts::PI);
+    let a = critical_speeds(&v, (0.1, 500.0), 2000).unwrap();
+    assert_eq!(a.critical.len(), 1, "{:?}", general_speeds(&a));
+    let c = &a.critical[0];
+    assert!(c.onset && a.unstable_at_start == 0 && a.unstable_at_end == 1);
+    assert!(rel(c.speed_m_s, vc) < 1e-9, "{} against {vc} m/s", c.speed_m_s);
+    assert!(rel(c.frequency_hz, fc) < 1e-9, "{} against {fc} Hz", c.frequency_hz);
+    // mode shape: at s = i w, the yaw row gives psi/y = -(2 f11 l0 lambda/r0)/(-I w^2 + i w c2/V + kpsi)
+    let w = (p / q).sqrt();
+    let den = C64::new(kpsi - i * w * w, w * c2 / vc);
+    let ratio = C64::new(-2.0 * f11 * l0 * lambda / r0, 0.0) / den;
+    let yaw = &c.mode_shape[1];
+    assert!(rel(yaw.amplitude, ratio.norm()) < 1e-7, "{} against {}", yaw.amplitude, ratio.norm());
+    assert!((yaw.phase_deg - ratio.arg().to_degrees()).abs() < 1e-5);
+}
+
+#[test]
+fn restrained_wheelset_tends_to_klingel_s_kinematic_wavelength_at_large_creep() {
+    // with creep forces dominant, y' = V psi and psi' = -lambda V y/(r0 l0):
+    // wavelength 2 pi sqrt(r0 l0 / lambda) (Klingel 1883)
+    let (v, [.., l0, lambda, r0]) = restrained();
+    let speed = 30.0;
+    let klingel = 2.0 * std::f64::consts::PI * (r0 * l0 / lambda).sqrt();
+    let mut last = f64::INFINITY;
+    for factor in [1e2, 1e4, 1e6] {
+        let mut w = v.clone();
+        let c = w.members[0].contact.as_mut().unwrap();
+        c.f11 *= factor;
+        c.f22 *= factor;
+        let osc: Vec<C64> = spectrum(&w, speed)
+            .unwrap()
+            .into_iter()
+            .map(|m| m.s)
+            .filter(|s| s.im > 0.0)
+            .collect();
+        assert_eq!(osc.len(), 1, "{osc:?}");
+        let wavelength = speed * 2.0 * std::f64::consts::PI / osc[0].im;
+        let err = rel(wavelength, klingel);
+        assert!(err < last / 10.0 || err < 1e-8, "factor {factor}: {err} after {last}");
+        assert!(osc[0].re.abs() < 1e-2 * osc[0].im * (1e2 / factor).sqrt());
+        last = err;
+    }
+    assert!(last < 1e-5, "{last}");
+}
+
+/// Two wheelsets without inertia at x = +-a, coupled by a shear spring (lateral,
+/// at the midpoint) and a bending spring (yaw), no frame, no gravitational stiffness.
+fn pair(ks: f64, kb: f64) -> GeneralVehicle {
+    let contact = Contact {
+        rolling_radius: 0.45,
+        half_gauge: 0.75,
+        conicity: 0.2,
+        f11: 8e6,
+        f22: 6e6,
+        gravitational_stiffness: 0.0,
+    };
+    let ws = |name: &str, x: f64| Member {
+        name: name.into(),
+        x,
+        mass: 0.0,
+        yaw_inertia: 0.0,
+        contact: Some(contact.clone()),
+    };
+    let el = |name: &str, direction, value| Element {
+        name: name.into(),
+        kind: ElementKind::Spring,
+        a: 0,
+        b: Some(1),
+        direction,
+        at: (0.0, 0.0),
+        mirrored: false,
+        value,
+        loss_factor: 0.0,
+    };
+    GeneralVehicle {
+        name: "pair".into(),
+        description: String::new(),
+        units: huntmap::model::Units::Si,
+        members: vec![ws("front", 1.25), ws("rear", -1.25)],
+        elements: vec![el("shear", Direction::Lateral, ks), el("bending", Direction::Yaw, kb)],
+    }
+}
+
+#[test]
+fn wheelset_pair_with_shear_and_bending_stiffness_stable_at_all_speeds_iff_both_positive() {
+    // Without inertia, (C0/V) q' + K q = 0 gives s = V sigma with sigma the roots of
+    // det(sigma C0 + K), a quartic whose coefficients do not depend on V. With
+    // C0 = diag(2 f22, 2 f11 l0^2, ...) and the shear spring at the midpoint
+    // (delta = y1 - a psi1 - y2 - a psi2) it is (derived by hand and checked with a
+    // computer-algebra expansion):
+    //   a4 = 16 f11^2 f22^2 l0^4,  a3 = 16 f11 f22 l0^2 B,  B = ks (a^2 f22 + f11 l0^2) + f22 kb,
+    //   a2 = 16 f22 (ks kb (a^2 f22 + f11 l0^2) r0 + 2 f11^2 f22 l0^3 lambda)/r0,
+    //   a1 = 16 f11 f22 l0 lambda B / r0,  a0 = 16 f11 f22 l0 lambda (f11 f22 l0 lambda + ks kb r0)/r0^2,
+    // and the Hurwitz determinant a3 a2 a1 - a4 a1^2 - a3^2 a0 =
+    //   4096 a^2 f11^2 f22^4 l0^3 lambda ks kb B^2 / r0.
+    // So for lambda > 0: stable at every speed iff ks > 0 and kb > 0 (then all a_i > 0);
+    // kb = 0 or ks = 0 leaves a root pair on the imaginary axis at every speed, with
+    // w^2 = V^2 a1/a3 = V^2 lambda/(r0 l0): Klingel's kinematic frequency.
+    for &(ks, kb) in &[
+        (1e6, 1e6),
+        (5e7, 2e5),
+        (1e4, 1e8),
+        (-1e6, 1e6),
+        (1e6, -1e6),
+        (-1e6, -1e6),
+        (3e6, -1e3),
+    ] {
+        let v = pair(ks, kb);
+        let predicted = ks > 0.0 && kb > 0.0;
+        let a = critical_speeds(&v, (0.5, 300.0), 200).unwrap();
+        let stable_everywhere = a.critical.is_empty() && a.unstable_at_start == 0;
+        assert_eq!(stable_everywhere, predicted, "ks {ks}, kb {kb}: {:?}", general_speeds(&a));
+        if !predicted {
+            assert!(a.critical.is_empty() && a.unstable_at_start > 0, "unstable at every speed");
+        }
+    }
+    // the marginal case: kb = 0
+    let v = pair(1e6, 0.0);
+    let (l0, lambda, r0): (f64, f64, f64) = (0.75, 0.2, 0.45);
+    for speed in [1.0, 40.0, 250.0] {
+        let kin = speed * (lambda / (r0 * l0)).sqrt();
+        let s = spectrum(&v, speed)
+            .unwrap()
+            .into_iter()
+            .map(|m| m.s)
+            .min_by(|x, y| x.re.abs().total_cmp(&y.re.abs()))
+            .unwrap();
+        assert!(s.re.abs() < 1e-9 * s.norm(), "{s}");
+        assert!(rel(s.im, kin) < 1e-9, "{} against {kin}", s.im);
+    }
+}
+
+/// M, C(V), K(V) from Lagrange's equations, built here without the library's
+/// element vectors: the element energies from the displacements of the attachment
+/// points (a point (x, y) of a member at x_m moves by (-y psi, y_m + (x - x_m) psi)),
+/// the Rayleigh function of the dampers, and the virtual work of the creep forces.
+fn lagrange(v: &GeneralVehicle, speed: f64) -> (DVector<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = 2 * v.members.len();
+    let point = |q: &DVector<f64>, member: Option<usize>, x: f64, y: f64| -> (f64, f64, f64) {
+        match member {
+            None => (0.0, 0.0, 0.0),
+            Some(i) => {
+                let (ym, psi) = (q[2 * i], q[2 * i + 1]);
+                (-y * psi, ym + (x - v.members[i].x) * psi, psi)
+            }
+        }
+    };
+    // the quadratic form 1/2 q^T A q of the elements of one kind (spring or damper)
+    let energy = |q: &DVector<f64>, kind: ElementKind, weight: &dyn Fn(&Element) -> f64| -> f64 {
+        let mut e = 0.0;
+        for el in v.elements.iter().filter(|el| el.kind == kind) {
+            let ys: Vec<f64> = if el.mirrored { vec![el.at.1, -el.at.1] } else { vec![el.at.1] };
+            for y in ys {
+                let pa = point(q, Some(el.a), el.at.0, y);
+                let pb = point(q, el.b, el.at.0, y);
+                let d = match el.direction {
+                    Direction::Lateral => pa.1 - pb.1,
+                    Direction::Longitudinal => pa.0 - pb.0,
+                    Direction::Yaw => pa.2 - pb.2,
+                };
+                e += 0.5 * weight(el) * d * d;
+            }
+        }
+        e
+    };
+    let hessian = |f: &dyn Fn(&DVector<f64>) -> f64| -> DMatrix<f64> {
+        // exact for a quadratic form: A_ij = f(e_i + e_j) - f(e_i) - f(e_j), A_ii = 2 f(e_i)
+        let unit = |i: usize| DVector::from_fn(n, |k, _| if k == i { 1.0 } else { 0.0 });
+        DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                2.0 * f(&unit(i))
+            } else {
+                f(&(unit(i) + unit(j))) - f(&unit(i)) - f(&unit(j))
+            }
+        })
+    };
+    let value = |el: &Element| el.value;
+    let mut k = hessian(&|q| energy(q, ElementKind::Spring, &value));
+    let mut c = hessian(&|q| energy(q, ElementKind::Damper, &value));
+    let mass = DVector::from_fn(n, |i, _| {
+        let m = &v.members[i / 2];
+        if i % 2 == 0 { m.mass } else { m.yaw_inertia }
+    });
+    // creep forces: generalised forces Q_y = F_y, Q_psi = M_z = -C q' - K q
+    for (i, m) in v.members.iter().enumerate() {
+        if let Some(w) = &m.contact {
+            let (y, p) = (2 * i, 2 * i + 1);
+            // F_y = -2 f22 (y'/V - psi) - k_g y
+            c[(y, y)] += 2.0 * w.f22 / speed;
+            k[(y, p)] -= 2.0 * w.f22;
+            k[(y, y)] += w.gravitational_stiffness;
+            // M_z = -2 f11 l0 (l0 psi'/V + lambda y / r0)
+            c[(p, p)] += 2.0 * w.f11 * w.half_gauge * w.half_gauge / speed;
+            k[(p, y)] += 2.0 * w.f11 * w.half_gauge * w.conicity / w.rolling_radius;
+        }
+    }
+    let loss = |el: &Element| el.value * el.loss_factor;
+    let kh = hessian(&|q| energy(q, ElementKind::Spring, &loss));
+    (mass, c, k, kh)
+}
+
+fn max_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).abs().max() / b.abs().max().max(1e-300)
+}
+
+#[test]
+fn assembly_matches_lagrange_s_equations_from_the_element_energies() {
+    for name in ["bogie-vehicle", "two-axle-wagon", "bogie", "wickens1965-general", "restrained-wheelset"] {
+        let mut v = vehicle(name);
+        // a loss factor on every other spring, to check the hysteretic part too
+        for (i, e) in v.elements.iter_mut().enumerate() {
+            if e.kind == ElementKind::Spring && i % 2 == 0 {
+                e.loss_factor = 0.1 + 0.01 * i as f64;
+            }
+        }
+        for speed in [3.0, 47.0] {
+            let (m, c, k, kh) = lagrange(&v, speed);
+            let lib = matrices(&v, speed);
+            assert_eq!(lib.mass, m, "{name}");
+            assert!(max_rel(&lib.damping, &c) < 1e-12, "{name}: C");
+            assert!(max_rel(&lib.stiffness, &k) < 1e-12, "{name}: K");
+            assert!(max_rel(&lib.loss, &kh) < 1e-12, "{name}: K loss");
+            // the state matrix [0 I; -M^-1 K, -M^-1 C] (every mass positive here)
+            let n = m.len();
+            let minv = DMatrix::from_diagonal(&m.map(|x| 1.0 / x));
+            let mut a = DMatrix::zeros(2 * n, 2 * n);
+            a.view_mut((0, n), (n, n)).copy_from(&DMatrix::identity(n, n));
+            a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * &k));
+            a.view_mut((n, n), (n, n)).copy_from(&(-&minv * &c));
+            let lib_a = real_state_matrix(&v, speed).unwrap().a;
+            assert!(max_rel(&lib_a, &a) < 1e-12, "{name}: state matrix");
+            let ac = complex_state_matrix(&v, speed).unwrap().a;
+            let kc = DMatrix::from_fn(n, n, |i, j| C64::new(k[(i, j)], kh[(i, j)]));
+            let lower = -minv.map(|x| C64::new(x, 0.0)) * kc;
+            let d = (ac.view((n, 0), (n, n)) - &lower).map(|z| z.norm()).max();
+            assert!(d <= 1e-12 * lower.map(|z| z.norm()).max(), "{name}: complex state matrix");
+        }
+        // every element appears in the vectors (mirrored ones twice)
+        let count: usize = v.elements.iter().map(|e| if e.mirrored { 2 } else { 1 }).sum();
+        assert_eq!(element_vectors(&v).len(), count);
+    }
+}
+
+/// Least singular value of s^2 M + s C + K relative to the size of its terms: the
+/// eigenvalues of the state matrix solve the second-order problem.
+fn quadratic_residual(m: &DVector<f64>, c: &DMatrix<f64>, k: &DMatrix<C64>, s: C64) -> f64 {
+    let n = m.len();
+    let mm = DMatrix::from_diagonal(&m.map(|x| C64::new(x, 0.0)));
+    let cc = c.map(|x| C64::new(x, 0.0));
+    let p = &mm * (s * s) + &cc * s + k;
+    let scale = mm.norm() * s.norm_sqr() + cc.norm() * s.norm() + k.norm();
+    let sv = p.svd(false, false).singular_values;
+    debug_assert_eq!(sv.len(), n);
+    sv.min() / scale
+}
+
+#[test]
+fn eigenvalues_solve_the_second_order_problem_with_zero_inertias_and_loss_factors() {
+    let mut v = vehicle("wickens1965-general");
+    for mb in v.members.iter_mut().filter(|mb| mb.contact.is_some()) {
+        mb.mass = 0.0;
+        mb.yaw_inertia = 0.0;
+    }
+    let mut h = vehicle("bogie-vehicle");
+    for e in h.elements.iter_mut().filter(|e| e.kind == ElementKind::Spring) {
+        e.loss_factor = 0.2;
+    }
+    for (veh, speed) in [(&v, 10.0), (&v, 150.0), (&h, 20.0), (&h, 90.0)] {
+        let lib = matrices(veh, speed);
+        let k = DMatrix::from_fn(lib.stiffness.nrows(), lib.stiffness.ncols(), |i, j| {
+            C64::new(lib.stiffness[(i, j)], lib.loss[(i, j)])
+        });
+        let kr = lib.stiffness.map(|x| C64::new(x, 0.0));
+        let modes = spectrum(veh, speed).unwrap();
+        assert!(!modes.is_empty());
+        for mode in modes {
+            let kk = match mode.source {
+                huntmap::general::analysis::Source::Hysteretic => &k,
+                _ => &kr,
+            };
+            let r = quadratic_residual(&lib.mass, &lib.damping, kk, mode.s);
+            assert!(r < 1e-10, "{} at {speed}: s = {} residual {r:.1e}", veh.name, mode.s);
+            if mode.source == huntmap::general::analysis::Source::Hysteretic {
+                assert!(mode.s.im > 0.0, "positive-frequency rule");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_bogie_vehicle_has_14_degrees_of_freedom() {
+    let v = vehicle("bogie-vehicle");
+    assert_eq!(v.dof(), 14);
+    assert_eq!(real_state_matrix(&v, 50.0).unwrap().states(), 28);
+    assert_eq!(v.members.iter().filter(|m| m.contact.is_some()).count(), 4);
+}
+
+const MINIMAL: &str = r#"
+name = "t"
+units = "si"
+[[wheelset]]
+name = "w"
+x = 0.0
+mass = 1000.0
+yaw_inertia = 500.0
+rolling_radius = 0.45
+half_gauge = 0.75
+conicity = 0.2
+f11 = 1e7
+f22 = 1e7
+gravitational_stiffness = 0.0
+[[spring]]
+name = "s"
+between = ["w", "track"]
+direction = "lateral"
+at = [0.0, 1.0]
+stiffness = 1e6
+"#;
+
+fn err(text: &str) -> String {
+    parse(text, "vehicle file t.toml").unwrap_err().to_string()
+}
+
+#[test]
+fn file_errors_name_the_file_the_field_the_rule_and_the_value() {
+    assert!(parse(MINIMAL, "t").is_ok());
+    assert!(huntmap::general::is_general(MINIMAL));
+    assert!(!huntmap::general::is_general(huntmap::vehicle::BUILTIN_TOML));
+    // unknown key with did-you-mean
+    let e = err(&MINIMAL.replace("conicity = 0.2", "conicty = 0.2"));
+    assert!(e.contains("t.toml") && e.contains("`wheelset.w.conicty`") && e.contains("did you mean `wheelset.w.conicity`"), "{e}");
+    // every missing field at once
+    let e = err(&MINIMAL.replace("mass = 1000.0\n", "").replace("f22 = 1e7\n", "").replace("rolling_radius = 0.45\n", ""));
+    for f in ["wheelset.w.mass", "wheelset.w.f22", "wheelset.w.rolling_radius"] {
+        assert!(e.contains(f), "{e}");
+    }
+    assert_eq!(e.lines().count(), 1);
+    // members named in between must exist
+    let e = err(&MINIMAL.replace("[\"w\", \"track\"]", "[\"wheel\", \"track\"]"));
+    assert!(e.contains("spring.s.between") && e.contains("\"wheel\"") && e.contains("did you mean \"w\""), "{e}");
+    // rules with values
+    let e = err(&MINIMAL.replace("mass = 1000.0", "mass = -1.0"));
+    assert!(e.contains("`wheelset.w.mass`") && e.contains("must be >= 0") && e.contains("-1"), "{e}");
+    let e = err(&MINIMAL.replace("stiffness = 1e6", "stiffness = 1e6\nloss_factor = -0.1"));
+    assert!(e.contains("spring.s.loss_factor") && e.contains("-0.1"), "{e}");
+    let e = err(&MINIMAL.replace("direction = \"lateral\"", "direction = \"vertical\""));
+    assert!(e.contains("spring.s.direction") && e.contains("vertical"), "{e}");
+    let e = err(&MINIMAL.replace("conicity = 0.2", "conicity = 0.2\ndelta0 = 0.05"));
+    assert!(e.contains("not both"), "{e}");
+    let e = err(&MINIMAL.replace("conicity = 0.2", "R = 0.3\nR_rail = 0.4\ndelta0 = 0.05"));
+    assert!(e.contains("wheelset.w.R") && e.contains("greater than R_rail"), "{e}");
+    let e = err(&MINIMAL.replace("[\"w\", \"track\"]", "[\"w\", \"w\"]"));
+    assert!(e.contains("two different members"), "{e}");
+    let e = err(&MINIMAL.replace("at = [0.0, 1.0]\n", ""));
+    assert!(e.contains("spring.s.at"), "{e}");
+    let e = err(&MINIMAL.replace("f11 = 1e7", "f11 = nan"));
+    assert!(e.contains("wheelset.w.f11") && e.contains("finite"), "{e}");
+    let e = err(&MINIMAL.replace("units = \"si\"", "units = \"metric\""));
+    assert!(e.contains("units") && e.contains("metric"), "{e}");
+    let e = err(&format!("{MINIMAL}\n[[body]]\nname = \"b\"\nx = 0\nmass = 1\nyaw_inertia = 1\n"));
+    assert!(e.contains("body.b") && e.contains("at least one spring or damper"), "{e}");
+    // the profile gives conicity and gravitational stiffness
+    let v = parse(
+        &MINIMAL
+            .replace("conicity = 0.2", "R = 0.5\nR_rail = 0.3\ndelta0 = 0.05")
+            .replace("gravitational_stiffness = 0.0", "axle_load = 1e5"),
+        "t",
+    )
+    .unwrap();
+    let c = v.members[0].contact.as_ref().unwrap();
+    assert!(rel(c.conicity, 0.5 * 0.05 / 0.2) < 1e-15);
+    assert!(rel(c.gravitational_stiffness, 1e5 / 0.2) < 1e-15);
+}
+
+#[test]
+fn a_zero_mass_body_without_damping_is_refused_not_a_panic() {
+    let text = format!(
+        "{MINIMAL}\n[[body]]\nname = \"b\"\nx = 0\nmass = 0\nyaw_inertia = 10\n[[spring]]\nname = \"s2\"\nbetween = [\"w\", \"b\"]\ndirection = \"lateral\"\nat = [0, 1]\nstiffness = 1e5\n"
+    );
+    let v = parse(&text, "t").unwrap();
+    let e = real_state_matrix(&v, 10.0).unwrap_err().to_string();
+    assert!(e.contains("b lateral") && e.contains("no damping"), "{e}");
+}
+
+fn huntmap(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn report_json_lists_critical_speeds_with_mode_shapes() {
+    let out = huntmap(&["report", "--vehicle", "vehicles/restrained-wheelset.toml", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let list = j["critical_speeds"].as_array().unwrap();
+    assert_eq!(list.len(), 1);
+    let c = &list[0];
+    let (ms, fts) = (c["speed_m_s"].as_f64().unwrap(), c["speed_ft_s"].as_f64().unwrap());
+    assert!(rel(ms / FT, fts) < 1e-14);
+    assert_eq!(c["onset"], "unstable above");
+    assert!(c["frequency_hz"].as_f64().unwrap() > 0.0);
+    let shape = c["mode_shape"].as_array().unwrap();
+    assert_eq!(shape.len(), 2);
+    assert_eq!(shape[0]["coordinate"], "lateral");
+    assert_eq!(shape[0]["amplitude"], 1.0);
+    assert_eq!(j["speed_range_m_s"][1], 500.0);
+    // the speed flag
+    let out = huntmap(&["report", "--vehicle", "restrained-wheelset", "--json", "--speed", "1:100"]);
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["critical_speeds"].as_array().unwrap().len(), 0);
+    for (bad, says) in [("0:100", "START must be > 0"), ("5:1", "END must be greater"), ("1", "START:END"), ("1:2:1", "SAMPLES")] {
+        let out = huntmap(&["report", "--vehicle", "restrained-wheelset", "--speed", bad]);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && e.contains(says) && e.lines().count() == 1, "{bad}: {e}");
+    }
+    let out = huntmap(&["report", "--speed", "1:100"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--speed applies"));
+}
