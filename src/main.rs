@@ -78,7 +78,10 @@ fn run(command: Command) -> Result<()> {
                     .transpose()?;
                 let r = huntmap::general::report::report(&gv, speed)?;
                 if json {
-                    println!("{}", serde_json::to_string_pretty(&r.to_json()).expect("json"));
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&r.to_json()).expect("json")
+                    );
                 } else {
                     print!("{}", r.to_text());
                 }

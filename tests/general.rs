@@ -3,8 +3,12 @@
 //! from first principles, and a second assembly path from the element energies.
 
 use huntmap::general::analysis::{critical_speeds, spectrum, Analysis};
-use huntmap::general::assemble::{complex_state_matrix, element_vectors, matrices, real_state_matrix};
-use huntmap::general::file::{parse, Contact, Direction, Element, ElementKind, GeneralVehicle, Member};
+use huntmap::general::assemble::{
+    complex_state_matrix, element_vectors, matrices, real_state_matrix,
+};
+use huntmap::general::file::{
+    parse, Contact, Direction, Element, ElementKind, GeneralVehicle, Member,
+};
 use huntmap::general::{builtin, C64};
 use huntmap::model::FT;
 use nalgebra::{DMatrix, DVector};
@@ -44,10 +48,26 @@ fn general_speeds(a: &Analysis) -> Vec<(f64, f64, bool)> {
 }
 
 fn assert_same(general: &[(f64, f64, bool)], three: &[(f64, f64, bool)], what: &str) {
-    assert_eq!(general.len(), three.len(), "{what}: general {general:?} against 3x3 {three:?}");
+    assert_eq!(
+        general.len(),
+        three.len(),
+        "{what}: general {general:?} against 3x3 {three:?}"
+    );
     for (g, t) in general.iter().zip(three) {
-        assert!(rel(g.0, t.0) < 1e-9, "{what}: speed {} against {} ft/s ({:.1e})", g.0, t.0, rel(g.0, t.0));
-        assert!(rel(g.1, t.1) < 1e-9, "{what}: frequency {} against {} Hz ({:.1e})", g.1, t.1, rel(g.1, t.1));
+        assert!(
+            rel(g.0, t.0) < 1e-9,
+            "{what}: speed {} against {} ft/s ({:.1e})",
+            g.0,
+            t.0,
+            rel(g.0, t.0)
+        );
+        assert!(
+            rel(g.1, t.1) < 1e-9,
+            "{what}: frequency {} against {} Hz ({:.1e})",
+            g.1,
+            t.1,
+            rel(g.1, t.1)
+        );
         assert_eq!(g.2, t.2, "{what}: onset at {} ft/s", g.0);
     }
 }
@@ -108,7 +128,17 @@ fn restrained() -> (GeneralVehicle, [f64; 9]) {
             Direction::Yaw => kpsi += n * e.value,
         }
     }
-    let p = [w.mass, w.yaw_inertia, ky, kpsi, c.f11, c.f22, c.half_gauge, c.conicity, c.rolling_radius];
+    let p = [
+        w.mass,
+        w.yaw_inertia,
+        ky,
+        kpsi,
+        c.f11,
+        c.f22,
+        c.half_gauge,
+        c.conicity,
+        c.rolling_radius,
+    ];
     (v, p)
 }
 
@@ -134,14 +164,27 @@ fn restrained_wheelset_critical_speed_in_closed_form_routh_hurwitz() {
     assert_eq!(a.critical.len(), 1, "{:?}", general_speeds(&a));
     let c = &a.critical[0];
     assert!(c.onset && a.unstable_at_start == 0 && a.unstable_at_end == 1);
-    assert!(rel(c.speed_m_s, vc) < 1e-9, "{} against {vc} m/s", c.speed_m_s);
-    assert!(rel(c.frequency_hz, fc) < 1e-9, "{} against {fc} Hz", c.frequency_hz);
+    assert!(
+        rel(c.speed_m_s, vc) < 1e-9,
+        "{} against {vc} m/s",
+        c.speed_m_s
+    );
+    assert!(
+        rel(c.frequency_hz, fc) < 1e-9,
+        "{} against {fc} Hz",
+        c.frequency_hz
+    );
     // mode shape: at s = i w, the yaw row gives psi/y = -(2 f11 l0 lambda/r0)/(-I w^2 + i w c2/V + kpsi)
     let w = (p / q).sqrt();
     let den = C64::new(kpsi - i * w * w, w * c2 / vc);
     let ratio = C64::new(-2.0 * f11 * l0 * lambda / r0, 0.0) / den;
     let yaw = &c.mode_shape[1];
-    assert!(rel(yaw.amplitude, ratio.norm()) < 1e-7, "{} against {}", yaw.amplitude, ratio.norm());
+    assert!(
+        rel(yaw.amplitude, ratio.norm()) < 1e-7,
+        "{} against {}",
+        yaw.amplitude,
+        ratio.norm()
+    );
     assert!((yaw.phase_deg - ratio.arg().to_degrees()).abs() < 1e-5);
 }
 
@@ -167,7 +210,10 @@ fn restrained_wheelset_tends_to_klingel_s_kinematic_wavelength_at_large_creep() 
         assert_eq!(osc.len(), 1, "{osc:?}");
         let wavelength = speed * 2.0 * std::f64::consts::PI / osc[0].im;
         let err = rel(wavelength, klingel);
-        assert!(err < last / 10.0 || err < 1e-8, "factor {factor}: {err} after {last}");
+        assert!(
+            err < last / 10.0 || err < 1e-8,
+            "factor {factor}: {err} after {last}"
+        );
         assert!(osc[0].re.abs() < 1e-2 * osc[0].im * (1e2 / factor).sqrt());
         last = err;
     }
@@ -208,7 +254,10 @@ fn pair(ks: f64, kb: f64) -> GeneralVehicle {
         description: String::new(),
         units: huntmap::model::Units::Si,
         members: vec![ws("front", 1.25), ws("rear", -1.25)],
-        elements: vec![el("shear", Direction::Lateral, ks), el("bending", Direction::Yaw, kb)],
+        elements: vec![
+            el("shear", Direction::Lateral, ks),
+            el("bending", Direction::Yaw, kb),
+        ],
     }
 }
 
@@ -240,9 +289,17 @@ fn wheelset_pair_with_shear_and_bending_stiffness_stable_at_all_speeds_iff_both_
         let predicted = ks > 0.0 && kb > 0.0;
         let a = critical_speeds(&v, (0.5, 300.0), 200).unwrap();
         let stable_everywhere = a.critical.is_empty() && a.unstable_at_start == 0;
-        assert_eq!(stable_everywhere, predicted, "ks {ks}, kb {kb}: {:?}", general_speeds(&a));
+        assert_eq!(
+            stable_everywhere,
+            predicted,
+            "ks {ks}, kb {kb}: {:?}",
+            general_speeds(&a)
+        );
         if !predicted {
-            assert!(a.critical.is_empty() && a.unstable_at_start > 0, "unstable at every speed");
+            assert!(
+                a.critical.is_empty() && a.unstable_at_start > 0,
+                "unstable at every speed"
+            );
         }
     }
     // the marginal case: kb = 0
@@ -265,7 +322,10 @@ fn wheelset_pair_with_shear_and_bending_stiffness_stable_at_all_speeds_iff_both_
 /// element vectors: the element energies from the displacements of the attachment
 /// points (a point (x, y) of a member at x_m moves by (-y psi, y_m + (x - x_m) psi)),
 /// the Rayleigh function of the dampers, and the virtual work of the creep forces.
-fn lagrange(v: &GeneralVehicle, speed: f64) -> (DVector<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+fn lagrange(
+    v: &GeneralVehicle,
+    speed: f64,
+) -> (DVector<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let n = 2 * v.members.len();
     let point = |q: &DVector<f64>, member: Option<usize>, x: f64, y: f64| -> (f64, f64, f64) {
         match member {
@@ -280,7 +340,11 @@ fn lagrange(v: &GeneralVehicle, speed: f64) -> (DVector<f64>, DMatrix<f64>, DMat
     let energy = |q: &DVector<f64>, kind: ElementKind, weight: &dyn Fn(&Element) -> f64| -> f64 {
         let mut e = 0.0;
         for el in v.elements.iter().filter(|el| el.kind == kind) {
-            let ys: Vec<f64> = if el.mirrored { vec![el.at.1, -el.at.1] } else { vec![el.at.1] };
+            let ys: Vec<f64> = if el.mirrored {
+                vec![el.at.1, -el.at.1]
+            } else {
+                vec![el.at.1]
+            };
             for y in ys {
                 let pa = point(q, Some(el.a), el.at.0, y);
                 let pb = point(q, el.b, el.at.0, y);
@@ -310,7 +374,11 @@ fn lagrange(v: &GeneralVehicle, speed: f64) -> (DVector<f64>, DMatrix<f64>, DMat
     let mut c = hessian(&|q| energy(q, ElementKind::Damper, &value));
     let mass = DVector::from_fn(n, |i, _| {
         let m = &v.members[i / 2];
-        if i % 2 == 0 { m.mass } else { m.yaw_inertia }
+        if i % 2 == 0 {
+            m.mass
+        } else {
+            m.yaw_inertia
+        }
     });
     // creep forces: generalised forces Q_y = F_y, Q_psi = M_z = -C q' - K q
     for (i, m) in v.members.iter().enumerate() {
@@ -336,7 +404,13 @@ fn max_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 
 #[test]
 fn assembly_matches_lagrange_s_equations_from_the_element_energies() {
-    for name in ["bogie-vehicle", "two-axle-wagon", "bogie", "wickens1965-general", "restrained-wheelset"] {
+    for name in [
+        "bogie-vehicle",
+        "two-axle-wagon",
+        "bogie",
+        "wickens1965-general",
+        "restrained-wheelset",
+    ] {
         let mut v = vehicle(name);
         // a loss factor on every other spring, to check the hysteretic part too
         for (i, e) in v.elements.iter_mut().enumerate() {
@@ -355,7 +429,8 @@ fn assembly_matches_lagrange_s_equations_from_the_element_energies() {
             let n = m.len();
             let minv = DMatrix::from_diagonal(&m.map(|x| 1.0 / x));
             let mut a = DMatrix::zeros(2 * n, 2 * n);
-            a.view_mut((0, n), (n, n)).copy_from(&DMatrix::identity(n, n));
+            a.view_mut((0, n), (n, n))
+                .copy_from(&DMatrix::identity(n, n));
             a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * &k));
             a.view_mut((n, n), (n, n)).copy_from(&(-&minv * &c));
             let lib_a = real_state_matrix(&v, speed).unwrap().a;
@@ -364,10 +439,17 @@ fn assembly_matches_lagrange_s_equations_from_the_element_energies() {
             let kc = DMatrix::from_fn(n, n, |i, j| C64::new(k[(i, j)], kh[(i, j)]));
             let lower = -minv.map(|x| C64::new(x, 0.0)) * kc;
             let d = (ac.view((n, 0), (n, n)) - &lower).map(|z| z.norm()).max();
-            assert!(d <= 1e-12 * lower.map(|z| z.norm()).max(), "{name}: complex state matrix");
+            assert!(
+                d <= 1e-12 * lower.map(|z| z.norm()).max(),
+                "{name}: complex state matrix"
+            );
         }
         // every element appears in the vectors (mirrored ones twice)
-        let count: usize = v.elements.iter().map(|e| if e.mirrored { 2 } else { 1 }).sum();
+        let count: usize = v
+            .elements
+            .iter()
+            .map(|e| if e.mirrored { 2 } else { 1 })
+            .sum();
         assert_eq!(element_vectors(&v).len(), count);
     }
 }
@@ -393,7 +475,11 @@ fn eigenvalues_solve_the_second_order_problem_with_zero_inertias_and_loss_factor
         mb.yaw_inertia = 0.0;
     }
     let mut h = vehicle("bogie-vehicle");
-    for e in h.elements.iter_mut().filter(|e| e.kind == ElementKind::Spring) {
+    for e in h
+        .elements
+        .iter_mut()
+        .filter(|e| e.kind == ElementKind::Spring)
+    {
         e.loss_factor = 0.2;
     }
     for (veh, speed) in [(&v, 10.0), (&v, 150.0), (&h, 20.0), (&h, 90.0)] {
@@ -410,7 +496,12 @@ fn eigenvalues_solve_the_second_order_problem_with_zero_inertias_and_loss_factor
                 _ => &kr,
             };
             let r = quadratic_residual(&lib.mass, &lib.damping, kk, mode.s);
-            assert!(r < 1e-10, "{} at {speed}: s = {} residual {r:.1e}", veh.name, mode.s);
+            assert!(
+                r < 1e-10,
+                "{} at {speed}: s = {} residual {r:.1e}",
+                veh.name,
+                mode.s
+            );
             if mode.source == huntmap::general::analysis::Source::Hysteretic {
                 assert!(mode.s.im > 0.0, "positive-frequency rule");
             }
@@ -456,30 +547,61 @@ fn err(text: &str) -> String {
 fn file_errors_name_the_file_the_field_the_rule_and_the_value() {
     assert!(parse(MINIMAL, "t").is_ok());
     assert!(huntmap::general::is_general(MINIMAL));
-    assert!(!huntmap::general::is_general(huntmap::vehicle::BUILTIN_TOML));
+    assert!(!huntmap::general::is_general(
+        huntmap::vehicle::BUILTIN_TOML
+    ));
     // unknown key with did-you-mean
     let e = err(&MINIMAL.replace("conicity = 0.2", "conicty = 0.2"));
-    assert!(e.contains("t.toml") && e.contains("`wheelset.w.conicty`") && e.contains("did you mean `wheelset.w.conicity`"), "{e}");
+    assert!(
+        e.contains("t.toml")
+            && e.contains("`wheelset.w.conicty`")
+            && e.contains("did you mean `wheelset.w.conicity`"),
+        "{e}"
+    );
     // every missing field at once
-    let e = err(&MINIMAL.replace("mass = 1000.0\n", "").replace("f22 = 1e7\n", "").replace("rolling_radius = 0.45\n", ""));
-    for f in ["wheelset.w.mass", "wheelset.w.f22", "wheelset.w.rolling_radius"] {
+    let e = err(&MINIMAL
+        .replace("mass = 1000.0\n", "")
+        .replace("f22 = 1e7\n", "")
+        .replace("rolling_radius = 0.45\n", ""));
+    for f in [
+        "wheelset.w.mass",
+        "wheelset.w.f22",
+        "wheelset.w.rolling_radius",
+    ] {
         assert!(e.contains(f), "{e}");
     }
     assert_eq!(e.lines().count(), 1);
     // members named in between must exist
     let e = err(&MINIMAL.replace("[\"w\", \"track\"]", "[\"wheel\", \"track\"]"));
-    assert!(e.contains("spring.s.between") && e.contains("\"wheel\"") && e.contains("did you mean \"w\""), "{e}");
+    assert!(
+        e.contains("spring.s.between")
+            && e.contains("\"wheel\"")
+            && e.contains("did you mean \"w\""),
+        "{e}"
+    );
     // rules with values
     let e = err(&MINIMAL.replace("mass = 1000.0", "mass = -1.0"));
-    assert!(e.contains("`wheelset.w.mass`") && e.contains("must be >= 0") && e.contains("-1"), "{e}");
+    assert!(
+        e.contains("`wheelset.w.mass`") && e.contains("must be >= 0") && e.contains("-1"),
+        "{e}"
+    );
     let e = err(&MINIMAL.replace("stiffness = 1e6", "stiffness = 1e6\nloss_factor = -0.1"));
-    assert!(e.contains("spring.s.loss_factor") && e.contains("-0.1"), "{e}");
+    assert!(
+        e.contains("spring.s.loss_factor") && e.contains("-0.1"),
+        "{e}"
+    );
     let e = err(&MINIMAL.replace("direction = \"lateral\"", "direction = \"vertical\""));
-    assert!(e.contains("spring.s.direction") && e.contains("vertical"), "{e}");
+    assert!(
+        e.contains("spring.s.direction") && e.contains("vertical"),
+        "{e}"
+    );
     let e = err(&MINIMAL.replace("conicity = 0.2", "conicity = 0.2\ndelta0 = 0.05"));
     assert!(e.contains("not both"), "{e}");
     let e = err(&MINIMAL.replace("conicity = 0.2", "R = 0.3\nR_rail = 0.4\ndelta0 = 0.05"));
-    assert!(e.contains("wheelset.w.R") && e.contains("greater than R_rail"), "{e}");
+    assert!(
+        e.contains("wheelset.w.R") && e.contains("greater than R_rail"),
+        "{e}"
+    );
     let e = err(&MINIMAL.replace("[\"w\", \"track\"]", "[\"w\", \"w\"]"));
     assert!(e.contains("two different members"), "{e}");
     let e = err(&MINIMAL.replace("at = [0.0, 1.0]\n", ""));
@@ -488,8 +610,13 @@ fn file_errors_name_the_file_the_field_the_rule_and_the_value() {
     assert!(e.contains("wheelset.w.f11") && e.contains("finite"), "{e}");
     let e = err(&MINIMAL.replace("units = \"si\"", "units = \"metric\""));
     assert!(e.contains("units") && e.contains("metric"), "{e}");
-    let e = err(&format!("{MINIMAL}\n[[body]]\nname = \"b\"\nx = 0\nmass = 1\nyaw_inertia = 1\n"));
-    assert!(e.contains("body.b") && e.contains("at least one spring or damper"), "{e}");
+    let e = err(&format!(
+        "{MINIMAL}\n[[body]]\nname = \"b\"\nx = 0\nmass = 1\nyaw_inertia = 1\n"
+    ));
+    assert!(
+        e.contains("body.b") && e.contains("at least one spring or damper"),
+        "{e}"
+    );
     // the profile gives conicity and gravitational stiffness
     let v = parse(
         &MINIMAL
@@ -522,13 +649,25 @@ fn huntmap(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn report_json_lists_critical_speeds_with_mode_shapes() {
-    let out = huntmap(&["report", "--vehicle", "vehicles/restrained-wheelset.toml", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = huntmap(&[
+        "report",
+        "--vehicle",
+        "vehicles/restrained-wheelset.toml",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let list = j["critical_speeds"].as_array().unwrap();
     assert_eq!(list.len(), 1);
     let c = &list[0];
-    let (ms, fts) = (c["speed_m_s"].as_f64().unwrap(), c["speed_ft_s"].as_f64().unwrap());
+    let (ms, fts) = (
+        c["speed_m_s"].as_f64().unwrap(),
+        c["speed_ft_s"].as_f64().unwrap(),
+    );
     assert!(rel(ms / FT, fts) < 1e-14);
     assert_eq!(c["onset"], "unstable above");
     assert!(c["frequency_hz"].as_f64().unwrap() > 0.0);
@@ -538,14 +677,31 @@ fn report_json_lists_critical_speeds_with_mode_shapes() {
     assert_eq!(shape[0]["amplitude"], 1.0);
     assert_eq!(j["speed_range_m_s"][1], 500.0);
     // the speed flag
-    let out = huntmap(&["report", "--vehicle", "restrained-wheelset", "--json", "--speed", "1:100"]);
+    let out = huntmap(&[
+        "report",
+        "--vehicle",
+        "restrained-wheelset",
+        "--json",
+        "--speed",
+        "1:100",
+    ]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["critical_speeds"].as_array().unwrap().len(), 0);
-    for (bad, says) in [("0:100", "START must be > 0"), ("5:1", "END must be greater"), ("1", "START:END"), ("1:2:1", "SAMPLES")] {
+    for (bad, says) in [
+        ("0:100", "START must be > 0"),
+        ("5:1", "END must be greater"),
+        ("1", "START:END"),
+        ("1:2:1", "SAMPLES"),
+    ] {
         let out = huntmap(&["report", "--vehicle", "restrained-wheelset", "--speed", bad]);
         let e = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success() && e.contains(says) && e.lines().count() == 1, "{bad}: {e}");
+        assert!(
+            !out.status.success() && e.contains(says) && e.lines().count() == 1,
+            "{bad}: {e}"
+        );
     }
     let out = huntmap(&["report", "--speed", "1:100"]);
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--speed applies"));
+    assert!(
+        !out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--speed applies")
+    );
 }

@@ -35,14 +35,23 @@ pub struct Mode {
 
 /// The physical eigenvalues at one speed (the file's length unit per second).
 pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
-    let what = |k: &str| format!("vehicle {} at {speed} {}/s, {k} state matrix", v.name, unit_len(v));
+    let what = |k: &str| {
+        format!(
+            "vehicle {} at {speed} {}/s, {k} state matrix",
+            v.name,
+            unit_len(v)
+        )
+    };
     let a0 = real_state_matrix(v, speed)?;
     let e0 = real_eigenvalues(&a0.a, &what("real"))?;
     if !v.hysteretic() {
         return Ok(e0
             .into_iter()
             .filter(|s| s.im >= 0.0)
-            .map(|s| Mode { s, source: Source::Real })
+            .map(|s| Mode {
+                s,
+                source: Source::Real,
+            })
             .collect());
     }
     let ag = complex_state_matrix(v, speed)?;
@@ -50,8 +59,14 @@ pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
     Ok(eg
         .into_iter()
         .filter(|s| s.im > 0.0)
-        .map(|s| Mode { s, source: Source::Hysteretic })
-        .chain(e0.into_iter().filter(|s| s.im == 0.0).map(|s| Mode { s, source: Source::Static }))
+        .map(|s| Mode {
+            s,
+            source: Source::Hysteretic,
+        })
+        .chain(e0.into_iter().filter(|s| s.im == 0.0).map(|s| Mode {
+            s,
+            source: Source::Static,
+        }))
         .collect())
 }
 
@@ -76,7 +91,10 @@ pub fn unstable_count(modes: &[Mode]) -> usize {
 
 /// The largest growth rate (1/s).
 pub fn largest_growth(modes: &[Mode]) -> f64 {
-    modes.iter().map(|m| m.s.re).fold(f64::NEG_INFINITY, f64::max)
+    modes
+        .iter()
+        .map(|m| m.s.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Amplitude and phase of one coordinate in a mode shape.
@@ -134,7 +152,11 @@ pub const DEFAULT_SAMPLES: usize = 2000;
 /// Critical speeds over [lo, hi] m/s: the number of unstable physical modes at
 /// `samples` log-spaced speeds; each change is refined by bisection to adjacent f64
 /// speeds.
-pub fn critical_speeds(v: &GeneralVehicle, range_m_s: (f64, f64), samples: usize) -> Result<Analysis> {
+pub fn critical_speeds(
+    v: &GeneralVehicle,
+    range_m_s: (f64, f64),
+    samples: usize,
+) -> Result<Analysis> {
     let (lo, hi) = range_m_s;
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return Err(Error::Request(format!(
@@ -142,7 +164,9 @@ pub fn critical_speeds(v: &GeneralVehicle, range_m_s: (f64, f64), samples: usize
         )));
     }
     if samples < 2 {
-        return Err(Error::Request(format!("speed samples: needs at least 2, got {samples}")));
+        return Err(Error::Request(format!(
+            "speed samples: needs at least 2, got {samples}"
+        )));
     }
     let len = v.units.length();
     let (a, b) = (lo / len, hi / len);
@@ -247,7 +271,11 @@ pub fn shape(v: &GeneralVehicle, q: &nalgebra::DVector<C64>) -> Vec<ShapeEntry> 
         Some(i) => (i, true),
         None => (pick(1).unwrap_or(0), false),
     };
-    let z = if q[r].norm() > 0.0 { q[r] } else { C64::new(1.0, 0.0) };
+    let z = if q[r].norm() > 0.0 {
+        q[r]
+    } else {
+        C64::new(1.0, 0.0)
+    };
     let l = unit_len(v);
     (0..n)
         .map(|i| {

@@ -9,9 +9,9 @@
 //! and its gravitational stiffness k_g y (Wickens 1965, eqs. 1-6 in dimensional form).
 
 use super::file::{Direction, ElementKind, GeneralVehicle};
+use super::C64;
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
-use super::C64;
 
 /// The second-order matrices at one speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +32,11 @@ pub fn element_vectors(v: &GeneralVehicle) -> Vec<(usize, DVector<f64>)> {
     let n = v.dof();
     let mut out = Vec::new();
     for (ei, e) in v.elements.iter().enumerate() {
-        let ys: &[f64] = if e.mirrored { &[e.at.1, -e.at.1] } else { &[e.at.1] };
+        let ys: &[f64] = if e.mirrored {
+            &[e.at.1, -e.at.1]
+        } else {
+            &[e.at.1]
+        };
         for &y_at in ys {
             let mut g = DVector::zeros(n);
             for (member, sign) in [(Some(e.a), 1.0), (e.b, -1.0)] {
@@ -135,11 +139,7 @@ pub fn partition(m: &Matrices) -> (Vec<usize>, Vec<usize>) {
 /// Coordinates z without inertia are first-order: C_zz q_z' = -(C_zn q_n' + K_zn q_n +
 /// K_zz q_z), substituted into the inertial rows. C_zz must be invertible: a zero
 /// mass needs damping (the creep damping of a wheelset, or a damper).
-pub fn state_matrix<T>(
-    v: &GeneralVehicle,
-    m: &Matrices,
-    k: &DMatrix<T>,
-) -> Result<StateMatrix<T>>
+pub fn state_matrix<T>(v: &GeneralVehicle, m: &Matrices, k: &DMatrix<T>) -> Result<StateMatrix<T>>
 where
     T: nalgebra::ComplexField<RealField = f64> + Copy,
 {
@@ -149,8 +149,18 @@ where
     let sub = |a: &DMatrix<T>, r: &[usize], cc: &[usize]| {
         DMatrix::from_fn(r.len(), cc.len(), |i, j| a[(r[i], cc[j])])
     };
-    let (c_nn, c_nz, c_zn, c_zz) = (sub(&c, &nidx, &nidx), sub(&c, &nidx, &zidx), sub(&c, &zidx, &nidx), sub(&c, &zidx, &zidx));
-    let (k_nn, k_nz, k_zn, k_zz) = (sub(k, &nidx, &nidx), sub(k, &nidx, &zidx), sub(k, &zidx, &nidx), sub(k, &zidx, &zidx));
+    let (c_nn, c_nz, c_zn, c_zz) = (
+        sub(&c, &nidx, &nidx),
+        sub(&c, &nidx, &zidx),
+        sub(&c, &zidx, &nidx),
+        sub(&c, &zidx, &zidx),
+    );
+    let (k_nn, k_nz, k_zn, k_zz) = (
+        sub(k, &nidx, &nidx),
+        sub(k, &nidx, &zidx),
+        sub(k, &zidx, &nidx),
+        sub(k, &zidx, &zidx),
+    );
     let n = 2 * nn + nz;
     let mut a = DMatrix::<T>::zeros(n, n);
     for i in 0..nn {
@@ -161,14 +171,18 @@ where
         let lu = c_zz.clone().lu();
         let scale = c_zz.iter().map(|x| x.modulus()).fold(0.0, f64::max);
         let det = lu.determinant().modulus();
-        if !(det > (1e-12 * scale).powi(nz as i32)) {
+        if det.is_nan() || det <= (1e-12 * scale).powi(nz as i32) {
             let names: Vec<String> = zidx
                 .iter()
                 .map(|&i| {
                     format!(
                         "{} {}",
                         v.members[i / 2].name,
-                        if i % 2 == 0 { "lateral (mass 0)" } else { "yaw (yaw_inertia 0)" }
+                        if i % 2 == 0 {
+                            "lateral (mass 0)"
+                        } else {
+                            "yaw (yaw_inertia 0)"
+                        }
                     )
                 })
                 .collect();
@@ -181,7 +195,11 @@ where
         let solve = |b: &DMatrix<T>| -> DMatrix<T> { lu.solve(b).expect("invertible") };
         (solve(&k_zn), solve(&c_zn), solve(&k_zz))
     } else {
-        (DMatrix::zeros(0, nn), DMatrix::zeros(0, nn), DMatrix::zeros(0, 0))
+        (
+            DMatrix::zeros(0, nn),
+            DMatrix::zeros(0, nn),
+            DMatrix::zeros(0, 0),
+        )
     };
     // inertial rows: M q_n'' = -(K_nn q_n + C_nn q_n' + K_nz q_z + C_nz q_z')
     let k_hat_nn = &k_nn - &c_nz * &zn;

@@ -123,7 +123,15 @@ impl GeneralVehicle {
     }
 }
 
-const TOP: &[&str] = &["name", "description", "units", "wheelset", "body", "spring", "damper"];
+const TOP: &[&str] = &[
+    "name",
+    "description",
+    "units",
+    "wheelset",
+    "body",
+    "spring",
+    "damper",
+];
 const WHEELSET: &[&str] = &[
     "name",
     "x",
@@ -241,7 +249,8 @@ impl<'a> Fields<'a> {
         match self.number(key)? {
             Some(x) => Ok(x),
             None => {
-                self.missing.push(format!("`{}{key}` ({what})", self.prefix));
+                self.missing
+                    .push(format!("`{}{key}` ({what})", self.prefix));
                 Ok(f64::NAN)
             }
         }
@@ -290,14 +299,20 @@ fn tables<'a>(context: &str, root: &'a Table, key: &str) -> Result<Vec<&'a Table
                 v.as_table().ok_or_else(|| {
                     malformed(
                         context,
-                        format!("`{key}` must be an array of tables ([[{key}]]), got an array of {}", v.type_str()),
+                        format!(
+                            "`{key}` must be an array of tables ([[{key}]]), got an array of {}",
+                            v.type_str()
+                        ),
                     )
                 })
             })
             .collect(),
         Some(v) => Err(malformed(
             context,
-            format!("`{key}` must be an array of tables ([[{key}]]), got {}", v.type_str()),
+            format!(
+                "`{key}` must be an array of tables ([[{key}]]), got {}",
+                v.type_str()
+            ),
         )),
     }
 }
@@ -339,7 +354,14 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
     let description = match root.get("description") {
         None => String::new(),
         Some(Value::String(s)) => s.clone(),
-        Some(v) => return Err(Error::invalid(context, "description", v, "must be a string")),
+        Some(v) => {
+            return Err(Error::invalid(
+                context,
+                "description",
+                v,
+                "must be a string",
+            ))
+        }
     };
     let units = match root.get("units") {
         Some(Value::String(s)) if s == "imperial" => Units::Imperial,
@@ -377,19 +399,44 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                 missing: Vec::new(),
             };
             if given.is_none() {
-                f.missing.push(format!("`{prefix}name` (a name other members and elements refer to)"));
+                f.missing.push(format!(
+                    "`{prefix}name` (a name other members and elements refer to)"
+                ));
             }
-            let x = f.required("x", &format!("position along the vehicle, forward positive, {len_u}"))?;
+            let x = f.required(
+                "x",
+                &format!("position along the vehicle, forward positive, {len_u}"),
+            )?;
             let mass = f.required("mass", &format!("{mass_u}, may be 0"))?;
-            let yaw_inertia = f.required("yaw_inertia", &format!("{mass_u} {len_u}^2, may be 0"))?;
+            let yaw_inertia =
+                f.required("yaw_inertia", &format!("{mass_u} {len_u}^2, may be 0"))?;
             f.check("mass", mass, mass >= 0.0, "must be >= 0")?;
-            f.check("yaw_inertia", yaw_inertia, yaw_inertia >= 0.0, "must be >= 0")?;
+            f.check(
+                "yaw_inertia",
+                yaw_inertia,
+                yaw_inertia >= 0.0,
+                "must be >= 0",
+            )?;
             let contact = if kind == "wheelset" {
                 let r0 = f.required("rolling_radius", &format!("r0, {len_u}"))?;
-                let l0 = f.required("half_gauge", &format!("l0, half the contact-point spacing, {len_u}"))?;
-                let f11 = f.required("f11", &format!("longitudinal creep coefficient of one contact, {force_u}"))?;
-                let f22 = f.required("f22", &format!("lateral creep coefficient of one contact, {force_u}"))?;
-                for (k, v) in [("rolling_radius", r0), ("half_gauge", l0), ("f11", f11), ("f22", f22)] {
+                let l0 = f.required(
+                    "half_gauge",
+                    &format!("l0, half the contact-point spacing, {len_u}"),
+                )?;
+                let f11 = f.required(
+                    "f11",
+                    &format!("longitudinal creep coefficient of one contact, {force_u}"),
+                )?;
+                let f22 = f.required(
+                    "f22",
+                    &format!("lateral creep coefficient of one contact, {force_u}"),
+                )?;
+                for (k, v) in [
+                    ("rolling_radius", r0),
+                    ("half_gauge", l0),
+                    ("f11", f11),
+                    ("f22", f22),
+                ] {
                     f.check(k, v, v > 0.0, "must be > 0")?;
                 }
                 let r = f.number("R")?;
@@ -434,7 +481,12 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                                 "`{prefix}conicity` (effective conicity lambda; or R, R_rail and delta0)"
                             ));
                         }
-                        let rr = radii(&mut f, &format!("tread radius for the conicity R delta0/(R - R_rail), {len_u}"))?;
+                        let rr = radii(
+                            &mut f,
+                            &format!(
+                                "tread radius for the conicity R delta0/(R - R_rail), {len_u}"
+                            ),
+                        )?;
                         match (rr, d) {
                             (Some((r, rr)), Some(d)) => r * d / (r - rr),
                             _ => f64::NAN,
@@ -503,7 +555,14 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
         if m.name == TRACK {
             return Err(Error::invalid(
                 context,
-                format!("{}.name", if m.contact.is_some() { "wheelset" } else { "body" }),
+                format!(
+                    "{}.name",
+                    if m.contact.is_some() {
+                        "wheelset"
+                    } else {
+                        "body"
+                    }
+                ),
                 "\"track\"",
                 "is reserved for the ground end of an element",
             ));
@@ -536,12 +595,12 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
             };
             let between = match t.get("between") {
                 None => {
-                    f.missing.push(format!("`{prefix}between` (two member names, or a member and \"track\")"));
+                    f.missing.push(format!(
+                        "`{prefix}between` (two member names, or a member and \"track\")"
+                    ));
                     None
                 }
-                Some(Value::Array(a))
-                    if a.len() == 2 && a.iter().all(|v| v.as_str().is_some()) =>
-                {
+                Some(Value::Array(a)) if a.len() == 2 && a.iter().all(|v| v.as_str().is_some()) => {
                     let a0 = a[0].as_str().unwrap_or_default();
                     let a1 = a[1].as_str().unwrap_or_default();
                     let find = |n: &str| -> Result<Option<usize>> {
@@ -551,8 +610,11 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                         match members.iter().position(|m| m.name == n) {
                             Some(i) => Ok(Some(i)),
                             None => {
-                                let names: Vec<&str> =
-                                    members.iter().map(|m| m.name.as_str()).chain([TRACK]).collect();
+                                let names: Vec<&str> = members
+                                    .iter()
+                                    .map(|m| m.name.as_str())
+                                    .chain([TRACK])
+                                    .collect();
                                 let nearest = names
                                     .iter()
                                     .min_by_key(|v| edit_distance(n, v))
@@ -562,7 +624,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                                     context,
                                     format!("{prefix}between"),
                                     format!("\"{n}\""),
-                                    &format!("names no member (members: {}); did you mean \"{nearest}\"?", names.join(", ")),
+                                    format!("names no member (members: {}); did you mean \"{nearest}\"?", names.join(", ")),
                                 ))
                             }
                         }
@@ -601,7 +663,9 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
             };
             let direction = match t.get("direction") {
                 None => {
-                    f.missing.push(format!("`{prefix}direction` (lateral, longitudinal or yaw)"));
+                    f.missing.push(format!(
+                        "`{prefix}direction` (lateral, longitudinal or yaw)"
+                    ));
                     Direction::Lateral
                 }
                 Some(Value::String(s)) if s == "lateral" => Direction::Lateral,
@@ -635,7 +699,10 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                                     context,
                                     format!("{prefix}at"),
                                     Value::Array(a.clone()),
-                                    &format!("must be two finite numbers [x, y], element {} is {other}", k + 1),
+                                    format!(
+                                        "must be two finite numbers [x, y], element {} is {other}",
+                                        k + 1
+                                    ),
                                 ))
                             }
                         };
@@ -663,17 +730,46 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                     ))
                 }
             };
-            let per = if direction == Direction::Yaw { "rad" } else { len_u };
+            let per = if direction == Direction::Yaw {
+                "rad"
+            } else {
+                len_u
+            };
             let (value, loss_factor) = match kind {
                 ElementKind::Spring => {
-                    let k = f.required("stiffness", &format!("{force_u}/{per}{}", if direction == Direction::Yaw { format!(" x {len_u}") } else { String::new() }))?;
+                    let k = f.required(
+                        "stiffness",
+                        &format!(
+                            "{force_u}/{per}{}",
+                            if direction == Direction::Yaw {
+                                format!(" x {len_u}")
+                            } else {
+                                String::new()
+                            }
+                        ),
+                    )?;
                     f.check("stiffness", k, k >= 0.0, "must be >= 0")?;
                     let g = f.number("loss_factor")?.unwrap_or(0.0);
-                    f.check("loss_factor", g, g >= 0.0, "must be >= 0 (hysteretic loss factor)")?;
+                    f.check(
+                        "loss_factor",
+                        g,
+                        g >= 0.0,
+                        "must be >= 0 (hysteretic loss factor)",
+                    )?;
                     (k, g)
                 }
                 ElementKind::Damper => {
-                    let c = f.required("damping", &format!("{force_u} s/{per}{}", if direction == Direction::Yaw { format!(" x {len_u}") } else { String::new() }))?;
+                    let c = f.required(
+                        "damping",
+                        &format!(
+                            "{force_u} s/{per}{}",
+                            if direction == Direction::Yaw {
+                                format!(" x {len_u}")
+                            } else {
+                                String::new()
+                            }
+                        ),
+                    )?;
                     f.check("damping", c, c >= 0.0, "must be >= 0")?;
                     (c, 0.0)
                 }

@@ -19,11 +19,23 @@ pub type C64 = nalgebra::Complex<f64>;
 
 /// The built-in vehicles of members and elements: (name, file text).
 pub const BUILTINS: &[(&str, &str)] = &[
-    ("wickens1965-general", include_str!("../../vehicles/wickens1965-general.toml")),
-    ("restrained-wheelset", include_str!("../../vehicles/restrained-wheelset.toml")),
-    ("two-axle-wagon", include_str!("../../vehicles/two-axle-wagon.toml")),
+    (
+        "wickens1965-general",
+        include_str!("../../vehicles/wickens1965-general.toml"),
+    ),
+    (
+        "restrained-wheelset",
+        include_str!("../../vehicles/restrained-wheelset.toml"),
+    ),
+    (
+        "two-axle-wagon",
+        include_str!("../../vehicles/two-axle-wagon.toml"),
+    ),
     ("bogie", include_str!("../../vehicles/bogie.toml")),
-    ("bogie-vehicle", include_str!("../../vehicles/bogie-vehicle.toml")),
+    (
+        "bogie-vehicle",
+        include_str!("../../vehicles/bogie-vehicle.toml"),
+    ),
 ];
 
 /// A built-in vehicle of members by name.

@@ -23,10 +23,14 @@ pub fn parse_speed(s: &str) -> Result<((f64, f64), usize)> {
     };
     let (a, b) = (num(parts[0], "START")?, num(parts[1], "END")?);
     if a <= 0.0 {
-        return Err(bad(&format!("START must be > 0 m/s (creep damping is singular at rest), got {a}")));
+        return Err(bad(&format!(
+            "START must be > 0 m/s (creep damping is singular at rest), got {a}"
+        )));
     }
     if b <= a {
-        return Err(bad(&format!("END must be greater than START = {a}, got {b}")));
+        return Err(bad(&format!(
+            "END must be greater than START = {a}, got {b}"
+        )));
     }
     let n = match parts.get(2) {
         None => DEFAULT_SAMPLES,
@@ -35,7 +39,11 @@ pub fn parse_speed(s: &str) -> Result<((f64, f64), usize)> {
             .parse::<usize>()
             .ok()
             .filter(|n| (2..=1_000_000).contains(n))
-            .ok_or_else(|| bad(&format!("SAMPLES must be an integer from 2 to 1000000, got `{p}`")))?,
+            .ok_or_else(|| {
+                bad(&format!(
+                    "SAMPLES must be an integer from 2 to 1000000, got `{p}`"
+                ))
+            })?,
     };
     Ok(((a, b), n))
 }
@@ -163,14 +171,18 @@ impl GeneralReport {
             let _ = writeln!(
                 o,
                 "  none: {} over the whole range",
-                if a.unstable_at_start == 0 { "stable" } else { "unstable" }
+                if a.unstable_at_start == 0 {
+                    "stable"
+                } else {
+                    "unstable"
+                }
             );
             return o;
         }
         let _ = writeln!(
             o,
-            "  {:>12} {:>12} {:>9}  {}",
-            "speed m/s", "speed ft/s", "freq Hz", "as speed rises"
+            "  {:>12} {:>12} {:>9}  as speed rises",
+            "speed m/s", "speed ft/s", "freq Hz"
         );
         for c in &a.critical {
             let _ = writeln!(
@@ -179,7 +191,11 @@ impl GeneralReport {
                 c.speed_m_s,
                 c.speed_ft_s,
                 c.frequency_hz,
-                if c.onset { "unstable above" } else { "stable above" },
+                if c.onset {
+                    "unstable above"
+                } else {
+                    "stable above"
+                },
                 c.unstable_below,
                 c.unstable_above
             );
