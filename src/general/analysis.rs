@@ -279,7 +279,11 @@ pub fn shape(v: &GeneralVehicle, q: &nalgebra::DVector<C64>) -> Vec<ShapeEntry> 
     let l = unit_len(v);
     (0..n)
         .map(|i| {
-            let w = q[i] / z;
+            let mut w = q[i] / z;
+            // components below the eigenvector's accuracy are zero (amplitude and phase)
+            if w.norm() < 1e-9 {
+                w = C64::new(0.0, 0.0);
+            }
             let is_lat = i % 2 == 0;
             let unit = match (is_lat, lateral_ref) {
                 (true, true) | (false, false) => "-".to_string(),
@@ -295,7 +299,7 @@ pub fn shape(v: &GeneralVehicle, q: &nalgebra::DVector<C64>) -> Vec<ShapeEntry> 
                 coordinate: if is_lat { "lateral" } else { "yaw" },
                 amplitude: w.norm(),
                 unit,
-                phase_deg: if w.norm() == 0.0 { 0.0 } else { phase },
+                phase_deg: if w.norm() == 0.0 { 0.0 } else { phase + 0.0 },
             }
         })
         .collect()

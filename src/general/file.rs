@@ -475,21 +475,22 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                         ))
                     }
                     (Some(c), None) => c,
-                    (None, d) => {
-                        if d.is_none() {
-                            f.missing.push(format!(
-                                "`{prefix}conicity` (effective conicity lambda; or R, R_rail and delta0)"
-                            ));
-                        }
+                    (None, None) => {
+                        f.missing.push(format!(
+                            "`{prefix}conicity` (effective conicity lambda; or R, R_rail and delta0)"
+                        ));
+                        f64::NAN
+                    }
+                    (None, Some(d)) => {
                         let rr = radii(
                             &mut f,
                             &format!(
-                                "tread radius for the conicity R delta0/(R - R_rail), {len_u}"
+                                "profile radius for the conicity R delta0/(R - R_rail), {len_u}"
                             ),
                         )?;
-                        match (rr, d) {
-                            (Some((r, rr)), Some(d)) => r * d / (r - rr),
-                            _ => f64::NAN,
+                        match rr {
+                            Some((r, rr)) => r * d / (r - rr),
+                            None => f64::NAN,
                         }
                     }
                 };
