@@ -64,6 +64,16 @@ fn parse_backend(s: &str) -> Result<Backend> {
     }
 }
 
+/// Refuses a vehicle of members and elements where only the 3 x 3 model is mapped yet.
+fn three_by_three_only(vehicle: &str, command: &str) -> Result<()> {
+    if huntmap::general::load(vehicle)?.is_some() {
+        return Err(Error::Request(format!(
+            "--vehicle {vehicle}: a vehicle of members and elements; `huntmap {command}` handles only the 3 x 3 model so far (huntmap report handles both)"
+        )));
+    }
+    Ok(())
+}
+
 fn run(command: Command) -> Result<()> {
     match command {
         Command::Report {
@@ -131,6 +141,7 @@ fn run(command: Command) -> Result<()> {
                     )))
                 }
             };
+            three_by_three_only(&vehicle, "map")?;
             let v = vehicle::load(&vehicle)?;
             let mut axes = vec![Axis::parse(&x, "--x")?];
             if let Some(y) = y {
@@ -272,6 +283,7 @@ fn run(command: Command) -> Result<()> {
             quiet,
         } => {
             use huntmap::design::{design, optimum, paper_routes, write_outputs, DesignRequest};
+            three_by_three_only(&vehicle, "design")?;
             let start = std::time::Instant::now();
             let req = DesignRequest {
                 vehicle: vehicle::load(&vehicle)?,
@@ -429,6 +441,7 @@ fn run(command: Command) -> Result<()> {
                     )));
                 }
             }
+            three_by_three_only(&vehicle, "bench")?;
             let v = vehicle::load(&vehicle)?;
             println!(
                 "mapping kernel: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, vehicle {}, {} CPU thread(s)",

@@ -705,3 +705,27 @@ fn report_json_lists_critical_speeds_with_mode_shapes() {
         !out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--speed applies")
     );
 }
+
+#[test]
+fn map_design_and_bench_refuse_vehicles_of_members_for_now() {
+    for args in [
+        &[
+            "map",
+            "--vehicle",
+            "vehicles/bogie.toml",
+            "--x",
+            "speed:10:100:8",
+        ][..],
+        &["design", "--vehicle", "bogie-vehicle"][..],
+        &["bench", "--vehicle", "two-axle-wagon"][..],
+    ] {
+        let out = huntmap(args);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success()
+                && e.contains("a vehicle of members and elements")
+                && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+    }
+}
