@@ -729,3 +729,76 @@ fn map_design_and_bench_refuse_vehicles_of_members_for_now() {
         );
     }
 }
+
+/// Every exact critical speed of the 3 x 3 model (both groups, body and wheelset
+/// modes) at kappa = 1 and loss factor `g`, of a 3 x 3 vehicle, sorted, ft/s.
+fn three_by_three(v: &huntmap::model::Vehicle, g: f64) -> Vec<(f64, f64, bool)> {
+    use huntmap::critical::{critical_values, Sweep};
+    use huntmap::model::{Group, Param};
+    use huntmap::modes::ModeSel;
+    let mut out = Vec::new();
+    for group in Group::ALL {
+        let mut base = v.params(group, 1.0);
+        base.g = g;
+        base.kappa = 1.0;
+        let sweep = Sweep::new(
+            Param::Speed,
+            v.v_from_ft_s(1.0),
+            v.v_from_ft_s(1000.0),
+            2000,
+            true,
+        )
+        .unwrap();
+        for sel in [ModeSel::Body, ModeSel::Wheelset] {
+            for c in critical_values(&base, &sweep, sel).unwrap() {
+                out.push((v.speed_ft_s(c.value), v.hz(c.nu), c.onset));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+#[test]
+fn hysteretic_springs_follow_the_3x3_model_s_positive_frequency_roots() {
+    // the loss factor of MODEL.md section 3 on the paper's vehicle: K = k2 (1 + i g)
+    let three_v = huntmap::vehicle::load("vehicles/wickens1965-imperial.toml").unwrap();
+    for g in [0.03, 0.5] {
+        let mut v = vehicle("wickens1965-general");
+        for e in v.elements.iter_mut() {
+            e.loss_factor = g;
+        }
+        let a = critical_speeds(&v, REPORT_RANGE_M_S, 2000).unwrap();
+        let three = three_by_three(&three_v, g);
+        assert!(!three.is_empty());
+        assert_same(&general_speeds(&a), &three, &format!("g = {g}"));
+    }
+}
+
+#[test]
+fn viscous_dampers_follow_the_3x3_model_s_viscous_suspension() {
+    // c2 per side in parallel with k2 (the 3 x 3 model's damping = "viscous")
+    let c2 = 150.0; // lbf s/ft
+    let text = std::fs::read_to_string("vehicles/wickens1965-imperial.toml")
+        .unwrap()
+        .replace("g = 0.0 ", "damping = \"viscous\"\ng = 0.0 ")
+        .replace("V0 = 100.0", &format!("V0 = 100.0\nc2 = {c2}"));
+    let three_v = huntmap::vehicle::parse(&text, "viscous").unwrap();
+    assert!(three_v.nd.eta > 0.0);
+    let mut v = vehicle("wickens1965-general");
+    let dampers: Vec<Element> = v
+        .elements
+        .iter()
+        .map(|e| Element {
+            name: format!("{}-damper", e.name),
+            kind: ElementKind::Damper,
+            value: c2,
+            ..e.clone()
+        })
+        .collect();
+    v.elements.extend(dampers);
+    let a = critical_speeds(&v, REPORT_RANGE_M_S, 2000).unwrap();
+    let three = three_by_three(&three_v, 0.0);
+    assert!(!three.is_empty());
+    assert_same(&general_speeds(&a), &three, "viscous");
+}
