@@ -141,7 +141,53 @@ fn run(command: Command) -> Result<()> {
                     )))
                 }
             };
-            three_by_three_only(&vehicle, "map")?;
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let refused = [
+                    (png.is_some(), "--png"),
+                    (!boundary.is_empty(), "--boundary"),
+                    (tile.is_some(), "--tile"),
+                    (backend == "gpu", "--backend gpu"),
+                    (precision == "f32", "--precision f32"),
+                ];
+                if let Some((_, flag)) = refused.iter().find(|r| r.0) {
+                    return Err(Error::Request(format!(
+                        "{flag}: not yet for a vehicle of members and elements (the CPU f64 map writes --field only)"
+                    )));
+                }
+                let axes: Vec<String> = [Some(x), y, z].into_iter().flatten().collect();
+                let m = huntmap::general::map::GeneralMap::new(
+                    gv,
+                    &axes,
+                    &fixed,
+                    parse_units(&units)?,
+                )?;
+                if let Some(f) = &field {
+                    huntmap::output::check_output_path(f, "--field")?;
+                }
+                let s = m.run()?;
+                if let Some(f) = &field {
+                    m.write(&s, f)?;
+                }
+                let shape: Vec<String> = m.shape().iter().map(|d| d.to_string()).collect();
+                println!(
+                    "mapped {} points ({}) of vehicle {} on the CPU in f64 (every eigenvalue of the state matrix) in {:.2} s; unstable at {} ({:.1} %)",
+                    s.points,
+                    shape.join(" x "),
+                    m.vehicle.name,
+                    s.seconds,
+                    s.unstable,
+                    100.0 * s.unstable as f64 / s.points as f64
+                );
+                if let Some(f) = &field {
+                    println!(
+                        "field: {} (float32 largest growth rate in 1/s, shape ({})), sidecar {}",
+                        f.display(),
+                        shape.join(", "),
+                        huntmap::output::sidecar_path(f).display()
+                    );
+                }
+                return Ok(());
+            }
             let v = vehicle::load(&vehicle)?;
             let mut axes = vec![Axis::parse(&x, "--x")?];
             if let Some(y) = y {

@@ -707,15 +707,8 @@ fn report_json_lists_critical_speeds_with_mode_shapes() {
 }
 
 #[test]
-fn map_design_and_bench_refuse_vehicles_of_members_for_now() {
+fn design_and_bench_refuse_vehicles_of_members_for_now() {
     for args in [
-        &[
-            "map",
-            "--vehicle",
-            "vehicles/bogie.toml",
-            "--x",
-            "speed:10:100:8",
-        ][..],
         &["design", "--vehicle", "bogie-vehicle"][..],
         &["bench", "--vehicle", "two-axle-wagon"][..],
     ] {
@@ -801,4 +794,116 @@ fn viscous_dampers_follow_the_3x3_model_s_viscous_suspension() {
     let three = three_by_three(&three_v, 0.0);
     assert!(!three.is_empty());
     assert_same(&general_speeds(&a), &three, "viscous");
+}
+
+/// The restrained wheelset's critical speed (m/s) in closed form (see above) with
+/// lateral restraint `ky`.
+fn restrained_critical_speed(ky: f64) -> f64 {
+    let (_, [m, i, _, kpsi, f11, f22, l0, lambda, r0]) = restrained();
+    let (c1, c2) = (2.0 * f22, 2.0 * f11 * l0 * l0);
+    let q = m * c2 + i * c1;
+    let p = c1 * kpsi + c2 * ky;
+    let a0 = ky * kpsi + 4.0 * f11 * f22 * l0 * lambda / r0;
+    let u2 = (m * i * p * p + q * q * a0 - q * p * (m * kpsi + i * ky)) / (q * p * c1 * c2);
+    1.0 / u2.sqrt()
+}
+
+#[test]
+fn map_over_speed_and_an_element_stiffness_agrees_with_the_closed_form() {
+    use huntmap::general::map::GeneralMap;
+    let v = vehicle("restrained-wheelset");
+    let m = GeneralMap::new(
+        v,
+        &[
+            "speed:50:400:40".into(),
+            "lateral.stiffness:2e5:2e7:24:log".into(),
+        ],
+        &[],
+        huntmap::model::Units::Si,
+    )
+    .unwrap();
+    assert_eq!(m.shape(), vec![24, 40]);
+    let s = m.run().unwrap();
+    let (mut checked, mut unstable) = (0, 0);
+    for (k, &g) in s.field.iter().enumerate() {
+        let (ix, iy) = (k % 40, k / 40);
+        let speed = m.axes[0].value(ix);
+        // the file's lateral spring is a mirrored pair: ky = 2 x stiffness
+        let vc = restrained_critical_speed(2.0 * m.axes[1].value(iy));
+        if (speed - vc).abs() > 0.01 * vc {
+            assert_eq!(
+                g > 0.0,
+                speed > vc,
+                "speed {speed}, critical {vc}: growth {g}"
+            );
+            checked += 1;
+            unstable += usize::from(speed > vc);
+        }
+    }
+    assert!(
+        checked > 900 && unstable > 100 && unstable < checked - 100,
+        "{checked} {unstable}"
+    );
+    // the field and its sidecar
+    let dir = std::env::temp_dir().join(format!("huntmap-general-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("w.npy");
+    let out = huntmap(&[
+        "map",
+        "--vehicle",
+        "restrained-wheelset",
+        "--units",
+        "si",
+        "--x",
+        "speed:50:400:40",
+        "--y",
+        "lateral.stiffness:2e5:2e7:24:log",
+        "--field",
+        f.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&f).unwrap();
+    let header = huntmap::output::npy_header(&[24, 40]);
+    assert_eq!(&bytes[..header.len()], &header[..]);
+    let from_file: Vec<f32> = bytes[header.len()..]
+        .chunks(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    assert_eq!(from_file, s.field);
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("w.json")).unwrap()).unwrap();
+    assert_eq!(side["axes"][1]["unit"], "N/m (N m/rad for yaw)");
+    std::fs::remove_dir_all(&dir).unwrap();
+    // refusals, one line each
+    for (args, says) in [
+        (
+            &["--x", "speed:50:400:8", "--png", "x.png"][..],
+            "--png: not yet",
+        ),
+        (
+            &["--x", "lateral.stifness:1:2:8", "--fixed", "speed=50"][..],
+            "did you mean `lateral.stiffness`",
+        ),
+        (
+            &["--x", "wheelset.mass:-1:2:8", "--fixed", "speed=50"][..],
+            "must be >= 0",
+        ),
+        (
+            &["--x", "lateral.stiffness:1:2:8"][..],
+            "speed is neither an axis nor fixed",
+        ),
+    ] {
+        let mut a = vec!["map", "--vehicle", "restrained-wheelset"];
+        a.extend_from_slice(args);
+        let out = huntmap(&a);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && e.contains(says) && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+    }
 }

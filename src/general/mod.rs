@@ -4,12 +4,14 @@
 //! - [`assemble`]: M q'' + C(V) q' + K(V) q = 0 and the first-order state matrix;
 //! - [`eigen`]: every eigenvalue in f64 (balanced Schur, residual-checked);
 //! - [`analysis`]: physical modes, critical speeds and mode shapes;
-//! - [`report`]: `huntmap report` for such vehicles.
+//! - [`report`]: `huntmap report` for such vehicles;
+//! - [`map`]: `huntmap map` over speed and any member or element property (CPU f64).
 
 pub mod analysis;
 pub mod assemble;
 pub mod eigen;
 pub mod file;
+pub mod map;
 pub mod report;
 
 pub use file::{is_general, GeneralVehicle};

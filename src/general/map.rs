@@ -1,0 +1,485 @@
+//! `huntmap map` for a vehicle of members and elements: the largest growth rate over
+//! a grid of speed and any member or element property (`--y primary.stiffness:1e5:1e8:512:log`),
+//! on the CPU in f64 (every eigenvalue at every point; no GPU kernel yet).
+
+use super::analysis::{largest_growth, spectrum, unstable_count};
+use super::file::GeneralVehicle;
+use crate::error::{Error, Result};
+use crate::model::{Units, FT};
+use rayon::prelude::*;
+use serde_json::json;
+use std::path::Path;
+
+/// What an axis or fixed value sets.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Target {
+    /// Speed, in the `--units` of the command (ft/s or m/s).
+    Speed,
+    /// `NAME.KEY` of a member.
+    Member(usize, &'static str),
+    /// `NAME.KEY` of an element.
+    Element(usize, &'static str),
+}
+
+const MEMBER_KEYS: &[&str] = &["x", "mass", "yaw_inertia"];
+const WHEELSET_KEYS: &[&str] = &[
+    "rolling_radius",
+    "half_gauge",
+    "conicity",
+    "f11",
+    "f22",
+    "gravitational_stiffness",
+];
+const SPRING_KEYS: &[&str] = &["stiffness", "loss_factor"];
+const DAMPER_KEYS: &[&str] = &["damping"];
+
+/// Resolves `speed` or `NAME.KEY` against the vehicle; `flag` names it in errors.
+pub fn target(v: &GeneralVehicle, name: &str, flag: &str) -> Result<Target> {
+    if name == "speed" {
+        return Ok(Target::Speed);
+    }
+    let all = || {
+        let mut names = vec!["speed".to_string()];
+        for m in &v.members {
+            let keys = MEMBER_KEYS.iter().chain(if m.contact.is_some() {
+                WHEELSET_KEYS
+            } else {
+                &[]
+            });
+            names.extend(keys.map(|k| format!("{}.{k}", m.name)));
+        }
+        for e in &v.elements {
+            let keys = match e.kind {
+                super::file::ElementKind::Spring => SPRING_KEYS,
+                super::file::ElementKind::Damper => DAMPER_KEYS,
+            };
+            names.extend(keys.iter().map(|k| format!("{}.{k}", e.name)));
+        }
+        names
+    };
+    let unknown = || {
+        let names = all();
+        let nearest = names
+            .iter()
+            .min_by_key(|n| crate::vehicle::edit_distance(name, n))
+            .cloned()
+            .unwrap_or_default();
+        Error::Request(format!(
+            "{flag} {name}: unknown quantity of vehicle {}; did you mean `{nearest}`? (speed, MEMBER.{{{}}}, WHEELSET.{{{}}}, SPRING.{{{}}}, DAMPER.{{{}}})",
+            v.name,
+            MEMBER_KEYS.join(","),
+            WHEELSET_KEYS.join(","),
+            SPRING_KEYS.join(","),
+            DAMPER_KEYS.join(",")
+        ))
+    };
+    let (owner, key) = name.rsplit_once('.').ok_or_else(unknown)?;
+    if let Some(i) = v.members.iter().position(|m| m.name == owner) {
+        let wheelset = v.members[i].contact.is_some();
+        let k = MEMBER_KEYS
+            .iter()
+            .chain(if wheelset { WHEELSET_KEYS } else { &[] })
+            .find(|k| **k == key)
+            .ok_or_else(unknown)?;
+        return Ok(Target::Member(i, k));
+    }
+    if let Some(i) = v.elements.iter().position(|e| e.name == owner) {
+        let keys = match v.elements[i].kind {
+            super::file::ElementKind::Spring => SPRING_KEYS,
+            super::file::ElementKind::Damper => DAMPER_KEYS,
+        };
+        let k = keys.iter().find(|k| **k == key).ok_or_else(unknown)?;
+        return Ok(Target::Element(i, k));
+    }
+    Err(unknown())
+}
+
+/// Sets a property (not speed) to `x`, checking its rule.
+fn set(v: &mut GeneralVehicle, t: &Target, x: f64, what: &str) -> Result<()> {
+    let rule = |ok: bool, r: &str| {
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::Request(format!("{what}: must be {r}, got {x}")))
+        }
+    };
+    if !x.is_finite() {
+        return Err(Error::Request(format!("{what}: must be finite, got {x}")));
+    }
+    match *t {
+        Target::Speed => {}
+        Target::Member(i, k) => {
+            let m = &mut v.members[i];
+            match k {
+                "x" => m.x = x,
+                "mass" => {
+                    rule(x >= 0.0, ">= 0")?;
+                    m.mass = x
+                }
+                "yaw_inertia" => {
+                    rule(x >= 0.0, ">= 0")?;
+                    m.yaw_inertia = x
+                }
+                _ => {
+                    let c = m.contact.as_mut().expect("a wheelset key");
+                    match k {
+                        "rolling_radius" => {
+                            rule(x > 0.0, "> 0")?;
+                            c.rolling_radius = x
+                        }
+                        "half_gauge" => {
+                            rule(x > 0.0, "> 0")?;
+                            c.half_gauge = x
+                        }
+                        "conicity" => c.conicity = x,
+                        "f11" => {
+                            rule(x > 0.0, "> 0")?;
+                            c.f11 = x
+                        }
+                        "f22" => {
+                            rule(x > 0.0, "> 0")?;
+                            c.f22 = x
+                        }
+                        _ => {
+                            rule(x >= 0.0, ">= 0")?;
+                            c.gravitational_stiffness = x
+                        }
+                    }
+                }
+            }
+        }
+        Target::Element(i, k) => {
+            rule(x >= 0.0, ">= 0")?;
+            let e = &mut v.elements[i];
+            match k {
+                "loss_factor" => e.loss_factor = x,
+                _ => e.value = x,
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One axis: NAME:START:END:COUNT[:log].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GAxis {
+    pub name: String,
+    pub target: Target,
+    pub start: f64,
+    pub end: f64,
+    pub count: usize,
+    pub log: bool,
+}
+
+impl GAxis {
+    pub fn parse(v: &GeneralVehicle, s: &str, flag: &str) -> Result<GAxis> {
+        let bad = |why: String| Error::Request(format!("{flag} {s}: {why}"));
+        let f: Vec<&str> = s.split(':').collect();
+        if !(4..=5).contains(&f.len()) {
+            return Err(bad(format!(
+                "has {} fields (expected NAME:START:END:COUNT[:log], e.g. speed:10:150:256)",
+                f.len()
+            )));
+        }
+        let target = target(v, f[0], flag)?;
+        let num = |p: &str, w: &str| {
+            p.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(format!("{w} must be a finite number, got `{p}`")))
+        };
+        let (start, end) = (num(f[1], "START")?, num(f[2], "END")?);
+        let count = f[3]
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (2..=65536).contains(n))
+            .ok_or_else(|| {
+                bad(format!(
+                    "COUNT must be an integer from 2 to 65536, got `{}`",
+                    f[3]
+                ))
+            })?;
+        let log = match f.get(4) {
+            None => false,
+            Some(&"log") => true,
+            Some(o) => return Err(bad(format!("the fifth field must be `log`, got `{o}`"))),
+        };
+        if start >= end {
+            return Err(bad(format!("START {start} must be below END {end}")));
+        }
+        if log && start <= 0.0 {
+            return Err(bad(format!(
+                "a log axis cannot reach or cross zero, got START {start}"
+            )));
+        }
+        if target == Target::Speed && start <= 0.0 {
+            return Err(bad(format!(
+                "speed must be > 0 (creep damping is singular at rest), got START {start}"
+            )));
+        }
+        Ok(GAxis {
+            name: f[0].to_string(),
+            target,
+            start,
+            end,
+            count,
+            log,
+        })
+    }
+    pub fn value(&self, i: usize) -> f64 {
+        let t = i as f64 / (self.count - 1) as f64;
+        if i + 1 == self.count {
+            self.end
+        } else if self.log {
+            self.start * (self.end / self.start).powf(t)
+        } else {
+            self.start + (self.end - self.start) * t
+        }
+    }
+}
+
+/// A map request over a vehicle of members.
+#[derive(Debug, Clone)]
+pub struct GeneralMap {
+    pub vehicle: GeneralVehicle,
+    /// x first (numpy's last axis).
+    pub axes: Vec<GAxis>,
+    pub fixed: Vec<(String, Target, f64)>,
+    /// Units of speed on axes and fixed values.
+    pub units: Units,
+}
+
+/// Summary of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeneralMapSummary {
+    pub points: usize,
+    pub unstable: usize,
+    pub seconds: f64,
+    pub field: Vec<f32>,
+}
+
+impl GeneralMap {
+    /// Builds and checks a request: speed on an axis or fixed, each quantity once.
+    pub fn new(
+        vehicle: GeneralVehicle,
+        axes: &[String],
+        fixed: &[String],
+        units: Units,
+    ) -> Result<GeneralMap> {
+        let flags = ["--x", "--y", "--z"];
+        let axes = axes
+            .iter()
+            .zip(flags)
+            .map(|(a, f)| GAxis::parse(&vehicle, a, f))
+            .collect::<Result<Vec<_>>>()?;
+        let mut fixed_v = Vec::new();
+        for f in fixed {
+            let (name, val) = f.split_once('=').ok_or_else(|| {
+                Error::Request(format!("--fixed {f}: expected NAME=VALUE, e.g. speed=50"))
+            })?;
+            let t = target(&vehicle, name, "--fixed")?;
+            let x = val
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    Error::Request(format!("--fixed {f}: VALUE must be a finite number"))
+                })?;
+            if t == Target::Speed && x <= 0.0 {
+                return Err(Error::Request(format!("--fixed {f}: speed must be > 0")));
+            }
+            fixed_v.push((name.to_string(), t, x));
+        }
+        let names: Vec<&str> = axes
+            .iter()
+            .map(|a| a.name.as_str())
+            .chain(fixed_v.iter().map(|f| f.0.as_str()))
+            .collect();
+        for (i, n) in names.iter().enumerate() {
+            if names[..i].contains(n) {
+                return Err(Error::Request(format!(
+                    "{n} is given twice (axes and --fixed)"
+                )));
+            }
+        }
+        if !names.contains(&"speed") {
+            return Err(Error::Request(
+                "speed is neither an axis nor fixed: give --x speed:START:END:COUNT or --fixed speed=VALUE".into(),
+            ));
+        }
+        let mut base = vehicle.clone();
+        for (n, t, x) in &fixed_v {
+            set(&mut base, t, *x, &format!("--fixed {n}"))?;
+        }
+        for (a, flag) in axes.iter().zip(flags) {
+            for x in [a.start, a.end] {
+                set(
+                    &mut base.clone(),
+                    &a.target,
+                    x,
+                    &format!("{flag} {}", a.name),
+                )?;
+            }
+        }
+        Ok(GeneralMap {
+            vehicle: base,
+            axes,
+            fixed: fixed_v,
+            units,
+        })
+    }
+
+    pub fn shape(&self) -> Vec<usize> {
+        self.axes.iter().rev().map(|a| a.count).collect()
+    }
+
+    fn speed_to_file_units(&self, s: f64) -> f64 {
+        let m_s = match self.units {
+            Units::Imperial => s * FT,
+            Units::Si => s,
+        };
+        m_s / self.vehicle.units.length()
+    }
+
+    /// The largest growth rate (1/s) and the number of unstable modes at one point.
+    pub fn point(&self, index: usize) -> Result<(f64, usize)> {
+        let mut v = self.vehicle.clone();
+        let mut speed = self
+            .fixed
+            .iter()
+            .find(|f| f.1 == Target::Speed)
+            .map(|f| f.2)
+            .unwrap_or(f64::NAN);
+        let mut rest = index;
+        for a in &self.axes {
+            let i = rest % a.count;
+            rest /= a.count;
+            let x = a.value(i);
+            match a.target {
+                Target::Speed => speed = x,
+                ref t => set(&mut v, t, x, &a.name)?,
+            }
+        }
+        let modes = spectrum(&v, self.speed_to_file_units(speed))?;
+        Ok((largest_growth(&modes), unstable_count(&modes)))
+    }
+
+    /// Every point, in C order (x fastest), on all CPU threads.
+    pub fn run(&self) -> Result<GeneralMapSummary> {
+        let start = std::time::Instant::now();
+        let n: usize = self.axes.iter().map(|a| a.count).product();
+        if n > 1 << 26 {
+            return Err(Error::Request(format!(
+                "grid of {n} points: the f64 path for vehicles of members handles at most {} points",
+                1u64 << 26
+            )));
+        }
+        let mut field = vec![0f32; n];
+        let mut unstable = 0;
+        for chunk in (0..n).collect::<Vec<_>>().chunks(4096) {
+            crate::output::check_interrupt()?;
+            let r: Vec<(f64, usize)> = chunk
+                .par_iter()
+                .map(|&i| self.point(i))
+                .collect::<Result<Vec<_>>>()?;
+            for (&i, (g, c)) in chunk.iter().zip(r) {
+                field[i] = g as f32;
+                unstable += usize::from(c > 0);
+            }
+        }
+        Ok(GeneralMapSummary {
+            points: n,
+            unstable,
+            seconds: start.elapsed().as_secs_f64(),
+            field,
+        })
+    }
+
+    /// Writes the field (float32 .npy, shape (nz, ny, nx)) and its JSON sidecar.
+    pub fn write(&self, s: &GeneralMapSummary, path: &Path) -> Result<()> {
+        let mut w = crate::output::NpyWriter::create(path, &self.shape())?;
+        w.write(&s.field)?;
+        let side = json!({
+            "vehicle": self.vehicle.name,
+            "model": "members and elements (docs/GENERAL_MODEL.md), CPU f64",
+            "quantity": "largest growth rate Re s of the physical modes, 1/s",
+            "shape": self.shape(),
+            "axes": self.axes.iter().map(|a| json!({
+                "name": a.name, "start": a.start, "end": a.end, "count": a.count, "log": a.log,
+                "unit": unit(&a.target, self.units, self.vehicle.units),
+            })).collect::<Vec<_>>(),
+            "fixed": self.fixed.iter().map(|f| json!({"name": f.0, "value": f.2, "unit": unit(&f.1, self.units, self.vehicle.units)})).collect::<Vec<_>>(),
+            "points": s.points,
+            "unstable_points": s.unstable,
+        });
+        let sidecar = crate::output::sidecar_path(path);
+        w.finish()?;
+        crate::output::write_json(&sidecar, &side)
+    }
+}
+
+/// The unit of a quantity on an axis.
+pub fn unit(t: &Target, speed_units: Units, file: Units) -> &'static str {
+    let si = file == Units::Si;
+    match t {
+        Target::Speed => match speed_units {
+            Units::Imperial => "ft/s",
+            Units::Si => "m/s",
+        },
+        Target::Member(_, k) => match *k {
+            "x" | "rolling_radius" | "half_gauge" => {
+                if si {
+                    "m"
+                } else {
+                    "ft"
+                }
+            }
+            "mass" => {
+                if si {
+                    "kg"
+                } else {
+                    "slug"
+                }
+            }
+            "yaw_inertia" => {
+                if si {
+                    "kg m^2"
+                } else {
+                    "slug ft^2"
+                }
+            }
+            "conicity" => "-",
+            "f11" | "f22" => {
+                if si {
+                    "N"
+                } else {
+                    "lbf"
+                }
+            }
+            _ => {
+                if si {
+                    "N/m"
+                } else {
+                    "lbf/ft"
+                }
+            }
+        },
+        Target::Element(_, k) => match *k {
+            "loss_factor" => "-",
+            "stiffness" => {
+                if si {
+                    "N/m (N m/rad for yaw)"
+                } else {
+                    "lbf/ft (lbf ft/rad for yaw)"
+                }
+            }
+            _ => {
+                if si {
+                    "N s/m (N m s/rad for yaw)"
+                } else {
+                    "lbf s/ft (lbf ft s/rad for yaw)"
+                }
+            }
+        },
+    }
+}
