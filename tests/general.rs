@@ -907,3 +907,43 @@ fn map_over_speed_and_an_element_stiffness_agrees_with_the_closed_form() {
         );
     }
 }
+
+#[test]
+fn a_pattern_addresses_every_matching_element() {
+    use huntmap::general::map::{glob, target, Target};
+    assert!(glob(
+        "*primary-longitudinal",
+        "front-leading-primary-longitudinal"
+    ));
+    assert!(glob("front-*-lateral", "front-leading-primary-lateral"));
+    assert!(!glob("front-*-lateral", "rear-leading-primary-lateral"));
+    assert!(!glob("ab*ba", "aba"));
+    let v = vehicle("bogie-vehicle");
+    match target(&v, "*primary-longitudinal.stiffness", "--y").unwrap() {
+        Target::Element(list, "stiffness") => assert_eq!(list.len(), 4),
+        t => panic!("{t:?}"),
+    }
+    let e = target(&v, "*-frame*.stiffness", "--y")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("both members and elements"), "{e}");
+    // a fixed value through the pattern equals editing the four elements by hand
+    let m = huntmap::general::map::GeneralMap::new(
+        v.clone(),
+        &["speed:50:60:2".into()],
+        &["*primary-longitudinal.stiffness=2e6".into()],
+        huntmap::model::Units::Si,
+    )
+    .unwrap();
+    let mut by_hand = v.clone();
+    for e in by_hand
+        .elements
+        .iter_mut()
+        .filter(|e| e.name.ends_with("primary-longitudinal"))
+    {
+        e.value = 2e6;
+    }
+    let g = huntmap::general::analysis::largest_growth(&spectrum(&by_hand, 50.0).unwrap());
+    assert_eq!(m.point(0).unwrap().0, g);
+    assert_ne!(m.vehicle, v);
+}

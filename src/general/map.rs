@@ -15,10 +15,10 @@ use std::path::Path;
 pub enum Target {
     /// Speed, in the `--units` of the command (ft/s or m/s).
     Speed,
-    /// `NAME.KEY` of a member.
-    Member(usize, &'static str),
-    /// `NAME.KEY` of an element.
-    Element(usize, &'static str),
+    /// `NAME.KEY` of members (several where NAME holds a `*`).
+    Member(Vec<usize>, &'static str),
+    /// `NAME.KEY` of elements (several where NAME holds a `*`).
+    Element(Vec<usize>, &'static str),
 }
 
 const MEMBER_KEYS: &[&str] = &["x", "mass", "yaw_inertia"];
@@ -74,24 +74,61 @@ pub fn target(v: &GeneralVehicle, name: &str, flag: &str) -> Result<Target> {
         ))
     };
     let (owner, key) = name.rsplit_once('.').ok_or_else(unknown)?;
-    if let Some(i) = v.members.iter().position(|m| m.name == owner) {
-        let wheelset = v.members[i].contact.is_some();
+    let members: Vec<usize> = (0..v.members.len())
+        .filter(|&i| glob(owner, &v.members[i].name))
+        .collect();
+    let elements: Vec<usize> = (0..v.elements.len())
+        .filter(|&i| glob(owner, &v.elements[i].name))
+        .collect();
+    if !members.is_empty() && elements.is_empty() {
+        let wheelsets = members.iter().all(|&i| v.members[i].contact.is_some());
         let k = MEMBER_KEYS
             .iter()
-            .chain(if wheelset { WHEELSET_KEYS } else { &[] })
+            .chain(if wheelsets { WHEELSET_KEYS } else { &[] })
             .find(|k| **k == key)
             .ok_or_else(unknown)?;
-        return Ok(Target::Member(i, k));
+        return Ok(Target::Member(members, k));
     }
-    if let Some(i) = v.elements.iter().position(|e| e.name == owner) {
-        let keys = match v.elements[i].kind {
+    if !elements.is_empty() && members.is_empty() {
+        let kind = v.elements[elements[0]].kind;
+        if elements.iter().any(|&i| v.elements[i].kind != kind) {
+            return Err(Error::Request(format!(
+                "{flag} {name}: `{owner}` matches both springs and dampers; narrow the pattern"
+            )));
+        }
+        let keys = match kind {
             super::file::ElementKind::Spring => SPRING_KEYS,
             super::file::ElementKind::Damper => DAMPER_KEYS,
         };
         let k = keys.iter().find(|k| **k == key).ok_or_else(unknown)?;
-        return Ok(Target::Element(i, k));
+        return Ok(Target::Element(elements, k));
+    }
+    if !elements.is_empty() {
+        return Err(Error::Request(format!(
+            "{flag} {name}: `{owner}` matches both members and elements; narrow the pattern"
+        )));
     }
     Err(unknown())
+}
+
+/// `pattern` with `*` standing for any run of characters matches `name`.
+pub fn glob(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if !name.starts_with(first) || name.len() < first.len() + last.len() || !name.ends_with(last) {
+        return false;
+    }
+    let mut rest = &name[first.len()..name.len() - last.len()];
+    for p in &parts[1..parts.len() - 1] {
+        match rest.find(p) {
+            Some(i) => rest = &rest[i + p.len()..],
+            None => return false,
+        }
+    }
+    true
 }
 
 /// Sets a property (not speed) to `x`, checking its rule.
@@ -108,52 +145,56 @@ fn set(v: &mut GeneralVehicle, t: &Target, x: f64, what: &str) -> Result<()> {
     }
     match *t {
         Target::Speed => {}
-        Target::Member(i, k) => {
-            let m = &mut v.members[i];
-            match k {
-                "x" => m.x = x,
-                "mass" => {
-                    rule(x >= 0.0, ">= 0")?;
-                    m.mass = x
-                }
-                "yaw_inertia" => {
-                    rule(x >= 0.0, ">= 0")?;
-                    m.yaw_inertia = x
-                }
-                _ => {
-                    let c = m.contact.as_mut().expect("a wheelset key");
-                    match k {
-                        "rolling_radius" => {
-                            rule(x > 0.0, "> 0")?;
-                            c.rolling_radius = x
-                        }
-                        "half_gauge" => {
-                            rule(x > 0.0, "> 0")?;
-                            c.half_gauge = x
-                        }
-                        "conicity" => c.conicity = x,
-                        "f11" => {
-                            rule(x > 0.0, "> 0")?;
-                            c.f11 = x
-                        }
-                        "f22" => {
-                            rule(x > 0.0, "> 0")?;
-                            c.f22 = x
-                        }
-                        _ => {
-                            rule(x >= 0.0, ">= 0")?;
-                            c.gravitational_stiffness = x
+        Target::Member(ref list, k) => {
+            for &i in list {
+                let m = &mut v.members[i];
+                match k {
+                    "x" => m.x = x,
+                    "mass" => {
+                        rule(x >= 0.0, ">= 0")?;
+                        m.mass = x
+                    }
+                    "yaw_inertia" => {
+                        rule(x >= 0.0, ">= 0")?;
+                        m.yaw_inertia = x
+                    }
+                    _ => {
+                        let c = m.contact.as_mut().expect("a wheelset key");
+                        match k {
+                            "rolling_radius" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.rolling_radius = x
+                            }
+                            "half_gauge" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.half_gauge = x
+                            }
+                            "conicity" => c.conicity = x,
+                            "f11" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.f11 = x
+                            }
+                            "f22" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.f22 = x
+                            }
+                            _ => {
+                                rule(x >= 0.0, ">= 0")?;
+                                c.gravitational_stiffness = x
+                            }
                         }
                     }
                 }
             }
         }
-        Target::Element(i, k) => {
+        Target::Element(ref list, k) => {
             rule(x >= 0.0, ">= 0")?;
-            let e = &mut v.elements[i];
-            match k {
-                "loss_factor" => e.loss_factor = x,
-                _ => e.value = x,
+            for &i in list {
+                let e = &mut v.elements[i];
+                match k {
+                    "loss_factor" => e.loss_factor = x,
+                    _ => e.value = x,
+                }
             }
         }
     }
