@@ -92,6 +92,16 @@ fn parse_backend(s: &str) -> Result<Backend> {
     }
 }
 
+/// Refuses a vehicle of members and elements where only the 3 x 3 model is mapped yet.
+fn three_by_three_only(vehicle: &str, command: &str) -> Result<()> {
+    if huntmap::general::load(vehicle)?.is_some() {
+        return Err(Error::Request(format!(
+            "--vehicle {vehicle}: a vehicle of members and elements; `huntmap {command}` handles only the 3 x 3 model so far (huntmap report handles both)"
+        )));
+    }
+    Ok(())
+}
+
 fn run(command: Command) -> Result<()> {
     // `--vehicle list` (or help) names the built-in vehicles
     if let Command::Report { vehicle, .. }
@@ -109,7 +119,29 @@ fn run(command: Command) -> Result<()> {
             vehicle,
             json,
             units,
+            speed,
         } => {
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let speed = speed
+                    .as_deref()
+                    .map(huntmap::general::report::parse_speed)
+                    .transpose()?;
+                let r = huntmap::general::report::report(&gv, speed)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&r.to_json()).expect("json")
+                    );
+                } else {
+                    print!("{}", r.to_text());
+                }
+                return Ok(());
+            }
+            if speed.is_some() {
+                return Err(Error::Request(
+                    "--speed applies to vehicles of members and elements ([[wheelset]] files); the 3 x 3 report searches 1-1000 ft/s".into(),
+                ));
+            }
             let (v, file_units) = load_vehicle(&vehicle)?;
             let r = report::report_in(&v, units_or(units.as_deref(), file_units)?)?;
             if json {
@@ -150,6 +182,49 @@ fn run(command: Command) -> Result<()> {
                     )))
                 }
             };
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let refused = [
+                    (png.is_some(), "--png"),
+                    (!boundary.is_empty(), "--boundary"),
+                    (tile.is_some(), "--tile"),
+                    (backend == "gpu", "--backend gpu"),
+                    (precision == "f32", "--precision f32"),
+                ];
+                if let Some((_, flag)) = refused.iter().find(|r| r.0) {
+                    return Err(Error::Request(format!(
+                        "{flag}: not yet for a vehicle of members and elements (the CPU f64 map writes --field only)"
+                    )));
+                }
+                let axes: Vec<String> = [Some(x), y, z].into_iter().flatten().collect();
+                let run_units = units_or(units.as_deref(), gv.units)?;
+                let m = huntmap::general::map::GeneralMap::new(gv, &axes, &fixed, run_units)?;
+                if let Some(f) = &field {
+                    huntmap::output::check_output_path(f, "--field")?;
+                }
+                let s = m.run()?;
+                if let Some(f) = &field {
+                    m.write(&s, f)?;
+                }
+                let shape: Vec<String> = m.shape().iter().map(|d| d.to_string()).collect();
+                println!(
+                    "mapped {} points ({}) of vehicle {} on the CPU in f64 (every eigenvalue of the state matrix) in {:.2} s; unstable at {} ({:.1} %)",
+                    s.points,
+                    shape.join(" x "),
+                    m.vehicle.name,
+                    s.seconds,
+                    s.unstable,
+                    100.0 * s.unstable as f64 / s.points as f64
+                );
+                if let Some(f) = &field {
+                    println!(
+                        "field: {} (float32 largest growth rate in 1/s, shape ({})), sidecar {}",
+                        f.display(),
+                        shape.join(", "),
+                        huntmap::output::sidecar_path(f).display()
+                    );
+                }
+                return Ok(());
+            }
             let (v, file_units) = load_vehicle(&vehicle)?;
             let mut axes = vec![Axis::parse(&x, "--x")?];
             if let Some(y) = y {
@@ -391,6 +466,7 @@ fn run(command: Command) -> Result<()> {
             quiet,
         } => {
             use huntmap::design::{design, optimum, paper_routes, write_outputs, DesignRequest};
+            three_by_three_only(&vehicle, "design")?;
             let start = std::time::Instant::now();
             let (v, file_units) = load_vehicle(&vehicle)?;
             let req = DesignRequest {
@@ -566,6 +642,7 @@ fn run(command: Command) -> Result<()> {
                     )));
                 }
             }
+            three_by_three_only(&vehicle, "bench")?;
             let (v, _) = load_vehicle(&vehicle)?;
             println!(
                 "mapping kernel: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, vehicle {}, {} CPU thread(s)",
