@@ -55,27 +55,6 @@ pub struct Locus {
     pub eta: f64,
 }
 
-/// The vehicle's own units where the vehicle knows them (its dimensional
-/// parameters'), imperial otherwise; see [`file_units`] for a file's.
-pub fn vehicle_units(v: &Vehicle) -> Units {
-    v.dimensional.as_ref().map_or(Units::Imperial, |d| d.units)
-}
-
-/// The `units` a vehicle file declares: a non-dimensional file's too, whose groups
-/// carry none (None for the built-in vehicle's name).
-pub fn file_units(path_or_name: &str) -> Option<Units> {
-    let p = std::path::Path::new(path_or_name);
-    if !p.is_file() {
-        return None;
-    }
-    let t: toml::Table = std::fs::read_to_string(p).ok()?.parse().ok()?;
-    match t.get("units")?.as_str()? {
-        "si" | "SI" => Some(Units::Si),
-        "imperial" => Some(Units::Imperial),
-        _ => None,
-    }
-}
-
 /// Parses `--speed START:END:COUNT[:log]` (speed in the run's units).
 pub fn parse_speed(spec: &str) -> Result<Axis> {
     let full = if spec.starts_with("speed:") {

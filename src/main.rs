@@ -364,12 +364,10 @@ fn run(command: Command) -> Result<()> {
             json,
             png,
         } => {
-            use huntmap::locus::{file_units, locus, parse_speed, vehicle_units};
-            let v = vehicle::load(&vehicle)?;
-            let units = match units {
-                Some(u) => parse_units(&u)?,
-                None => file_units(&vehicle).unwrap_or_else(|| vehicle_units(&v)),
-            };
+            use huntmap::locus::{locus, parse_speed};
+            three_by_three_only(&vehicle, "locus")?;
+            let (v, file_units) = load_vehicle(&vehicle)?;
+            let units = units_or(units.as_deref(), file_units)?;
             let axis = parse_speed(&speed)?;
             let groups = parse_groups(&group)?;
             let outputs = [

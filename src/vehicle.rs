@@ -208,14 +208,11 @@ pub fn load_full(path_or_name: &str) -> Result<Loaded> {
     if let Some((name, _, text)) = BUILTINS.iter().find(|b| b.0 == path_or_name) {
         return parse_full(text, &format!("built-in vehicle {name}"));
     }
-    // bounded: /dev/zero or a runaway file is refused, never read until memory runs out
-    let io = |e| Error::Io {
-        path: format!("vehicle file {path_or_name}"),
-        source: e,
-    };
-    let file = match std::fs::File::open(path_or_name) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound && !looks_like_path(path_or_name) => {
+    let text = match read_text(path_or_name) {
+        Ok(t) => t,
+        Err(Error::Io { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound && !looks_like_path(path_or_name) =>
+        {
             // a bare name: the user meant a built-in vehicle
             let nearest = BUILTINS
                 .iter()
@@ -229,25 +226,32 @@ pub fn load_full(path_or_name: &str) -> Result<Loaded> {
                 names.join(", ")
             )));
         }
-        Err(e) => return Err(io(e)),
+        Err(e) => return Err(e),
     };
+    parse_full(&text, &format!("vehicle file {path_or_name}"))
+}
+
+/// The text of a vehicle file, read with a bound: /dev/zero or a runaway file is
+/// refused, never read until memory runs out. Every vehicle loader reads through it.
+pub fn read_text(path: &str) -> Result<String> {
+    let io = |e| Error::Io {
+        path: format!("vehicle file {path}"),
+        source: e,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
-    std::io::Read::read_to_end(
-        &mut std::io::Read::take(file, MAX_FILE_BYTES + 1),
-        &mut bytes,
-    )
-    .map_err(io)?;
+    std::io::Read::read_to_end(&mut std::io::Read::take(file, MAX_FILE_BYTES + 1), &mut bytes)
+        .map_err(io)?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(Error::Malformed {
-            context: format!("vehicle file {path_or_name}"),
+            context: format!("vehicle file {path}"),
             message: format!("is larger than {} MiB: not a vehicle file", MAX_FILE_BYTES >> 20),
         });
     }
-    let text = String::from_utf8(bytes).map_err(|_| Error::Malformed {
-        context: format!("vehicle file {path_or_name}"),
+    String::from_utf8(bytes).map_err(|_| Error::Malformed {
+        context: format!("vehicle file {path}"),
         message: "is not UTF-8 text".into(),
-    })?;
-    parse_full(&text, &format!("vehicle file {path_or_name}"))
+    })
 }
 
 /// A path rather than a name: has a directory part or an extension.

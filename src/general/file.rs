@@ -332,10 +332,7 @@ fn name_of(context: &str, t: &Table, kind: &str, index: usize) -> Result<Option<
 
 /// Loads a vehicle file of members and elements.
 pub fn load(path: &str) -> Result<GeneralVehicle> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: format!("vehicle file {path}"),
-        source: e,
-    })?;
+    let text = crate::vehicle::read_text(path)?;
     parse(&text, &format!("vehicle file {path}"))
 }
 

@@ -57,7 +57,7 @@ pub fn load(path_or_name: &str) -> crate::Result<Option<GeneralVehicle>> {
     if path_or_name == crate::vehicle::BUILTIN {
         return Ok(None);
     }
-    match std::fs::read_to_string(path_or_name) {
+    match crate::vehicle::read_text(path_or_name) {
         Ok(text) if is_general(&text) => {
             file::parse(&text, &format!("vehicle file {path_or_name}")).map(Some)
         }
