@@ -162,9 +162,9 @@ pub fn boundary_time(
 
 /// End-to-end time of the default design chart (1024 x 64 x 512 stiffness x damping
 /// x speed, both groups, kappa = 1, CPU): map, reduce, refine, optimum, render (to
-/// memory). Returns (seconds, lowest critical speed at the optimum, ft/s).
+/// memory). Returns (seconds, worst case in the robust optimum's box, ft/s).
 pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
-    use crate::design::{chart, design, optimum, DesignRequest};
+    use crate::design::{analyse, chart, design, DesignRequest};
     let start = Instant::now();
     let req = DesignRequest {
         vehicle: vehicle.clone(),
@@ -197,10 +197,12 @@ pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
             quiet: true,
             ..MapOptions::default()
         },
+        min_damping: 0.0,
+        tolerance: [0.05, 0.05],
     };
     let d = design(&req)?;
-    let o = optimum(&req, &d)?;
-    let png = crate::render::render(&chart(&req, &d, &o)?)?;
+    let a = analyse(&req, &d)?;
+    let png = crate::render::render(&chart(&req, &d, &a)?)?;
     std::hint::black_box(png);
-    Ok((start.elapsed().as_secs_f64(), o.speed_ft_s))
+    Ok((start.elapsed().as_secs_f64(), a.robust_worst.speed_ft_s))
 }

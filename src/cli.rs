@@ -138,6 +138,14 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// The reduced field as CSV.
         #[arg(long, value_name = "FILE.csv")]
         csv: Option<std::path::PathBuf>,
+        /// Damping margin: chart the lowest speed at which any mode's damping ratio
+        /// -Re s/|s| falls below PCT per cent (0: the critical speed).
+        #[arg(long, default_value_t = 0.0, value_name = "PCT")]
+        min_damping: f64,
+        /// Tolerance of each design axis in per cent, for the robust optimum: PCT
+        /// for both, or STIFFNESS_PCT,DAMPING_PCT.
+        #[arg(long, default_value = "5", value_name = "PCT")]
+        tolerance: String,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,

@@ -244,9 +244,11 @@ fn run(command: Command) -> Result<()> {
             png,
             field,
             csv,
+            min_damping,
+            tolerance,
             quiet,
         } => {
-            use huntmap::design::{design, optimum, paper_routes, write_outputs, DesignRequest};
+            use huntmap::design::{analyse, design, paper_routes, write_outputs, DesignRequest};
             let start = std::time::Instant::now();
             let req = DesignRequest {
                 vehicle: vehicle::load(&vehicle)?,
@@ -261,25 +263,30 @@ fn run(command: Command) -> Result<()> {
                     quiet,
                     ..MapOptions::default()
                 },
+                min_damping: min_damping / 100.0,
+                tolerance: huntmap::design::parse_tolerance(&tolerance)?,
             };
             for (p, flag) in [(&png, "--png"), (&field, "--field"), (&csv, "--csv")] {
                 if let Some(p) = p {
                     huntmap::output::check_output_path(p, flag)?;
                 }
             }
+            huntmap::design::check_memory(&req, csv.is_some())?;
             let d = design(&req)?;
-            let opt = optimum(&req, &d)?;
+            let t_opt = std::time::Instant::now();
+            let a = analyse(&req, &d)?;
+            let seconds_opt = t_opt.elapsed().as_secs_f64();
             write_outputs(
                 &req,
                 &d,
-                &opt,
+                &a,
                 png.as_deref(),
                 field.as_deref(),
                 csv.as_deref(),
             )?;
             let stable = d.cells.iter().filter(|c| c.speed_ft_s.is_none()).count();
             println!(
-                "design volume {} x {} x {} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} stable over the whole range; {:.1} s in all",
+                "design volume {} x {} x {} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
                 d.nx,
                 d.ny,
                 d.grid.nz(),
@@ -288,36 +295,11 @@ fn run(command: Command) -> Result<()> {
                 d.seconds_refine,
                 d.unrefined,
                 stable,
+                seconds_opt,
                 start.elapsed().as_secs_f64()
             );
-            match opt.speed_ft_s {
-                Some(s) => println!(
-                    "optimum in the bounds: {} = {:.6}, {} = {:.4}: lowest critical speed {:.2} ft/s, limited by {}",
-                    req.stiffness.quantity.name(),
-                    req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
-                    req.damping.quantity.name(),
-                    req.damping.quantity.from_model(opt.g, &req.vehicle, req.units),
-                    s,
-                    opt.governing.name()
-                ),
-                None => println!(
-                    "optimum in the bounds: {} = {:.6}, {} = {:.4} is stable over the whole speed range",
-                    req.stiffness.quantity.name(),
-                    req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
-                    req.damping.quantity.name(),
-                    req.damping.quantity.from_model(opt.g, &req.vehicle, req.units)
-                ),
-            }
-            let (g, at) = huntmap::design::margin(&req, &opt)?;
-            println!(
-                "largest growth rate below it: {g:.3e} (non-dimensional) at {at:.1} ft/s{}",
-                if g > -1e-4 {
-                    ": the optimum sits on the edge of a closing window of instability there; a design a little away from it may lose it"
-                } else {
-                    ""
-                }
-            );
-            print!("{}", paper_routes(&req.vehicle));
+            print!("{}", huntmap::design::summary(&req, &a));
+            print!("{}", paper_routes(&req.vehicle, req.units));
             Ok(())
         }
         Command::Merge { parts } => {
@@ -439,7 +421,7 @@ fn run(command: Command) -> Result<()> {
             if design {
                 let (secs, best) = huntmap::bench::design_time(&v)?;
                 println!(
-                    "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, optimum and render in {secs:.1} s (optimum {} ft/s)",
+                    "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, nominal and robust optima and render in {secs:.1} s (robust optimum, worst case in its box {} ft/s)",
                     best.map_or("stable".to_string(), |s| format!("{s:.2}"))
                 );
             }

@@ -140,6 +140,8 @@ pub struct Panel {
     pub hlines: Vec<(f64, String, LineStyle)>,
     /// Points with a text label beside them.
     pub markers: Vec<((f64, f64), String, RGBColor)>,
+    /// Text centred on a point, without a dot (e.g. contour labels).
+    pub texts: Vec<((f64, f64), String, RGBColor)>,
     pub legend: Vec<(String, Swatch)>,
     pub colorbar: Option<ColorBar>,
 }
@@ -154,6 +156,7 @@ impl Panel {
             lines: Vec::new(),
             hlines: Vec::new(),
             markers: Vec::new(),
+            texts: Vec::new(),
             legend: Vec::new(),
             colorbar: None,
         }
@@ -323,6 +326,23 @@ macro_rules! draw_chart {
                     )))
                     .map_err(err)?;
             }
+        }
+        for (p, label, c) in &panel.texts {
+            if clip(&[*p, *p], &panel.x, &panel.y).is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    *p,
+                    font((16.0 * s) as u32)
+                        .color(c)
+                        .pos(plotters::style::text_anchor::Pos::new(
+                            plotters::style::text_anchor::HPos::Center,
+                            plotters::style::text_anchor::VPos::Center,
+                        )),
+                )))
+                .map_err(err)?;
         }
         Ok::<(), Error>(())
     }};

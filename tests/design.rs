@@ -1,13 +1,22 @@
 //! The design chart: reduced values against an independent exact sweep, the
-//! optimum, stable cells, outputs.
+//! optimum, stable cells, outputs; the damping margin against state-space
+//! eigenvalues; the robust optimum's worst case against a dense sweep of its box;
+//! the governing instability; dimensional axes; the memory check.
 
+mod common;
+use common::rel;
+use huntmap::characteristic::C64;
 use huntmap::critical::{critical_values, Sweep};
-use huntmap::design::{design, optimum, write_outputs, DesignRequest, Governing};
+use huntmap::design::{
+    analyse, chart, design, margin, optimum, robust_optimum, sensitivity, write_outputs,
+    DesignRequest, Governing, Optimum,
+};
 use huntmap::grid::{Axis, Quantity};
 use huntmap::map::{Backend, MapOptions};
-use huntmap::model::{Group, Param, Units};
-use huntmap::modes::ModeSel;
+use huntmap::model::{Group, Param, Params, Units};
+use huntmap::modes::{Label, ModeSel};
 use huntmap::vehicle::builtin;
+use nalgebra::{Matrix3, Matrix6};
 
 fn request(speed_hi: f64) -> DesignRequest {
     DesignRequest {
@@ -41,6 +50,8 @@ fn request(speed_hi: f64) -> DesignRequest {
             quiet: true,
             ..MapOptions::default()
         },
+        min_damping: 0.0,
+        tolerance: [0.05, 0.05],
     }
 }
 
@@ -149,9 +160,9 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
     }
     let dir = std::env::temp_dir().join(format!("huntmap-design-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let o = optimum(&req, &d).unwrap();
+    let a = analyse(&req, &d).unwrap();
     let (png, npy, csv) = (dir.join("d.png"), dir.join("d.npy"), dir.join("d.csv"));
-    write_outputs(&req, &d, &o, Some(&png), Some(&npy), Some(&csv)).unwrap();
+    write_outputs(&req, &d, &a, Some(&png), Some(&npy), Some(&csv)).unwrap();
     let bytes = std::fs::read(&npy).unwrap();
     let values: Vec<f32> = bytes[128..]
         .chunks(4)
@@ -169,6 +180,22 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
     let side: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("d.json")).unwrap()).unwrap();
     assert_eq!(side["shape"], serde_json::json!([d.ny, d.nx]));
+    // a 2-D field: x is numpy axis 1, y numpy axis 0; speed was reduced along
+    assert_eq!(side["axes"][0]["name"], "eps2");
+    assert_eq!(side["axes"][0]["numpy_axis"], 1);
+    assert_eq!(side["axes"][1]["name"], "g");
+    assert_eq!(side["axes"][1]["numpy_axis"], 0);
+    assert_eq!(side["axes"].as_array().unwrap().len(), 2);
+    assert_eq!(side["reduced_along"]["name"], "speed");
+    // the optima named by the axes, with the sensitivity of each
+    for key in ["nominal_optimum", "robust_optimum"] {
+        let o = &side[key];
+        assert!(
+            o["eps2"]["value"].is_f64() && o["g"]["value"].is_f64(),
+            "{o}"
+        );
+        assert_eq!(o["sensitivity"].as_array().unwrap().len(), 4);
+    }
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (1600, 1200));
     std::fs::remove_dir_all(&dir).ok();
@@ -200,4 +227,439 @@ fn a_viscous_design_chart_has_the_damper_as_its_axis() {
             other => panic!("({ix},{iy}) {other:?}"),
         }
     }
+}
+
+/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 with a viscous
+/// damper eta (as tests/viscous.rs): no polynomial involved.
+fn state_space_roots(p: &Params) -> Vec<C64> {
+    let w = 1.0 / p.v;
+    let m = Matrix3::new(
+        p.kappa,
+        0.0,
+        0.0,
+        0.0,
+        p.kappa * p.j,
+        0.0,
+        0.0,
+        0.0,
+        0.5 * p.rho_b,
+    );
+    let c = Matrix3::new(
+        p.mu_lat * w + p.eta,
+        0.0,
+        -p.eta,
+        0.0,
+        p.mu * w,
+        0.0,
+        -p.eta,
+        0.0,
+        p.eta,
+    );
+    let k = Matrix3::new(
+        p.eps2g + p.eps2,
+        -p.mu_lat,
+        -p.eps2,
+        p.mu * p.alpha,
+        0.0,
+        0.0,
+        -p.eps2,
+        0.0,
+        p.eps2,
+    );
+    let minv = m.try_inverse().unwrap();
+    let (mk, mc) = (minv * k, minv * c);
+    let a = Matrix6::from_fn(|i, j| match (i < 3, j < 3) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(j - 3 == i),
+        (false, true) => -mk[(i - 3, j)],
+        (false, false) => -mc[(i - 3, j - 3)],
+    });
+    a.complex_eigenvalues().iter().copied().collect()
+}
+
+/// The smallest damping ratio -Re s/|s| of every eigenvalue of both groups at
+/// speed `ft_s` with eps2 and a viscous damper eta.
+fn min_zeta_state_space(eps2: f64, eta: f64, ft_s: f64) -> f64 {
+    let v = builtin();
+    [Group::Lateral, Group::Yaw]
+        .iter()
+        .flat_map(|&g| {
+            let mut p = v.params(g, v.v_from_ft_s(ft_s));
+            (p.g, p.kappa, p.eta, p.eps2) = (0.0, 1.0, eta, eps2);
+            state_space_roots(&p)
+        })
+        .map(|s| -s.re / s.norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn the_damping_margin_speed_equals_a_state_space_computation() {
+    let mut req = request(250.0);
+    req.stiffness.count = 8;
+    req.damping = Axis {
+        quantity: Quantity::Eta,
+        start: 0.05,
+        end: 2.0,
+        count: 4,
+        log: false,
+    };
+    req.speed.count = 64;
+    req.min_damping = 0.02;
+    let d = design(&req).unwrap();
+    let v = builtin();
+    let xs = d.grid.model_values(0, &v).unwrap();
+    let ys = d.grid.model_values(1, &v).unwrap();
+    let mut found = 0;
+    for k in 0..d.cells.len() {
+        let (ix, iy) = (k % d.nx, k / d.nx);
+        // dense sweep of the state-space damping ratios, then bisection
+        let f = |s: f64| min_zeta_state_space(xs[ix], ys[iy], s) - 0.02;
+        let n = 2500;
+        let speeds: Vec<f64> = (0..n)
+            .map(|i| 1.0 + 249.0 * i as f64 / (n - 1) as f64)
+            .collect();
+        let first = speeds.iter().position(|&s| f(s) < 0.0);
+        if first == Some(0) {
+            // failing from the start of the range: the chart says so
+            assert!(d.cells[k].speed_ft_s.unwrap() <= 1.0, "cell ({ix},{iy})");
+            continue;
+        }
+        let want = first.map(|i| {
+            let (mut lo, mut hi) = (speeds[i - 1], speeds[i]);
+            for _ in 0..80 {
+                let m = 0.5 * (lo + hi);
+                if f(m) < 0.0 {
+                    hi = m
+                } else {
+                    lo = m
+                }
+            }
+            hi
+        });
+        match (d.cells[k].speed_ft_s, want) {
+            (Some(a), Some(b)) => {
+                assert!(rel(a, b) < 1e-8, "cell ({ix},{iy}): {a} vs {b}");
+                found += 1;
+            }
+            (None, None) => {}
+            other => panic!("cell ({ix},{iy}): {other:?}"),
+        }
+    }
+    assert!(found >= 8, "{found}");
+    // the margin speed is below the critical speed, and zeta_min = 0 gives it back
+    let mut crit = req.clone();
+    crit.min_damping = 0.0;
+    let c = design(&crit).unwrap();
+    for (m, z) in d.cells.iter().zip(&c.cells) {
+        if let (Some(a), Some(b)) = (m.speed_ft_s, z.speed_ft_s) {
+            assert!(a <= b * (1.0 + 1e-9), "{a} > {b}");
+        }
+    }
+}
+
+#[test]
+fn the_robust_worst_case_equals_a_dense_sweep_of_its_box() {
+    let req = request(250.0);
+    let d = design(&req).unwrap();
+    let (o, w) = robust_optimum(&req, &d).unwrap();
+    let worst = w.speed_ft_s.expect("stable box");
+    // the worst case is where it says
+    let again = independent(w.eps2, w.g, 250.0).unwrap();
+    assert!(rel(again, worst) < 1e-8, "{again} vs {worst}");
+    assert!(
+        (w.eps2 / o.eps2 - 1.0).abs() <= 0.05 + 1e-12 && (w.g / o.g - 1.0).abs() <= 0.05 + 1e-12
+    );
+    // a dense independent sweep of the box finds nothing lower
+    let n = 21;
+    let mut dense = f64::INFINITY;
+    for i in 0..n {
+        for j in 0..n {
+            let a = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+            let b = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
+            let s = independent(o.eps2 * (1.0 + 0.05 * a), o.g * (1.0 + 0.05 * b), 250.0)
+                .unwrap_or(f64::INFINITY);
+            dense = dense.min(s);
+        }
+    }
+    assert!(
+        rel(worst, dense) < 1e-6,
+        "worst {worst} vs dense sweep {dense}"
+    );
+    // and it beats the nominal optimum's worst case
+    let nominal = optimum(&req, &d).unwrap();
+    let nw = huntmap::design::worst_case(&req, nominal.eps2, nominal.g).unwrap();
+    assert!(worst >= nw.speed_ft_s.unwrap() - 1e-9);
+    // the sensitivity is the lowest critical speed at each axis +/- 5 %
+    let s = sensitivity(&req, &o).unwrap();
+    for (i, (fx, fy)) in s.factors.iter().enumerate() {
+        let want = independent(o.eps2 * fx, o.g * fy, 250.0).unwrap();
+        assert!(rel(s.speed_ft_s[i].unwrap(), want) < 1e-8);
+    }
+}
+
+/// Largest least-stable growth rate of one group between 45 and 60 ft/s at eps2,
+/// g, by a dense sweep (0.002 ft/s): (growth, ft/s).
+fn dense_peak(group: Group, eps2: f64, g: f64) -> (f64, f64) {
+    let v = builtin();
+    let mut p = v.params(group, 1.0).with(Param::G, g);
+    (p.eps2, p.kappa) = (eps2, 1.0);
+    (0..=7500)
+        .map(|i| 45.0 + 0.002 * i as f64)
+        .map(|s| {
+            let m = p.with(Param::Speed, v.v_from_ft_s(s)).modes().unwrap();
+            (m.least_stable().unwrap().s.re, s)
+        })
+        .fold(
+            (f64::NEG_INFINITY, 0.0),
+            |a, b| if b.0 > a.0 { b } else { a },
+        )
+}
+
+#[test]
+fn the_governing_instability_is_named_by_its_group_and_mode() {
+    // the issue's design: eps2 = 0.364404, g = 0.6032
+    let req = request(250.0);
+    let (eps2, g) = (0.364404, 0.6032);
+    let m = margin(
+        &req,
+        &Optimum {
+            eps2,
+            g,
+            speed_ft_s: None,
+            governing: Governing::None,
+        },
+    )
+    .unwrap()
+    .expect("a closing window below the critical speed");
+    let (lat, at_lat) = dense_peak(Group::Lateral, eps2, g);
+    let (yaw, _) = dense_peak(Group::Yaw, eps2, g);
+    // the window is the lateral group's: its peak just below zero near 52.6 ft/s,
+    // the yaw group's far below (the issue: about -1.5e-3)
+    assert!(
+        lat < 0.0 && lat > -1e-6 && (at_lat - 52.6).abs() < 0.1,
+        "{lat} at {at_lat}"
+    );
+    assert!(yaw < -1e-4, "{yaw}");
+    let v = builtin();
+    let (group, label) = m.governing.group_and_mode().unwrap();
+    assert_eq!(group, Group::Lateral, "{m:?}");
+    assert!(
+        (m.value - lat).abs() < 1e-9 && (m.speed_ft_s - at_lat).abs() < 0.01,
+        "{m:?}"
+    );
+    // the label is the maps' label of the least stable lateral mode there
+    let mut p = v
+        .params(Group::Lateral, v.v_from_ft_s(m.speed_ft_s))
+        .with(Param::G, g);
+    (p.eps2, p.kappa) = (eps2, 1.0);
+    assert_eq!(label, p.modes().unwrap().least_stable().unwrap().label);
+    assert_eq!(m.governing, Governing::of(Group::Lateral, label));
+    // what limits the design: the yaw group's wheelset mode on the imaginary axis
+    // at the lowest critical speed, the lateral group still stable there
+    let crit = independent(eps2, g, 250.0).unwrap();
+    let at = |group: Group| {
+        let mut p = v.params(group, v.v_from_ft_s(crit)).with(Param::G, g);
+        (p.eps2, p.kappa) = (eps2, 1.0);
+        *p.modes().unwrap().least_stable().unwrap()
+    };
+    let (yaw_mode, lat_mode) = (at(Group::Yaw), at(Group::Lateral));
+    assert!(yaw_mode.s.re.abs() < 1e-9 && yaw_mode.label == Label::Wheelset);
+    assert!(lat_mode.s.re < 0.0);
+    let s = sensitivity(
+        &req,
+        &Optimum {
+            eps2,
+            g,
+            speed_ft_s: None,
+            governing: Governing::None,
+        },
+    )
+    .unwrap();
+    // the knife edge of the issue: eps2 x 1.05 and g x 0.95 fall into the window
+    assert!(
+        s.speed_ft_s[1].unwrap() < 55.0 && s.speed_ft_s[2].unwrap() < 55.0,
+        "{s:?}"
+    );
+}
+
+#[test]
+fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
+    let v = huntmap::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/wickens1965-si.toml"
+    ))
+    .unwrap();
+    let req = DesignRequest {
+        vehicle: v.clone(),
+        stiffness: Axis::parse("k2:1e4:1e7:24:log", "--stiffness").unwrap(),
+        damping: Axis::parse("c2:0:1e5:8", "--damping").unwrap(),
+        speed: Axis::parse("speed:0.3:76:64", "--speed").unwrap(),
+        units: Units::Si,
+        ..request(250.0)
+    };
+    let d = design(&req).unwrap();
+    let a = analyse(&req, &d).unwrap();
+    let text = huntmap::design::summary(&req, &a);
+    assert!(!text.contains("ft/s") && text.contains(" m/s"), "{text}");
+    assert!(text.contains("k2 = ") && text.contains(" N/m,") && text.contains("c2 = "));
+    assert!(text.contains(" N s/m"), "{text}");
+    let side = huntmap::design::sidecar(&req, &d, &a);
+    let o = &side["nominal_optimum"];
+    assert_eq!(o["k2"]["unit"], "N/m");
+    assert_eq!(o["c2"]["unit"], "N s/m");
+    assert!(o.get("eps2").is_none() && o.get("g").is_none());
+    let k2 = o["k2"]["value"].as_f64().unwrap();
+    assert!(
+        rel(
+            Quantity::K2.to_model(k2, &v, Units::Si).unwrap(),
+            a.nominal.eps2
+        ) < 1e-12
+    );
+    // speeds in m/s: the ft/s value times 0.3048
+    let sp = o["lowest_speed"].as_f64().unwrap();
+    assert!(rel(sp, a.nominal.speed_ft_s.unwrap() * 0.3048) < 1e-12);
+    assert_eq!(side["axes"][0]["name"], "k2");
+    assert_eq!(side["axes"][0]["numpy_axis"], 1);
+    assert_eq!(side["axes"][1]["numpy_axis"], 0);
+    assert_eq!(side["speed_unit"], "m/s");
+    // the chart: optimum markers at the designs in the axes' units, inside the
+    // axes; colour bar and contour labels in m/s
+    let fig = chart(&req, &d, &a).unwrap();
+    let p = &fig.panels[0];
+    assert!(fig.title.contains("m/s") && p.colorbar.as_ref().unwrap().title.contains("[m/s]"));
+    assert!(!p.texts.is_empty() && p.texts.iter().all(|t| t.1.ends_with(" m/s")));
+    let c2 = Quantity::C2.from_model(a.robust.g, &v, Units::Si);
+    let k2r = Quantity::K2.from_model(a.robust.eps2, &v, Units::Si);
+    let m = p
+        .markers
+        .iter()
+        .find(|m| m.1.starts_with("robust"))
+        .unwrap();
+    assert!(rel(m.0 .0, k2r) < 1e-12 && (m.0 .1 - c2).abs() <= 1e-9 * c2.max(1.0));
+    for m in &p.markers {
+        assert!(
+            (1e4..=1e7).contains(&m.0 .0) && (0.0..=1e5).contains(&m.0 .1),
+            "{m:?}"
+        );
+        assert!(m.1.contains("m/s"));
+    }
+}
+
+#[test]
+fn contour_labels_keep_clear_of_each_other_and_of_the_dots() {
+    let req = request(250.0);
+    let d = design(&req).unwrap();
+    let a = analyse(&req, &d).unwrap();
+    let fig = chart(&req, &d, &a).unwrap();
+    let p = &fig.panels[0];
+    assert!(p.texts.len() >= 3, "{:?}", p.texts);
+    let frac = |q: (f64, f64)| (p.x.fraction(q.0), p.y.fraction(q.1));
+    // label boxes (about 9 pixels a character, 16 pixels high, in a plot area of
+    // about 1200 x 950 pixels) do not overlap one another or a marker's dot
+    let half = |t: &str| (4.5 * t.chars().count() as f64 / 1200.0, 8.0 / 950.0);
+    for (i, (q, t, _)) in p.texts.iter().enumerate() {
+        let (c, h) = (frac(*q), half(t));
+        for (r, u, _) in &p.texts[i + 1..] {
+            let (e, k) = (frac(*r), half(u));
+            assert!(
+                (c.0 - e.0).abs() > h.0 + k.0 || (c.1 - e.1).abs() > h.1 + k.1,
+                "{t} and {u} overlap"
+            );
+        }
+        for (m, _, _) in &p.markers {
+            let e = frac(*m);
+            assert!(
+                (c.0 - e.0).abs() > h.0 + 0.005 || (c.1 - e.1).abs() > h.1 + 0.005,
+                "{t} on a dot"
+            );
+        }
+        // on its contour level: the label names a level the field crosses
+        assert!(t.ends_with(" ft/s") && !t.starts_with('0'), "{t}");
+    }
+}
+
+#[test]
+fn a_volume_too_large_for_memory_is_refused_before_any_work() {
+    let dir = std::env::temp_dir().join(format!("huntmap-design-mem-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("big.png");
+    let start = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        .args([
+            "design",
+            "--stiffness",
+            "eps2:0.01:100:100000:log",
+            "--damping",
+            "g:0:2:100000",
+            "--speed",
+            "speed:1:250:2",
+            "--backend",
+            "cpu",
+            "--png",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("memory") && err.contains("100000 x 100000"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(start.elapsed().as_secs_f64() < 10.0);
+    assert!(!png.exists());
+    // the brief's volume: 16384 x 16384 cells, some 40 GB
+    let mut req = request(250.0);
+    req.stiffness.count = 16384;
+    req.damping.count = 16384;
+    assert!(huntmap::design::memory_estimate(&req, false) > 30 << 30);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn min_damping_zero_writes_the_same_bytes_as_no_margin() {
+    let dir = std::env::temp_dir().join(format!("huntmap-design-z0-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |tag: &str, extra: &[&str]| {
+        let (png, npy, csv) = (
+            dir.join(format!("{tag}.png")),
+            dir.join(format!("{tag}.npy")),
+            dir.join(format!("{tag}.csv")),
+        );
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+            .args([
+                "design",
+                "--stiffness",
+                "eps2:0.05:5:24:log",
+                "--damping",
+                "g:0:1:6",
+                "--speed",
+                "speed:1:200:48",
+                "--backend",
+                "cpu",
+                "--quiet",
+            ])
+            .args(extra)
+            .arg("--png")
+            .arg(&png)
+            .arg("--field")
+            .arg(&npy)
+            .arg("--csv")
+            .arg(&csv)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        [png, npy, dir.join(format!("{tag}.json")), csv].map(|p| std::fs::read(p).unwrap())
+    };
+    let a = run("plain", &[]);
+    let b = run("zero", &["--min-damping", "0"]);
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x == y);
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,0 +1,729 @@
+//! What a design run writes and prints: the chart, the CSV, the field with its
+//! sidecar, and the summary; every speed in the run's units, every design value
+//! named by its axis and in its unit.
+
+use super::optimum::{Margin, Optimum, Sensitivity, WorstCase};
+use super::{Design, DesignRequest, Governing};
+use crate::boundary::Tracer;
+use crate::closed_form as cf;
+use crate::error::Result;
+use crate::grid::Axis;
+use crate::model::{Group, Units, Vehicle, FT};
+use crate::render::{palette, ColorBar, Figure, LineStyle, Panel, Raster, Swatch};
+use std::fmt::Write;
+
+/// Everything found about the best designs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Analysis {
+    pub nominal: Optimum,
+    pub nominal_worst: WorstCase,
+    pub nominal_sensitivity: Sensitivity,
+    pub nominal_margin: Option<Margin>,
+    pub robust: Optimum,
+    pub robust_worst: WorstCase,
+    pub robust_sensitivity: Sensitivity,
+    pub robust_margin: Option<Margin>,
+}
+
+/// Finds the nominal and the robust optimum and what each holds.
+pub fn analyse(req: &DesignRequest, d: &Design) -> Result<Analysis> {
+    let nominal = super::optimum(req, d)?;
+    let (robust, robust_worst) = super::robust_optimum(req, d)?;
+    Ok(Analysis {
+        nominal,
+        nominal_worst: super::worst_case(req, nominal.eps2, nominal.g)?,
+        nominal_sensitivity: super::sensitivity(req, &nominal)?,
+        nominal_margin: super::margin(req, &nominal)?,
+        robust,
+        robust_worst,
+        robust_sensitivity: super::sensitivity(req, &robust)?,
+        robust_margin: super::margin(req, &robust)?,
+    })
+}
+
+/// A speed in ft/s in the run's units.
+fn user_speed(req: &DesignRequest, ft_s: f64) -> f64 {
+    ft_s / (req.units.length() / FT)
+}
+
+/// The design values in the axes' own units.
+fn user_xy(req: &DesignRequest, x: f64, y: f64) -> (f64, f64) {
+    let v = &req.vehicle;
+    (
+        req.stiffness.quantity.from_model(x, v, req.units),
+        req.damping.quantity.from_model(y, v, req.units),
+    )
+}
+
+/// "eps2 = 0.364404, g = 0.6032" / "k2 = 342801 N/m, c2 = 19047.6 N s/m".
+fn named(req: &DesignRequest, x: f64, y: f64) -> String {
+    let (ux, uy) = user_xy(req, x, y);
+    let unit = |a: &Axis| match a.quantity.unit(req.units) {
+        "-" => String::new(),
+        u => format!(" {u}"),
+    };
+    format!(
+        "{} = {}{}, {} = {}{}",
+        req.stiffness.quantity.name(),
+        sig(ux, 6),
+        unit(&req.stiffness),
+        req.damping.quantity.name(),
+        sig(uy, 5),
+        unit(&req.damping)
+    )
+}
+
+/// `x` to `n` significant digits, without an exponent in the usual range.
+fn sig(x: f64, n: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-4..9).contains(&e) {
+        return format!("{:.*e}", n - 1, x);
+    }
+    let d = (n as i32 - 1 - e).max(0) as usize;
+    format!("{x:.d$}")
+}
+
+fn speed_text(req: &DesignRequest, s: Option<f64>) -> String {
+    match s {
+        Some(s) => format!("{:.2} {}", user_speed(req, s), req.speed_unit()),
+        None => format!(
+            "none below {} {} (holds over the whole range)",
+            req.speed.end,
+            req.speed_unit()
+        ),
+    }
+}
+
+fn what(req: &DesignRequest) -> String {
+    if req.min_damping == 0.0 {
+        "lowest critical speed".into()
+    } else {
+        format!(
+            "lowest speed with a damping ratio below {} %",
+            req.min_damping * 100.0
+        )
+    }
+}
+
+/// The printed summary of the designs (after the volume's line).
+pub fn summary(req: &DesignRequest, a: &Analysis) -> String {
+    let mut o = String::new();
+    let [tx, ty] = req.tolerance;
+    let (sx, sy) = (req.stiffness.quantity.name(), req.damping.quantity.name());
+    let block = |o: &mut String,
+                 title: &str,
+                 opt: &Optimum,
+                 w: &WorstCase,
+                 s: &Sensitivity,
+                 m: &Option<Margin>| {
+        let _ = writeln!(
+            o,
+            "{title}: {}: {} {}, limited by {}",
+            named(req, opt.eps2, opt.g),
+            what(req),
+            speed_text(req, opt.speed_ft_s),
+            opt.governing.described()
+        );
+        let _ = writeln!(
+            o,
+            "  worst case in its box ({sx} +/-{} %, {sy} +/-{} %): {} at {}, limited by {} ({} exact evaluations)",
+            tx * 100.0,
+            ty * 100.0,
+            speed_text(req, w.speed_ft_s),
+            named(req, w.eps2, w.g),
+            w.governing.described(),
+            w.evaluations
+        );
+        let names = [sx, sx, sy, sy];
+        let parts: Vec<String> = (0..4)
+            .map(|i| {
+                let f = if i < 2 {
+                    s.factors[i].0
+                } else {
+                    s.factors[i].1
+                };
+                format!(
+                    "{} x {}: {}",
+                    names[i],
+                    sig(f, 4),
+                    match s.speed_ft_s[i] {
+                        Some(v) => format!("{:.2} {}", user_speed(req, v), req.speed_unit()),
+                        None => "none in range".into(),
+                    }
+                )
+            })
+            .collect();
+        let _ = writeln!(o, "  sensitivity: {}", parts.join(", "));
+        match m {
+            Some(m) => {
+                let _ = writeln!(
+                    o,
+                    "  largest {} below it: {:.3e} at {:.2} {}, {}{}",
+                    if req.min_damping == 0.0 {
+                        "growth rate (non-dimensional)"
+                    } else {
+                        "damping shortfall zeta_min - zeta"
+                    },
+                    m.value,
+                    user_speed(req, m.speed_ft_s),
+                    req.speed_unit(),
+                    m.governing.described(),
+                    if m.value > -1e-4 {
+                        ": on the edge of a closing window there"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            None => {
+                let _ = writeln!(o, "  no local maximum of the growth rate below it");
+            }
+        }
+    };
+    block(
+        &mut o,
+        "nominal optimum (the best single point in the bounds)",
+        &a.nominal,
+        &a.nominal_worst,
+        &a.nominal_sensitivity,
+        &a.nominal_margin,
+    );
+    block(
+        &mut o,
+        "robust optimum (the best worst case over the tolerance box)",
+        &a.robust,
+        &a.robust_worst,
+        &a.robust_sensitivity,
+        &a.robust_margin,
+    );
+    o
+}
+
+/// The paper's two design routes, as its closed forms give them, in the run's
+/// units.
+pub fn paper_routes(v: &Vehicle, units: Units) -> String {
+    let mut o = String::new();
+    let lat = v.params(Group::Lateral, 1.0);
+    let yaw = v.params(Group::Yaw, 1.0);
+    let u = match units {
+        Units::Imperial => "ft/s",
+        Units::Si => "m/s",
+    };
+    let sp = |x: f64| x * v.v0 / units.length();
+    let _ = writeln!(
+        o,
+        "paper, stiff suspension (eq. 33, eps2 -> infinity, kappa = 1, an approximation): {:.1} {u} lateral, {:.1} {u} yaw",
+        sp(cf::eq33_speed(&lat)),
+        sp(cf::eq33_speed(&yaw))
+    );
+    match cf::eq21_min_damping(&lat) {
+        Some(g) => {
+            let _ = writeln!(
+                o,
+                "paper, flexible damped suspension (inequality 21): g >= {g:.3} at the vehicle's eps2 = {} keeps the body stable at all speeds (kappa = 0); the wheelsets then limit, eq. 32 isolated wheelset {:.1} {u} (an approximation)",
+                v.nd.eps2,
+                sp(cf::eq32_isolated_wheelset(&lat))
+            );
+        }
+        None => {
+            let _ = writeln!(o, "paper, flexible damped suspension (inequality 21): needs eps2~ > eps2, not met by this vehicle");
+        }
+    }
+    o
+}
+
+/// The CSV column of a quantity: its name, with its unit where it has one.
+fn column(a: &Axis, units: Units) -> String {
+    match a.quantity.unit(units) {
+        "-" => a.quantity.name().to_string(),
+        u => format!(
+            "{}_{}",
+            a.quantity.name(),
+            u.replace(' ', "_").replace('/', "_per_")
+        ),
+    }
+}
+
+/// CSV of the reduced field.
+pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
+    let mut o = format!(
+        "{},{},lowest_{}_speed_{},frequency_hz,governing,stable_over_range,refined\n",
+        column(&req.stiffness, req.units),
+        column(&req.damping, req.units),
+        if req.min_damping == 0.0 {
+            "critical"
+        } else {
+            "margin"
+        },
+        if req.units == Units::Si {
+            "m_s"
+        } else {
+            "ft_s"
+        }
+    );
+    let xs = d.grid.axes[0].values();
+    let ys = d.grid.axes[1].values();
+    for (k, c) in d.cells.iter().enumerate() {
+        let (ix, iy) = (k % d.nx, k / d.nx);
+        let speed = c.speed_ft_s.map_or(-1.0, |s| user_speed(req, s));
+        let _ = writeln!(
+            o,
+            "{},{},{},{},{},{},{}",
+            xs[ix],
+            ys[iy],
+            speed,
+            c.frequency_hz,
+            c.governing.name(),
+            c.speed_ft_s.is_none(),
+            c.refined
+        );
+    }
+    Ok(o)
+}
+
+/// Hatch pattern of a governing instability (0: none).
+fn hatch_of(g: Governing) -> u8 {
+    match g {
+        Governing::BodyLateral => 0,
+        Governing::BodyYaw => 1,
+        Governing::WheelsetsInPhase => 2,
+        Governing::WheelsetsInAntiphase => 3,
+        Governing::Other => 4,
+        Governing::None => 0,
+    }
+}
+
+/// The tolerance box around a design, in the axes' units, as a closed polyline.
+fn box_outline(req: &DesignRequest, x: f64, y: f64) -> Vec<(f64, f64)> {
+    let [tx, ty] = req.tolerance;
+    let (ux, uy) = user_xy(req, x, y);
+    let (x0, x1, y0, y1) = (
+        ux * (1.0 - tx),
+        ux * (1.0 + tx),
+        uy * (1.0 - ty),
+        uy * (1.0 + ty),
+    );
+    vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]
+}
+
+/// The design chart.
+pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
+    let v = &req.vehicle;
+    let unit = req.speed_unit();
+    // the field in the run's units
+    let field: Vec<Option<f64>> = d
+        .cells
+        .iter()
+        .map(|c| c.speed_ft_s.map(|s| user_speed(req, s)))
+        .collect();
+    let smax = field
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, &s| m.max(s))
+        .max(1e-9);
+    let stops = palette::SEQUENTIAL.to_vec();
+    let mut rgb = Vec::with_capacity(d.cells.len());
+    let mut hatch = Vec::with_capacity(d.cells.len());
+    for (c, s) in d.cells.iter().zip(&field) {
+        match s {
+            Some(s) => {
+                rgb.push(crate::render::interpolate(&stops, s / smax));
+                hatch.push(hatch_of(c.governing));
+            }
+            None => {
+                rgb.push([255, 255, 255]);
+                hatch.push(0);
+            }
+        }
+    }
+    let mut p = Panel::new(
+        "",
+        crate::figures::axis_spec(&d.grid.axes[0], req.units),
+        crate::figures::axis_spec(&d.grid.axes[1], req.units),
+    );
+    p.raster = Some(Raster {
+        nx: d.nx,
+        ny: d.ny,
+        rgb,
+        hatch: Some(hatch),
+    });
+    let short = if req.min_damping == 0.0 {
+        "V crit".to_string()
+    } else {
+        format!("V (ζ < {} %)", req.min_damping * 100.0)
+    };
+    p.colorbar = Some(ColorBar {
+        title: format!("{short} [{unit}]"),
+        stops: stops.clone(),
+        ticks: (0..)
+            .map(|i| i as f64 * nice_step(smax))
+            .take_while(|&s| s <= smax * (1.0 + 1e-9))
+            .map(|s| (2.0 * s / smax - 1.0, sig_round(s)))
+            .collect(),
+    });
+    // the marked designs, in the axes' units
+    let nominal = user_xy(req, a.nominal.eps2, a.nominal.g);
+    let robust = user_xy(req, a.robust.eps2, a.robust.g);
+    p.lines.push((
+        box_outline(req, a.nominal.eps2, a.nominal.g),
+        LineStyle::dashed(palette::BLUE, 2),
+    ));
+    p.lines.push((
+        box_outline(req, a.robust.eps2, a.robust.g),
+        LineStyle::solid(palette::VERMILLION, 3),
+    ));
+    let fmt = |s: Option<f64>| match s {
+        Some(s) => format!("{:.1} {unit}", user_speed(req, s)),
+        None => "none in range".into(),
+    };
+    p.markers.push((
+        nominal,
+        format!(
+            "nominal {}, worst in box {}",
+            fmt(a.nominal.speed_ft_s),
+            fmt(a.nominal_worst.speed_ft_s)
+        ),
+        palette::BLUE,
+    ));
+    p.markers.push((
+        robust,
+        format!(
+            "robust {}, worst in box {}",
+            fmt(a.robust.speed_ft_s),
+            fmt(a.robust_worst.speed_ft_s)
+        ),
+        palette::VERMILLION,
+    ));
+    // iso-speed contours, traced on the reduced field, labelled where they do not
+    // crowd each other or the marked designs, with a gap in the line at the label
+    let step = nice_step(smax);
+    let (ax, ay) = (&d.grid.axes[0], &d.grid.axes[1]);
+    let at = |a: &Axis, i: f64| {
+        let t = i / (a.count - 1) as f64;
+        if a.log {
+            a.start * (a.end / a.start).powf(t)
+        } else {
+            a.start + t * (a.end - a.start)
+        }
+    };
+    let frac = |q: (f64, f64)| (p.x.fraction(q.0), p.y.fraction(q.1));
+    // half sizes of a label in axis fractions (a 1600 x 1200 figure's plot area is
+    // about 1200 x 950 pixels; 16-pixel text, about 9 pixels a character)
+    let half = |text: &str| (4.5 * text.chars().count() as f64 / 1200.0 + 0.006, 0.014);
+    let mut taken: Vec<((f64, f64), (f64, f64))> = vec![
+        (frac(nominal), (0.012, 0.012)),
+        (frac(robust), (0.012, 0.012)),
+    ];
+    // the marker texts run right and down from their dots
+    for (q, text, _) in &p.markers {
+        let (fx, fy) = frac(*q);
+        let (hx, _) = half(text);
+        taken.push(((fx + hx, fy - 0.015), (hx, 0.014)));
+    }
+    let mut level = step;
+    while level < smax {
+        let mut tr = Tracer::new(d.nx);
+        for iy in 0..d.ny {
+            let row: Vec<f32> = (0..d.nx)
+                .map(|ix| (field[iy * d.nx + ix].unwrap_or(1e30) - level) as f32)
+                .collect();
+            tr.push_row(iy, &row);
+        }
+        let (lines, ends) = tr.finish();
+        let text = format!("{} {unit}", sig_round(level));
+        let colour = if level / smax < 0.45 {
+            plotters::style::RGBColor(255, 255, 255)
+        } else {
+            palette::BLACK
+        };
+        for line in lines {
+            let pts: Vec<(f64, f64)> = line
+                .iter()
+                .map(|e| {
+                    let (va, vb) = ends[e];
+                    let t = (va as f64 / (va as f64 - vb as f64)).clamp(0.0, 1.0);
+                    if e.vertical {
+                        (at(ax, e.ix as f64), at(ay, e.iy as f64 + t))
+                    } else {
+                        (at(ax, e.ix as f64 + t), at(ay, e.iy as f64))
+                    }
+                })
+                .collect();
+            let style = LineStyle::solid(palette::BLACK, 1);
+            let (hx, hy) = half(&text);
+            // candidate label places along the line: the one farthest from every
+            // label and marker placed so far, if it overlaps none
+            let overlap = |c: (f64, f64), o: &((f64, f64), (f64, f64))| {
+                let (dx, dy) = ((c.0 - o.0 .0).abs(), (c.1 - o.0 .1).abs());
+                (dx / (hx + o.1 .0)).max(dy / (hy + o.1 .1))
+            };
+            let mut best: Option<(usize, f64)> = None;
+            if pts.len() >= 8 {
+                for i in
+                    (pts.len() / 10..pts.len() - pts.len() / 10).step_by((pts.len() / 16).max(1))
+                {
+                    let c = frac(pts[i]);
+                    if !(hx..1.0 - hx).contains(&c.0) || !(hy..1.0 - hy).contains(&c.1) {
+                        continue;
+                    }
+                    let clear = taken
+                        .iter()
+                        .map(|o| overlap(c, o))
+                        .fold(f64::INFINITY, f64::min);
+                    if clear > 1.0 && best.is_none_or(|b| clear > b.1) {
+                        best = Some((i, clear));
+                    }
+                }
+            }
+            match best {
+                Some((i, _)) => {
+                    let c = frac(pts[i]);
+                    taken.push((c, (hx, hy)));
+                    p.texts.push((pts[i], text.clone(), colour));
+                    // the line with a gap where the label sits
+                    let mut piece = Vec::new();
+                    for q in &pts {
+                        let f = frac(*q);
+                        if (f.0 - c.0).abs() < hx + 0.004 && (f.1 - c.1).abs() < hy + 0.004 {
+                            if piece.len() > 1 {
+                                p.lines.push((std::mem::take(&mut piece), style));
+                            }
+                            piece.clear();
+                        } else {
+                            piece.push(*q);
+                        }
+                    }
+                    if piece.len() > 1 {
+                        p.lines.push((piece, style));
+                    }
+                }
+                None => p.lines.push((pts, style)),
+            }
+        }
+        level += step;
+    }
+    p.legend = vec![
+        (
+            "body lateral governs (no hatching)".into(),
+            Swatch::Hatch(0),
+        ),
+        ("body yaw governs".into(), Swatch::Hatch(1)),
+        ("wheelsets in phase govern".into(), Swatch::Hatch(2)),
+        ("wheelsets in antiphase govern".into(), Swatch::Hatch(3)),
+        (
+            "criterion holds over the whole speed range".into(),
+            Swatch::Patch(plotters::style::RGBColor(255, 255, 255)),
+        ),
+        (
+            format!("iso-speed contour [{unit}]"),
+            Swatch::Line(LineStyle::solid(palette::BLACK, 1)),
+        ),
+        (
+            "nominal optimum, its tolerance box (dashed)".into(),
+            Swatch::Marker(palette::BLUE),
+        ),
+        (
+            format!(
+                "robust optimum, its tolerance box ±{} % x ±{} %",
+                req.tolerance[0] * 100.0,
+                req.tolerance[1] * 100.0
+            ),
+            Swatch::Marker(palette::VERMILLION),
+        ),
+    ];
+    Ok(Figure {
+        title: format!(
+            "Design chart (huntmap, not in the paper): {} over {}-{} {}; vehicle {}, {}, κ = {}",
+            what(req),
+            req.speed.start,
+            req.speed.end,
+            unit,
+            v.name,
+            match req.groups.as_slice() {
+                [g] => format!("{} group", g.name()),
+                _ => "both groups".into(),
+            },
+            req.kappa
+        ),
+        width: 1600,
+        height: 1200,
+        panels: vec![p],
+    })
+}
+
+/// A round contour step: about four to eight contours below `smax`.
+fn nice_step(smax: f64) -> f64 {
+    let raw = smax / 6.0;
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * p)
+}
+
+/// A tick or contour value without noise digits.
+fn sig_round(x: f64) -> String {
+    let s = format!("{:.3}", x);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if x.abs() >= 10.0 {
+        format!("{x:.0}")
+    } else {
+        s.to_string()
+    }
+}
+
+/// The design values as JSON: {axis name: {value, unit}}.
+fn design_json(req: &DesignRequest, x: f64, y: f64) -> serde_json::Map<String, serde_json::Value> {
+    let (ux, uy) = user_xy(req, x, y);
+    let mut m = serde_json::Map::new();
+    for (a, val) in [(&req.stiffness, ux), (&req.damping, uy)] {
+        m.insert(
+            a.quantity.name().to_string(),
+            serde_json::json!({"value": val, "unit": a.quantity.unit(req.units)}),
+        );
+    }
+    m
+}
+
+fn sp_json(req: &DesignRequest, s: Option<f64>) -> serde_json::Value {
+    s.map_or(serde_json::Value::Null, |s| {
+        serde_json::json!(user_speed(req, s))
+    })
+}
+
+fn optimum_json(
+    req: &DesignRequest,
+    o: &Optimum,
+    w: &WorstCase,
+    s: &Sensitivity,
+    m: &Option<Margin>,
+) -> serde_json::Value {
+    let mut j = design_json(req, o.eps2, o.g);
+    j.insert("lowest_speed".into(), sp_json(req, o.speed_ft_s));
+    j.insert(
+        "governing".into(),
+        serde_json::json!(o.governing.described()),
+    );
+    let mut wj = design_json(req, w.eps2, w.g);
+    wj.insert("lowest_speed".into(), sp_json(req, w.speed_ft_s));
+    wj.insert(
+        "governing".into(),
+        serde_json::json!(w.governing.described()),
+    );
+    j.insert("worst_case_in_box".into(), serde_json::Value::Object(wj));
+    let (sx, sy) = (req.stiffness.quantity.name(), req.damping.quantity.name());
+    let sens: Vec<serde_json::Value> = (0..4)
+        .map(|i| {
+            let (axis, f) = if i < 2 {
+                (sx, s.factors[i].0)
+            } else {
+                (sy, s.factors[i].1)
+            };
+            serde_json::json!({"axis": axis, "factor": f, "lowest_speed": sp_json(req, s.speed_ft_s[i]), "governing": s.governing[i].described()})
+        })
+        .collect();
+    j.insert("sensitivity".into(), serde_json::json!(sens));
+    j.insert(
+        "closest_window_below".into(),
+        match m {
+            Some(m) => serde_json::json!({"value": m.value, "speed": user_speed(req, m.speed_ft_s), "governing": m.governing.described()}),
+            None => serde_json::Value::Null,
+        },
+    );
+    serde_json::Value::Object(j)
+}
+
+/// The sidecar of the field.
+pub fn sidecar(req: &DesignRequest, d: &Design, a: &Analysis) -> serde_json::Value {
+    let mut axes = d.grid.axes_json();
+    // the field is 2-D: x is numpy axis 1, y numpy axis 0; speed was reduced along
+    let reduced = axes.as_array_mut().and_then(|v| v.pop());
+    if let Some(v) = axes.as_array_mut() {
+        for (i, a) in v.iter_mut().enumerate() {
+            a["numpy_axis"] = serde_json::json!(1 - i);
+        }
+    }
+    let mut reduced = reduced.unwrap_or(serde_json::Value::Null);
+    if let Some(o) = reduced.as_object_mut() {
+        o.remove("numpy_axis");
+        o.remove("role");
+    }
+    serde_json::json!({
+        "field": format!("{} over the speed axis, in {}; -1 where the criterion holds over the whole speed range", what(req), req.speed_unit()),
+        "dtype": "float32",
+        "order": "C",
+        "shape": [d.ny, d.nx],
+        "axes": axes,
+        "reduced_along": reduced,
+        "speed_unit": req.speed_unit(),
+        "fixed": d.grid.fixed_json(),
+        "groups": req.groups.iter().map(|g| g.name()).collect::<Vec<_>>(),
+        "units": req.units.name(),
+        "vehicle": req.vehicle.name,
+        "criterion": if req.min_damping == 0.0 {
+            serde_json::json!({"kind": "critical speed: the largest growth rate reaches 0", "min_damping_ratio": 0.0})
+        } else {
+            serde_json::json!({"kind": "damping margin: a mode's damping ratio -Re s/|s| falls below min_damping_ratio", "min_damping_ratio": req.min_damping})
+        },
+        "tolerance": {
+            req.stiffness.quantity.name(): req.tolerance[0],
+            req.damping.quantity.name(): req.tolerance[1],
+        },
+        "refinement": if req.min_damping == 0.0 {
+            "each cell refined along speed in f64 (Brent, then Newton on D) to 1e-12 relative; cells whose bracket held no crossing keep the grid speed"
+        } else {
+            "each cell scanned along the speed axis in f64 (every mode's damping ratio), its first failure bisected to 1e-13 relative"
+        },
+        "unrefined_cells": d.unrefined,
+        "nominal_optimum": optimum_json(req, &a.nominal, &a.nominal_worst, &a.nominal_sensitivity, &a.nominal_margin),
+        "robust_optimum": optimum_json(req, &a.robust, &a.robust_worst, &a.robust_sensitivity, &a.robust_margin),
+    })
+}
+
+/// Writes the requested outputs of a design run; each file is complete or absent.
+pub fn write_outputs(
+    req: &DesignRequest,
+    d: &Design,
+    a: &Analysis,
+    png: Option<&std::path::Path>,
+    field: Option<&std::path::Path>,
+    csv: Option<&std::path::Path>,
+) -> Result<()> {
+    use crate::output::{check_output_path, sidecar_path, write_atomic, NpyWriter};
+    for (p, flag) in [(png, "--png"), (field, "--field"), (csv, "--csv")] {
+        if let Some(p) = p {
+            check_output_path(p, flag)?;
+        }
+    }
+    // everything in memory first: all outputs or none
+    let png_bytes = match png {
+        Some(_) => Some(crate::render::render(&chart(req, d, a)?)?),
+        None => None,
+    };
+    let csv_text = match csv {
+        Some(_) => Some(to_csv(req, d)?),
+        None => None,
+    };
+    if let Some(f) = field {
+        let values: Vec<f32> = d
+            .cells
+            .iter()
+            .map(|c| c.speed_ft_s.map_or(-1.0, |s| user_speed(req, s) as f32))
+            .collect();
+        let mut w = NpyWriter::create(f, &[d.ny, d.nx])?;
+        w.write(&values)?;
+        w.finish()?;
+        crate::output::write_json(&sidecar_path(f), &sidecar(req, d, a))?;
+    }
+    if let (Some(c), Some(t)) = (csv, csv_text) {
+        write_atomic(c, t.as_bytes())?;
+    }
+    if let (Some(p), Some(b)) = (png, png_bytes) {
+        write_atomic(p, &b)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,476 @@
+//! `huntmap design`: the speed x stiffness x damping volume reduced along speed to
+//! the lowest critical speed (or, with a damping margin, the lowest speed at which
+//! a mode's damping ratio falls below it) at each (stiffness, damping), refined in
+//! f64, charted, and searched for the best nominal and the best robust design.
+//!
+//! - [`scan`]: the criterion along speed at one design point;
+//! - [`optimum`]: the nominal and robust optima, worst cases and sensitivities;
+//! - [`chart`]: the chart, the CSV, the field and its sidecar, the printed summary.
+
+pub mod chart;
+pub mod optimum;
+pub mod scan;
+
+pub use chart::{analyse, chart, paper_routes, sidecar, summary, to_csv, write_outputs, Analysis};
+pub use optimum::{
+    margin, optimum, robust_optimum, sensitivity, worst_case, Margin, Optimum, Sensitivity,
+    WorstCase,
+};
+pub use scan::Criterion;
+
+use crate::cpu::stability::OUT_WIDTH;
+use crate::critical::{critical_values, Sweep};
+use crate::error::{Error, Result};
+use crate::grid::{Axis, Grid, Quantity};
+use crate::map::{map_grid, MapOptions};
+use crate::model::{Group, Param, Params, Units, Vehicle};
+use crate::modes::{Label, ModeSel};
+use rayon::prelude::*;
+
+/// The instability that sets the lowest critical speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Governing {
+    BodyLateral,
+    BodyYaw,
+    WheelsetsInPhase,
+    WheelsetsInAntiphase,
+    /// A root that is no oscillatory constituent (a divergence).
+    Other,
+    /// Stable over the whole speed range.
+    None,
+}
+
+impl Governing {
+    pub fn name(self) -> &'static str {
+        match self {
+            Governing::BodyLateral => "body lateral",
+            Governing::BodyYaw => "body yaw",
+            Governing::WheelsetsInPhase => "wheelsets in phase",
+            Governing::WheelsetsInAntiphase => "wheelsets in antiphase",
+            Governing::Other => "other (divergence)",
+            Governing::None => "stable over the range",
+        }
+    }
+    /// The mode group and the body/wheelset label, as the maps name them.
+    pub fn group_and_mode(self) -> Option<(Group, Label)> {
+        match self {
+            Governing::BodyLateral => Some((Group::Lateral, Label::Body)),
+            Governing::BodyYaw => Some((Group::Yaw, Label::Body)),
+            Governing::WheelsetsInPhase => Some((Group::Lateral, Label::Wheelset)),
+            Governing::WheelsetsInAntiphase => Some((Group::Yaw, Label::Wheelset)),
+            _ => None,
+        }
+    }
+    /// "wheelsets in antiphase (yaw group, wheelset mode)".
+    pub fn described(self) -> String {
+        match self.group_and_mode() {
+            Some((g, l)) => format!("{} ({} group, {} mode)", self.name(), g.name(), l.name()),
+            None => self.name().to_string(),
+        }
+    }
+    pub fn of(group: Group, label: Label) -> Governing {
+        match (group, label) {
+            (Group::Lateral, Label::Body) => Governing::BodyLateral,
+            (Group::Yaw, Label::Body) => Governing::BodyYaw,
+            (Group::Lateral, Label::Wheelset) => Governing::WheelsetsInPhase,
+            (Group::Yaw, Label::Wheelset) => Governing::WheelsetsInAntiphase,
+            _ => Governing::Other,
+        }
+    }
+}
+
+/// One (stiffness, damping) cell of the chart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Lowest critical speed, ft/s; None where stable over the whole range.
+    pub speed_ft_s: Option<f64>,
+    pub frequency_hz: f64,
+    pub governing: Governing,
+    /// Refined in f64 (false: the grid's estimate, where no crossing was found in
+    /// the bracket).
+    pub refined: bool,
+}
+
+/// The lowest onset of instability over `groups` for speeds in [lo, hi] (non-
+/// dimensional), exact: (v, nu, group, label).
+pub fn lowest_onset(
+    base: &[Params],
+    groups: &[Group],
+    lo: f64,
+    hi: f64,
+    samples: usize,
+) -> Result<Option<(f64, f64, Governing)>> {
+    let mut best: Option<(f64, f64, Governing)> = None;
+    for (p, g) in base.iter().zip(groups) {
+        let sweep = Sweep::new(Param::Speed, lo, hi, samples, true)?;
+        if let Some(c) = critical_values(p, &sweep, ModeSel::LeastStable)?
+            .into_iter()
+            .find(|c| c.onset)
+        {
+            if best.is_none_or(|b| c.value < b.0) {
+                let at = p.with(Param::Speed, c.value);
+                let s = crate::characteristic::C64::new(0.0, c.nu);
+                let label = at
+                    .modes()?
+                    .modes
+                    .iter()
+                    .min_by(|a, b| (a.s - s).norm().total_cmp(&(b.s - s).norm()))
+                    .map_or(Label::Other, |m| m.label);
+                best = Some((c.value, c.nu, Governing::of(*g, label)));
+            }
+        }
+    }
+    Ok(best)
+}
+
+/// What `huntmap design` asks for.
+#[derive(Debug, Clone)]
+pub struct DesignRequest {
+    pub vehicle: Vehicle,
+    /// x: eps2 or k2.
+    pub stiffness: Axis,
+    /// y: g.
+    pub damping: Axis,
+    /// z: speed (ft/s or m/s as `units`).
+    pub speed: Axis,
+    pub kappa: f64,
+    pub groups: Vec<Group>,
+    pub units: Units,
+    pub options: MapOptions,
+    /// Minimum damping ratio of every mode, a fraction (`--min-damping PCT` / 100);
+    /// 0: the critical speed (growth rate > 0).
+    pub min_damping: f64,
+    /// Relative tolerance of the stiffness and the damping axis, fractions
+    /// (`--tolerance PCT` / 100): the box the robust optimum holds over.
+    pub tolerance: [f64; 2],
+}
+
+impl DesignRequest {
+    pub fn criterion(&self) -> Criterion {
+        Criterion {
+            min_damping: self.min_damping,
+        }
+    }
+    /// A speed in the run's units from a non-dimensional one.
+    pub fn speed_user(&self, v: f64) -> f64 {
+        Quantity::Speed.from_model(v, &self.vehicle, self.units)
+    }
+    /// The unit of speed of the run.
+    pub fn speed_unit(&self) -> &'static str {
+        Quantity::Speed.unit(self.units)
+    }
+}
+
+/// Estimated bytes a design run holds at once: per (stiffness, damping) cell the
+/// reduction state, the refined cell, the chart's raster and the field, and the CSV
+/// text when written.
+pub fn memory_estimate(req: &DesignRequest, csv: bool) -> u64 {
+    let cells = req.stiffness.count as u64 * req.damping.count as u64;
+    // first unstable index 16, last two growth rates 16, window list 24, refined
+    // cells twice (results, then cells) 88, raster 4, field 4; CSV ~110 per row
+    cells * (152 + if csv { 110 } else { 0 })
+}
+
+/// Memory the system can give now (MemAvailable), where known.
+fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuses, before any work, a design volume whose estimate exceeds the memory
+/// available (or 2^40 bytes where that is unknown).
+pub fn check_memory(req: &DesignRequest, csv: bool) -> Result<()> {
+    let need = memory_estimate(req, csv);
+    let have = available_memory().unwrap_or(1 << 40);
+    if need > have {
+        return Err(Error::Request(format!(
+            "--stiffness x --damping: {} x {} cells need about {} of memory (estimated{}), more than the {} available; use fewer points",
+            req.stiffness.count,
+            req.damping.count,
+            crate::output::human_bytes(need),
+            if csv { ", with the CSV" } else { "" },
+            crate::output::human_bytes(have)
+        )));
+    }
+    Ok(())
+}
+
+/// Cells refined per step between interrupt checks and progress updates.
+const CHUNK: usize = 512;
+
+fn progress_bar(total: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(total as u64),
+        indicatif::ProgressDrawTarget::hidden(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, about {{eta}} left"
+        ))
+        .unwrap(),
+    );
+    bar
+}
+
+/// Runs `f` over 0..n in parallel, CHUNK at a time: checks for an interrupt and
+/// updates a progress bar (shown after a second unless quiet) between chunks.
+fn chunked<T: Send>(
+    n: usize,
+    quiet: bool,
+    what: &str,
+    f: impl Fn(usize) -> Result<T> + Sync + Send,
+) -> Result<Vec<T>> {
+    let bar = progress_bar(n, what);
+    let start = std::time::Instant::now();
+    let mut shown = false;
+    let mut out = Vec::with_capacity(n);
+    for c0 in (0..n).step_by(CHUNK) {
+        crate::output::check_interrupt()?;
+        let part: Vec<Result<T>> = (c0..(c0 + CHUNK).min(n)).into_par_iter().map(&f).collect();
+        for r in part {
+            out.push(r?);
+        }
+        bar.inc((CHUNK.min(n - c0)) as u64);
+        if !quiet && !shown && start.elapsed().as_secs_f64() > 1.0 {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            shown = true;
+        }
+    }
+    bar.finish_and_clear();
+    Ok(out)
+}
+
+pub struct Design {
+    pub grid: Grid,
+    pub cells: Vec<Cell>,
+    pub nx: usize,
+    pub ny: usize,
+    /// Cells whose bracket held no crossing (kept at the grid estimate).
+    pub unrefined: usize,
+    pub seconds_map: f64,
+    pub seconds_refine: f64,
+}
+
+/// Maps the volume and reduces it along speed.
+pub fn design(req: &DesignRequest) -> Result<Design> {
+    if req.stiffness.quantity != Quantity::Eps2 && req.stiffness.quantity != Quantity::K2 {
+        return Err(Error::Request(
+            "--stiffness must be an eps2 or k2 axis".into(),
+        ));
+    }
+    if !matches!(
+        req.damping.quantity,
+        Quantity::G | Quantity::Eta | Quantity::C2
+    ) || req.speed.quantity != Quantity::Speed
+    {
+        return Err(Error::Request(
+            "--damping must be a g (hysteretic), eta or c2 (viscous) axis and --speed a speed axis"
+                .into(),
+        ));
+    }
+    if !(req.min_damping.is_finite() && (0.0..1.0).contains(&req.min_damping)) {
+        return Err(Error::Request(format!(
+            "--min-damping: must be a damping ratio in per cent, 0 <= PCT < 100, got {}",
+            req.min_damping * 100.0
+        )));
+    }
+    for (t, flag) in req.tolerance.iter().zip(["stiffness", "damping"]) {
+        if !(t.is_finite() && (0.0..0.5).contains(t)) {
+            return Err(Error::Request(format!(
+                "--tolerance: the {flag} tolerance must be 0 <= PCT < 50 per cent, got {}",
+                t * 100.0
+            )));
+        }
+    }
+    let grid = Grid::new(
+        vec![req.stiffness, req.damping, req.speed],
+        vec![(Quantity::Kappa, req.kappa)],
+        req.units,
+    )?;
+    check_memory(req, false)?;
+    if req.min_damping > 0.0 {
+        return design_margin(req, grid);
+    }
+    let v = &req.vehicle;
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let speeds = grid.model_values(2, v)?;
+    // per column: the first unstable speed index, and the negative local maxima of
+    // each group's growth rate before it (a narrow window of instability between
+    // two grid speeds shows as one)
+    let slots = req.groups.len();
+    let mut first: Vec<Option<usize>> = vec![None; nx * ny];
+    let mut last2 = vec![[[f32::NEG_INFINITY; 2]; 2]; nx * ny];
+    let mut windows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nx * ny];
+    let t0 = std::time::Instant::now();
+    map_grid(v, &grid, &req.groups, &req.options, |t| {
+        let n = t.rows * t.nx;
+        for i in 0..n {
+            let k = t.row0 * nx + i;
+            if first[k].is_some() {
+                continue;
+            }
+            for s in 0..slots {
+                let gval = t.data[(s * n + i) * OUT_WIDTH];
+                let [a, b] = last2[k][s];
+                if t.iz >= 2 && b < 0.0 && b >= a && b >= gval && windows[k].len() < 8 {
+                    windows[k].push((t.iz - 1, s));
+                }
+                last2[k][s] = [b, gval];
+            }
+            if (0..slots).any(|s| t.data[(s * n + i) * OUT_WIDTH] > 0.0) {
+                first[k] = Some(t.iz);
+            }
+        }
+        Ok(())
+    })?;
+    let seconds_map = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let xs = grid.model_values(0, v)?;
+    let ys = grid.model_values(1, v)?;
+    let bases: Vec<Params> = req
+        .groups
+        .iter()
+        .map(|g| grid.base_params(v, *g))
+        .collect::<Result<_>>()?;
+    let damping = req.damping.quantity.param();
+    let cells: Vec<Cell> = chunked(nx * ny, req.options.quiet, "cells refined", |k| {
+        let (ix, iy) = (k % nx, k / nx);
+        let at: Vec<Params> = bases
+            .iter()
+            .map(|b| b.with(Param::Eps2, xs[ix]).with(damping, ys[iy]))
+            .collect();
+        // narrow windows before the first unstable grid speed: the earliest wins
+        for &(iw, s) in &windows[k] {
+            let (lo, hi) = (speeds[iw - 1], speeds[iw + 1]);
+            if let Some((vc, nu, gov)) =
+                lowest_onset(&at[s..s + 1], &req.groups[s..s + 1], lo, hi, 3)?
+            {
+                return Ok(Cell {
+                    speed_ft_s: Some(v.speed_ft_s(vc)),
+                    frequency_hz: v.hz(nu),
+                    governing: gov,
+                    refined: true,
+                });
+            }
+        }
+        let Some(iz) = first[k] else {
+            return Ok(Cell {
+                speed_ft_s: None,
+                frequency_hz: 0.0,
+                governing: Governing::None,
+                refined: true,
+            });
+        };
+        // the bracket: the last stable and the first unstable speed
+        let (lo, hi, samples) = if iz == 0 {
+            (speeds[0] / 100.0, speeds[0], 64)
+        } else {
+            (speeds[iz - 1], speeds[iz], 2)
+        };
+        match lowest_onset(&at, &req.groups, lo, hi, samples)? {
+            Some((vc, nu, gov)) => Ok(Cell {
+                speed_ft_s: Some(v.speed_ft_s(vc)),
+                frequency_hz: v.hz(nu),
+                governing: gov,
+                refined: true,
+            }),
+            None => Ok(Cell {
+                speed_ft_s: Some(v.speed_ft_s(hi)),
+                frequency_hz: 0.0,
+                governing: Governing::Other,
+                refined: false,
+            }),
+        }
+    })?;
+    let unrefined = cells.iter().filter(|c| !c.refined).count();
+    Ok(Design {
+        grid,
+        cells,
+        nx,
+        ny,
+        unrefined,
+        seconds_map,
+        seconds_refine: t1.elapsed().as_secs_f64(),
+    })
+}
+
+/// The damping-margin chart: every cell scanned along the speed axis in f64 (the
+/// mapping kernel gives the largest growth rate only, not every mode's damping).
+fn design_margin(req: &DesignRequest, grid: Grid) -> Result<Design> {
+    let v = &req.vehicle;
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let speeds = grid.model_values(2, v)?;
+    let xs = grid.model_values(0, v)?;
+    let ys = grid.model_values(1, v)?;
+    let bases: Vec<Params> = req
+        .groups
+        .iter()
+        .map(|g| grid.base_params(v, *g))
+        .collect::<Result<_>>()?;
+    let damping = req.damping.quantity.param();
+    let c = req.criterion();
+    let t0 = std::time::Instant::now();
+    let cells = chunked(nx * ny, req.options.quiet, "cells scanned", |k| {
+        let (ix, iy) = (k % nx, k / nx);
+        let at: Vec<Params> = bases
+            .iter()
+            .map(|b| b.with(Param::Eps2, xs[ix]).with(damping, ys[iy]))
+            .collect();
+        let s = scan::scan(&at, &req.groups, c, &speeds)?;
+        Ok(match s.onset {
+            Some(o) => Cell {
+                speed_ft_s: Some(v.speed_ft_s(o.v)),
+                frequency_hz: v.hz(o.nu),
+                governing: o.governing,
+                refined: o.refined,
+            },
+            None => Cell {
+                speed_ft_s: None,
+                frequency_hz: 0.0,
+                governing: Governing::None,
+                refined: true,
+            },
+        })
+    })?;
+    let unrefined = cells.iter().filter(|c| !c.refined).count();
+    Ok(Design {
+        grid,
+        cells,
+        nx,
+        ny,
+        unrefined,
+        seconds_map: 0.0,
+        seconds_refine: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Parses `--tolerance`: `PCT` for both axes or `STIFFNESS_PCT,DAMPING_PCT`, in per
+/// cent; returns fractions.
+pub fn parse_tolerance(spec: &str) -> Result<[f64; 2]> {
+    let bad = |why: &str| {
+        Error::Request(format!(
+            "--tolerance {spec}: {why} (expected PCT or STIFFNESS_PCT,DAMPING_PCT, e.g. 5 or 5,10)"
+        ))
+    };
+    let parts: Vec<&str> = spec.split(',').collect();
+    if parts.len() > 2 {
+        return Err(bad("has more than two values"));
+    }
+    let mut t = [0.0; 2];
+    for (i, part) in parts.iter().enumerate() {
+        let x: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| bad(&format!("`{part}` is not a number")))?;
+        if !(x.is_finite() && (0.0..50.0).contains(&x)) {
+            return Err(bad(&format!("{x} must be 0 <= PCT < 50")));
+        }
+        t[i] = x / 100.0;
+    }
+    if parts.len() == 1 {
+        t[1] = t[0];
+    }
+    Ok(t)
+}
