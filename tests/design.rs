@@ -530,19 +530,23 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
     assert!(!p.texts.is_empty() && p.texts.iter().all(|t| t.1.ends_with(" m/s")));
     let c2 = Quantity::C2.from_model(a.robust.g, &v, Units::Si);
     let k2r = Quantity::K2.from_model(a.robust.eps2, &v, Units::Si);
-    let m = p
-        .markers
-        .iter()
-        .find(|m| m.1.starts_with("robust"))
-        .unwrap();
+    // the robust optimum's dot first, then the nominal's; their texts beside them
+    assert_eq!(p.markers.len(), 2);
+    let m = &p.markers[0];
     assert!(rel(m.0 .0, k2r) < 1e-12 && (m.0 .1 - c2).abs() <= 1e-9 * c2.max(1.0));
+    let k2n = Quantity::K2.from_model(a.nominal.eps2, &v, Units::Si);
+    assert!(rel(p.markers[1].0 .0, k2n) < 1e-12);
     for m in &p.markers {
         assert!(
             (1e4..=1e7).contains(&m.0 .0) && (0.0..=1e5).contains(&m.0 .1),
             "{m:?}"
         );
-        assert!(m.1.contains("m/s"));
+        assert!(m.1.is_empty(), "a dot with its text on it: {m:?}");
     }
+    assert!(p
+        .texts
+        .iter()
+        .any(|t| t.1.starts_with("robust ") && t.1.contains("m/s")));
 }
 
 #[test]
@@ -552,7 +556,12 @@ fn contour_labels_keep_clear_of_each_other_and_of_the_dots() {
     let a = analyse(&req, &d).unwrap();
     let fig = chart(&req, &d, &a).unwrap();
     let p = &fig.panels[0];
-    assert!(p.texts.len() >= 3, "{:?}", p.texts);
+    let labels = p
+        .texts
+        .iter()
+        .filter(|t| !t.1.starts_with("robust") && !t.1.starts_with("nominal"))
+        .count();
+    assert!(labels >= 1 && p.texts.len() == labels + 2, "{:?}", p.texts);
     let frac = |q: (f64, f64)| (p.x.fraction(q.0), p.y.fraction(q.1));
     // label boxes (about 9 pixels a character, 16 pixels high, in a plot area of
     // about 1200 x 950 pixels) do not overlap one another or a marker's dot
@@ -662,4 +671,39 @@ fn min_damping_zero_writes_the_same_bytes_as_no_margin() {
         assert!(x == y);
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_margins_and_tolerances_are_refused_in_one_line() {
+    for (args, want) in [
+        (
+            &["--min-damping", "120"][..],
+            "--min-damping: must be a damping ratio in per cent, 0 <= PCT < 100, got 120",
+        ),
+        (
+            &["--min-damping", "NaN"][..],
+            "--min-damping: must be a damping ratio in per cent",
+        ),
+        (
+            &["--tolerance", "5,x"][..],
+            "--tolerance 5,x: `x` is not a number (expected PCT or STIFFNESS_PCT,DAMPING_PCT, e.g. 5 or 5,10)",
+        ),
+        (&["--tolerance", "60"][..], "--tolerance 60: 60 must be 0 <= PCT < 50"),
+        (&["--tolerance", "1,2,3"][..], "--tolerance 1,2,3: has more than two values"),
+        (
+            // a box of +/-45 % does not fit in a stiffness axis spanning 1.5x
+            &["--tolerance", "45", "--stiffness", "eps2:0.2:0.3:8"][..],
+            "fits nowhere inside the chart's bounds",
+        ),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+            .args(["design", "--backend", "cpu", "--quiet", "--damping", "g:0:1:4"])
+            .args(["--speed", "speed:1:100:16"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(want) && err.lines().count() == 1, "{args:?}: {err}");
+    }
 }

@@ -379,26 +379,9 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
         Some(s) => format!("{:.1} {unit}", user_speed(req, s)),
         None => "none in range".into(),
     };
-    p.markers.push((
-        nominal,
-        format!(
-            "nominal {}, worst in box {}",
-            fmt(a.nominal.speed_ft_s),
-            fmt(a.nominal_worst.speed_ft_s)
-        ),
-        palette::BLUE,
-    ));
-    p.markers.push((
-        robust,
-        format!(
-            "robust {}, worst in box {}",
-            fmt(a.robust.speed_ft_s),
-            fmt(a.robust_worst.speed_ft_s)
-        ),
-        palette::VERMILLION,
-    ));
     // iso-speed contours, traced on the reduced field, labelled where they do not
-    // crowd each other or the marked designs, with a gap in the line at the label
+    // crowd each other, other contours or the marked designs, with a gap in the
+    // line at the label
     let step = nice_step(smax);
     let (ax, ay) = (&d.grid.axes[0], &d.grid.axes[1]);
     let at = |a: &Axis, i: f64| {
@@ -409,20 +392,61 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
             a.start + t * (a.end - a.start)
         }
     };
-    let frac = |q: (f64, f64)| (p.x.fraction(q.0), p.y.fraction(q.1));
+    let (xs, ys) = (p.x.clone(), p.y.clone());
+    let frac = |q: (f64, f64)| (xs.fraction(q.0), ys.fraction(q.1));
+    let unfrac = |f: (f64, f64)| {
+        let back = |a: &crate::render::AxisSpec, t: f64| {
+            if a.log {
+                a.lo * (a.hi / a.lo).powf(t)
+            } else {
+                a.lo + t * (a.hi - a.lo)
+            }
+        };
+        (back(&xs, f.0), back(&ys, f.1))
+    };
     // half sizes of a label in axis fractions (a 1600 x 1200 figure's plot area is
     // about 1200 x 950 pixels; 16-pixel text, about 9 pixels a character)
     let half = |text: &str| (4.5 * text.chars().count() as f64 / 1200.0 + 0.006, 0.014);
-    let mut taken: Vec<((f64, f64), (f64, f64))> = vec![
-        (frac(nominal), (0.012, 0.012)),
-        (frac(robust), (0.012, 0.012)),
-    ];
-    // the marker texts run right and down from their dots
-    for (q, text, _) in &p.markers {
-        let (fx, fy) = frac(*q);
-        let (hx, _) = half(text);
-        taken.push(((fx + hx, fy - 0.015), (hx, 0.014)));
+    // the marked designs: a dot each, the text beside it (never on it)
+    let mut taken: Vec<((f64, f64), (f64, f64))> = Vec::new();
+    for (q, text, colour, up) in [
+        (
+            robust,
+            format!(
+                "robust {}, worst in box {}",
+                fmt(a.robust.speed_ft_s),
+                fmt(a.robust_worst.speed_ft_s)
+            ),
+            palette::VERMILLION,
+            true,
+        ),
+        (
+            nominal,
+            format!(
+                "nominal {}, worst in box {}",
+                fmt(a.nominal.speed_ft_s),
+                fmt(a.nominal_worst.speed_ft_s)
+            ),
+            palette::BLUE,
+            false,
+        ),
+    ] {
+        p.markers.push((q, String::new(), colour));
+        let f = frac(q);
+        let (hx, hy) = half(&text);
+        let dx = if f.0 + 2.0 * hx + 0.02 < 1.0 {
+            hx + 0.02
+        } else {
+            -hx - 0.02
+        };
+        let dy = if up { 0.03 } else { -0.03 };
+        let c = (f.0 + dx, (f.1 + dy).clamp(hy, 1.0 - hy));
+        taken.push((f, (0.012, 0.012)));
+        taken.push((c, (hx, hy)));
+        p.texts.push((unfrac(c), text, palette::BLACK));
     }
+    // every contour first, so that a label can keep clear of the others
+    let mut contours: Vec<(f64, Vec<(f64, f64)>)> = Vec::new();
     let mut level = step;
     while level < smax {
         let mut tr = Tracer::new(d.nx);
@@ -433,12 +457,6 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
             tr.push_row(iy, &row);
         }
         let (lines, ends) = tr.finish();
-        let text = format!("{} {unit}", sig_round(level));
-        let colour = if level / smax < 0.45 {
-            plotters::style::RGBColor(255, 255, 255)
-        } else {
-            palette::BLACK
-        };
         for line in lines {
             let pts: Vec<(f64, f64)> = line
                 .iter()
@@ -452,58 +470,76 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
                     }
                 })
                 .collect();
-            let style = LineStyle::solid(palette::BLACK, 1);
-            let (hx, hy) = half(&text);
-            // candidate label places along the line: the one farthest from every
-            // label and marker placed so far, if it overlaps none
-            let overlap = |c: (f64, f64), o: &((f64, f64), (f64, f64))| {
-                let (dx, dy) = ((c.0 - o.0 .0).abs(), (c.1 - o.0 .1).abs());
-                (dx / (hx + o.1 .0)).max(dy / (hy + o.1 .1))
-            };
-            let mut best: Option<(usize, f64)> = None;
-            if pts.len() >= 8 {
-                for i in
-                    (pts.len() / 10..pts.len() - pts.len() / 10).step_by((pts.len() / 16).max(1))
-                {
-                    let c = frac(pts[i]);
-                    if !(hx..1.0 - hx).contains(&c.0) || !(hy..1.0 - hy).contains(&c.1) {
-                        continue;
-                    }
-                    let clear = taken
-                        .iter()
-                        .map(|o| overlap(c, o))
-                        .fold(f64::INFINITY, f64::min);
-                    if clear > 1.0 && best.is_none_or(|b| clear > b.1) {
-                        best = Some((i, clear));
-                    }
-                }
-            }
-            match best {
-                Some((i, _)) => {
-                    let c = frac(pts[i]);
-                    taken.push((c, (hx, hy)));
-                    p.texts.push((pts[i], text.clone(), colour));
-                    // the line with a gap where the label sits
-                    let mut piece = Vec::new();
-                    for q in &pts {
-                        let f = frac(*q);
-                        if (f.0 - c.0).abs() < hx + 0.004 && (f.1 - c.1).abs() < hy + 0.004 {
-                            if piece.len() > 1 {
-                                p.lines.push((std::mem::take(&mut piece), style));
-                            }
-                            piece.clear();
-                        } else {
-                            piece.push(*q);
-                        }
-                    }
-                    if piece.len() > 1 {
-                        p.lines.push((piece, style));
-                    }
-                }
-                None => p.lines.push((pts, style)),
-            }
+            contours.push((level, pts));
         }
         level += step;
+    }
+    let fracs: Vec<Vec<(f64, f64)>> = contours
+        .iter()
+        .map(|(_, pts)| pts.iter().map(|&q| frac(q)).collect())
+        .collect();
+    let style = LineStyle::solid(palette::BLACK, 1);
+    for (li, (level, pts)) in contours.iter().enumerate() {
+        let text = format!("{} {unit}", sig_round(*level));
+        let colour = if level / smax < 0.45 {
+            plotters::style::RGBColor(255, 255, 255)
+        } else {
+            palette::BLACK
+        };
+        let (hx, hy) = half(&text);
+        let overlap = |c: (f64, f64), o: &((f64, f64), (f64, f64))| {
+            let (dx, dy) = ((c.0 - o.0 .0).abs(), (c.1 - o.0 .1).abs());
+            (dx / (hx + o.1 .0)).max(dy / (hy + o.1 .1))
+        };
+        // another contour through the label's box
+        let crossed = |c: (f64, f64)| {
+            fracs.iter().enumerate().any(|(lj, f)| {
+                lj != li
+                    && f.iter()
+                        .any(|q| (q.0 - c.0).abs() < hx && (q.1 - c.1).abs() < hy)
+            })
+        };
+        // candidate places along the line: the one farthest from every label and
+        // marker placed so far, if it overlaps none and no other contour crosses it
+        let mut best: Option<(usize, f64)> = None;
+        if pts.len() >= 8 {
+            for i in (pts.len() / 10..pts.len() - pts.len() / 10).step_by((pts.len() / 24).max(1)) {
+                let c = fracs[li][i];
+                if !(hx..1.0 - hx).contains(&c.0) || !(hy..1.0 - hy).contains(&c.1) {
+                    continue;
+                }
+                let clear = taken
+                    .iter()
+                    .map(|o| overlap(c, o))
+                    .fold(f64::INFINITY, f64::min);
+                if clear > 1.0 && best.is_none_or(|b| clear > b.1) && !crossed(c) {
+                    best = Some((i, clear));
+                }
+            }
+        }
+        match best {
+            Some((i, _)) => {
+                let c = fracs[li][i];
+                taken.push((c, (hx, hy)));
+                p.texts.push((pts[i], text.clone(), colour));
+                // the line with a gap where the label sits
+                let mut piece = Vec::new();
+                for (q, f) in pts.iter().zip(&fracs[li]) {
+                    if (f.0 - c.0).abs() < hx + 0.004 && (f.1 - c.1).abs() < hy + 0.004 {
+                        if piece.len() > 1 {
+                            p.lines.push((std::mem::take(&mut piece), style));
+                        }
+                        piece.clear();
+                    } else {
+                        piece.push(*q);
+                    }
+                }
+                if piece.len() > 1 {
+                    p.lines.push((piece, style));
+                }
+            }
+            None => p.lines.push((pts.clone(), style)),
+        }
     }
     p.legend = vec![
         (

@@ -197,10 +197,12 @@ pub fn scan_sampled(
                 Some(k) if k > 0 => refine_onset(p, group, c, sub[k - 1], sub[k])?,
                 _ => None,
             };
+            // failing from the lowest speed: the mode that fails there
+            let failing = indicator(&p.with(Param::Speed, xs[0]), c);
             Some(refined.unwrap_or(Onset {
                 v: xs[0],
-                nu: 0.0,
-                governing: Governing::Other,
+                nu: failing.map_or(0.0, |t| t.1),
+                governing: failing.map_or(Governing::Other, |t| Governing::of(group, t.2)),
                 refined: false,
             }))
         }
