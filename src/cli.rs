@@ -102,8 +102,9 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         quiet: bool,
     },
     /// Design chart: map speed x stiffness x damping, reduce along speed to the
-    /// lowest critical speed at each (stiffness, damping), refine it in f64, find
-    /// the best design, and compare with the paper's two design routes.
+    /// lowest critical speed (or damping-margin speed) at each (stiffness, damping),
+    /// refine it in f64, find the best nominal and the best robust design (over a
+    /// tolerance box), and compare with the paper's two design routes.
     Design {
         /// Vehicle file (TOML), or the name of the built-in vehicle.
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]

@@ -197,8 +197,9 @@ pub fn check_memory(req: &DesignRequest, csv: bool) -> Result<()> {
     Ok(())
 }
 
-/// Cells refined per step between interrupt checks and progress updates.
-const CHUNK: usize = 512;
+/// Cells refined per step between interrupt checks and progress updates (some
+/// 0.05 s of work on two cores for a critical-speed chart of 512 speeds).
+const CHUNK: usize = 128;
 
 fn progress_bar(total: usize, what: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::with_draw_target(

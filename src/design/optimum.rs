@@ -118,6 +118,8 @@ impl<'a> Ctx<'a> {
     }
 
     fn eval(&self, x: f64, y: f64) -> Result<Eval> {
+        // about a millisecond of work each: the searches stop promptly on a signal
+        crate::output::check_interrupt()?;
         let at: Vec<Params> = self
             .bases
             .iter()
