@@ -5,13 +5,16 @@
 //!
 //! - [`scan`]: the criterion along speed at one design point;
 //! - [`optimum`]: the nominal and robust optima, worst cases and sensitivities;
-//! - [`chart`]: the chart, the CSV, the field and its sidecar, the printed summary.
+//! - [`chart`]: the chart, the CSV and the printed summary;
+//! - [`files`]: the field, its sidecar and the CSV, written together.
 
 pub mod chart;
+pub mod files;
 pub mod optimum;
 pub mod scan;
 
-pub use chart::{analyse, chart, paper_routes, sidecar, summary, to_csv, write_outputs, Analysis};
+pub use chart::{analyse, chart, paper_routes, summary, to_csv, Analysis};
+pub use files::{sidecar, write_outputs};
 pub use optimum::{
     margin, optimum, robust_optimum, sensitivity, worst_case, Margin, Optimum, Sensitivity,
     WorstCase,
