@@ -6,7 +6,7 @@
 //! point on the exact critical condition of MODEL.md §3.
 
 use crate::characteristic::C64;
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
 use crate::model::{Param, Params};
 use crate::modes::ModeSel;
 
@@ -44,7 +44,8 @@ impl Sweep {
         if self.lo >= self.hi {
             return Err(Error::Request(format!(
                 "sweep of {name}: start {} must be below end {}",
-                self.lo, self.hi
+                num(self.lo),
+                num(self.hi)
             )));
         }
         if self.samples < 2 {
@@ -56,13 +57,13 @@ impl Sweep {
         if self.log && self.lo <= 0.0 {
             return Err(Error::Request(format!(
                 "sweep of {name}: a log range must be > 0, got start {}",
-                self.lo
+                num(self.lo)
             )));
         }
         if self.param == Param::Speed && self.lo <= 0.0 {
             return Err(Error::Request(format!(
                 "sweep of speed: must stay > 0 (singular at zero speed), got start {}",
-                self.lo
+                num(self.lo)
             )));
         }
         Ok(())

@@ -43,11 +43,29 @@ impl Error {
         value: impl fmt::Display,
         rule: impl Into<String>,
     ) -> Self {
+        let mut value = value.to_string();
+        // a float's Display never uses an exponent: 1e-300 would print 300 digits
+        if value.len() > 20 {
+            if let Ok(x) = value.parse::<f64>() {
+                value = num(x);
+            }
+        }
         Error::Invalid {
             context: context.into(),
             field: field.into(),
-            value: value.to_string(),
+            value,
             rule: rule.into(),
         }
+    }
+}
+
+/// A number for a message: the shortest digits that read back as `x`, with an
+/// exponent below 1e-5 and from 1e16 in magnitude (`{}` of 1e-300 would print
+/// 300 digits).
+pub fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && (x.abs() < 1e-5 || x.abs() >= 1e16) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }

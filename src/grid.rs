@@ -2,8 +2,8 @@
 //! (`NAME:START:END:COUNT[:log]`), fixed values (`NAME=VALUE`), and their
 //! translation into the model's non-dimensional parameters.
 
-use crate::error::{Error, Result};
-use crate::model::{Param, Params, Units, Vehicle, SLUG};
+use crate::error::{num, Error, Result};
+use crate::model::{Param, Params, Units, Vehicle, GROUP_FLOOR, GROUP_LIMIT, SLUG};
 use crate::vehicle::edit_distance;
 
 /// A quantity an axis or a fixed value can set, in the user's units.
@@ -102,7 +102,8 @@ impl Quantity {
     fn check(self, what: &str, x: f64) -> Result<()> {
         if !x.is_finite() {
             return Err(Error::Request(format!(
-                "{what}: must be a finite number, got {x}"
+                "{what}: must be a finite number, got {}",
+                num(x)
             )));
         }
         let rule = match self {
@@ -123,7 +124,7 @@ impl Quantity {
             _ => None,
         };
         match rule {
-            Some(r) => Err(Error::Request(format!("{what}: {r}, got {x}"))),
+            Some(r) => Err(Error::Request(format!("{what}: {r}, got {}", num(x)))),
             None => Ok(()),
         }
     }
@@ -217,8 +218,9 @@ impl Axis {
                 .parse::<f64>()
                 .map_err(|_| bad(format!("{what} `{s}` is not a number")))
         };
-        let start = num(parts[1], "START")?;
-        let end = num(parts[2], "END")?;
+        // + 0.0: -0 is 0
+        let start = num(parts[1], "START")? + 0.0;
+        let end = num(parts[2], "END")? + 0.0;
         let count: usize = parts[3]
             .trim()
             .parse()
@@ -259,19 +261,21 @@ impl Axis {
         if self.start >= self.end {
             return Err(Error::Request(format!(
                 "START {} must be below END {}",
-                self.start, self.end
+                num(self.start),
+                num(self.end)
             )));
         }
         if self.log && self.start <= 0.0 {
             return Err(Error::Request(format!(
                 "a log axis cannot reach or cross zero, got START {}",
-                self.start
+                num(self.start)
             )));
         }
         Ok(())
     }
 
-    /// The i-th value in user units.
+    /// The i-th value in user units. A linear axis through zero (alpha) gives 0
+    /// exactly where rounding would leave a value a millionth of a step from it.
     pub fn value(&self, i: usize) -> f64 {
         if i + 1 == self.count {
             return self.end;
@@ -280,7 +284,13 @@ impl Axis {
         if self.log {
             (self.start.ln() + t * (self.end.ln() - self.start.ln())).exp()
         } else {
-            self.start + t * (self.end - self.start)
+            let x = self.start + t * (self.end - self.start);
+            let step = (self.end - self.start) / (self.count - 1) as f64;
+            if self.start < 0.0 && self.end > 0.0 && x.abs() <= 1e-6 * step {
+                0.0
+            } else {
+                x
+            }
         }
     }
 
@@ -298,10 +308,38 @@ pub fn parse_fixed(spec: &str) -> Result<(Quantity, f64)> {
         Quantity::parse(name.trim()).map_err(|e| Error::Request(format!("--fixed {spec}: {e}")))?;
     let x: f64 = value
         .trim()
-        .parse()
-        .map_err(|_| Error::Request(format!("--fixed {spec}: `{value}` is not a number")))?;
+        .parse::<f64>()
+        .map_err(|_| Error::Request(format!("--fixed {spec}: `{value}` is not a number")))?
+        + 0.0; // -0 is 0
     q.check(&format!("--fixed {}", q.name()), x)?;
     Ok((q, x))
+}
+
+/// The model value `m` of the user value `x` must be 0 (where zero is allowed at
+/// all) or lie within [`GROUP_FLOOR`]..[`GROUP_LIMIT`] in magnitude, the range the
+/// README promises: outside it the polynomial's coefficients overflow or lose
+/// their meaning (speed 1e-300: a non-finite coefficient; kappa 5e-324: no roots).
+fn check_range(q: Quantity, x: f64, m: f64, units: Units, what: &str) -> Result<()> {
+    // the slack lets the rounding of a log axis or a unit conversion pass at the ends
+    let (lo, hi) = (GROUP_FLOOR * (1.0 - 1e-12), GROUP_LIMIT * (1.0 + 1e-12));
+    if m == 0.0 || (lo..=hi).contains(&m.abs()) {
+        return Ok(());
+    }
+    let unit = q.unit(units);
+    let given = if unit == "-" {
+        num(x)
+    } else {
+        format!("{} {unit}", num(x))
+    };
+    let model = if m == x {
+        String::new()
+    } else {
+        format!(" ({m:.3e} non-dimensional)")
+    };
+    Err(Error::Request(format!(
+        "{what}: {} = {given}{model} must be 0 or lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)",
+        q.name()
+    )))
 }
 
 /// A complete grid: 1-3 axes (x first), fixed values, units.
@@ -378,17 +416,65 @@ impl Grid {
     pub fn base_params(&self, vehicle: &Vehicle, group: crate::model::Group) -> Result<Params> {
         let mut p = vehicle.params(group, 1.0);
         for &(q, x) in &self.fixed {
-            p = p.with(q.param(), q.to_model(x, vehicle, self.units)?);
+            let m = q.to_model(x, vehicle, self.units)?;
+            check_range(
+                q,
+                x,
+                m,
+                self.units,
+                &format!("--fixed {}={}", q.name(), num(x)),
+            )?;
+            p = p.with(q.param(), m);
         }
+        self.check_one_damping_law(&p)?;
         Ok(p)
+    }
+
+    /// A hysteretic loss factor g and a viscous damper (eta, c2) together are two
+    /// damping laws at once, which vehicle files refuse: refused here too, whether
+    /// they come from axes, `--fixed` values or the vehicle.
+    fn check_one_damping_law(&self, p: &Params) -> Result<()> {
+        let source = |params: &[Param], value: f64, name: &str| -> Option<String> {
+            if let Some(a) = self
+                .axes
+                .iter()
+                .find(|a| params.contains(&a.quantity.param()))
+            {
+                return Some(format!("axis {}", a.quantity.name()));
+            }
+            if let Some((q, x)) = self.fixed.iter().find(|(q, _)| params.contains(&q.param())) {
+                return (*x != 0.0).then(|| format!("--fixed {}={}", q.name(), num(*x)));
+            }
+            (value != 0.0).then(|| format!("the vehicle's {name} = {}", num(value)))
+        };
+        if let (Some(h), Some(v)) = (
+            source(&[Param::G], p.g, "g"),
+            source(&[Param::Eta], p.eta, "eta"),
+        ) {
+            return Err(Error::Request(format!(
+                "{h} and {v} mix hysteretic (g) and viscous (eta, c2) damping, which vehicle files refuse too: give g=0 with a damper, or eta=0 with a loss factor"
+            )));
+        }
+        Ok(())
     }
 
     /// Model values of axis `i`.
     pub fn model_values(&self, i: usize, vehicle: &Vehicle) -> Result<Vec<f64>> {
         let a = &self.axes[i];
+        let q = a.quantity;
+        for (end, x) in [("START", a.start), ("END", a.end)] {
+            let m = q.to_model(x, vehicle, self.units)?;
+            check_range(q, x, m, self.units, &format!("axis {} {end}", q.name()))?;
+        }
         a.values()
             .into_iter()
-            .map(|x| a.quantity.to_model(x, vehicle, self.units))
+            .enumerate()
+            .map(|(k, x)| {
+                let m = q.to_model(x, vehicle, self.units)?;
+                let what = format!("axis {} (value {} of {})", q.name(), k + 1, a.count);
+                check_range(q, x, m, self.units, &what)?;
+                Ok(m)
+            })
             .collect()
     }
 

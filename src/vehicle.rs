@@ -317,7 +317,8 @@ fn number(context: &str, field: &str, v: &Value) -> Result<f64> {
         }
     };
     check(context, field, x, x.is_finite(), "must be a finite number")?;
-    Ok(x)
+    // -0.0 is 0 (it passes x >= 0 but would make eps2~/eps2 = -inf)
+    Ok(x + 0.0)
 }
 
 /// Puts the table name in front of the field an error names.

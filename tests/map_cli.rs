@@ -556,3 +556,90 @@ fn boundary_csv_and_json_with_and_without_z() {
         "must end in .csv or .json",
     );
 }
+
+// ---- issue 11 items 8-9 (rel-num): one damping law, -0 is 0 ----
+
+fn refused_with(args: &[&str], want: &str) {
+    let out = huntmap(args, &[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("huntmap: error:"))
+        .unwrap_or("");
+    assert!(line.contains(want), "{args:?}: {err}");
+}
+
+#[test]
+fn hysteretic_and_viscous_damping_are_not_mixed_on_the_command_line() {
+    let mix = "mix hysteretic (g) and viscous (eta, c2) damping, which vehicle files refuse too";
+    let s = ["map", "--x", "speed:5:250:4", "--backend", "cpu"];
+    fn with<'a>(s: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        s.iter().copied().chain(extra.iter().copied()).collect()
+    }
+    refused_with(
+        &with(&s, &["--fixed", "eta=0.1", "--fixed", "g=0.5"]),
+        &format!("--fixed g=0.5 and --fixed eta=0.1 {mix}"),
+    );
+    refused_with(
+        &with(&s, &["--y", "g:0:1:3", "--fixed", "eta=0.1"]),
+        &format!("axis g and --fixed eta=0.1 {mix}"),
+    );
+    refused_with(
+        &with(&s, &["--y", "eta:0:1:3", "--fixed", "g=0.5"]),
+        &format!("--fixed g=0.5 and axis eta {mix}"),
+    );
+    let dir = tmpdir("mixdamp");
+    let veh = dir.join("g05.toml");
+    let text = std::fs::read_to_string("vehicles/wickens1965.toml")
+        .unwrap()
+        .replace("g = 0.0 ", "g = 0.5 ");
+    std::fs::write(&veh, text).unwrap();
+    let v = veh.to_str().unwrap();
+    refused_with(
+        &with(&s, &["--vehicle", v, "--fixed", "eta=0.1"]),
+        &format!("the vehicle's g = 0.5 and --fixed eta=0.1 {mix}"),
+    );
+    // one law at a time is fine, g = 0 beside a damper included
+    for extra in [
+        &["--fixed", "eta=0.1", "--fixed", "g=0"][..],
+        &["--vehicle", v, "--fixed", "eta=0.1", "--fixed", "g=0"][..],
+        &["--y", "eta:0:1:3"][..],
+    ] {
+        let out = huntmap(&with(&s, extra), &[]);
+        assert!(
+            out.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn negative_zero_is_zero() {
+    // eps2 = -0.0 passed `>= 0` and gave eps2~/eps2 = -inf
+    let dir = tmpdir("negzero");
+    let veh = dir.join("z.toml");
+    let text = std::fs::read_to_string("vehicles/wickens1965.toml")
+        .unwrap()
+        .replace("eps2 = 0.06912 ", "eps2 = -0.0 ");
+    assert!(text.contains("eps2 = -0.0"));
+    std::fs::write(&veh, text).unwrap();
+    let out = huntmap(&["report", "--vehicle", veh.to_str().unwrap()], &[]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("eps2~/eps2 = inf") && !text.contains("-inf"),
+        "{text}"
+    );
+    let a = huntmap::grid::Axis::parse("g:-0:1:3", "--y").unwrap();
+    assert!(a.start.is_sign_positive() && a.value(0).is_sign_positive());
+    let (_, x) = huntmap::grid::parse_fixed("eps2=-0").unwrap();
+    assert!(x == 0.0 && x.is_sign_positive());
+    let _ = std::fs::remove_dir_all(&dir);
+}
