@@ -544,7 +544,14 @@ fn classify(p: Point, c: ptr<function, Poly>, z: ptr<function, array<vec2<f32>, 
             failed = true;
         }
     }
-    if (!real_poly) {
+    // Re P = P0 term by term, so the Descartes test costs nothing where it fails
+    var neg = false;
+    var pos = false;
+    for (var k = zeros; k <= zeros + m; k = k + 1u) {
+        neg = neg || (*c).c[k].x < 0.0;
+        pos = pos || (*c).c[k].x > 0.0;
+    }
+    if (!real_poly && neg && pos) {
         let sd = static_divergence(p, real_tol);
         if (sd.kind == 2u) {
             failed = true;

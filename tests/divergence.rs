@@ -117,7 +117,10 @@ fn negative_conicity_diverges_for_every_loss_factor_on_every_backend() {
             log: true,
         };
         let xs = speeds.values();
-        for g in [0.0, 1e-12, 0.5] {
+        // 1e-9: the smallest loss factor the command line and vehicle files accept
+        // (the issue's 1e-12 is below the 1e-9..1e9 floor; the reference is checked
+        // there below)
+        for g in [0.0, 1e-9, 0.5] {
             let grid = Grid::new(
                 vec![speeds],
                 vec![(Quantity::G, g), (Quantity::Kappa, kappa)],
@@ -158,15 +161,19 @@ fn negative_conicity_diverges_for_every_loss_factor_on_every_backend() {
                                     "{got} vs {top} {what}"
                                 );
                             }
-                            // the f64 reference lists the divergence as a real mode
-                            let m = p.modes().unwrap();
-                            assert!(
-                                m.modes
-                                    .iter()
-                                    .any(|x| x.s.im == 0.0 && common::rel(x.s.re, div) < 1e-6),
-                                "{:?} {div} {what}",
-                                m.modes
-                            );
+                            // the f64 reference lists the divergence as a real mode,
+                            // down to g = 1e-12
+                            for g_ref in [g, 1e-12] {
+                                let m = p.with(huntmap::model::Param::G, g_ref).modes().unwrap();
+                                assert!(
+                                    m.modes.iter().any(|x| {
+                                        x.s.im == 0.0 && common::rel(x.s.re, div) < 1e-6
+                                    }),
+                                    "{:?} {div} g {g_ref} {what}",
+                                    m.modes
+                                );
+                                assert!(m.least_stable().unwrap().s.re > 0.0);
+                            }
                         }
                         checked += 1;
                     }
@@ -230,7 +237,8 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn the_issue_command_is_unstable_everywhere_for_every_g() {
-    for g in ["0", "1e-12", "0.5"] {
+    // the issue's g = 1e-12 is now below the 1e-9 floor; 1e-9 failed the same way
+    for g in ["0", "1e-9", "0.5"] {
         let fixed = format!("g={g}");
         let (ok, out, err) = huntmap(&[
             "map",

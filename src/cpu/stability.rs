@@ -482,7 +482,9 @@ pub fn classify<T: Real>(
             failed = true;
         }
     }
-    if !real_poly {
+    // Re P = P0 term by term (K = eps2 (1 + i g) is the only complex term), so the
+    // Descartes test of `static_divergence` costs nothing where it fails (alpha >= 0)
+    if !real_poly && sign_change(c, zeros, zeros + m) {
         match static_divergence(p, real_tol) {
             StaticRoot::None => {}
             StaticRoot::Failed => failed = true,
@@ -499,6 +501,17 @@ pub fn classify<T: Real>(
         max_g = T::from_f64(FAILED);
     }
     [max_g, max_f, body, wheel]
+}
+
+/// Whether the real parts of c[lo..=hi] take both signs (Descartes: a real
+/// polynomial without a sign change has no positive root).
+fn sign_change<T: Real>(c: &[Cx<T>; MAXD + 1], lo: usize, hi: usize) -> bool {
+    let (mut neg, mut pos) = (false, false);
+    for ck in c.iter().take(hi + 1).skip(lo) {
+        neg |= ck.re < T::ZERO;
+        pos |= ck.re > T::ZERO;
+    }
+    neg && pos
 }
 
 /// The largest non-negative real root of the static polynomial, if any.
@@ -531,13 +544,7 @@ fn static_divergence<T: Real>(p: &Point<T>, real_tol: T) -> StaticRoot<T> {
     }
     let m = n - zeros;
     // Descartes: a positive root needs a sign change in the coefficients
-    let mut neg = false;
-    let mut pos = false;
-    for ck in c.iter().take(n + 1).skip(zeros) {
-        neg |= ck.re < T::ZERO;
-        pos |= ck.re > T::ZERO;
-    }
-    if m == 0 || !(neg && pos) {
+    if m == 0 || !sign_change(&c, zeros, n) {
         return StaticRoot::None;
     }
     let mut d = [Cx::zero(); MAXD + 1];
@@ -549,10 +556,11 @@ fn static_divergence<T: Real>(p: &Point<T>, real_tol: T) -> StaticRoot<T> {
     }
     let mut best: Option<Cx<T>> = None;
     for zi in z.iter().take(m) {
-        if zi.im.abs() <= real_tol * zi.norm1() && zi.re > T::ZERO {
-            if best.map_or(true, |b| zi.re > b.re) {
-                best = Some(*zi);
-            }
+        if zi.im.abs() <= real_tol * zi.norm1()
+            && zi.re > T::ZERO
+            && best.is_none_or(|b| zi.re > b.re)
+        {
+            best = Some(*zi);
         }
     }
     match best {
