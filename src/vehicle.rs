@@ -566,7 +566,8 @@ fn number(context: &str, field: &str, v: &Value) -> Result<f64> {
         }
     };
     check(context, field, x, x.is_finite(), "must be a finite number")?;
-    Ok(x)
+    // -0.0 is 0 (it passes x >= 0 but would make eps2~/eps2 = -inf)
+    Ok(x + 0.0)
 }
 
 fn optional_number(context: &str, t: &Table, key: &str, default: f64) -> Result<f64> {
