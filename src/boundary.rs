@@ -603,7 +603,11 @@ impl Boundaries<'_> {
 
     /// `serde_json::to_string_pretty(&self.to_json(..))`, streamed to `w` one
     /// curve at a time, so memory holds one curve's JSON, never the file's.
-    pub fn write_json(&self, vehicle_source: &str, w: &mut impl std::io::Write) -> std::io::Result<()> {
+    pub fn write_json(
+        &self,
+        vehicle_source: &str,
+        w: &mut impl std::io::Write,
+    ) -> std::io::Result<()> {
         let mut head = self.json_without_curves(vehicle_source);
         head["curves"] = serde_json::json!([]);
         let text = serde_json::to_string_pretty(&head).map_err(std::io::Error::other)?;
@@ -615,7 +619,8 @@ impl Boundaries<'_> {
         w.write_all(text[..at + mark.len() - 1].as_bytes())?;
         for (id, c) in self.curves.iter().enumerate() {
             w.write_all(if id == 0 { b"\n" } else { b",\n" })?;
-            let one = serde_json::to_string_pretty(&self.curve_json(id, c)).map_err(std::io::Error::other)?;
+            let one = serde_json::to_string_pretty(&self.curve_json(id, c))
+                .map_err(std::io::Error::other)?;
             for (k, line) in one.lines().enumerate() {
                 if k > 0 {
                     w.write_all(b"\n")?;

@@ -603,7 +603,9 @@ pub fn write_outputs(
     field: Option<&std::path::Path>,
     csv: Option<&std::path::Path>,
 ) -> Result<()> {
-    use crate::output::{bytes_file, check_output_path, commit_all, json_file, sidecar_path, NpyWriter};
+    use crate::output::{
+        bytes_file, check_output_path, commit_all, json_file, sidecar_path, NpyWriter,
+    };
     let mut files = Vec::new();
     for (p, flag) in [(png, "--png"), (field, "--field"), (csv, "--csv")] {
         if let Some(p) = p {
@@ -640,7 +642,10 @@ pub fn write_outputs(
         files.push(bytes_file(c, to_csv(req, d)?.as_bytes())?);
     }
     if let Some(p) = png {
-        files.push(bytes_file(p, &crate::render::render(&chart(req, d, opt)?)?)?);
+        files.push(bytes_file(
+            p,
+            &crate::render::render(&chart(req, d, opt)?)?,
+        )?);
     }
     // all outputs or none
     commit_all(files)

@@ -1084,16 +1084,22 @@ pub fn all_figures(v: &Vehicle, opts: &MapOptions) -> Result<Vec<Rendered>> {
         ));
     }
     // a signal is honoured between figures too (the maps check every tile)
-    let c = crate::output::check_interrupt;
-    Ok(vec![
-        fig03(v)?,
-        { c()?; fig04(v)? },
-        { c()?; fig05(v, opts)? },
-        { c()?; fig06(v, opts)? },
-        { c()?; fig06b(v, opts)? },
-        { c()?; fig07(v)? },
-        { c()?; fig08(v, opts)? },
-        { c()?; fig09(v, opts)? },
-        { c()?; fig10(v, opts)? },
-    ])
+    let makers: [&dyn Fn() -> Result<Rendered>; 9] = [
+        &|| fig03(v),
+        &|| fig04(v),
+        &|| fig05(v, opts),
+        &|| fig06(v, opts),
+        &|| fig06b(v, opts),
+        &|| fig07(v),
+        &|| fig08(v, opts),
+        &|| fig09(v, opts),
+        &|| fig10(v, opts),
+    ];
+    makers
+        .iter()
+        .map(|make| {
+            crate::output::check_interrupt()?;
+            make()
+        })
+        .collect()
 }

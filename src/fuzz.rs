@@ -345,7 +345,10 @@ fn generate(target: Target, rng: &mut Rng) -> Input {
 fn describe(input: &Input) -> String {
     match input {
         Input::Text(s) | Input::Axis(s) | Input::Fixed(s) => s.clone(),
-        Input::Part(b, what) => format!("{what}; header {:?}", String::from_utf8_lossy(&b[..b.len().min(400)])),
+        Input::Part(b, what) => format!(
+            "{what}; header {:?}",
+            String::from_utf8_lossy(&b[..b.len().min(400)])
+        ),
         Input::Map(m) => {
             let (v, axes, fixed, groups, precision) = &**m;
             format!("vehicle {:?} g {} kappa {} axes {axes:?} fixed {fixed:?} groups {groups:?} {precision:?}", v.nd, v.g, v.kappa)
@@ -445,16 +448,28 @@ fn part_input(rng: &mut Rng) -> (Vec<u8>, String) {
             (out, format!("header number {} -> {with}", &text[i..j]))
         }
         3 => {
-            let names = ["/tmp/huntmap-fuzz-evil.npy", "../evil.npy", "sub/evil.npy", "", ".", "a\u{0}b"];
+            let names = [
+                "/tmp/huntmap-fuzz-evil.npy",
+                "../evil.npy",
+                "sub/evil.npy",
+                "",
+                ".",
+                "a\u{0}b",
+            ];
             let name = rng.pick(&names).to_string();
             let text = String::from_utf8_lossy(&b[..header_end]).to_string();
-            let new = text.replacen("\"f.npy\"", &serde_json::to_string(&name).expect("a string"), 1);
+            let new = text.replacen(
+                "\"f.npy\"",
+                &serde_json::to_string(&name).expect("a string"),
+                1,
+            );
             let mut out = new.into_bytes();
             out.extend_from_slice(&b[header_end..]);
             (out, format!("output name -> {name:?}"))
         }
         4 => {
-            let k = (header_end + 4 * rng.below((trailer_start - header_end) / 4)).min(trailer_start - 4);
+            let k = (header_end + 4 * rng.below((trailer_start - header_end) / 4))
+                .min(trailer_start - 4);
             let k = header_end + (k - header_end) / 4 * 4;
             let bad = *rng.pick(&[f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
             b[k..k + 4].copy_from_slice(&bad.to_le_bytes());

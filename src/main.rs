@@ -251,7 +251,11 @@ fn run(command: Command) -> Result<()> {
             }
             huntmap::output::commit_all(files)?;
             for f in &all {
-                println!("{}: {}", out.join(format!("{}.png", f.stem)).display(), f.about);
+                println!(
+                    "{}: {}",
+                    out.join(format!("{}.png", f.stem)).display(),
+                    f.about
+                );
             }
             println!("all figures in {:.1} s", start.elapsed().as_secs_f64());
             Ok(())

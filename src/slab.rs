@@ -240,7 +240,10 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
         .as_array()
         .ok_or_else(|| malformed(path, "no axes"))?;
     if list.is_empty() || list.len() > 3 {
-        return Err(malformed(path, &format!("has {} axes, not 1 to 3", list.len())));
+        return Err(malformed(
+            path,
+            &format!("has {} axes, not 1 to 3", list.len()),
+        ));
     }
     for (k, a) in list.iter().enumerate() {
         let spec = format!(
@@ -251,7 +254,11 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
             a["count"]
                 .as_u64()
                 .ok_or_else(|| malformed(path, "an axis count is not a whole number"))?,
-            if a["log"].as_bool().unwrap_or(false) { ":log" } else { "" }
+            if a["log"].as_bool().unwrap_or(false) {
+                ":log"
+            } else {
+                ""
+            }
         );
         axes.push(cli_checked(path, "axis", Axis::parse(&spec, flags[k]))?);
     }
@@ -266,7 +273,11 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
             f[1].as_f64()
                 .ok_or_else(|| malformed(path, "bad fixed value"))?
         );
-        fixed.push(cli_checked(path, "fixed value", crate::grid::parse_fixed(&spec))?);
+        fixed.push(cli_checked(
+            path,
+            "fixed value",
+            crate::grid::parse_fixed(&spec),
+        )?);
     }
     let grid = cli_checked(
         path,
@@ -291,7 +302,9 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
     let boundary = match &r["boundary"] {
         Value::Array(b) => b
             .iter()
-            .map(|v| output_name(v, path)?.ok_or_else(|| malformed(path, "a boundary output is null")))
+            .map(|v| {
+                output_name(v, path)?.ok_or_else(|| malformed(path, "a boundary output is null"))
+            })
             .collect::<Result<Vec<_>>>()?,
         _ => return Err(malformed(path, "no boundary list")),
     };
@@ -316,15 +329,25 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
 /// A part's vehicle under the rules a vehicle file's is checked by.
 fn check_vehicle(v: &Vehicle, path: &Path) -> Result<()> {
     let context = format!("part file {}: vehicle", path.display());
-    if !(v.g >= 0.0) {
-        return Err(Error::invalid(&context, "g", v.g, "must be >= 0 (loss factor)"));
+    if v.g.is_nan() || v.g < 0.0 {
+        return Err(Error::invalid(
+            &context,
+            "g",
+            v.g,
+            "must be >= 0 (loss factor)",
+        ));
     }
-    if !(v.kappa >= 0.0) {
+    if v.kappa.is_nan() || v.kappa < 0.0 {
         return Err(Error::invalid(&context, "kappa", v.kappa, "must be >= 0"));
     }
     for (name, x) in [("V0", v.v0), ("l", v.l)] {
         if !(x.is_finite() && x > 0.0) {
-            return Err(Error::invalid(&context, name, x, "must be a finite number > 0"));
+            return Err(Error::invalid(
+                &context,
+                name,
+                x,
+                "must be a finite number > 0",
+            ));
         }
     }
     crate::model::check_groups(&context, &v.nd, v.g, v.kappa)?;
@@ -426,7 +449,10 @@ fn read_line(r: &mut impl BufRead, path: &Path) -> Result<(Value, u64)> {
 fn pair(v: &Value, path: &Path, what: &str) -> Result<(usize, usize)> {
     match (v[0].as_u64(), v[1].as_u64(), v.as_array().map(|a| a.len())) {
         (Some(a), Some(b), Some(2)) => Ok((a as usize, b as usize)),
-        _ => Err(malformed(path, &format!("`{what}` is not two whole numbers"))),
+        _ => Err(malformed(
+            path,
+            &format!("`{what}` is not two whole numbers"),
+        )),
     }
 }
 
@@ -444,7 +470,10 @@ fn checksum_rows(r: &mut impl Read, rows: usize, row_bytes: usize, path: &Path) 
             .chunks_exact(4)
             .any(|c| !f32::from_le_bytes([c[0], c[1], c[2], c[3]]).is_finite())
         {
-            return Err(malformed(path, &format!("holds a non-finite value in row {row} of its slab")));
+            return Err(malformed(
+                path,
+                &format!("holds a non-finite value in row {row} of its slab"),
+            ));
         }
     }
     Ok(sum)
@@ -533,13 +562,24 @@ pub fn open_parts(paths: &[PathBuf]) -> Result<(MapRequest, MapSummary, Vec<Part
         let sum = checksum_rows(&mut part.reader, count, row_bytes, &part.path)?;
         let (t, _) = read_line(&mut part.reader, &part.path)?;
         if t["checksum_fnv1a64"].as_str() != Some(sum.hex().as_str()) {
-            return Err(malformed(&part.path, "its rows do not match their checksum (the file is damaged)"));
+            return Err(malformed(
+                &part.path,
+                "its rows do not match their checksum (the file is damaged)",
+            ));
         }
         if t["points"].as_u64() != Some((count * req.grid.nx()) as u64) {
-            return Err(malformed(&part.path, "its point count does not match its rows"));
+            return Err(malformed(
+                &part.path,
+                "its point count does not match its rows",
+            ));
         }
         let mut extra = [0u8; 1];
-        if part.reader.read(&mut extra).map_err(|e| io(&part.path, e))? != 0 {
+        if part
+            .reader
+            .read(&mut extra)
+            .map_err(|e| io(&part.path, e))?
+            != 0
+        {
             return Err(malformed(&part.path, "has data after its last line"));
         }
         part.trailer = t;

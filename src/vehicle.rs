@@ -112,14 +112,20 @@ pub fn load(path_or_name: &str) -> Result<Vehicle> {
     };
     let mut bytes = Vec::new();
     std::io::Read::read_to_end(
-        &mut std::io::Read::take(std::fs::File::open(path_or_name).map_err(io)?, MAX_FILE_BYTES + 1),
+        &mut std::io::Read::take(
+            std::fs::File::open(path_or_name).map_err(io)?,
+            MAX_FILE_BYTES + 1,
+        ),
         &mut bytes,
     )
     .map_err(io)?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(Error::Malformed {
             context: format!("vehicle file {path_or_name}"),
-            message: format!("is larger than {} MiB: not a vehicle file", MAX_FILE_BYTES >> 20),
+            message: format!(
+                "is larger than {} MiB: not a vehicle file",
+                MAX_FILE_BYTES >> 20
+            ),
         });
     }
     let text = String::from_utf8(bytes).map_err(|_| Error::Malformed {

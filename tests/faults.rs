@@ -278,7 +278,11 @@ fn refused(c: &mut Command, want: &[&str], d: &Path, keep: &[&str]) {
     for w in want {
         assert!(err.contains(w), "expected {w:?} in {err}");
     }
-    assert!(t0.elapsed().as_secs() < 10, "refused only after {:?}", t0.elapsed());
+    assert!(
+        t0.elapsed().as_secs() < 10,
+        "refused only after {:?}",
+        t0.elapsed()
+    );
     let mut keep: Vec<String> = keep.iter().map(|s| s.to_string()).collect();
     keep.sort();
     assert_eq!(names(d), keep, "{err}");
@@ -296,13 +300,21 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
     let before = std::fs::read(&veh).unwrap();
     let p = |n: &str| d.join(n);
     refused(
-        small_map(&mut hm()).arg("--png").arg(p("b.csv")).arg("--boundary").arg(p("b.csv")),
+        small_map(&mut hm())
+            .arg("--png")
+            .arg(p("b.csv"))
+            .arg("--boundary")
+            .arg(p("b.csv")),
         &["--png", "--boundary", "are the same file"],
         &d,
         &["veh.toml"],
     );
     refused(
-        small_map(&mut hm()).arg("--field").arg(p("c.npy")).arg("--boundary").arg(p("c.json")),
+        small_map(&mut hm())
+            .arg("--field")
+            .arg(p("c.npy"))
+            .arg("--boundary")
+            .arg(p("c.json")),
         &["--field's sidecar", "--boundary", "are the same file"],
         &d,
         &["veh.toml"],
@@ -321,19 +333,35 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
     std::os::unix::fs::symlink(&veh, p("soft.csv")).unwrap();
     let keep = ["hard.npy", "soft.csv", "veh.toml"];
     refused(
-        small_map(&mut hm()).arg("--vehicle").arg(&veh).arg("--field").arg(&veh),
-        &["--field", "is the input --vehicle", "refusing to overwrite an input"],
+        small_map(&mut hm())
+            .arg("--vehicle")
+            .arg(&veh)
+            .arg("--field")
+            .arg(&veh),
+        &[
+            "--field",
+            "is the input --vehicle",
+            "refusing to overwrite an input",
+        ],
         &d,
         &keep,
     );
     refused(
-        small_map(&mut hm()).arg("--vehicle").arg(&veh).arg("--field").arg(p("hard.npy")),
+        small_map(&mut hm())
+            .arg("--vehicle")
+            .arg(&veh)
+            .arg("--field")
+            .arg(p("hard.npy")),
         &["--field", "--vehicle"],
         &d,
         &keep,
     );
     refused(
-        small_map(&mut hm()).arg("--vehicle").arg(&veh).arg("--boundary").arg(p("soft.csv")),
+        small_map(&mut hm())
+            .arg("--vehicle")
+            .arg(&veh)
+            .arg("--boundary")
+            .arg(p("soft.csv")),
         &["--boundary", "--vehicle"],
         &d,
         &keep,
@@ -381,7 +409,9 @@ fn output_paths_are_checked_before_the_work_in_every_command() {
     let d = tmpdir("paths");
     // a directory spelled as the field
     refused(
-        small_map(&mut hm()).current_dir(&d).args(["--field", "out/"]),
+        small_map(&mut hm())
+            .current_dir(&d)
+            .args(["--field", "out/"]),
         &["--field out/: names a directory, not a file"],
         &d,
         &[],
@@ -389,7 +419,8 @@ fn output_paths_are_checked_before_the_work_in_every_command() {
     // a directory standing at one of the figures' outputs: refused at once
     std::fs::create_dir_all(d.join("fig07-critical-speed-vs-profile.csv")).unwrap();
     refused(
-        hm().args(["figures", "--backend", "cpu", "--quiet", "--out"]).arg(&d),
+        hm().args(["figures", "--backend", "cpu", "--quiet", "--out"])
+            .arg(&d),
         &["fig07-critical-speed-vs-profile.csv: is a directory"],
         &d,
         &["fig07-critical-speed-vs-profile.csv"],
@@ -447,7 +478,11 @@ fn stops_on(mut c: Command, sig: i32, ready: impl Fn() -> bool, d: &Path, keep: 
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "signal {sig}: {err}");
-    assert!(t1.elapsed().as_secs_f64() < 2.0, "took {:?} to stop", t1.elapsed());
+    assert!(
+        t1.elapsed().as_secs_f64() < 2.0,
+        "took {:?} to stop",
+        t1.elapsed()
+    );
     assert!(err.contains("interrupted"), "{err}");
     let mut keep: Vec<String> = keep.iter().map(|s| s.to_string()).collect();
     keep.sort();
@@ -527,7 +562,13 @@ fn a_fuzz_campaign_stops_on_sigint() {
     let mut c = hm();
     c.args(["fuzz", "--target", "map", "--cases", "100000000"]);
     let t0 = std::time::Instant::now();
-    stops_on(c, libc::SIGINT, || t0.elapsed().as_secs_f64() > 1.0, &d, &[]);
+    stops_on(
+        c,
+        libc::SIGINT,
+        || t0.elapsed().as_secs_f64() > 1.0,
+        &d,
+        &[],
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -563,9 +604,15 @@ fn two_concurrent_runs_on_one_field_leave_a_field_and_sidecar_of_one_run() {
     let f = d.join("f.npy");
     let run = |n: usize| {
         let mut c = hm();
-        c.args(["map", "--x", &format!("speed:5:250:{n}"), "--y", "eps2:0.01:100:8:log"])
-            .args(["--backend", "cpu", "--quiet", "--field"])
-            .arg(&f);
+        c.args([
+            "map",
+            "--x",
+            &format!("speed:5:250:{n}"),
+            "--y",
+            "eps2:0.01:100:8:log",
+        ])
+        .args(["--backend", "cpu", "--quiet", "--field"])
+        .arg(&f);
         c.spawn().unwrap()
     };
     for _ in 0..30 {
@@ -573,10 +620,17 @@ fn two_concurrent_runs_on_one_field_leave_a_field_and_sidecar_of_one_run() {
         assert!(a.wait_with_output().unwrap().status.success());
         assert!(b.wait_with_output().unwrap().status.success());
         let npy = std::fs::read(&f).unwrap();
-        let nx = if npy.len() == 128 + 4 * 8 * 300 { 300 } else { 301 };
+        let nx = if npy.len() == 128 + 4 * 8 * 300 {
+            300
+        } else {
+            301
+        };
         let side: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("f.json")).unwrap()).unwrap();
-        assert_eq!(side["shape"][1], nx, "field and sidecar from different runs");
+        assert_eq!(
+            side["shape"][1], nx,
+            "field and sidecar from different runs"
+        );
     }
     assert_eq!(names(&d), ["f.json", "f.npy"]);
     std::fs::remove_dir_all(&d).ok();
@@ -589,10 +643,18 @@ fn a_closed_stderr_does_not_kill_a_run_holding_temporaries() {
     // the default backend writes a notice on stderr after the field's temporary
     // was made; the reader of stderr is gone by then
     let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
-    c.args(["map", "--x", "speed:5:250:256", "--y", "eps2:0.01:100:256:log", "--quiet", "--field"])
-        .arg(&f)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+    c.args([
+        "map",
+        "--x",
+        "speed:5:250:256",
+        "--y",
+        "eps2:0.01:100:256:log",
+        "--quiet",
+        "--field",
+    ])
+    .arg(&f)
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
     let mut child = c.spawn().unwrap();
     drop(child.stderr.take());
     let status = child.wait().unwrap();

@@ -289,12 +289,19 @@ fn merge_refuses(d: &Path, bytes: &[u8], want: &str) {
     assert_eq!(o.status.code(), Some(1), "{want}: {err}");
     assert!(err.contains(want), "expected {want:?}, got {err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert_eq!(std::fs::read_dir(d).unwrap().count(), 1, "{want}: files left");
+    assert_eq!(
+        std::fs::read_dir(d).unwrap().count(),
+        1,
+        "{want}: files left"
+    );
 }
 
 fn split(b: &[u8]) -> (String, Vec<u8>) {
     let end = b.iter().position(|&c| c == b'\n').unwrap() + 1;
-    (String::from_utf8(b[..end].to_vec()).unwrap(), b[end..].to_vec())
+    (
+        String::from_utf8(b[..end].to_vec()).unwrap(),
+        b[end..].to_vec(),
+    )
 }
 
 fn with_header(header: &str, rest: &[u8]) -> Vec<u8> {
@@ -311,27 +318,58 @@ fn merge_validates_a_part_as_a_command_line_is_validated() {
     let (h, rest) = split(&good);
     assert!(h.contains("\"count\":12"), "{h}");
     // an axis count of 0 panicked (divide by zero)
-    merge_refuses(&d, &with_header(&h.replacen("\"count\":12", "\"count\":0", 1), &rest), "COUNT must be >= 2");
+    merge_refuses(
+        &d,
+        &with_header(&h.replacen("\"count\":12", "\"count\":0", 1), &rest),
+        "COUNT must be >= 2",
+    );
     // speed 0, start > end, a log axis through zero
-    merge_refuses(&d, &with_header(&h.replacen("\"start\":5.0", "\"start\":0.0", 1), &rest), "speed must be > 0");
-    merge_refuses(&d, &with_header(&h.replacen("\"start\":5.0", "\"start\":300.0", 1), &rest), "must be below END");
-    merge_refuses(&d, &with_header(&h.replacen("\"start\":0.01", "\"start\":-1.0", 1), &rest), "must be >= 0");
+    merge_refuses(
+        &d,
+        &with_header(&h.replacen("\"start\":5.0", "\"start\":0.0", 1), &rest),
+        "speed must be > 0",
+    );
+    merge_refuses(
+        &d,
+        &with_header(&h.replacen("\"start\":5.0", "\"start\":300.0", 1), &rest),
+        "must be below END",
+    );
+    merge_refuses(
+        &d,
+        &with_header(&h.replacen("\"start\":0.01", "\"start\":-1.0", 1), &rest),
+        "must be >= 0",
+    );
     // a vehicle with g < 0 or rho <= 0
-    merge_refuses(&d, &with_header(&h.replacen("\"g\":0.0", "\"g\":-1.0", 1), &rest), "field `g`: must be >= 0");
+    merge_refuses(
+        &d,
+        &with_header(&h.replacen("\"g\":0.0", "\"g\":-1.0", 1), &rest),
+        "field `g`: must be >= 0",
+    );
     let rho = h.find("\"rho\":").unwrap();
     let end = rho + h[rho..].find(',').unwrap();
-    merge_refuses(&d, &with_header(&format!("{}\"rho\":0.0{}", &h[..rho], &h[end..]), &rest), "non-dimensional group rho");
+    merge_refuses(
+        &d,
+        &with_header(&format!("{}\"rho\":0.0{}", &h[..rho], &h[end..]), &rest),
+        "non-dimensional group rho",
+    );
     // output paths in the header: absolute, or with a directory
     for evil in ["/tmp/huntmap-evil.npy", "../evil.npy", "sub/evil.npy"] {
         merge_refuses(
             &d,
-            &with_header(&h.replacen("\"field\":\"f.npy\"", &format!("\"field\":\"{evil}\""), 1), &rest),
+            &with_header(
+                &h.replacen("\"field\":\"f.npy\"", &format!("\"field\":\"{evil}\""), 1),
+                &rest,
+            ),
             "by file name only",
         );
     }
     assert!(!Path::new("/tmp/huntmap-evil.npy").exists());
     // an older format
-    merge_refuses(&d, &with_header(&h.replacen("huntmap-part-2", "huntmap-part-1", 1), &rest), "is not huntmap-part-2");
+    merge_refuses(
+        &d,
+        &with_header(&h.replacen("huntmap-part-2", "huntmap-part-1", 1), &rest),
+        "is not huntmap-part-2",
+    );
     std::fs::remove_dir_all(d.parent().unwrap()).ok();
 }
 
@@ -346,7 +384,10 @@ fn merge_detects_damaged_data_trailing_garbage_and_files_that_are_not_parts() {
     flipped[h.len() + 100] ^= 0x5a;
     merge_refuses(&d, &flipped, "do not match their checksum");
     // NaN in the rows with the checksum recomputed: the value check catches it
-    let trailer_at = good.windows(10).rposition(|w| w == b"{\"backend\"").unwrap();
+    let trailer_at = good
+        .windows(10)
+        .rposition(|w| w == b"{\"backend\"")
+        .unwrap();
     let mut nan = good[..trailer_at].to_vec();
     nan[h.len() + 8..h.len() + 12].copy_from_slice(&f32::NAN.to_le_bytes());
     let trailer = String::from_utf8(good[trailer_at..].to_vec()).unwrap();
@@ -376,7 +417,12 @@ fn merge_detects_damaged_data_trailing_garbage_and_files_that_are_not_parts() {
     std::fs::write(&p, &good).unwrap();
     let out = d.join("out");
     std::fs::create_dir_all(&out).unwrap();
-    let o = huntmap(&["merge".into(), p.display().to_string(), "--dir".into(), out.display().to_string()]);
+    let o = huntmap(&[
+        "merge".into(),
+        p.display().to_string(),
+        "--dir".into(),
+        out.display().to_string(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("f.npy").is_file() && out.join("f.json").is_file());
     std::fs::remove_dir_all(d.parent().unwrap()).ok();
@@ -388,6 +434,9 @@ fn report_reads_at_most_a_bounded_vehicle_file() {
     let o = huntmap(&["report".into(), "--vehicle".into(), "/dev/zero".into()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("vehicle file /dev/zero: is larger than 256 MiB"), "{err}");
+    assert!(
+        err.contains("vehicle file /dev/zero: is larger than 256 MiB"),
+        "{err}"
+    );
     assert!(t0.elapsed().as_secs() < 20);
 }
