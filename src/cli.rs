@@ -154,10 +154,11 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         dir: Option<std::path::PathBuf>,
     },
     /// Run a fuzzing campaign: random and mutated inputs for the vehicle-file
-    /// parser, the axis and --fixed parsers, and map on small random grids; stops
+    /// parser, the axis and --fixed parsers, map on small random grids, and merge
+    /// on mutated part files; stops
     /// at the first panic, hang, accepted invalid input or unclear error.
     Fuzz {
-        /// all, vehicle-file, axis, fixed or map.
+        /// all, vehicle-file, axis, fixed, map or part.
         #[arg(long, default_value = "all", value_name = "TARGET")]
         target: String,
         /// Cases per target.

@@ -662,3 +662,46 @@ fn a_closed_stderr_does_not_kill_a_run_holding_temporaries() {
     assert_eq!(names(&d), ["f.json", "f.npy"]);
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_tile_run_counts_its_part_file_against_the_free_space() {
+    // a part holds 16 bytes per point and group, four times the field's 4: on a
+    // 256 KiB tmpfs a 100 x 100 two-group part (320 kB) does not fit, its field
+    // (40 kB) would
+    let d = tmpdir("tmpfs-part");
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=256k", "tmpfs"])
+        .arg(&d)
+        .output();
+    if !mounted.map(|o| o.status.success()).unwrap_or(false) {
+        eprintln!("notice: cannot mount a tmpfs here; the part's space check is not exercised");
+        return;
+    }
+    let out = hm()
+        .args([
+            "map",
+            "--x",
+            "speed:5:250:100",
+            "--y",
+            "eps2:0.01:100:100:log",
+            "--group",
+            "both",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--field",
+        ])
+        .arg(d.join("f.npy"))
+        .args(["--tile", "1/1"])
+        .output()
+        .unwrap();
+    let listing = names(&d);
+    let _ = Command::new("umount").arg(&d).status();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("f.npy.part-1-of-1: the outputs need") && err.contains("are free there"),
+        "{err}"
+    );
+    assert!(listing.is_empty(), "{listing:?}");
+}
