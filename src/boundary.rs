@@ -616,7 +616,7 @@ impl Boundaries<'_> {
         if self.curves.is_empty() {
             return w.write_all(text.as_bytes());
         }
-        w.write_all(text[..at + mark.len() - 1].as_bytes())?;
+        w.write_all(&text.as_bytes()[..at + mark.len() - 1])?;
         for (id, c) in self.curves.iter().enumerate() {
             w.write_all(if id == 0 { b"\n" } else { b",\n" })?;
             let one = serde_json::to_string_pretty(&self.curve_json(id, c))
@@ -630,7 +630,7 @@ impl Boundaries<'_> {
             }
         }
         w.write_all(b"\n  ]")?;
-        w.write_all(text[at + mark.len()..].as_bytes())
+        w.write_all(&text.as_bytes()[at + mark.len()..])
     }
 
     fn curve_json(&self, id: usize, c: &Curve) -> serde_json::Value {

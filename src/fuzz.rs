@@ -505,7 +505,7 @@ fn check_part(bytes: &[u8]) -> Result<bool, String> {
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let part = dir.join("f.npy.part-1-of-1");
     std::fs::write(&part, bytes).map_err(|e| e.to_string())?;
-    let res = crate::map::merge(&[part.clone()], Some(&dir));
+    let res = crate::map::merge(std::slice::from_ref(&part), Some(&dir));
     let evil = [
         std::path::PathBuf::from("/tmp/huntmap-fuzz-evil.npy"),
         part_dir().join("evil.npy"),
