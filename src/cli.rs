@@ -76,6 +76,13 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// growth (diverging scale of the largest growth rate).
         #[arg(long, default_value = "regions", value_name = "MODE")]
         color: String,
+        /// Write the same picture as SVG (vector lines, text as glyph outlines of the
+        /// embedded font, the regions as an embedded image).
+        #[arg(long, value_name = "FILE.svg")]
+        svg: Option<std::path::PathBuf>,
+        /// Unit of speed axes on the picture: native (the run's ft/s or m/s) or km/h.
+        #[arg(long, default_value = "native", value_name = "UNIT")]
+        speed_unit: String,
         /// Compute only the I-th of N equal slabs of the grid (1 <= I <= N) and write
         /// it as a part file beside the first output; `huntmap merge` joins the parts.
         #[arg(long, value_name = "I/N")]

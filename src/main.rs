@@ -92,11 +92,19 @@ fn run(command: Command) -> Result<()> {
             field,
             png,
             color,
+            svg,
+            speed_unit,
             boundary,
             tile,
             quiet,
         } => {
             let slab = tile.as_deref().map(huntmap::slab::parse_tile).transpose()?;
+            let speed_unit = figures::SpeedUnit::parse(&speed_unit)?;
+            if slab.is_some() && svg.is_some() {
+                return Err(Error::Request(
+                    "--svg with --tile: split runs carry --png only; draw the SVG from a single run".into(),
+                ));
+            }
             let color = match color.as_str() {
                 "regions" => figures::ColorMode::Regions,
                 "growth" => figures::ColorMode::Growth,
@@ -150,6 +158,8 @@ fn run(command: Command) -> Result<()> {
                 color,
                 boundary: boundary.clone(),
                 slab,
+                svg: svg.clone(),
+                speed_unit,
             };
             let s = run_map(&req)?;
             if let Some((i, n)) = slab {
@@ -189,6 +199,9 @@ fn run(command: Command) -> Result<()> {
                     huntmap::output::sidecar_path(f).display()
                 );
             }
+            if let Some(p) = &svg {
+                println!("svg: {}", p.display());
+            }
             if let Some(p) = &png {
                 println!("png: {}", p.display());
             }
@@ -225,7 +238,9 @@ fn run(command: Command) -> Result<()> {
                 huntmap::output::check_interrupt()?;
                 let png = out.join(format!("{}.png", f.stem));
                 let csv = out.join(format!("{}.csv", f.stem));
+                let svg = out.join(format!("{}.svg", f.stem));
                 huntmap::output::write_atomic(&png, &f.png)?;
+                huntmap::output::write_atomic(&svg, f.svg.as_bytes())?;
                 huntmap::output::write_atomic(&csv, f.csv.as_bytes())?;
                 println!("{}: {}", png.display(), f.about);
             }

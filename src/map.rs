@@ -420,6 +420,10 @@ pub struct MapRequest {
     pub png: Option<std::path::PathBuf>,
     /// Colouring of the PNG.
     pub color: crate::figures::ColorMode,
+    /// The same picture as SVG.
+    pub svg: Option<std::path::PathBuf>,
+    /// Unit of speed axes on the picture.
+    pub speed_unit: crate::figures::SpeedUnit,
     /// Boundary exports, `.csv` or `.json` by extension.
     pub boundary: Vec<std::path::PathBuf>,
     /// Compute only slab I of N (1-based) and write it as a part file.
@@ -448,17 +452,18 @@ fn check_outputs(req: &MapRequest) -> Result<()> {
         needs.push((f.clone(), 128 + 4 * grid.points()));
         needs.push((sidecar_path(f), 16 * 1024));
     }
-    if let Some(p) = &req.png {
-        check_output_path(p, "--png")?;
+    for (p, flag) in [(&req.png, "--png"), (&req.svg, "--svg")] {
+        let Some(p) = p else { continue };
+        check_output_path(p, flag)?;
         if grid.axes.len() != 2 {
             return Err(Error::Request(format!(
-                "--png needs a two-axis grid (--x and --y), this one has {}",
+                "{flag} needs a two-axis grid (--x and --y), this one has {}",
                 grid.axes.len()
             )));
         }
         if grid.nx() * grid.ny() > MAX_PNG_PIXELS {
             return Err(Error::Request(format!(
-                "--png: a {} x {} grid is more than the {MAX_PNG_PIXELS} points a picture is drawn from",
+                "{flag}: a {} x {} grid is more than the {MAX_PNG_PIXELS} points a picture is drawn from",
                 grid.nx(),
                 grid.ny()
             )));
@@ -506,12 +511,10 @@ impl<'a> Outputs<'a> {
                 Some(f) => Some(crate::output::NpyWriter::create(f, &grid.shape())?),
                 None => None,
             },
-            raster: req
-                .png
-                .as_ref()
-                .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
+            raster: (req.png.is_some() || req.svg.is_some())
+                .then(|| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
             // the picture draws the boundaries too
-            tracer: if req.boundary.is_empty() && req.png.is_none() {
+            tracer: if req.boundary.is_empty() && req.png.is_none() && req.svg.is_none() {
                 None
             } else {
                 Some(crate::boundary::Boundaries::new(
@@ -563,8 +566,8 @@ impl<'a> Outputs<'a> {
             let json = sidecar(req, summary);
             crate::output::write_json(&sidecar_path(f), &json)?;
         }
-        if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {
-            let fig = crate::figures::map_figure(
+        if let (Some(r), Some(t)) = (&self.raster, &self.tracer) {
+            let fig = crate::figures::map_figure_in(
                 &req.vehicle,
                 &req.grid,
                 &req.groups,
@@ -572,8 +575,14 @@ impl<'a> Outputs<'a> {
                 &t.curves,
                 req.color,
                 PNG_SIZE,
+                req.speed_unit,
             )?;
-            write_atomic(p, &crate::render::render(&fig)?)?;
+            if let Some(p) = &req.png {
+                write_atomic(p, &crate::render::render(&fig)?)?;
+            }
+            if let Some(p) = &req.svg {
+                write_atomic(p, crate::render::render_svg(&fig)?.as_bytes())?;
+            }
         }
         Ok(())
     }

@@ -221,6 +221,8 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
             .map(|b| b.iter().filter_map(path_of).collect())
             .unwrap_or_default(),
         slab: None,
+        svg: None,
+        speed_unit: Default::default(),
     })
 }
 

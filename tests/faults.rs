@@ -210,6 +210,8 @@ fn a_gpu_failing_on_every_tile_gives_the_cpu_field_byte_for_byte() {
         color: huntmap::figures::ColorMode::Regions,
         boundary: vec![],
         slab: None,
+        svg: None,
+        speed_unit: Default::default(),
     };
     // one tile holds the whole grid: failing tile 0 fails them all
     let g = run_map(&req(Backend::Gpu, "gpu.npy", Some(0))).unwrap();

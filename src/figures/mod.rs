@@ -1,0 +1,197 @@
+//! The paper's figures (MODEL.md §7) for the built-in vehicle, computed at every
+//! pixel, and the presentable stability map behind `huntmap map --png`.
+//!
+//! `regions`: what colour a point of a map gets; `labels`: axis titles and the
+//! fixed-parameter text; `picture`: the map picture; one module per group of
+//! figures (`locus`: 3-4, `damping`: 5 and 9, `stiffness`: 6, 6b and 10,
+//! `profile`: 7-8, `schematic`: the vehicle model's plan view).
+
+use crate::boundary::{Boundaries, Curve, FieldKind};
+use crate::closed_form as cf;
+use crate::cpu::stability::OUT_WIDTH;
+use crate::critical::{critical_values, Sweep};
+use crate::error::{Error, Result};
+use crate::grid::{Axis, Grid, Quantity};
+use crate::map::{map_grid, MapOptions, Tile};
+use crate::model::{Group, Param, Units, Vehicle};
+use crate::modes::ModeSel;
+use crate::render::{
+    palette, Anchor, AxisSpec, ColorBar, Figure, LineStyle, Note, Panel, Raster, RegionLayer,
+    Swatch,
+};
+use crate::roots::roots;
+use plotters::style::RGBColor;
+use std::fmt::Write;
+
+mod damping;
+mod labels;
+mod locus;
+mod picture;
+mod profile;
+mod regions;
+mod schematic;
+mod stiffness;
+
+pub use damping::*;
+pub use labels::*;
+pub use locus::*;
+pub use picture::*;
+pub use profile::*;
+pub use regions::*;
+pub use schematic::*;
+pub use stiffness::*;
+
+/// One figure before drawing: file stem, the figure, CSV text, one line on what
+/// it shows.
+pub struct Made {
+    pub stem: &'static str,
+    pub figure: Figure,
+    pub csv: String,
+    pub about: &'static str,
+}
+
+/// One drawn figure: file stem, PNG bytes, SVG text, CSV text, one line on what
+/// it shows.
+pub struct Rendered {
+    pub stem: &'static str,
+    pub png: Vec<u8>,
+    pub svg: String,
+    pub csv: String,
+    pub about: &'static str,
+}
+
+impl Made {
+    pub fn render(self) -> Result<Rendered> {
+        Ok(Rendered {
+            stem: self.stem,
+            png: crate::render::render(&self.figure)?,
+            svg: crate::render::render_svg(&self.figure)?,
+            csv: self.csv,
+            about: self.about,
+        })
+    }
+}
+
+/// Resolution of every map figure along each axis.
+pub const MAP_N: usize = 1024;
+
+pub(crate) fn grid2(x: Axis, y: Axis, fixed: Vec<(Quantity, f64)>) -> Result<Grid> {
+    Grid::new(vec![x, y], fixed, Units::Imperial)
+}
+
+pub(crate) fn ax(q: Quantity, start: f64, end: f64, log: bool) -> Axis {
+    Axis {
+        quantity: q,
+        start,
+        end,
+        count: MAP_N,
+        log,
+    }
+}
+
+pub(crate) fn prefix_csv(series: &str, csv: &str, out: &mut String) {
+    for line in csv.lines().skip(1) {
+        let _ = writeln!(out, "{series},{line}");
+    }
+}
+
+pub(crate) const MAP_CSV_HEADER: &str =
+    "series,curve,x,y,frequency_hz,group,mode,unstable_side,field\n";
+
+pub(crate) fn lines_of(
+    curves: &[Curve],
+    group: Group,
+    field: FieldKind,
+    style: LineStyle,
+) -> Vec<(Vec<(f64, f64)>, LineStyle)> {
+    curves
+        .iter()
+        .filter(|c| c.group == group && c.field == field)
+        .map(|c| (points(c), style))
+        .collect()
+}
+
+/// A map panel with its regions and the least-stable boundary in `style`.
+pub(crate) fn region_panel(
+    title: &str,
+    grid: &Grid,
+    data: &MapData,
+    style: LineStyle,
+    label: &str,
+) -> Panel {
+    let (r, mut legend, _) = data.raster.colours(ColorMode::Regions);
+    let mut p = Panel::new(
+        title,
+        axis_spec(&grid.axes[0], grid.units),
+        axis_spec(&grid.axes[1], grid.units),
+    );
+    p.raster = Some(r);
+    p.regions = Some(data.raster.layer());
+    for c in data
+        .curves
+        .iter()
+        .filter(|c| c.field == FieldKind::LeastStable)
+    {
+        p.lines.push((points(c), style));
+    }
+    legend.push((label.to_string(), Swatch::Line(style)));
+    p.legend = legend;
+    p
+}
+
+/// Packs a figure with its CSV and its one line of explanation.
+pub(crate) fn rendered(
+    stem: &'static str,
+    about: &'static str,
+    title: String,
+    panels: Vec<Panel>,
+    (width, height): (u32, u32),
+    csv: String,
+) -> Result<Made> {
+    Ok(Made {
+        stem,
+        figure: Figure {
+            title,
+            width,
+            height,
+            panels,
+        },
+        csv,
+        about,
+    })
+}
+
+/// Every figure, in order, before drawing. `opts` chooses the backend of the maps.
+pub fn made_figures(v: &Vehicle, opts: &MapOptions) -> Result<Vec<Made>> {
+    if v.name != crate::vehicle::BUILTIN {
+        return Err(Error::Request(
+            "the figures are drawn for the built-in vehicle wickens1965".into(),
+        ));
+    }
+    Ok(vec![
+        fig01(v)?,
+        fig03(v)?,
+        fig04(v)?,
+        fig05(v, opts)?,
+        fig06(v, opts)?,
+        fig06b(v, opts)?,
+        fig07(v)?,
+        fig08(v, opts)?,
+        fig09(v, opts)?,
+        fig10(v, opts)?,
+    ])
+}
+
+/// Every figure, in order, drawn (PNG and SVG).
+pub fn all_figures(v: &Vehicle, opts: &MapOptions) -> Result<Vec<Rendered>> {
+    made_figures(v, opts)?
+        .into_iter()
+        .map(Made::render)
+        .collect()
+}
+
+/// `c` at opacity `a` over white (the colour a translucent fill shows).
+pub(crate) fn mix_white(c: RGBColor, a: f64) -> RGBColor {
+    let m = |x: u8| (255.0 - a * (255.0 - x as f64)).round() as u8;
+    RGBColor(m(c.0), m(c.1), m(c.2))
+}
