@@ -142,7 +142,7 @@ pub fn map_figure_in(
     // growth rates also in 1/s: s is made non-dimensional with the time l/V0
     let rate = vehicle.v0 / vehicle.l;
     if let Some(b) = bar.as_mut() {
-        b.title = "largest growth rate Re s\nnon-dim. [-] (in 1/s)".into();
+        b.title = "growth rate Re s\n[-] (and in 1/s)".into();
         for (_, label) in b.ticks.iter_mut() {
             if let Ok(x) = label.parse::<f64>() {
                 *label = format!("{label}\n({:+.3} 1/s)", x * rate);
