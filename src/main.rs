@@ -168,11 +168,19 @@ fn run(command: Command) -> Result<()> {
             layers,
             png,
             color,
+            svg,
+            speed_unit,
             boundary,
             tile,
             quiet,
         } => {
             let slab = tile.as_deref().map(huntmap::slab::parse_tile).transpose()?;
+            let speed_unit = figures::SpeedUnit::parse(&speed_unit)?;
+            if slab.is_some() && svg.is_some() {
+                return Err(Error::Request(
+                    "--svg with --tile: split runs carry --png only; draw the SVG from a single run".into(),
+                ));
+            }
             let color = match color.as_str() {
                 "regions" => figures::ColorMode::Regions,
                 "growth" => figures::ColorMode::Growth,
@@ -274,6 +282,8 @@ fn run(command: Command) -> Result<()> {
                     .map(huntmap::layers::parse_layers)
                     .transpose()?
                     .unwrap_or_default(),
+                svg: svg.clone(),
+                speed_unit,
             };
             let s = run_map(&req)?;
             if let Some((i, n)) = slab {
@@ -324,6 +334,9 @@ fn run(command: Command) -> Result<()> {
                     shape.join(", "),
                     huntmap::output::sidecar_path(f).display()
                 );
+            }
+            if let Some(p) = &svg {
+                println!("svg: {}", p.display());
             }
             if let Some(p) = &png {
                 println!("png: {}", p.display());
@@ -428,7 +441,7 @@ fn run(command: Command) -> Result<()> {
             };
             // every output checked before the work, all committed or none
             for stem in figures::STEMS {
-                for ext in ["png", "csv"] {
+                for ext in ["png", "svg", "csv"] {
                     let p = out.join(format!("{stem}.{ext}"));
                     huntmap::output::check_output_path(&p, "--out")?;
                 }
@@ -439,7 +452,9 @@ fn run(command: Command) -> Result<()> {
                 huntmap::output::check_interrupt()?;
                 let png = out.join(format!("{}.png", f.stem));
                 let csv = out.join(format!("{}.csv", f.stem));
+                let svg = out.join(format!("{}.svg", f.stem));
                 files.push(huntmap::output::bytes_file(&png, &f.png)?);
+                files.push(huntmap::output::bytes_file(&svg, f.svg.as_bytes())?);
                 files.push(huntmap::output::bytes_file(&csv, f.csv.as_bytes())?);
             }
             huntmap::output::commit_all(files)?;

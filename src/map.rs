@@ -426,6 +426,10 @@ pub struct MapRequest {
     pub png: Option<std::path::PathBuf>,
     /// Colouring of the PNG.
     pub color: crate::figures::ColorMode,
+    /// The same picture as SVG.
+    pub svg: Option<std::path::PathBuf>,
+    /// Unit of speed axes on the picture.
+    pub speed_unit: crate::figures::SpeedUnit,
     /// Boundary exports, `.csv` or `.json` by extension.
     pub boundary: Vec<std::path::PathBuf>,
     /// Compute only slab I of N (1-based) and write it as a part file.
@@ -460,6 +464,9 @@ pub fn output_files(req: &MapRequest) -> Result<Vec<(String, std::path::PathBuf)
     if let Some(p) = &req.png {
         outs.push(("--png".to_string(), p.clone()));
     }
+    if let Some(p) = &req.svg {
+        outs.push(("--svg".to_string(), p.clone()));
+    }
     for b in &req.boundary {
         outs.push(("--boundary".to_string(), b.clone()));
     }
@@ -487,16 +494,17 @@ fn check_outputs(req: &MapRequest, inputs: &[(String, std::path::PathBuf)]) -> R
             "--layers needs --field FILE.npy (the layers are the field's last axis)".into(),
         ));
     }
-    if let Some(p) = &req.png {
+    for (p, flag) in [(&req.png, "--png"), (&req.svg, "--svg")] {
+        let Some(p) = p else { continue };
         if grid.axes.len() != 2 {
             return Err(Error::Request(format!(
-                "--png needs a two-axis grid (--x and --y), this one has {}",
+                "{flag} needs a two-axis grid (--x and --y), this one has {}",
                 grid.axes.len()
             )));
         }
         if grid.nx() * grid.ny() > MAX_PNG_PIXELS {
             return Err(Error::Request(format!(
-                "--png: a {} x {} grid is more than the {MAX_PNG_PIXELS} points a picture is drawn from",
+                "{flag}: a {} x {} grid is more than the {MAX_PNG_PIXELS} points a picture is drawn from",
                 grid.nx(),
                 grid.ny()
             )));
@@ -566,12 +574,13 @@ impl<'a> Outputs<'a> {
                 }
                 None => None,
             },
-            raster: req
-                .png
-                .as_ref()
-                .map(|_| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
+            raster: (req.png.is_some() || req.svg.is_some())
+                .then(|| crate::figures::RegionRaster::new(grid.nx(), grid.ny())),
             // the picture draws the boundaries too
-            tracer: if (req.boundary.is_empty() || grid.axes.len() < 2) && req.png.is_none() {
+            tracer: if (req.boundary.is_empty() || grid.axes.len() < 2)
+                && req.png.is_none()
+                && req.svg.is_none()
+            {
                 None
             } else {
                 let mut b = crate::boundary::Boundaries::new(&req.vehicle, grid, &req.groups)?;
@@ -635,9 +644,9 @@ impl<'a> Outputs<'a> {
             crate::layers::describe(&mut json, &req.layers);
             files.push(json_file(&sidecar_path(f), &json)?);
         }
-        if let (Some(p), Some(r), Some(t)) = (&req.png, &self.raster, &self.tracer) {
+        if let (Some(r), Some(t)) = (&self.raster, &self.tracer) {
             crate::output::check_interrupt()?;
-            let fig = crate::figures::map_figure(
+            let fig = crate::figures::map_figure_in(
                 &req.vehicle,
                 &req.grid,
                 &req.groups,
@@ -645,8 +654,14 @@ impl<'a> Outputs<'a> {
                 &t.curves,
                 req.color,
                 PNG_SIZE,
+                req.speed_unit,
             )?;
-            files.push(bytes_file(p, &crate::render::render(&fig)?)?);
+            if let Some(p) = &req.png {
+                files.push(bytes_file(p, &crate::render::render(&fig)?)?);
+            }
+            if let Some(p) = &req.svg {
+                files.push(bytes_file(p, crate::render::render_svg(&fig)?.as_bytes())?);
+            }
         }
         commit_all(files)
     }

@@ -341,6 +341,8 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
             )?,
             _ => Vec::new(),
         },
+        svg: None,
+        speed_unit: Default::default(),
     })
 }
 

@@ -526,8 +526,10 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
     // axes; colour bar and contour labels in m/s
     let fig = chart(&req, &d, &a).unwrap();
     let p = &fig.panels[0];
+    // the texts without a dot (contour and marker labels) are the panel's notes
+    let texts: Vec<_> = p.notes.iter().map(|n| (n.at, n.text.clone(), n.color)).collect();
     assert!(fig.title.contains("m/s") && p.colorbar.as_ref().unwrap().title.contains("[m/s]"));
-    assert!(!p.texts.is_empty() && p.texts.iter().all(|t| t.1.ends_with(" m/s")));
+    assert!(!texts.is_empty() && texts.iter().all(|t| t.1.ends_with(" m/s")));
     let c2 = Quantity::C2.from_model(a.robust.g, &v, Units::Si);
     let k2r = Quantity::K2.from_model(a.robust.eps2, &v, Units::Si);
     // the robust optimum's dot first, then the nominal's; their texts beside them
@@ -543,8 +545,7 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
         );
         assert!(m.1.is_empty(), "a dot with its text on it: {m:?}");
     }
-    assert!(p
-        .texts
+    assert!(texts
         .iter()
         .any(|t| t.1.starts_with("robust ") && t.1.contains("m/s")));
 }
@@ -556,19 +557,19 @@ fn contour_labels_keep_clear_of_each_other_and_of_the_dots() {
     let a = analyse(&req, &d).unwrap();
     let fig = chart(&req, &d, &a).unwrap();
     let p = &fig.panels[0];
-    let labels = p
-        .texts
+    let texts: Vec<_> = p.notes.iter().map(|n| (n.at, n.text.clone(), n.color)).collect();
+    let labels = texts
         .iter()
         .filter(|t| !t.1.starts_with("robust") && !t.1.starts_with("nominal"))
         .count();
-    assert!(labels >= 1 && p.texts.len() == labels + 2, "{:?}", p.texts);
+    assert!(labels >= 1 && texts.len() == labels + 2, "{:?}", texts);
     let frac = |q: (f64, f64)| (p.x.fraction(q.0), p.y.fraction(q.1));
     // label boxes (about 9 pixels a character, 16 pixels high, in a plot area of
     // about 1200 x 950 pixels) do not overlap one another or a marker's dot
     let half = |t: &str| (4.5 * t.chars().count() as f64 / 1200.0, 8.0 / 950.0);
-    for (i, (q, t, _)) in p.texts.iter().enumerate() {
+    for (i, (q, t, _)) in texts.iter().enumerate() {
         let (c, h) = (frac(*q), half(t));
-        for (r, u, _) in &p.texts[i + 1..] {
+        for (r, u, _) in &texts[i + 1..] {
             let (e, k) = (frac(*r), half(u));
             assert!(
                 (c.0 - e.0).abs() > h.0 + k.0 || (c.1 - e.1).abs() > h.1 + k.1,

@@ -9,7 +9,7 @@ use crate::closed_form as cf;
 use crate::error::Result;
 use crate::grid::Axis;
 use crate::model::{Group, Units, Vehicle, FT};
-use crate::render::{palette, ColorBar, Figure, LineStyle, Panel, Raster, Swatch};
+use crate::render::{palette, Anchor, ColorBar, Figure, LineStyle, Note, Panel, Raster, Swatch};
 use std::fmt::Write;
 
 /// Everything found about the best designs.
@@ -451,7 +451,7 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
         let c = (f.0 + dx, (f.1 + dy).clamp(hy, 1.0 - hy));
         taken.push((f, (0.012, 0.012)));
         taken.push((c, (hx, hy)));
-        p.texts.push((unfrac(c), text, palette::BLACK));
+        p.notes.push(centred(unfrac(c), text, palette::BLACK));
     }
     // every contour first, so that a label can keep clear of the others
     let mut contours: Vec<(f64, Vec<(f64, f64)>)> = Vec::new();
@@ -529,7 +529,7 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
             Some((i, _)) => {
                 let c = fracs[li][i];
                 taken.push((c, (hx, hy)));
-                p.texts.push((pts[i], text.clone(), colour));
+                p.notes.push(centred(pts[i], text.clone(), colour));
                 // the line with a gap where the label sits
                 let mut piece = Vec::new();
                 for (q, f) in pts.iter().zip(&fracs[li]) {
@@ -618,4 +618,10 @@ fn sig_round(x: f64) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// A contour or marker label centred on its point, without a dot, a little
+/// smaller than the tick labels.
+fn centred(at: (f64, f64), text: String, color: plotters::style::RGBColor) -> Note {
+    Note::new(at, text, color, Anchor::Center).size(16.0 / 18.0)
 }
