@@ -1,4 +1,4 @@
-// Stability of the positive-frequency modes at every grid point (MODEL.md §3).
+// Stability of the positive-frequency modes at every grid point (docs/MODEL.md §3).
 //
 // Twin of src/cpu/stability.rs: same functions, same arithmetic, in f32. One
 // invocation handles one run of RUN consecutive points along x for one mode

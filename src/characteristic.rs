@@ -1,4 +1,4 @@
-//! The characteristic polynomial P(s) = det M(s) of one mode group (MODEL.md §3).
+//! The characteristic polynomial P(s) = det M(s) of one mode group (docs/MODEL.md §3).
 //!
 //! The suspension enters as K b b^T with b = (1, 0, -1), so by the matrix determinant
 //! lemma P(s) = c(s) Z(s) + K [c(s) b_y(s) + Z(s)] with c = rho_b s^2 / 2. Both
@@ -107,7 +107,7 @@ impl Params {
         CharPoly { c, degree }
     }
 
-    /// The 3x3 dynamic matrix M(s) of MODEL.md §3 (rows: wheelset lateral,
+    /// The 3x3 dynamic matrix M(s) of docs/MODEL.md §3 (rows: wheelset lateral,
     /// wheelset yaw, body; columns psi_w, psi_y, psi_b).
     pub fn matrix(&self, s: C64) -> [[C64; 3]; 3] {
         let k = self.stiffness_at(s);

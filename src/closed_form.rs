@@ -1,4 +1,4 @@
-//! The paper's closed forms (MODEL.md §4), as the paper gives them.
+//! The paper's closed forms (docs/MODEL.md §4), as the paper gives them.
 //!
 //! Most of these are APPROXIMATIONS (low-speed quartic, kinematic wavelength,
 //! j^2 nu^2 << mu^2/v^2); they differ from the exact roots by a few per cent. Eqs.

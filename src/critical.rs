@@ -3,7 +3,7 @@
 //! The sweep brackets each sign change on a sample grid, Brent's method narrows the
 //! bracket on the growth rate of the chosen mode, and Newton's method on the two real
 //! equations Re D = Im D = 0 (D = P(i nu), unknowns: the parameter and nu) puts the
-//! point on the exact critical condition of MODEL.md §3.
+//! point on the exact critical condition of docs/MODEL.md §3.
 
 use crate::characteristic::C64;
 use crate::error::{num, Error, Result};

@@ -1,4 +1,4 @@
-//! The physical modes of one mode group at one parameter point (MODEL.md §3):
+//! The physical modes of one mode group at one parameter point (docs/MODEL.md §3):
 //! positive-frequency roots, their growth rates, frequencies and damping ratios, and
 //! the body/wheelset label taken from the eigenvector's content.
 

@@ -1,5 +1,5 @@
 //! The paper's closed forms for `wickens1965` against the figures the paper prints
-//! (MODEL.md §6), each within its printed rounding (half a unit of the last digit).
+//! (docs/MODEL.md §6), each within its printed rounding (half a unit of the last digit).
 
 use huntmap::closed_form as cf;
 use huntmap::model::Group;
@@ -59,7 +59,7 @@ fn eq12_eq31_eq32_speeds() {
     assert!(rounds_to(c.eq12_limit_stiff_suspension_ft_s, 72.0, 0));
     assert!(rounds_to(c.eq32_isolated_wheelset_ft_s, 88.0, 0));
     assert!(rounds_to(c.eq32_speed_ft_s, 91.0, 0));
-    // the paper prints 21.0 for eq. 31; the formula gives 21.55 (MODEL.md §6)
+    // the paper prints 21.0 for eq. 31; the formula gives 21.55 (docs/MODEL.md §6)
     assert!(
         rounds_to(c.eq31_speed_ft_s, 21.55, 2),
         "{}",

@@ -36,7 +36,7 @@ fn random_negative_cone(rng: &mut Rng) -> Vehicle {
 }
 
 /// Largest real eigenvalue of the state matrix [[0, I], [-M^-1 K, -M^-1 C]] of
-/// M q'' + C q' + K q = 0 (MODEL.md §3, s = d/dt, coordinates psi_w, psi_y, psi_b)
+/// M q'' + C q' + K q = 0 (docs/MODEL.md §3, s = d/dt, coordinates psi_w, psi_y, psi_b)
 /// with the static stiffness K = eps2; kappa > 0. Also the largest Re of all.
 fn static_state_matrix_roots(p: &Params) -> (Option<f64>, f64) {
     assert!(p.kappa > 0.0);

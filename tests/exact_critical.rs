@@ -1,5 +1,5 @@
 //! Exact critical values against independent computations: eqs. 16-18 (exact for
-//! kappa = 0) and the rank-one identity K*(v, nu) of MODEL.md §3.
+//! kappa = 0) and the rank-one identity K*(v, nu) of docs/MODEL.md §3.
 
 mod common;
 use common::{params, rel};
@@ -177,7 +177,7 @@ fn zero_or_negative_speed_is_rejected() {
 
 #[test]
 fn the_divergence_boundary_in_alpha_is_where_d0_vanishes() {
-    // D(0) = eps2 mu mu' alpha (MODEL.md §3) changes sign at alpha = 0 exactly: for
+    // D(0) = eps2 mu mu' alpha (docs/MODEL.md §3) changes sign at alpha = 0 exactly: for
     // alpha < 0 a real root is positive for every g (the zero-frequency rule), so a
     // sweep of alpha through zero restabilises there, at zero frequency
     let sweep = Sweep::new(Param::Alpha, -0.5, 0.3, 81, false).unwrap();

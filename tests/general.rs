@@ -754,7 +754,7 @@ fn three_by_three(v: &huntmap::model::Vehicle, g: f64) -> Vec<(f64, f64, bool)> 
 
 #[test]
 fn hysteretic_springs_follow_the_3x3_model_s_positive_frequency_roots() {
-    // the loss factor of MODEL.md section 3 on the paper's vehicle: K = k2 (1 + i g)
+    // the loss factor of docs/MODEL.md section 3 on the paper's vehicle: K = k2 (1 + i g)
     let three_v = huntmap::vehicle::load("vehicles/wickens1965-imperial.toml").unwrap();
     for g in [0.03, 0.5] {
         let mut v = vehicle("wickens1965-general");

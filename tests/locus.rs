@@ -12,7 +12,7 @@ use nalgebra::{Complex, Matrix3, Matrix6};
 use std::path::PathBuf;
 use std::process::Command;
 
-/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 (MODEL.md §3) with
+/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 (docs/MODEL.md §3) with
 /// the hysteretic suspension eps2 (1 + i g) and a damper eta in parallel, kappa > 0:
 /// a complex 6x6 matrix for g > 0.
 fn state_space_roots(p: &Params) -> Vec<C64> {

@@ -11,7 +11,7 @@ use huntmap::model::{Group, Param, Params, Units};
 use huntmap::vehicle::{builtin, parse};
 use nalgebra::{Matrix3, Matrix6};
 
-/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 (MODEL.md §3 with
+/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 (docs/MODEL.md §3 with
 /// a damper eta in parallel with eps2), kappa > 0: no polynomial involved.
 fn state_space_roots(p: &Params) -> Vec<C64> {
     let w = 1.0 / p.v;

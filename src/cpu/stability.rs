@@ -82,7 +82,7 @@ impl<T: Real> Point<T> {
     }
 }
 
-/// Coefficients of P(s) = c Z + K(s) (Z + c b_y) (MODEL.md §3) with
+/// Coefficients of P(s) = c Z + K(s) (Z + c b_y) (docs/MODEL.md §3) with
 /// K(s) = eps2 (1 + i g) + eta s, ascending, and degree.
 pub fn coefficients<T: Real>(p: &Point<T>) -> ([Cx<T>; MAXD + 1], usize) {
     let w = T::ONE / p.v;
@@ -521,7 +521,7 @@ enum StaticRoot<T> {
     Failed,
 }
 
-/// The zero-frequency rule (README, "How it computes"; MODEL.md §3). The loss-factor
+/// The zero-frequency rule (README, "How it computes"; docs/MODEL.md §3). The loss-factor
 /// law K = eps2 (1 + i g) holds for positive frequencies; a real motion needs
 /// K(-nu) = conj K(nu), so at zero frequency Im K = 0 and K = eps2, the static
 /// stiffness. The non-oscillatory modes are therefore the real roots of the real

@@ -1,4 +1,4 @@
-//! The paper's figures (MODEL.md §7) for the built-in vehicle, computed at every
+//! The paper's figures (docs/MODEL.md §7) for the built-in vehicle, computed at every
 //! pixel, and the presentable stability map behind `huntmap map --png`.
 //!
 //! `regions`: what colour a point of a map gets; `labels`: axis titles and the

@@ -4,7 +4,7 @@ use super::*;
 
 /// Fig. 7: critical speeds against R'/R with R' fixed (lambda and eps both move).
 pub fn fig07(v: &Vehicle) -> Result<Made> {
-    // the built-in vehicle has R'/R = 0.875 (MODEL.md §5): lambda ~ 1/(1 - q),
+    // the built-in vehicle has R'/R = 0.875 (docs/MODEL.md §5): lambda ~ 1/(1 - q),
     // eps ~ q/(1 - q), so alpha and eps2~ scale from their values there
     let q0 = 0.875;
     let base = v.params(Group::Lateral, 1.0);

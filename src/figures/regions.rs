@@ -58,7 +58,7 @@ const ABSENT: f32 = crate::cpu::stability::ABSENT as f32;
 /// from the map's tiles, with the body and wheelset growth rates behind them.
 ///
 /// Labels: a constituent is "body" where the body's lateral amplitude is at least
-/// the wheelsets' (|ψ_b/ψ_w| >= 1, MODEL.md §4), otherwise "wheelset". With
+/// the wheelsets' (|ψ_b/ψ_w| >= 1, docs/MODEL.md §4), otherwise "wheelset". With
 /// massless wheelsets (κ = 0) the paper has no wheelset instability: the
 /// wheelsets have no dynamics of their own, every oscillation is the vehicle's
 /// on its creep forces and suspension, and any instability is a body

@@ -1,7 +1,7 @@
 //! The physical spectrum at a speed, critical speeds over a speed range and the mode
 //! shape of each.
 //!
-//! Positive-frequency rule (MODEL.md §3, extended to any vehicle): with loss factors
+//! Positive-frequency rule (docs/MODEL.md §3, extended to any vehicle): with loss factors
 //! the stiffness K + i K_loss holds for harmonic motion of positive frequency, so of
 //! the complex state matrix only the eigenvalues with Im s > 0 are physical. At zero
 //! frequency hysteretic damping dissipates nothing, so the non-oscillatory modes are
