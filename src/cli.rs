@@ -194,6 +194,9 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// The design chart.
         #[arg(long, value_name = "FILE.png")]
         png: Option<std::path::PathBuf>,
+        /// The design chart as SVG (vector; text as outlines of the embedded font).
+        #[arg(long, value_name = "FILE.svg")]
+        svg: Option<std::path::PathBuf>,
         /// The reduced field (float32, shape (n_damping, n_stiffness)), JSON sidecar beside it.
         #[arg(long, value_name = "FILE.npy")]
         field: Option<std::path::PathBuf>,

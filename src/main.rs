@@ -478,6 +478,7 @@ fn run(command: Command) -> Result<()> {
             units,
             backend,
             png,
+            svg,
             field,
             csv,
             min_damping,
@@ -505,7 +506,13 @@ fn run(command: Command) -> Result<()> {
                 tolerance: huntmap::design::parse_tolerance(&tolerance)?,
             };
             let mut outs = Vec::new();
-            for (p, flag) in [(&png, "--png"), (&field, "--field"), (&csv, "--csv")] {
+            let outputs = [
+                (&png, "--png"),
+                (&svg, "--svg"),
+                (&field, "--field"),
+                (&csv, "--csv"),
+            ];
+            for (p, flag) in outputs {
                 if let Some(p) = p {
                     huntmap::output::check_output_path(p, flag)?;
                     outs.push((flag.to_string(), p.clone()));
@@ -528,6 +535,7 @@ fn run(command: Command) -> Result<()> {
                 &d,
                 &a,
                 png.as_deref(),
+                svg.as_deref(),
                 field.as_deref(),
                 csv.as_deref(),
             )?;

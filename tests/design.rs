@@ -162,7 +162,15 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
     std::fs::create_dir_all(&dir).unwrap();
     let a = analyse(&req, &d).unwrap();
     let (png, npy, csv) = (dir.join("d.png"), dir.join("d.npy"), dir.join("d.csv"));
-    write_outputs(&req, &d, &a, Some(&png), Some(&npy), Some(&csv)).unwrap();
+    let svg = dir.join("d.svg");
+    write_outputs(&req, &d, &a, Some(&png), Some(&svg), Some(&npy), Some(&csv)).unwrap();
+    // the SVG is the same chart as a vector picture: it parses, at the PNG's size
+    let tree = resvg::usvg::Tree::from_str(
+        &std::fs::read_to_string(&svg).unwrap(),
+        &resvg::usvg::Options::default(),
+    )
+    .expect("the design chart's SVG parses");
+    assert_eq!((tree.size().width(), tree.size().height()), (1600.0, 1200.0));
     let bytes = std::fs::read(&npy).unwrap();
     let values: Vec<f32> = bytes[128..]
         .chunks(4)

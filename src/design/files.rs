@@ -119,11 +119,12 @@ pub fn write_outputs(
     d: &Design,
     a: &Analysis,
     png: Option<&std::path::Path>,
+    svg: Option<&std::path::Path>,
     field: Option<&std::path::Path>,
     csv: Option<&std::path::Path>,
 ) -> Result<()> {
     use crate::output::{bytes_file, check_output_path, commit_all, json_file, sidecar_path, NpyWriter};
-    for (p, flag) in [(png, "--png"), (field, "--field"), (csv, "--csv")] {
+    for (p, flag) in [(png, "--png"), (svg, "--svg"), (field, "--field"), (csv, "--csv")] {
         if let Some(p) = p {
             check_output_path(p, flag)?;
         }
@@ -144,9 +145,15 @@ pub fn write_outputs(
     if let Some(c) = csv {
         files.push(bytes_file(c, to_csv(req, d)?.as_bytes())?);
     }
-    if let Some(p) = png {
+    if png.is_some() || svg.is_some() {
         crate::output::check_interrupt()?;
-        files.push(bytes_file(p, &crate::render::render(&chart(req, d, a)?)?)?);
+        let fig = chart(req, d, a)?;
+        if let Some(p) = png {
+            files.push(bytes_file(p, &crate::render::render(&fig)?)?);
+        }
+        if let Some(p) = svg {
+            files.push(bytes_file(p, crate::render::render_svg(&fig)?.as_bytes())?);
+        }
     }
     commit_all(files)
 }
