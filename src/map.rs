@@ -1,8 +1,8 @@
 //! The mapper: evaluates a grid tile by tile on the chosen backend and streams the
 //! tiles to a sink, so memory is bounded by the tile, not the grid.
 
+use crate::cpu::lanes::run_tile;
 use crate::cpu::real::Real;
-use crate::cpu::run_tile;
 use crate::cpu::stability::{Point, Setup, ABSENT, FAILED, OUT_WIDTH, P_NONE};
 use crate::error::{Error, Result};
 use crate::gpu::GpuContext;

@@ -1,5 +1,6 @@
 //! The CPU backend: the stability kernel's Rust twin, run over a tile on all cores.
 
+pub mod lanes;
 pub mod real;
 pub mod stability;
 

@@ -1,0 +1,217 @@
+//! The lane (SIMD) kernel against the scalar twin, bit for bit: every instruction
+//! level this CPU runs, f64 and f32, on the mapper planes and on random vehicles
+//! and planes (degrees changing inside a block, zero roots, viscous dampers).
+
+use huntmap::cpu::lanes::{run_tile_values, Level};
+use huntmap::cpu::real::Real;
+use huntmap::cpu::stability::{stability_run, Point, Setup, OUT_WIDTH, P_NONE};
+use huntmap::fuzz::Rng;
+use huntmap::grid::{Axis, Grid, Quantity};
+use huntmap::model::{Group, Params, Units, Vehicle};
+use huntmap::vehicle::builtin;
+
+fn point<T: Real>(p: &Params) -> Point<T> {
+    let f = T::from_f64;
+    Point {
+        alpha: f(p.alpha),
+        rho_b: f(p.rho_b),
+        j: f(p.j),
+        mu: f(p.mu),
+        mu_lat: f(p.mu_lat),
+        eps2: f(p.eps2),
+        eps2g: f(p.eps2g),
+        g: f(p.g),
+        kappa: f(p.kappa),
+        eta: f(p.eta),
+        v: f(p.v),
+    }
+}
+
+/// The kernel's set-up of a whole one- or two-axis grid, both groups.
+fn setup<T: Real>(v: &Vehicle, grid: &Grid) -> (Setup<T>, Vec<T>, Vec<T>) {
+    let base = grid.base_params(v, Group::Lateral).unwrap();
+    let xs = grid.model_values(0, v).unwrap();
+    let ys = if grid.axes.len() > 1 {
+        grid.model_values(1, v).unwrap()
+    } else {
+        vec![]
+    };
+    let s = Setup {
+        base: point(&base),
+        rho_b: [
+            T::from_f64(v.rho_b(Group::Lateral)),
+            T::from_f64(v.rho_b(Group::Yaw)),
+        ],
+        n_groups: 2,
+        x_param: grid.axes[0].quantity.param() as u32,
+        y_param: grid
+            .axes
+            .get(1)
+            .map_or(P_NONE, |a| a.quantity.param() as u32),
+        nx: grid.nx() as u32,
+        ny: grid.ny() as u32,
+    };
+    let cv = |x: Vec<f64>| x.into_iter().map(T::from_f64).collect::<Vec<T>>();
+    (s, cv(xs), cv(ys))
+}
+
+/// The scalar twin, row by row (what `huntmap::cpu::run_tile` runs), before the
+/// f32 store.
+fn scalar<T: Real>(s: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<T> {
+    let nx = s.nx as usize;
+    let ny = s.ny as usize;
+    let mut out = vec![T::ZERO; s.n_groups as usize * ny * nx * OUT_WIDTH];
+    for (row, chunk) in out.chunks_mut(nx * OUT_WIDTH).enumerate() {
+        stability_run(s, xs, ys, row / ny, row % ny, 0, nx, chunk);
+    }
+    out
+}
+
+/// Bit-for-bit equality of every value at every level; returns the points compared.
+fn check<T: Real>(v: &Vehicle, grid: &Grid, what: &str) -> usize {
+    let (s, xs, ys) = setup::<T>(v, grid);
+    let want = scalar(&s, &xs, &ys);
+    for level in Level::all_available() {
+        let got = run_tile_values(level, &s, &xs, &ys);
+        assert_eq!(got.len(), want.len());
+        for (i, (a, b)) in got.iter().zip(&want).enumerate() {
+            let (a, b) = (a.to_f64(), b.to_f64());
+            assert!(
+                a.to_bits() == b.to_bits(),
+                "{what}, {}: value {} of point {} differs: lanes {a:e}, scalar {b:e}",
+                level.name(),
+                i % OUT_WIDTH,
+                i / OUT_WIDTH
+            );
+        }
+    }
+    want.len() / OUT_WIDTH
+}
+
+fn axis(q: Quantity, start: f64, end: f64, count: usize, log: bool) -> Axis {
+    Axis {
+        quantity: q,
+        start,
+        end,
+        count,
+        log,
+    }
+}
+
+/// The planes of `tests/mapper.rs` (row counts that are no multiple of the lanes
+/// included).
+fn mapper_planes() -> Vec<(&'static str, Grid)> {
+    let sv = |n| axis(Quantity::Speed, 5.0, 250.0, n, false);
+    let e2 = |n| axis(Quantity::Eps2, 0.01, 100.0, n, true);
+    let g = |f: Vec<(Quantity, f64)>, a: Vec<Axis>| Grid::new(a, f, Units::Imperial).unwrap();
+    vec![
+        (
+            "speed x eps2, g = 0.5, kappa = 1",
+            g(
+                vec![(Quantity::G, 0.5), (Quantity::Kappa, 1.0)],
+                vec![sv(72), e2(64)],
+            ),
+        ),
+        (
+            "speed x eps2, g = 0, kappa = 0",
+            g(
+                vec![(Quantity::G, 0.0), (Quantity::Kappa, 0.0)],
+                vec![sv(72), e2(64)],
+            ),
+        ),
+        (
+            "speed x eps2, g = 0, kappa = 1",
+            g(
+                vec![(Quantity::G, 0.0), (Quantity::Kappa, 1.0)],
+                vec![sv(72), e2(61)],
+            ),
+        ),
+        (
+            "g x speed, eps2 = 0.3, kappa = 1",
+            g(
+                vec![(Quantity::Eps2, 0.3), (Quantity::Kappa, 1.0)],
+                vec![axis(Quantity::G, 0.0, 2.0, 64, false), sv(67)],
+            ),
+        ),
+        (
+            "speed x kappa from 0, g = 0.5 (degree 4 and 6 in one block)",
+            g(
+                vec![(Quantity::G, 0.5)],
+                vec![sv(50), axis(Quantity::Kappa, 0.0, 3.0, 13, false)],
+            ),
+        ),
+        (
+            "speed x eta, g = 0 (viscous)",
+            g(
+                vec![(Quantity::G, 0.0), (Quantity::Kappa, 1.0)],
+                vec![sv(50), axis(Quantity::Eta, 0.0, 2.0, 19, false)],
+            ),
+        ),
+        (
+            "speed alone, g = 0.2",
+            g(vec![(Quantity::G, 0.2)], vec![sv(300)]),
+        ),
+    ]
+}
+
+#[test]
+fn lanes_equal_the_scalar_twin_on_the_mapper_planes_f64() {
+    let v = builtin();
+    for (name, grid) in mapper_planes() {
+        check::<f64>(&v, &grid, name);
+    }
+}
+
+#[test]
+fn lanes_equal_the_scalar_twin_on_the_mapper_planes_f32() {
+    let v = builtin();
+    for (name, grid) in mapper_planes() {
+        check::<f32>(&v, &grid, name);
+    }
+}
+
+#[test]
+fn lanes_equal_the_scalar_twin_on_random_vehicles() {
+    let mut rng = Rng::new(2026);
+    let mut points = 0;
+    for case in 0..24 {
+        let mut v = builtin();
+        for x in [
+            &mut v.nd.alpha,
+            &mut v.nd.rho,
+            &mut v.nd.sigma,
+            &mut v.nd.j,
+            &mut v.nd.mu,
+            &mut v.nd.mu_lat,
+            &mut v.nd.eps2,
+            &mut v.nd.eps2g,
+        ] {
+            *x *= rng.log_uniform(0.1, 10.0);
+        }
+        let n = 20 + rng.below(30);
+        let other = match rng.below(4) {
+            0 => axis(Quantity::Eps2, 0.01, 100.0, n, true),
+            1 => axis(Quantity::G, 0.0, 3.0, n, false),
+            2 => axis(Quantity::Kappa, 0.0, 8.0, n, false),
+            _ => axis(Quantity::Alpha, -2.0, 2.0, n, false),
+        };
+        let mut fixed = vec![];
+        if other.quantity != Quantity::G {
+            fixed.push((Quantity::G, *rng.pick(&[0.0, 0.1, 0.5, 2.0])));
+        }
+        if other.quantity != Quantity::Kappa {
+            fixed.push((Quantity::Kappa, *rng.pick(&[0.0, 1.0, 4.0])));
+        }
+        let speed = axis(
+            Quantity::Speed,
+            rng.uniform(1.0, 20.0),
+            rng.uniform(100.0, 500.0),
+            n + rng.below(40),
+            false,
+        );
+        let grid = Grid::new(vec![speed, other], fixed, Units::Imperial).unwrap();
+        points += check::<f64>(&v, &grid, &format!("random case {case}, f64"));
+        points += check::<f32>(&v, &grid, &format!("random case {case}, f32"));
+    }
+    assert!(points > 20_000);
+}
