@@ -2,6 +2,7 @@
 
 pub mod lanes;
 pub mod real;
+pub mod sign;
 pub mod stability;
 
 use rayon::prelude::*;

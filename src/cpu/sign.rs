@@ -1,0 +1,324 @@
+//! Stability without roots: whether a point has a physical root with Re s > 0,
+//! from the characteristic polynomial's coefficients alone, by the argument
+//! principle with Cauchy indices computed by Sturm chains.
+//!
+//! - Complex polynomial (hysteretic damping, g > 0): the physical roots are those
+//!   with Im s > 0, so the count wanted is of roots in the open first quadrant.
+//!   Around the quadrant's boundary (the positive real axis, the arc at infinity,
+//!   the positive imaginary axis back to 0) the argument of P turns by 2 pi N:
+//!   along the real axis P(t) = A(t) + i B(t), along the imaginary axis
+//!   P(i t) = C(t) + i D(t), the arc adds n pi / 2, and each ray's turn is
+//!   psi(inf) - psi(0) - pi Ind_0^inf(Y/X) with psi = atan(Y/X) (the psi(0) of the
+//!   two rays cancel, both are arg P(0)).
+//! - Real polynomial (g = 0 or a viscous damper): every root is physical, so the
+//!   count wanted is of roots with Re s > 0 (Routh-Hurwitz): along the whole
+//!   imaginary axis the argument turns by pi (n - 2 N).
+//!
+//! Exact zero roots are divided out first (they are growth 0, not instability).
+//!
+//! Status: on real polynomials the chains decide every point the roots settle
+//! (tests/sign.rs: 0 mismatches, under 1 % undecided). On complex polynomials they
+//! decide about a third of the points (0 mismatches) and leave the rest
+//! undecided, for the roots: the chain of Re P and Im P along the real axis
+//! cancels (Re P = R + eps2 Q, Im P = eps2 g Q share Q), and the leading
+//! coefficients left fail the settledness test. So it is a fast path for g = 0
+//! and viscous dampers only, for now.
+//! The Sturm chains run in f64; a point is [`Sign::Undecided`] where a leading or
+//! constant coefficient of the chain is within a relative 1e-9 of its terms'
+//! size (its sign is not settled), where the chain ends in a common factor (a root
+//! on the contour: the point lies on a stability boundary), or where the count is
+//! no whole number. Undecided points are for the root path to decide
+//! ([`sign_or_roots`]). `tests/sign.rs` checks the decided signs against the f64
+//! reference roots on random vehicles.
+
+use super::stability::{coefficients, Point};
+use crate::model::Params;
+
+/// The stability of one point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sign {
+    /// No physical root with Re s > 0.
+    Stable,
+    /// At least one physical root with Re s > 0.
+    Unstable,
+    /// Not settled in f64 (near a boundary, or a degenerate chain).
+    Undecided,
+}
+
+/// Highest degree of the characteristic polynomial.
+const MAXD: usize = 6;
+
+/// Relative size below which a coefficient's sign is not trusted.
+const REL: f64 = 1e-12;
+
+/// A real polynomial, ascending, with a bound on the size of the terms each
+/// coefficient was computed from.
+#[derive(Clone, Copy)]
+struct Poly {
+    c: [f64; MAXD + 1],
+    bound: [f64; MAXD + 1],
+    /// degree, or -1 for the zero polynomial
+    deg: i32,
+}
+
+impl Poly {
+    fn new(c: [f64; MAXD + 1]) -> Poly {
+        let mut p = Poly {
+            c,
+            bound: c.map(f64::abs),
+            deg: -1,
+        };
+        p.trim();
+        p
+    }
+
+    fn trim(&mut self) {
+        self.deg = -1;
+        for k in (0..=MAXD).rev() {
+            if self.c[k] != 0.0 {
+                self.deg = k as i32;
+                break;
+            }
+        }
+    }
+
+    /// Whether coefficient k's sign is settled (zero counts as settled only where
+    /// its terms were all zero).
+    fn settled(&self, k: usize) -> bool {
+        let b = self.bound[k];
+        if self.c[k] == 0.0 {
+            b == 0.0
+        } else {
+            self.c[k].abs() > REL * b
+        }
+    }
+
+    fn lead(&self) -> f64 {
+        self.c[self.deg as usize]
+    }
+
+    /// -(self mod g), with term bounds; None where a coefficient's sign is not
+    /// settled.
+    fn neg_rem(&self, g: &Poly) -> Option<Poly> {
+        let mut r = self.c;
+        let mut bound = self.bound;
+        let dg = g.deg as usize;
+        let lead = g.lead();
+        let mut k = self.deg;
+        while k >= dg as i32 {
+            let ku = k as usize;
+            let q = r[ku] / lead;
+            let qb = bound[ku] / lead.abs();
+            for j in 0..=dg {
+                let i = ku - dg + j;
+                r[i] -= q * g.c[j];
+                bound[i] += qb * g.bound[j] + (q * g.c[j]).abs();
+            }
+            r[ku] = 0.0;
+            bound[ku] = 0.0;
+            k -= 1;
+        }
+        let mut p = Poly {
+            c: r.map(|x| -x),
+            bound,
+            deg: -1,
+        };
+        // the leading coefficient must be settled: above rounding, or an exact
+        // zero of zero terms (the lower ones are checked where they are used)
+        for j in (0..dg).rev() {
+            if p.c[j] == 0.0 && p.bound[j] == 0.0 {
+                continue;
+            }
+            if !p.settled(j) {
+                return None;
+            }
+            break;
+        }
+        p.trim();
+        Some(p)
+    }
+}
+
+/// Where a chain is evaluated.
+#[derive(Clone, Copy)]
+enum At {
+    ZeroPlus,
+    PlusInf,
+    MinusInf,
+}
+
+fn sign_at(p: &Poly, at: At) -> Option<i32> {
+    if p.deg < 0 {
+        return Some(0);
+    }
+    let s = |x: f64| if x > 0.0 { 1 } else { -1 };
+    match at {
+        At::PlusInf => Some(s(p.lead())),
+        At::MinusInf => Some(s(p.lead()) * if p.deg % 2 == 0 { 1 } else { -1 }),
+        At::ZeroPlus => {
+            // the lowest nonzero coefficient, which must be settled
+            for k in 0..=p.deg as usize {
+                if p.c[k] != 0.0 {
+                    return if p.settled(k) { Some(s(p.c[k])) } else { None };
+                }
+                if p.bound[k] != 0.0 {
+                    return None;
+                }
+            }
+            None
+        }
+    }
+}
+
+/// Ind_a^b(f1/f0) = V(a) - V(b) over the Sturm chain f0, f1, -rem, ...; None
+/// where a sign is not settled or f0, f1 share a factor.
+fn cauchy_index(f0: Poly, f1: Poly, a: At, b: At) -> Option<i32> {
+    let mut chain = [f0; MAXD + 3];
+    chain[1] = f1;
+    let mut len = 2;
+    while chain[len - 1].deg > 0 {
+        let r = chain[len - 2].neg_rem(&chain[len - 1])?;
+        if r.deg < 0 {
+            // the last nonzero remainder is a common factor of degree >= 1
+            return None;
+        }
+        chain[len] = r;
+        len += 1;
+    }
+    if chain[len - 1].deg < 0 {
+        // f1 = 0 or a chain that ends in zero
+        return None;
+    }
+    let variations = |at: At| -> Option<i32> {
+        let mut v = 0;
+        let mut last = 0;
+        for p in &chain[..len] {
+            let s = sign_at(p, at)?;
+            if s != 0 {
+                if last != 0 && s != last {
+                    v += 1;
+                }
+                last = s;
+            }
+        }
+        Some(v)
+    };
+    Some(variations(a)? - variations(b)?)
+}
+
+/// atan of the limit of Y/X at +inf (or -inf).
+fn psi_inf(x: &Poly, y: &Poly, minus: bool) -> Option<f64> {
+    if x.deg < 0 {
+        return None;
+    }
+    if y.deg < 0 || y.deg < x.deg {
+        return Some(0.0);
+    }
+    let mut r = y.lead() / x.lead();
+    if minus && (y.deg - x.deg) % 2 == 1 {
+        r = -r;
+    }
+    Some(if y.deg > x.deg {
+        std::f64::consts::FRAC_PI_2.copysign(r)
+    } else {
+        r.atan()
+    })
+}
+
+/// The stability of the point from its coefficients.
+pub fn sign_point(p: &Point<f64>) -> Sign {
+    let (c, n) = coefficients(p);
+    let mut zeros = 0;
+    while zeros < n && c[zeros].re == 0.0 && c[zeros].im == 0.0 {
+        zeros += 1;
+    }
+    let m = n - zeros;
+    if m == 0 {
+        return Sign::Undecided;
+    }
+    let mut re = [0.0; MAXD + 1];
+    let mut im = [0.0; MAXD + 1];
+    for k in 0..=m {
+        re[k] = c[zeros + k].re;
+        im[k] = c[zeros + k].im;
+    }
+    // P(i t) = C(t) + i D(t): c_k i^k
+    let mut cc = [0.0; MAXD + 1];
+    let mut dd = [0.0; MAXD + 1];
+    for k in 0..=m {
+        let (a, b) = (re[k], im[k]);
+        (cc[k], dd[k]) = match k % 4 {
+            0 => (a, b),
+            1 => (-b, a),
+            2 => (-a, -b),
+            _ => (b, -a),
+        };
+    }
+    let (pc, pd) = (Poly::new(cc), Poly::new(dd));
+    let real = im.iter().all(|&x| x == 0.0);
+    if !real && re[0] == 0.0 {
+        // arg P(0+) differs between the two rays
+        return Sign::Undecided;
+    }
+    let pi = std::f64::consts::PI;
+    let count = if real {
+        // roots with Re s > 0: the turn along the whole imaginary axis
+        let (Some(ind), Some(hi), Some(lo)) = (
+            cauchy_index(pc, pd, At::MinusInf, At::PlusInf),
+            psi_inf(&pc, &pd, false),
+            psi_inf(&pc, &pd, true),
+        ) else {
+            return Sign::Undecided;
+        };
+        let turn = hi - lo - pi * ind as f64;
+        (m as f64 - turn / pi) / 2.0
+    } else {
+        // roots in the open first quadrant
+        let (pa, pb) = (Poly::new(re), Poly::new(im));
+        let (Some(i1), Some(i3), Some(h1), Some(h3)) = (
+            cauchy_index(pa, pb, At::ZeroPlus, At::PlusInf),
+            cauchy_index(pc, pd, At::ZeroPlus, At::PlusInf),
+            psi_inf(&pa, &pb, false),
+            psi_inf(&pc, &pd, false),
+        ) else {
+            return Sign::Undecided;
+        };
+        (h1 - h3 + m as f64 * pi / 2.0 - pi * i1 as f64 + pi * i3 as f64) / (2.0 * pi)
+    };
+    let k = count.round();
+    if (count - k).abs() > 1e-6 || k < 0.0 || k > m as f64 {
+        return Sign::Undecided;
+    }
+    if k >= 1.0 {
+        Sign::Unstable
+    } else {
+        Sign::Stable
+    }
+}
+
+/// [`sign_point`] of a parameter set.
+pub fn sign(p: &Params) -> Sign {
+    sign_point(&Point {
+        alpha: p.alpha,
+        rho_b: p.rho_b,
+        j: p.j,
+        mu: p.mu,
+        mu_lat: p.mu_lat,
+        eps2: p.eps2,
+        eps2g: p.eps2g,
+        g: p.g,
+        kappa: p.kappa,
+        eta: p.eta,
+        v: p.v,
+    })
+}
+
+/// Whether the point is unstable: the sign path where it is settled, the f64
+/// reference roots where not. Ok(true) = unstable.
+pub fn sign_or_roots(p: &Params) -> crate::error::Result<bool> {
+    match sign(p) {
+        Sign::Stable => Ok(false),
+        Sign::Unstable => Ok(true),
+        Sign::Undecided => Ok(p.modes()?.least_stable().is_some_and(|m| m.s.re > 0.0)),
+    }
+}

@@ -1,0 +1,154 @@
+//! The sign-only path (Sturm chains, no roots) against the f64 reference roots on
+//! random vehicles and parameter sets, hysteretic (g > 0: physical roots in the
+//! upper half-plane) and real (g = 0, viscous dampers: every root physical), with
+//! zero and negative conicity and kappa = 0.
+
+use huntmap::cpu::sign::{sign, sign_or_roots, Sign};
+use huntmap::fuzz::Rng;
+use huntmap::model::{Group, Params};
+use huntmap::roots::roots;
+use huntmap::vehicle::builtin;
+
+/// The reference's verdict from the roots: Some(unstable) where no root lies
+/// within a relative 1e-7 of the boundary of the physical right half (the
+/// imaginary axis, and for a complex polynomial the positive real axis too);
+/// None (not settled) otherwise. Exact zero roots are growth 0.
+fn reference(p: &Params) -> Option<bool> {
+    let r = roots(&p.char_poly()).unwrap();
+    let real = p.g == 0.0 || p.eps2 == 0.0;
+    let mut unstable = false;
+    for s in r.as_slice() {
+        if s.re == 0.0 && s.im == 0.0 {
+            continue;
+        }
+        let tol = 1e-7 * s.norm();
+        if real {
+            if s.re.abs() <= tol {
+                return None;
+            }
+            unstable |= s.re > 0.0;
+        } else {
+            let near_im_axis = s.re.abs() <= tol && s.im > -tol;
+            let near_re_axis = s.im.abs() <= tol && s.re > -tol;
+            if near_im_axis || near_re_axis {
+                return None;
+            }
+            unstable |= s.re > 0.0 && s.im > 0.0;
+        }
+    }
+    Some(unstable)
+}
+
+fn random_params(rng: &mut Rng) -> Params {
+    let v = builtin();
+    let group = if rng.chance(0.5) {
+        Group::Lateral
+    } else {
+        Group::Yaw
+    };
+    let mut p = v.params(group, rng.log_uniform(0.01, 5.0));
+    let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
+    p.alpha = spread(p.alpha);
+    p.rho_b = spread(p.rho_b);
+    p.j = spread(p.j);
+    p.mu = spread(p.mu);
+    p.mu_lat = spread(p.mu_lat);
+    p.eps2g = spread(p.eps2g);
+    p.eps2 = rng.log_uniform(1e-3, 1e3);
+    if rng.chance(0.15) {
+        p.alpha = -p.alpha;
+    }
+    if rng.chance(0.05) {
+        p.alpha = 0.0;
+    }
+    p.g = match rng.below(4) {
+        0 => 0.0,
+        1 => rng.uniform(0.0, 0.2),
+        _ => rng.uniform(0.0, 3.0),
+    };
+    p.kappa = match rng.below(4) {
+        0 => 0.0,
+        1 => 1.0,
+        _ => rng.uniform(0.0, 8.0),
+    };
+    if p.g == 0.0 && rng.chance(0.5) {
+        p.eta = rng.log_uniform(1e-3, 10.0);
+    }
+    p
+}
+
+#[test]
+fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
+    let mut rng = Rng::new(14);
+    let n = 200_000;
+    let (mut compared, mut undecided, mut unsettled) = (0, 0, 0);
+    let (mut real_settled, mut real_undecided) = (0, 0);
+    let (mut real_cases, mut complex_cases, mut unstable_cases) = (0, 0, 0);
+    let mut mismatches = vec![];
+    for _ in 0..n {
+        let p = random_params(&mut rng);
+        let Some(want) = reference(&p) else {
+            unsettled += 1;
+            continue;
+        };
+        let real = p.g == 0.0 || p.eps2 == 0.0;
+        real_settled += real as usize;
+        match sign(&p) {
+            Sign::Undecided => {
+                undecided += 1;
+                real_undecided += real as usize;
+            }
+            got => {
+                compared += 1;
+                if (p.g == 0.0) || p.eps2 == 0.0 {
+                    real_cases += 1;
+                } else {
+                    complex_cases += 1;
+                }
+                unstable_cases += want as usize;
+                if (got == Sign::Unstable) != want {
+                    mismatches.push((p, got, want));
+                }
+            }
+        }
+        // the combined path decides every point, as the roots do
+        if compared % 97 == 0 {
+            assert_eq!(sign_or_roots(&p).unwrap(), want, "{p:?}");
+        }
+    }
+    assert!(
+        mismatches.is_empty(),
+        "{} mismatches of {compared}, e.g. {:?}",
+        mismatches.len(),
+        &mismatches[..mismatches.len().min(3)]
+    );
+    // on real polynomials the sign path must decide nearly everything the roots
+    // settle (on complex ones it leaves most to the roots: see src/cpu/sign.rs)
+    assert!(
+        real_undecided * 100 < real_settled,
+        "{real_undecided} real-polynomial points undecided of {real_settled}"
+    );
+    eprintln!(
+        "{compared} decided, {undecided} undecided ({real_undecided} of {real_settled} real), {unsettled} unsettled by the roots"
+    );
+    assert!(
+        real_cases > n / 10 && complex_cases > n / 20,
+        "{real_cases} real, {complex_cases} complex"
+    );
+    assert!(unstable_cases > compared / 10 && unstable_cases < compared * 9 / 10);
+}
+
+#[test]
+fn sign_of_the_builtin_vehicle_at_its_critical_speeds() {
+    // g = 0, kappa = 1: the lateral body instability sets in at 22.2192 ft/s
+    // (huntmap report, tests/exact_critical.rs)
+    let v = builtin();
+    let at = |ft_s: f64| {
+        let mut p = v.params(Group::Lateral, v.v_from_ft_s(ft_s));
+        p.g = 0.0;
+        p.kappa = 1.0;
+        sign(&p)
+    };
+    assert_eq!(at(20.0), Sign::Stable);
+    assert_eq!(at(24.0), Sign::Unstable);
+}
