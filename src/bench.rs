@@ -204,3 +204,259 @@ pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
     std::hint::black_box(png);
     Ok((start.elapsed().as_secs_f64(), o.speed_ft_s))
 }
+
+/// Process CPU time (user + system, all threads) in seconds, from getrusage; the
+/// wall clock where that is unavailable.
+pub fn cpu_seconds() -> f64 {
+    #[cfg(unix)]
+    {
+        // SAFETY: getrusage writes into the struct we own
+        let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+        if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } == 0 {
+            let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+            return t(u.ru_utime) + t(u.ru_stime);
+        }
+    }
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64() * rayon::current_num_threads() as f64
+}
+
+/// Wall and CPU seconds of one timed run.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample {
+    pub wall: f64,
+    pub cpu: f64,
+}
+
+/// Runs `f` `repeats` times, timing each.
+pub fn repeat(repeats: usize, mut f: impl FnMut() -> Result<()>) -> Result<Vec<Sample>> {
+    let mut v = Vec::with_capacity(repeats);
+    for _ in 0..repeats.max(1) {
+        let (w0, c0) = (Instant::now(), cpu_seconds());
+        f()?;
+        v.push(Sample {
+            wall: w0.elapsed().as_secs_f64(),
+            cpu: cpu_seconds() - c0,
+        });
+    }
+    Ok(v)
+}
+
+/// Minimum and median of xs.
+pub fn min_median(xs: &[f64]) -> (f64, f64) {
+    let mut s = xs.to_vec();
+    s.sort_by(|a, b| a.total_cmp(b));
+    let n = s.len();
+    let med = if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    };
+    (s[0], med)
+}
+
+/// Rates of `points` per run over the samples: (points/s best, median; points per
+/// CPU-second best, median).
+pub fn rates(points: usize, samples: &[Sample]) -> [f64; 4] {
+    let (wmin, wmed) = min_median(&samples.iter().map(|s| s.wall).collect::<Vec<_>>());
+    let (cmin, cmed) = min_median(&samples.iter().map(|s| s.cpu.max(1e-9)).collect::<Vec<_>>());
+    let p = points as f64;
+    [p / wmin, p / wmed, p / cmin, p / cmed]
+}
+
+/// The kernel's set-up of the mapping benchmark grid (`map_bench_grid(size)`),
+/// lateral group only: (setup, xs, ys).
+pub fn kernel_setup<T: crate::cpu::real::Real>(
+    vehicle: &Vehicle,
+    size: usize,
+) -> Result<(crate::cpu::stability::Setup<T>, Vec<T>, Vec<T>)> {
+    kernel_setup_g(vehicle, size, 0.5)
+}
+
+/// [`kernel_setup`] with loss factor `g`.
+pub fn kernel_setup_g<T: crate::cpu::real::Real>(
+    vehicle: &Vehicle,
+    size: usize,
+    g: f64,
+) -> Result<(crate::cpu::stability::Setup<T>, Vec<T>, Vec<T>)> {
+    use crate::cpu::stability::{Point, Setup};
+    let grid = speed_eps2_grid(size, g, 1.0)?;
+    let p = grid.base_params(vehicle, Group::Lateral)?;
+    let f = T::from_f64;
+    let base = Point {
+        alpha: f(p.alpha),
+        rho_b: f(p.rho_b),
+        j: f(p.j),
+        mu: f(p.mu),
+        mu_lat: f(p.mu_lat),
+        eps2: f(p.eps2),
+        eps2g: f(p.eps2g),
+        g: f(p.g),
+        kappa: f(p.kappa),
+        eta: f(p.eta),
+        v: f(p.v),
+    };
+    let cv = |x: Vec<f64>| x.into_iter().map(f).collect::<Vec<T>>();
+    let s = Setup {
+        base,
+        rho_b: [f(p.rho_b), f(p.rho_b)],
+        n_groups: 1,
+        x_param: grid.axes[0].quantity.param() as u32,
+        y_param: grid.axes[1].quantity.param() as u32,
+        nx: size as u32,
+        ny: size as u32,
+    };
+    Ok((
+        s,
+        cv(grid.model_values(0, vehicle)?),
+        cv(grid.model_values(1, vehicle)?),
+    ))
+}
+
+/// One timed kernel: what it is, rates ([`rates`]).
+#[derive(Debug, Clone)]
+pub struct KernelLine {
+    pub name: String,
+    pub rates: [f64; 4],
+}
+
+/// The field kernel on the benchmark grid: the scalar twin (the kernel before the
+/// lanes) and the lane kernel at every instruction level this CPU runs, f64 and
+/// f32, `repeats` runs each, tiles of 512 rows as `huntmap map` uses.
+pub fn kernel_lines(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<Vec<KernelLine>> {
+    use crate::cpu::lanes::{run_tile_at, Level};
+    fn one<T: crate::cpu::real::Real>(
+        vehicle: &Vehicle,
+        size: usize,
+        repeats: usize,
+        prec: &str,
+        out: &mut Vec<KernelLine>,
+    ) -> Result<()> {
+        let (s, xs, ys) = kernel_setup::<T>(vehicle, size)?;
+        let rows = (1 << 20) / size.max(1);
+        let tiles = |f: &dyn Fn(&crate::cpu::stability::Setup<T>, &[T]) -> Vec<f32>| {
+            for r0 in (0..size).step_by(rows.max(1)) {
+                let r1 = (r0 + rows).min(size);
+                let mut t = s;
+                t.ny = (r1 - r0) as u32;
+                std::hint::black_box(f(&t, &ys[r0..r1]));
+            }
+        };
+        let sc = repeat(repeats, || {
+            tiles(&|t, y| crate::cpu::run_tile(t, &xs, y));
+            Ok(())
+        })?;
+        out.push(KernelLine {
+            name: format!("{prec} scalar twin (the kernel before the lanes)"),
+            rates: rates(size * size, &sc),
+        });
+        for level in Level::all_available() {
+            let sm = repeat(repeats, || {
+                tiles(&|t, y| run_tile_at(level, t, &xs, y));
+                Ok(())
+            })?;
+            let l = crate::cpu::lanes::lanes(level, std::mem::size_of::<T>());
+            out.push(KernelLine {
+                name: format!("{prec} lanes, {} ({l} rows per block)", level.name()),
+                rates: rates(size * size, &sm),
+            });
+        }
+        Ok(())
+    }
+    let mut out = vec![];
+    one::<f64>(vehicle, size, repeats, "f64", &mut out)?;
+    one::<f32>(vehicle, size, repeats, "f32", &mut out)?;
+    Ok(out)
+}
+
+fn rate_text(r: &[f64; 4]) -> String {
+    format!(
+        "{:>6.2} / {:>6.2} M points/s, {:>6.2} / {:>6.2} M points per CPU-second",
+        r[0] * 1e-6,
+        r[1] * 1e-6,
+        r[2] * 1e-6,
+        r[3] * 1e-6
+    )
+}
+
+/// Prints the kernel comparison of `huntmap bench` (best / median of `repeats`
+/// runs; ratios to the scalar twin of the same precision from the medians).
+pub fn print_kernels(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<()> {
+    println!(
+        "field kernel alone: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, {} thread(s), {} runs each, best / median:",
+        rayon::current_num_threads(),
+        repeats
+    );
+    let lines = kernel_lines(vehicle, size, repeats)?;
+    let mut base = [0.0; 4];
+    for l in &lines {
+        if l.name.contains("scalar") {
+            base = l.rates;
+        }
+        println!(
+            "  {:<44} {}  (x{:.2} per CPU-second, x{:.2} points/s vs the scalar twin)",
+            l.name,
+            rate_text(&l.rates),
+            l.rates[3] / base[3],
+            l.rates[1] / base[1]
+        );
+    }
+    Ok(())
+}
+
+/// The sign-only path (`crate::cpu::sign`) on the benchmark grid at loss factor
+/// `g`, all threads: (rates, undecided points), beside the scalar twin's rates on
+/// the same grid.
+pub fn sign_line(
+    vehicle: &Vehicle,
+    size: usize,
+    g: f64,
+    repeats: usize,
+) -> Result<([f64; 4], usize, [f64; 4])> {
+    use crate::cpu::sign::{sign_point, Sign};
+    let (s, xs, ys) = kernel_setup_g::<f64>(vehicle, size, g)?;
+    let mut undecided = 0;
+    let samples = repeat(repeats, || {
+        undecided = ys
+            .par_iter()
+            .map(|&y| {
+                let mut p = s.base;
+                p.set(s.y_param, y);
+                xs.iter()
+                    .filter(|&&x| {
+                        p.set(s.x_param, x);
+                        sign_point(&p) == Sign::Undecided
+                    })
+                    .count()
+            })
+            .sum();
+        Ok(())
+    })?;
+    let scalar = repeat(repeats, || {
+        std::hint::black_box(crate::cpu::run_tile(&s, &xs, &ys));
+        Ok(())
+    })?;
+    Ok((
+        rates(size * size, &samples),
+        undecided,
+        rates(size * size, &scalar),
+    ))
+}
+
+/// Prints the sign-only lines of `huntmap bench`.
+pub fn print_sign(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<()> {
+    println!(
+        "sign only (Sturm chains, no roots; src/cpu/sign.rs): {size} x {size}, same plane, kappa = 1, best / median of {repeats}:"
+    );
+    for g in [0.0, 0.5] {
+        let (r, undecided, sc) = sign_line(vehicle, size, g, repeats)?;
+        println!(
+            "  g = {g}: {}  (x{:.2} per CPU-second vs the scalar twin's {:.2} M on this grid; {:.2} % undecided, left to the roots)",
+            rate_text(&r),
+            r[3] / sc[3],
+            sc[3] * 1e-6,
+            100.0 * undecided as f64 / (size * size) as f64
+        );
+    }
+    Ok(())
+}

@@ -183,5 +183,12 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Grid points along each axis of the reference-roots benchmark.
         #[arg(long, default_value_t = 512, value_name = "N")]
         roots_size: usize,
+        /// Grid points along each axis of the field-kernel comparison (scalar twin
+        /// against the SIMD lanes, f64 and f32).
+        #[arg(long, default_value_t = 1024, value_name = "N")]
+        kernel_size: usize,
+        /// Timed runs of each kernel line (best and median are printed).
+        #[arg(long, default_value_t = 5, value_name = "N")]
+        repeats: usize,
     },
 }

@@ -392,11 +392,19 @@ fn run(command: Command) -> Result<()> {
             roots_size,
             boundary_size,
             design,
+            kernel_size,
+            repeats,
         } => {
+            if !(1..=100).contains(&repeats) {
+                return Err(Error::Request(format!(
+                    "--repeats: must be between 1 and 100, got {repeats}"
+                )));
+            }
             for (flag, n) in [
                 ("--size", size),
                 ("--roots-size", roots_size),
                 ("--boundary-size", boundary_size),
+                ("--kernel-size", kernel_size),
             ] {
                 if !(2..=8192).contains(&n) {
                     return Err(Error::Request(format!(
@@ -405,6 +413,8 @@ fn run(command: Command) -> Result<()> {
                 }
             }
             let v = vehicle::load(&vehicle)?;
+            huntmap::bench::print_kernels(&v, kernel_size, repeats)?;
+            huntmap::bench::print_sign(&v, kernel_size, repeats)?;
             println!(
                 "mapping kernel: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, vehicle {}, {} CPU thread(s)",
                 v.name,
