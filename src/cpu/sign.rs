@@ -16,12 +16,12 @@
 //!
 //! Exact zero roots are divided out first (they are growth 0, not instability).
 //!
-//! Status: on real polynomials the chains decide every point the roots settle
+//! Status: on real polynomials the chains decide nearly every point the roots settle
 //! (tests/sign.rs: 0 mismatches, under 1 % undecided). On complex polynomials they
-//! decide about a third of the points (0 mismatches) and leave the rest
-//! undecided, for the roots: the chain of Re P and Im P along the real axis
-//! cancels (Re P = R + eps2 Q, Im P = eps2 g Q share Q), and the leading
-//! coefficients left fail the settledness test. So it is a fast path for g = 0
+//! decide about one point in eight (0 mismatches) and leave the rest
+//! undecided, for the roots. The likely cause, not yet confirmed: along the real
+//! axis Re P = R + eps2 Q and Im P = eps2 g Q share Q, so the chain cancels and
+//! the leading coefficients left fail the settledness test. So it is a fast path for g = 0
 //! and viscous dampers only, for now.
 //! The Sturm chains run in f64; a point is [`Sign::Undecided`] where a leading or
 //! constant coefficient of the chain is within a relative 1e-9 of its terms'
