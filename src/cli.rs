@@ -15,6 +15,10 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Show what the graphics stack (Vulkan loader, drivers) prints while huntmap
+    /// looks for a GPU; quiet otherwise.
+    #[arg(long, global = true)]
+    pub verbose: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -22,23 +26,33 @@ pub enum Command {
     /// Exact critical speeds (g = 0, kappa = 1 and 0, body and wheelset modes) and the
     /// paper's closed forms, for both mode groups.
     Report {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// One JSON object on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Units speeds and lengths are printed in first: imperial (ft/s) or si (m/s);
+        /// the vehicle file's units by default.
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
+        /// Speed range searched for a vehicle of members and elements ([[wheelset]]
+        /// files and the built-in wickens1965-general, restrained-wheelset,
+        /// two-axle-wagon, bogie, bogie-vehicle), in m/s, with the number of
+        /// log-spaced samples (default 0.1:500:2000).
+        #[arg(long, value_name = "START:END[:SAMPLES]")]
+        speed: Option<String>,
     },
     /// Map stability over a grid of one to three parameters: the largest growth rate
     /// as a numpy field, a stability map picture, refined boundaries.
     #[command(
-        after_help = "Axes are NAME:START:END:COUNT[:log] with NAME one of speed (ft/s, or m/s with \
---units si), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha, \
+        after_help = "Axes are NAME:START:END:COUNT[:log] with NAME one of speed (ft/s or m/s: the \
+vehicle file's units, or --units), eps2, k2 (lbf/ft or N/m; dimensional vehicles only), g, kappa, epsg, alpha, \
 eta or c2 (a viscous damper; c2 in lbf s/ft or N s/m, dimensional vehicles only).\n\
 Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0.5 --field fig6.npy --png fig6.png"
     )]
     Map {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// Mode group(s): lateral, yaw or both.
@@ -56,9 +70,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// A parameter held fixed, NAME=VALUE (repeatable); the vehicle's value otherwise.
         #[arg(long, value_name = "NAME=VALUE")]
         fixed: Vec<String>,
-        /// Units of speed, k2 and c2 on axes and fixed values: imperial or si.
-        #[arg(long, default_value = "imperial", value_name = "UNITS")]
-        units: String,
+        /// Units of speed, k2 and c2 on axes and fixed values: imperial or si; the
+        /// vehicle file's units by default (imperial for the built-in vehicle).
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
         /// auto (hardware GPU if any, else CPU), gpu (any adapter, software included), cpu.
         #[arg(long, default_value = "auto", value_name = "BACKEND")]
         backend: String,
@@ -68,6 +83,12 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it).
         #[arg(long, value_name = "FILE.npy")]
         field: Option<std::path::PathBuf>,
+        /// Layers of --field, comma-separated, of the least stable mode over the groups:
+        /// growth (non-dimensional), growth_per_s (1/s), frequency (Hz), damping
+        /// (damping ratio, %), label (0 other, 1 body, 2 wheelset), group (0 lateral,
+        /// 1 yaw). The field gains a last axis, one entry per layer in this order.
+        #[arg(long, value_name = "LAYER,...")]
+        layers: Option<String>,
         /// Write a stability map picture (two-axis grids), 1600 x 1200, with axes,
         /// the boundaries, and a legend or colour bar.
         #[arg(long, value_name = "FILE.png")]
@@ -81,12 +102,44 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         #[arg(long, value_name = "I/N")]
         tile: Option<String>,
         /// Write the refined stability boundaries: FILE.csv (one row per vertex) or
-        /// FILE.json (polylines with metadata); repeatable.
+        /// FILE.json (polylines with metadata); repeatable. On a one-axis grid: the
+        /// critical values along the axis (refined in f64, with frequency, mode and
+        /// onset direction), one row each.
         #[arg(long, value_name = "FILE.csv|FILE.json")]
         boundary: Vec<std::path::PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Eigenvalues against speed for any vehicle: frequency (Hz), growth rate (1/s)
+    /// and damping ratio (%) of every physical mode, with its body/wheelset label,
+    /// as CSV/JSON and a root-locus picture.
+    #[command(
+        after_help = "Example: huntmap locus --vehicle vehicles/wickens1965-si.toml --speed 1:60:400 --csv locus.csv --png locus.png"
+    )]
+    Locus {
+        /// Vehicle file (TOML), or the name of the built-in vehicle; its own g,
+        /// kappa and damper are used.
+        #[arg(long, default_value = "wickens1965", value_name = "FILE")]
+        vehicle: String,
+        /// Speed range START:END:COUNT[:log] in the run's units (ft/s or m/s).
+        #[arg(long, value_name = "START:END:COUNT[:log]")]
+        speed: String,
+        /// Mode group(s): lateral, yaw or both.
+        #[arg(long, default_value = "both", value_name = "GROUP")]
+        group: String,
+        /// Units of speed: imperial (ft/s) or si (m/s); the vehicle file's by default.
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
+        /// One row per mode and speed, with units in the column names.
+        #[arg(long, value_name = "FILE.csv")]
+        csv: Option<std::path::PathBuf>,
+        /// The same records with metadata (vehicle, units, columns).
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<std::path::PathBuf>,
+        /// Root locus, frequency and damping ratio against speed (4200 x 1300).
+        #[arg(long, value_name = "FILE.png")]
+        png: Option<std::path::PathBuf>,
     },
     /// Render every figure of the paper for the built-in vehicle as PNG, with its
     /// boundary data as CSV beside it.
@@ -102,10 +155,11 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         quiet: bool,
     },
     /// Design chart: map speed x stiffness x damping, reduce along speed to the
-    /// lowest critical speed at each (stiffness, damping), refine it in f64, find
-    /// the best design, and compare with the paper's two design routes.
+    /// lowest critical speed (or damping-margin speed) at each (stiffness, damping),
+    /// refine it in f64, find the best nominal and the best robust design (over a
+    /// tolerance box), and compare with the paper's two design routes.
     Design {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// Stiffness axis (x): eps2 or k2.
@@ -123,9 +177,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Mode group(s): lateral, yaw or both.
         #[arg(long, default_value = "both", value_name = "GROUP")]
         group: String,
-        /// Units of speed and k2: imperial or si.
-        #[arg(long, default_value = "imperial", value_name = "UNITS")]
-        units: String,
+        /// Units of speed, k2 and c2: imperial or si; the vehicle file's units by
+        /// default (imperial for the built-in vehicle).
+        #[arg(long, value_name = "UNITS")]
+        units: Option<String>,
         /// auto, gpu or cpu.
         #[arg(long, default_value = "auto", value_name = "BACKEND")]
         backend: String,
@@ -138,6 +193,14 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// The reduced field as CSV.
         #[arg(long, value_name = "FILE.csv")]
         csv: Option<std::path::PathBuf>,
+        /// Damping margin: chart the lowest speed at which any mode's damping ratio
+        /// -Re s/|s| falls below PCT per cent (0: the critical speed).
+        #[arg(long, default_value_t = 0.0, value_name = "PCT")]
+        min_damping: f64,
+        /// Tolerance of each design axis in per cent, for the robust optimum: PCT
+        /// for both, or STIFFNESS_PCT,DAMPING_PCT.
+        #[arg(long, default_value = "5", value_name = "PCT")]
+        tolerance: String,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -148,6 +211,10 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// The part files (FILE.part-I-of-N), in any order.
         #[arg(required = true, value_name = "PART")]
         parts: Vec<std::path::PathBuf>,
+        /// Directory for the merged outputs (default: the first part's); they keep
+        /// the file names the split run was given.
+        #[arg(long, value_name = "DIR")]
+        dir: Option<std::path::PathBuf>,
     },
     /// Run a fuzzing campaign: random and mutated inputs for the vehicle-file
     /// parser, the axis and --fixed parsers, and map on small random grids; stops
@@ -168,7 +235,7 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
     /// boundary trace and refinement of the Fig. 6 plane (4096 x 4096), and the f64
     /// reference roots (512 x 512).
     Bench {
-        /// Vehicle file (TOML), or the name of the built-in vehicle.
+        /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
         vehicle: String,
         /// Grid points along each axis of the mapping benchmark.

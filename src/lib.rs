@@ -1,7 +1,7 @@
 //! huntmap: linear lateral stability ("hunting") of a railway vehicle after
 //! Wickens (1965), mapped over parameter space.
 //!
-//! The mathematics is in `MODEL.md` (shared with the project). One module per
+//! The mathematics is in `docs/MODEL.md` (in the repository). One module per
 //! mathematical object:
 //! - [`model`]: parameters, mode groups, non-dimensionalisation;
 //! - [`vehicle`]: vehicle files and the built-in vehicle `wickens1965`;
@@ -11,6 +11,7 @@
 //! - [`critical`]: critical values of a swept parameter;
 //! - [`closed_form`]: the paper's closed forms (approximations);
 //! - [`report`]: the `huntmap report` tables;
+//! - [`general`]: any linear vehicle of wheelsets, bodies, springs and dampers;
 //! - [`bench`]: throughput measurements behind `huntmap bench`.
 
 pub mod bench;
@@ -23,8 +24,12 @@ pub mod design;
 pub mod error;
 pub mod figures;
 pub mod fuzz;
+pub mod general;
 pub mod gpu;
 pub mod grid;
+pub mod layers;
+pub mod locus;
+pub mod locus_figure;
 pub mod map;
 pub mod model;
 pub mod modes;
@@ -33,6 +38,7 @@ pub mod render;
 pub mod report;
 pub mod roots;
 pub mod slab;
+pub mod sweep;
 pub mod vehicle;
 
 pub use error::{Error, Result};

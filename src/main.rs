@@ -10,23 +10,36 @@ mod cli;
 use cli::{Cli, Command};
 
 fn main() -> ExitCode {
-    // a closed pipe (huntmap ... | head) ends the process quietly, as it does
-    // for other command-line tools, instead of a panic in println!
-    #[cfg(unix)]
-    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
+    // SIGPIPE stays ignored (Rust's default), so a closed stderr never kills a
+    // run that holds temporaries: library diagnostics ignore the write's error
+    // (huntmap::output::note). A closed stdout (huntmap ... | head) still ends
+    // the process quietly: println!'s panic unwinds (removing temporaries) and
+    // is silenced here.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map_or("", |s| s.as_str());
+        if !msg.starts_with("failed printing to stdout") {
+            default_hook(info)
+        }
+    }));
     let cli = Cli::parse();
+    huntmap::gpu::set_verbose(cli.verbose);
     huntmap::output::install_interrupt_handler();
-    match run(cli.command) {
+    let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(cli.command))) {
+        Ok(r) => r,
+        Err(_) => return ExitCode::from(141),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Error::Interrupted) => {
-            eprintln!("huntmap: {}", Error::Interrupted);
+            huntmap::output::note(&format!("huntmap: {}", Error::Interrupted));
             ExitCode::from(130)
         }
         Err(e) => {
-            eprintln!("huntmap: error: {e}");
+            huntmap::output::note(&format!("huntmap: error: {e}"));
             ExitCode::FAILURE
         }
     }
@@ -40,6 +53,21 @@ fn parse_units(s: &str) -> Result<Units> {
             "--units {other}: expected imperial or si"
         ))),
     }
+}
+
+/// `--units`, or the vehicle's own units where it is not given.
+fn units_or(s: Option<&str>, vehicle_units: Units) -> Result<Units> {
+    s.map_or(Ok(vehicle_units), parse_units)
+}
+
+/// A vehicle and its file's units; its plausibility warnings go to stderr, one
+/// line each.
+fn load_vehicle(name: &str) -> Result<(huntmap::model::Vehicle, Units)> {
+    let l = vehicle::load_full(name)?;
+    for w in &l.warnings {
+        eprintln!("huntmap: warning: {w}");
+    }
+    Ok((l.vehicle, l.units))
 }
 
 fn parse_groups(s: &str) -> Result<Vec<Group>> {
@@ -64,11 +92,58 @@ fn parse_backend(s: &str) -> Result<Backend> {
     }
 }
 
+/// Refuses a vehicle of members and elements where only the 3 x 3 model is mapped yet.
+fn three_by_three_only(vehicle: &str, command: &str) -> Result<()> {
+    if huntmap::general::load(vehicle)?.is_some() {
+        return Err(Error::Request(format!(
+            "--vehicle {vehicle}: a vehicle of members and elements; `huntmap {command}` handles only the 3 x 3 model so far (huntmap report handles both)"
+        )));
+    }
+    Ok(())
+}
+
 fn run(command: Command) -> Result<()> {
+    // `--vehicle list` (or help) names the built-in vehicles
+    if let Command::Report { vehicle, .. }
+    | Command::Map { vehicle, .. }
+    | Command::Design { vehicle, .. }
+    | Command::Bench { vehicle, .. } = &command
+    {
+        if vehicle == "list" || vehicle == "help" {
+            print!("{}", vehicle::builtin_list());
+            return Ok(());
+        }
+    }
     match command {
-        Command::Report { vehicle, json } => {
-            let v = vehicle::load(&vehicle)?;
-            let r = report::report(&v)?;
+        Command::Report {
+            vehicle,
+            json,
+            units,
+            speed,
+        } => {
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let speed = speed
+                    .as_deref()
+                    .map(huntmap::general::report::parse_speed)
+                    .transpose()?;
+                let r = huntmap::general::report::report(&gv, speed)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&r.to_json()).expect("json")
+                    );
+                } else {
+                    print!("{}", r.to_text());
+                }
+                return Ok(());
+            }
+            if speed.is_some() {
+                return Err(Error::Request(
+                    "--speed applies to vehicles of members and elements ([[wheelset]] files); the 3 x 3 report searches 1-1000 ft/s".into(),
+                ));
+            }
+            let (v, file_units) = load_vehicle(&vehicle)?;
+            let r = report::report_in(&v, units_or(units.as_deref(), file_units)?)?;
             if json {
                 println!(
                     "{}",
@@ -90,6 +165,7 @@ fn run(command: Command) -> Result<()> {
             backend,
             precision,
             field,
+            layers,
             png,
             color,
             boundary,
@@ -106,7 +182,50 @@ fn run(command: Command) -> Result<()> {
                     )))
                 }
             };
-            let v = vehicle::load(&vehicle)?;
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let refused = [
+                    (png.is_some(), "--png"),
+                    (!boundary.is_empty(), "--boundary"),
+                    (tile.is_some(), "--tile"),
+                    (backend == "gpu", "--backend gpu"),
+                    (precision == "f32", "--precision f32"),
+                ];
+                if let Some((_, flag)) = refused.iter().find(|r| r.0) {
+                    return Err(Error::Request(format!(
+                        "{flag}: not yet for a vehicle of members and elements (the CPU f64 map writes --field only)"
+                    )));
+                }
+                let axes: Vec<String> = [Some(x), y, z].into_iter().flatten().collect();
+                let run_units = units_or(units.as_deref(), gv.units)?;
+                let m = huntmap::general::map::GeneralMap::new(gv, &axes, &fixed, run_units)?;
+                if let Some(f) = &field {
+                    huntmap::output::check_output_path(f, "--field")?;
+                }
+                let s = m.run()?;
+                if let Some(f) = &field {
+                    m.write(&s, f)?;
+                }
+                let shape: Vec<String> = m.shape().iter().map(|d| d.to_string()).collect();
+                println!(
+                    "mapped {} points ({}) of vehicle {} on the CPU in f64 (every eigenvalue of the state matrix) in {:.2} s; unstable at {} ({:.1} %)",
+                    s.points,
+                    shape.join(" x "),
+                    m.vehicle.name,
+                    s.seconds,
+                    s.unstable,
+                    100.0 * s.unstable as f64 / s.points as f64
+                );
+                if let Some(f) = &field {
+                    println!(
+                        "field: {} (float32 largest growth rate in 1/s, shape ({})), sidecar {}",
+                        f.display(),
+                        shape.join(", "),
+                        huntmap::output::sidecar_path(f).display()
+                    );
+                }
+                return Ok(());
+            }
+            let (v, file_units) = load_vehicle(&vehicle)?;
             let mut axes = vec![Axis::parse(&x, "--x")?];
             if let Some(y) = y {
                 axes.push(Axis::parse(&y, "--y")?);
@@ -121,7 +240,7 @@ fn run(command: Command) -> Result<()> {
                 .iter()
                 .map(|f| parse_fixed(f))
                 .collect::<Result<Vec<_>>>()?;
-            let units = parse_units(&units)?;
+            let units = units_or(units.as_deref(), file_units)?;
             let groups = parse_groups(&group)?;
             let backend = parse_backend(&backend)?;
             let cpu_precision = match precision.as_str() {
@@ -150,6 +269,11 @@ fn run(command: Command) -> Result<()> {
                 color,
                 boundary: boundary.clone(),
                 slab,
+                layers: layers
+                    .as_deref()
+                    .map(huntmap::layers::parse_layers)
+                    .transpose()?
+                    .unwrap_or_default(),
             };
             let s = run_map(&req)?;
             if let Some((i, n)) = slab {
@@ -182,6 +306,18 @@ fn run(command: Command) -> Result<()> {
                 s.gpu_tiles_failed
             );
             if let Some(f) = &field {
+                let mut shape = shape.clone();
+                if !req.layers.is_empty() {
+                    shape.push(req.layers.len().to_string());
+                    println!(
+                        "layers (last axis): {}",
+                        req.layers
+                            .iter()
+                            .map(|l| format!("{} [{}]", l.name(), l.unit()))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
                 println!(
                     "field: {} (float32, shape ({})), sidecar {}",
                     f.display(),
@@ -202,6 +338,75 @@ fn run(command: Command) -> Result<()> {
                     boundary.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
                 );
             }
+            if let Some(c) = &s.criticals {
+                println!(
+                    "critical values along {} (refined in f64): {} found; written to {}",
+                    req.grid.axes[0].quantity.name(),
+                    c.len(),
+                    boundary
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                for line in huntmap::sweep::summary_lines(&req.grid, c) {
+                    println!("  {line}");
+                }
+            }
+            Ok(())
+        }
+        Command::Locus {
+            vehicle,
+            speed,
+            group,
+            units,
+            csv,
+            json,
+            png,
+        } => {
+            use huntmap::locus::{locus, parse_speed};
+            three_by_three_only(&vehicle, "locus")?;
+            let (v, file_units) = load_vehicle(&vehicle)?;
+            let units = units_or(units.as_deref(), file_units)?;
+            let axis = parse_speed(&speed)?;
+            let groups = parse_groups(&group)?;
+            let outputs = [
+                (&csv, "--csv", "csv"),
+                (&json, "--json", "json"),
+                (&png, "--png", "png"),
+            ];
+            for (p, flag, ext) in outputs {
+                if let Some(p) = p {
+                    huntmap::output::check_output_path(p, flag)?;
+                    if p.extension().and_then(|e| e.to_str()) != Some(ext) {
+                        return Err(Error::Request(format!(
+                            "{flag} {}: the file must end in .{ext}",
+                            p.display()
+                        )));
+                    }
+                }
+            }
+            let l = locus(&v, &groups, &axis, units)?;
+            // everything computed before anything is written: all outputs or none
+            let png_bytes = match &png {
+                Some(_) => Some(huntmap::render::render(
+                    &huntmap::locus_figure::locus_figure(&l)?,
+                )?),
+                None => None,
+            };
+            println!("{}", l.summary());
+            if let Some(p) = &csv {
+                huntmap::output::write_atomic(p, l.to_csv().as_bytes())?;
+                println!("csv: {}", p.display());
+            }
+            if let Some(p) = &json {
+                huntmap::output::write_json(p, &l.to_json(&vehicle))?;
+                println!("json: {}", p.display());
+            }
+            if let (Some(p), Some(b)) = (&png, png_bytes) {
+                huntmap::output::write_atomic(p, &b)?;
+                println!("png: {}", p.display());
+            }
             Ok(())
         }
         Command::Figures {
@@ -221,13 +426,25 @@ fn run(command: Command) -> Result<()> {
                 quiet,
                 ..MapOptions::default()
             };
-            for f in figures::all_figures(&v, &opts)? {
+            // every output checked before the work, all committed or none
+            for stem in figures::STEMS {
+                for ext in ["png", "csv"] {
+                    let p = out.join(format!("{stem}.{ext}"));
+                    huntmap::output::check_output_path(&p, "--out")?;
+                }
+            }
+            let all = figures::all_figures(&v, &opts)?;
+            let mut files = Vec::new();
+            for f in &all {
                 huntmap::output::check_interrupt()?;
                 let png = out.join(format!("{}.png", f.stem));
                 let csv = out.join(format!("{}.csv", f.stem));
-                huntmap::output::write_atomic(&png, &f.png)?;
-                huntmap::output::write_atomic(&csv, f.csv.as_bytes())?;
-                println!("{}: {}", png.display(), f.about);
+                files.push(huntmap::output::bytes_file(&png, &f.png)?);
+                files.push(huntmap::output::bytes_file(&csv, f.csv.as_bytes())?);
+            }
+            huntmap::output::commit_all(files)?;
+            for f in &all {
+                println!("{}: {}", out.join(format!("{}.png", f.stem)).display(), f.about);
             }
             println!("all figures in {:.1} s", start.elapsed().as_secs_f64());
             Ok(())
@@ -244,42 +461,60 @@ fn run(command: Command) -> Result<()> {
             png,
             field,
             csv,
+            min_damping,
+            tolerance,
             quiet,
         } => {
-            use huntmap::design::{design, optimum, paper_routes, write_outputs, DesignRequest};
+            use huntmap::design::{analyse, design, paper_routes, write_outputs, DesignRequest};
+            three_by_three_only(&vehicle, "design")?;
             let start = std::time::Instant::now();
+            let (v, file_units) = load_vehicle(&vehicle)?;
             let req = DesignRequest {
-                vehicle: vehicle::load(&vehicle)?,
+                vehicle: v,
                 stiffness: Axis::parse(&stiffness, "--stiffness")?,
                 damping: Axis::parse(&damping, "--damping")?,
                 speed: Axis::parse(&speed, "--speed")?,
                 kappa,
                 groups: parse_groups(&group)?,
-                units: parse_units(&units)?,
+                units: units_or(units.as_deref(), file_units)?,
                 options: MapOptions {
                     backend: parse_backend(&backend)?,
                     quiet,
                     ..MapOptions::default()
                 },
+                min_damping: min_damping / 100.0,
+                tolerance: huntmap::design::parse_tolerance(&tolerance)?,
             };
+            let mut outs = Vec::new();
             for (p, flag) in [(&png, "--png"), (&field, "--field"), (&csv, "--csv")] {
                 if let Some(p) = p {
                     huntmap::output::check_output_path(p, flag)?;
+                    outs.push((flag.to_string(), p.clone()));
                 }
             }
+            if let Some(f) = &field {
+                let s = huntmap::output::sidecar_path(f);
+                huntmap::output::check_output_path(&s, "--field's sidecar")?;
+                outs.push(("--field's sidecar".to_string(), s));
+            }
+            let input = vec![("--vehicle".to_string(), std::path::PathBuf::from(&vehicle))];
+            huntmap::output::check_distinct(&outs, &input)?;
+            huntmap::design::check_memory(&req, csv.is_some())?;
             let d = design(&req)?;
-            let opt = optimum(&req, &d)?;
+            let t_opt = std::time::Instant::now();
+            let a = analyse(&req, &d)?;
+            let seconds_opt = t_opt.elapsed().as_secs_f64();
             write_outputs(
                 &req,
                 &d,
-                &opt,
+                &a,
                 png.as_deref(),
                 field.as_deref(),
                 csv.as_deref(),
             )?;
             let stable = d.cells.iter().filter(|c| c.speed_ft_s.is_none()).count();
             println!(
-                "design volume {} x {} x {} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} stable over the whole range; {:.1} s in all",
+                "design volume {} x {} x {} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
                 d.nx,
                 d.ny,
                 d.grid.nz(),
@@ -288,40 +523,15 @@ fn run(command: Command) -> Result<()> {
                 d.seconds_refine,
                 d.unrefined,
                 stable,
+                seconds_opt,
                 start.elapsed().as_secs_f64()
             );
-            match opt.speed_ft_s {
-                Some(s) => println!(
-                    "optimum in the bounds: {} = {:.6}, {} = {:.4}: lowest critical speed {:.2} ft/s, limited by {}",
-                    req.stiffness.quantity.name(),
-                    req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
-                    req.damping.quantity.name(),
-                    req.damping.quantity.from_model(opt.g, &req.vehicle, req.units),
-                    s,
-                    opt.governing.name()
-                ),
-                None => println!(
-                    "optimum in the bounds: {} = {:.6}, {} = {:.4} is stable over the whole speed range",
-                    req.stiffness.quantity.name(),
-                    req.stiffness.quantity.from_model(opt.eps2, &req.vehicle, req.units),
-                    req.damping.quantity.name(),
-                    req.damping.quantity.from_model(opt.g, &req.vehicle, req.units)
-                ),
-            }
-            let (g, at) = huntmap::design::margin(&req, &opt)?;
-            println!(
-                "largest growth rate below it: {g:.3e} (non-dimensional) at {at:.1} ft/s{}",
-                if g > -1e-4 {
-                    ": the optimum sits on the edge of a closing window of instability there; a design a little away from it may lose it"
-                } else {
-                    ""
-                }
-            );
-            print!("{}", paper_routes(&req.vehicle));
+            print!("{}", huntmap::design::summary(&req, &a));
+            print!("{}", paper_routes(&req.vehicle, req.units));
             Ok(())
         }
-        Command::Merge { parts } => {
-            let s = huntmap::map::merge(&parts)?;
+        Command::Merge { parts, dir } => {
+            let s = huntmap::map::merge(&parts, dir.as_deref())?;
             println!(
                 "merged {} parts: {} points; {} point(s) recomputed with the f64 reference; {} GPU tile(s) re-run on the CPU",
                 parts.len(),
@@ -333,6 +543,12 @@ fn run(command: Command) -> Result<()> {
                 println!(
                     "boundaries: {} vertices refined ({} by Newton on D, {} by bisection), {} sign changes dropped",
                     b.vertices, b.newton, b.fallback, b.dropped
+                );
+            }
+            if let Some(c) = &s.criticals {
+                println!(
+                    "critical values along the axis (refined in f64): {} found",
+                    c.len()
                 );
             }
             Ok(())
@@ -349,7 +565,7 @@ fn run(command: Command) -> Result<()> {
                     Some(x) => vec![*x],
                     None => {
                         return Err(Error::Request(format!(
-                            "--target {t}: expected all, vehicle-file, axis, fixed or map"
+                            "--target {t}: expected all, vehicle-file, axis, fixed, map or part"
                         )))
                     }
                 },
@@ -359,6 +575,7 @@ fn run(command: Command) -> Result<()> {
             let mut total = 0;
             for t in targets {
                 let start = std::time::Instant::now();
+                huntmap::output::check_interrupt()?;
                 match campaign(t, cases, seed) {
                     Ok(s) => {
                         total += s.cases;
@@ -383,6 +600,7 @@ fn run(command: Command) -> Result<()> {
                     }
                 }
             }
+            huntmap::output::check_interrupt()?;
             println!("{total} cases in all without a failure");
             Ok(())
         }
@@ -412,7 +630,8 @@ fn run(command: Command) -> Result<()> {
                     )));
                 }
             }
-            let v = vehicle::load(&vehicle)?;
+            three_by_three_only(&vehicle, "bench")?;
+            let (v, _) = load_vehicle(&vehicle)?;
             huntmap::bench::print_kernels(&v, kernel_size, repeats)?;
             huntmap::bench::print_sign(&v, kernel_size, repeats)?;
             println!(
@@ -449,7 +668,7 @@ fn run(command: Command) -> Result<()> {
             if design {
                 let (secs, best) = huntmap::bench::design_time(&v)?;
                 println!(
-                    "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, optimum and render in {secs:.1} s (optimum {} ft/s)",
+                    "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, nominal and robust optima and render in {secs:.1} s (robust optimum, worst case in its box {} ft/s)",
                     best.map_or("stable".to_string(), |s| format!("{s:.2}"))
                 );
             }
