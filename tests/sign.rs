@@ -14,9 +14,15 @@ use huntmap::vehicle::builtin;
 /// imaginary axis, and for a complex polynomial the positive real axis too);
 /// None (not settled) otherwise. Exact zero roots are growth 0.
 fn reference(p: &Params) -> Option<bool> {
+    reference_with_statics(p).map(|(u, _)| u)
+}
+
+/// [`reference`] and whether the point has a static divergence (g > 0).
+fn reference_with_statics(p: &Params) -> Option<(bool, bool)> {
     let r = roots(&p.char_poly()).unwrap();
     let real = p.g == 0.0 || p.eps2 == 0.0;
     let mut unstable = false;
+    let mut statics = false;
     for s in r.as_slice() {
         if s.re == 0.0 && s.im == 0.0 {
             continue;
@@ -36,7 +42,33 @@ fn reference(p: &Params) -> Option<bool> {
             unstable |= s.re > 0.0 && s.im > 0.0;
         }
     }
-    Some(unstable)
+    if !real {
+        // the zero-frequency rule: K = eps2 at zero frequency, so a positive real
+        // root of P0 (g = 0) is a static divergence (src/modes.rs). Near-real
+        // roots of P0 between 1e-9 and 1e-7 off the axis (real or a pair?) and
+        // roots within 1e-7 of zero (relative to the largest) are not settled.
+        let mut p0 = *p;
+        p0.g = 0.0;
+        let r0 = roots(&p0.char_poly()).unwrap();
+        let scale = r0.as_slice().iter().map(|s| s.norm()).fold(0.0, f64::max);
+        for s in r0.as_slice() {
+            if s.re == 0.0 && s.im == 0.0 {
+                continue;
+            }
+            let n = s.norm();
+            if n <= 1e-7 * scale {
+                return None;
+            }
+            if s.re > 0.0 && s.im.abs() <= 1e-7 * n {
+                if s.im.abs() > 1e-9 * n {
+                    return None;
+                }
+                unstable = true;
+                statics = true;
+            }
+        }
+    }
+    Some((unstable, statics))
 }
 
 fn random_params(rng: &mut Rng) -> Params {
@@ -84,10 +116,12 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
     let (mut compared, mut undecided, mut unsettled) = (0, 0, 0);
     let (mut real_settled, mut real_undecided) = (0, 0);
     let (mut real_cases, mut complex_cases, mut unstable_cases) = (0, 0, 0);
+    // decided points with a static divergence (g > 0, alpha < 0)
+    let mut static_cases = 0;
     let mut mismatches = vec![];
     for _ in 0..n {
         let p = random_params(&mut rng);
-        let Some(want) = reference(&p) else {
+        let Some((want, statics)) = reference_with_statics(&p) else {
             unsettled += 1;
             continue;
         };
@@ -106,6 +140,7 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
                     complex_cases += 1;
                 }
                 unstable_cases += want as usize;
+                static_cases += statics as usize;
                 if (got == Sign::Unstable) != want {
                     mismatches.push((p, got, want));
                 }
@@ -129,8 +164,9 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
         "{real_undecided} real-polynomial points undecided of {real_settled}"
     );
     eprintln!(
-        "{compared} decided, {undecided} undecided ({real_undecided} of {real_settled} real), {unsettled} unsettled by the roots"
+        "{compared} decided, {undecided} undecided ({real_undecided} of {real_settled} real), {unsettled} unsettled by the roots, {static_cases} decided with a static divergence"
     );
+    assert!(static_cases > 0, "no decided point with a static divergence");
     assert!(
         real_cases > n / 10 && complex_cases > n / 20,
         "{real_cases} real, {complex_cases} complex"

@@ -215,3 +215,65 @@ fn lanes_equal_the_scalar_twin_on_random_vehicles() {
     }
     assert!(points > 20_000);
 }
+
+/// The zero-frequency rule (`classify`, `static_divergence`): at alpha < 0 the
+/// real parts of the coefficients change sign and for g > 0 the largest growth
+/// may be a static divergence, a positive real root of P0 (g = 0) at frequency 0.
+/// Planes over negative alpha at g = 0, 1e-9 (the command line's floor) and 0.5;
+/// the g > 0 planes must hold such divergences, or the comparison would not test
+/// the rule.
+fn negative_alpha_planes() -> Vec<(String, f64, Grid)> {
+    let mut planes = vec![];
+    for g in [0.0, 1e-9, 0.5] {
+        for kappa in [0.0, 1.0] {
+            let grid = Grid::new(
+                vec![
+                    axis(Quantity::Speed, 5.0, 250.0, 45, false),
+                    axis(Quantity::Alpha, -2.0, -0.01, 37, false),
+                ],
+                vec![(Quantity::G, g), (Quantity::Kappa, kappa), (Quantity::Eps2, 0.3)],
+                Units::Imperial,
+            )
+            .unwrap();
+            planes.push((format!("speed x alpha < 0, g = {g}, kappa = {kappa}"), g, grid));
+        }
+        let grid = Grid::new(
+            vec![
+                axis(Quantity::Eps2, 0.01, 100.0, 41, true),
+                axis(Quantity::Alpha, -1.0, 1.0, 30, false),
+            ],
+            vec![(Quantity::G, g), (Quantity::Kappa, 1.0), (Quantity::Speed, 60.0)],
+            Units::Imperial,
+        )
+        .unwrap();
+        planes.push((format!("eps2 x alpha -1..1, g = {g}"), g, grid));
+    }
+    planes
+}
+
+fn check_negative_alpha<T: Real>() {
+    let v = builtin();
+    for (name, g, grid) in negative_alpha_planes() {
+        check::<T>(&v, &grid, &name);
+        if g > 0.0 {
+            // static divergences present: growth > 0 at frequency exactly 0
+            let (s, xs, ys) = setup::<T>(&v, &grid);
+            let out = scalar(&s, &xs, &ys);
+            let statics = out
+                .chunks(OUT_WIDTH)
+                .filter(|o| o[0].to_f64() > 0.0 && o[0].to_f64() < 1e30 && o[1] == T::ZERO)
+                .count();
+            assert!(statics > 0, "{name}: no static divergence in the plane");
+        }
+    }
+}
+
+#[test]
+fn lanes_follow_the_zero_frequency_rule_at_negative_alpha_f64() {
+    check_negative_alpha::<f64>();
+}
+
+#[test]
+fn lanes_follow_the_zero_frequency_rule_at_negative_alpha_f32() {
+    check_negative_alpha::<f32>();
+}

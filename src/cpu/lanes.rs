@@ -418,13 +418,26 @@ fn classify_lanes<T: Real, const L: usize, const M: usize>(
             };
         }
     });
+    // the zero-frequency rule (`classify`, `static_divergence`): a complex
+    // polynomial whose real parts (P0's coefficients) change sign may have a
+    // static divergence, found by a cold Aberth on P0: those lanes go to the
+    // scalar `classify` (alpha < 0; alpha >= 0 has no sign change and stays here)
+    for l in 0..L {
+        let (mut neg, mut pos) = (false, false);
+        for k in 0..=M {
+            neg |= dr[k][l] < T::ZERO;
+            pos |= dr[k][l] > T::ZERO;
+        }
+        fast[l] &= real_poly[l] | !(neg & pos);
+    }
     let mut max_g = [absent; L];
     let mut max_f = [T::ZERO; L];
     let mut top = [NONE; L];
     let mut best = [[NONE; L]; 2];
     let mut best_o = [[T::ONE; L]; 2];
     for l in 0..L {
-        if zeros[l] > 0 && real_poly[l] {
+        // an exact zero root: a static mode of growth 0 for any g, as in `classify`
+        if zeros[l] > 0 {
             max_g[l] = T::ZERO;
         }
     }

@@ -14,6 +14,11 @@
 //!   count wanted is of roots with Re s > 0 (Routh-Hurwitz): along the whole
 //!   imaginary axis the argument turns by pi (n - 2 N).
 //!
+//! - Zero-frequency rule (complex polynomial): a positive real root of P0 (g = 0,
+//!   the real parts of P's coefficients) is a static divergence; where those
+//!   coefficients change sign (alpha < 0) P0's positive real roots are counted by
+//!   a Sturm chain of P0 and P0' first (any: unstable; unsettled: undecided).
+//!
 //! Exact zero roots are divided out first (they are growth 0, not instability).
 //!
 //! Status: on real polynomials the chains decide nearly every point the roots settle
@@ -259,6 +264,22 @@ pub fn sign_point(p: &Point<f64>) -> Sign {
     if !real && re[0] == 0.0 {
         // arg P(0+) differs between the two rays
         return Sign::Undecided;
+    }
+    if !real && re.iter().any(|&x| x < 0.0) && re.iter().any(|&x| x > 0.0) {
+        // the zero-frequency rule (`classify`, `Params::modes`): K = eps2 at zero
+        // frequency, so a positive real root of P0 = Re P (term by term) is a
+        // static divergence; Descartes: none without a sign change (alpha >= 0).
+        // P0's distinct positive real roots: Ind_0+^inf(P0'/P0)
+        let p0 = Poly::new(re);
+        let mut d = [0.0; MAXD + 1];
+        for k in 1..=m {
+            d[k - 1] = k as f64 * re[k];
+        }
+        match cauchy_index(p0, Poly::new(d), At::ZeroPlus, At::PlusInf) {
+            None => return Sign::Undecided,
+            Some(k) if k > 0 => return Sign::Unstable,
+            Some(_) => {}
+        }
     }
     let pi = std::f64::consts::PI;
     let count = if real {
