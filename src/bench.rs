@@ -353,6 +353,10 @@ pub fn kernel_lines(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<Ve
             rates: rates(size * size, &sc),
         });
         for level in Level::all_available() {
+            if !crate::cpu::lanes::has_lanes(level, std::mem::size_of::<T>()) {
+                // the scalar twin itself (f64 at the baseline)
+                continue;
+            }
             let sm = repeat(repeats, || {
                 tiles(&|t, y| run_tile_at(level, t, &xs, y));
                 Ok(())

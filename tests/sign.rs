@@ -13,11 +13,7 @@ use huntmap::vehicle::builtin;
 /// within a relative 1e-7 of the boundary of the physical right half (the
 /// imaginary axis, and for a complex polynomial the positive real axis too);
 /// None (not settled) otherwise. Exact zero roots are growth 0.
-fn reference(p: &Params) -> Option<bool> {
-    reference_with_statics(p).map(|(u, _)| u)
-}
-
-/// [`reference`] and whether the point has a static divergence (g > 0).
+/// Also returns whether the point has a static divergence (g > 0).
 fn reference_with_statics(p: &Params) -> Option<(bool, bool)> {
     let r = roots(&p.char_poly()).unwrap();
     let real = p.g == 0.0 || p.eps2 == 0.0;

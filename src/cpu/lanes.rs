@@ -19,13 +19,17 @@
 //! (`tests/simd.rs`).
 //!
 //! The instruction set is chosen at run time for the CPU it runs on: AVX-512F,
-//! AVX2 + FMA (FMA is only required so that the AVX2 code path runs on the CPUs
-//! it is meant for; the kernel never fuses), or the baseline of the target
-//! (SSE2 on x86-64, NEON on aarch64). The same generic code is compiled once per
-//! level with `#[target_feature]` and LLVM vectorises the lane loops.
+//! or the baseline of the target (SSE2 on x86-64, NEON on aarch64). The same
+//! generic code is compiled once per level with `#[target_feature]` and LLVM
+//! vectorises the lane loops. Each level costs two copies of the kernel per
+//! precision (4 and 6 roots) in build time, so only copies that pay are built:
+//! no AVX2 level (measured x1.48 f64, x1.91 f32 per CPU-second over the scalar
+//! twin on this project's AVX-512 machine, but 4 of the 12 copies, about a third
+//! of the library's build), and in f64 the baseline runs the scalar twin itself
+//! (its lanes measured x1.05, no gain over two SSE2 f64 per register).
 
 use super::real::{Cx, Real};
-use super::stability::{classify, point_roots, Setup, FAILED, OUT_WIDTH};
+use super::stability::{classify, point_roots, stability_run, Setup, FAILED, OUT_WIDTH};
 use super::stability::{
     Point, ABSENT, P_ALPHA, P_EPS2, P_EPS2G, P_ETA, P_G, P_KAPPA, P_NONE, P_SPEED,
 };
@@ -40,9 +44,8 @@ const NO_WARM: usize = usize::MAX;
 pub enum Level {
     /// AVX-512F: 8 f64 or 16 f32 lanes per register.
     Avx512,
-    /// AVX2 with FMA: 4 f64 or 8 f32 lanes per register.
-    Avx2,
-    /// The target's baseline vector unit (SSE2 on x86-64).
+    /// The target's baseline vector unit (SSE2 on x86-64): f32 lanes; f64 is
+    /// the scalar twin (see the module's documentation).
     Baseline,
 }
 
@@ -50,7 +53,6 @@ impl Level {
     pub fn name(self) -> &'static str {
         match self {
             Level::Avx512 => "avx512",
-            Level::Avx2 => "avx2+fma",
             Level::Baseline => "baseline",
         }
     }
@@ -61,11 +63,6 @@ impl Level {
             Level::Baseline => true,
             #[cfg(target_arch = "x86_64")]
             Level::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
-            #[cfg(target_arch = "x86_64")]
-            Level::Avx2 => {
-                std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -73,22 +70,26 @@ impl Level {
 
     /// Every level this CPU can run, best first.
     pub fn all_available() -> Vec<Level> {
-        [Level::Avx512, Level::Avx2, Level::Baseline]
+        [Level::Avx512, Level::Baseline]
             .into_iter()
             .filter(|l| l.available())
             .collect()
     }
 }
 
-/// The best level this CPU runs (`HUNTMAP_SIMD=avx2|baseline` lowers it, for
+/// The best level this CPU runs (`HUNTMAP_SIMD=baseline` lowers it, for
 /// comparisons).
 pub fn detected() -> Level {
     let best = Level::all_available()[0];
     match std::env::var("HUNTMAP_SIMD").as_deref() {
         Ok("baseline") => Level::Baseline,
-        Ok("avx2") if Level::Avx2.available() => Level::Avx2,
         _ => best,
     }
+}
+
+/// Whether `level` runs lanes for values of `bytes` bytes (else the scalar twin).
+pub fn has_lanes(level: Level, bytes: usize) -> bool {
+    !(level == Level::Baseline && bytes == 8)
 }
 
 /// Rows per block (lanes) of the kernel at `level` for values of `bytes` bytes.
@@ -97,8 +98,7 @@ pub fn lanes(level: Level, bytes: usize) -> usize {
         (Level::Avx512, 4) => 16,
         (_, 4) => 8,
         (Level::Avx512, _) => 8,
-        (Level::Avx2, _) => 4,
-        (Level::Baseline, _) => 4,
+        (Level::Baseline, _) => 1,
     }
 }
 
@@ -130,6 +130,16 @@ pub fn run_tile_values<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[
     if nx == 0 || rows == 0 {
         return out;
     }
+    if !has_lanes(level, std::mem::size_of::<T>()) {
+        // the scalar twin, row by row (same values)
+        let ny = setup.ny as usize;
+        out.par_chunks_mut(nx * OUT_WIDTH)
+            .enumerate()
+            .for_each(|(row, chunk)| {
+                stability_run(setup, xs, ys, row / ny, row % ny, 0, nx, chunk)
+            });
+        return out;
+    }
     let l = lanes(level, std::mem::size_of::<T>());
     out.par_chunks_mut(l * nx * OUT_WIDTH)
         .enumerate()
@@ -138,34 +148,55 @@ pub fn run_tile_values<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[
 }
 
 fn block<T: Real>(level: Level, s: &Setup<T>, xs: &[T], ys: &[T], row0: usize, out: &mut [T]) {
-    let f32s = std::mem::size_of::<T>() == 4;
-    match level {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: the level is available (checked by run_tile_values)
-        Level::Avx512 => unsafe {
-            if f32s {
-                block_avx512::<T, 16>(s, xs, ys, row0, out)
-            } else {
-                block_avx512::<T, 8>(s, xs, ys, row0, out)
-            }
-        },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as above
-        Level::Avx2 => unsafe {
-            if f32s {
-                block_avx2::<T, 8>(s, xs, ys, row0, out)
-            } else {
-                block_avx2::<T, 4>(s, xs, ys, row0, out)
-            }
-        },
-        _ => {
-            if f32s {
-                block_impl::<T, 8>(s, xs, ys, row0, out)
-            } else {
-                block_impl::<T, 4>(s, xs, ys, row0, out)
-            }
-        }
+    use std::any::TypeId;
+    // one copy of the kernel per level and precision that has lanes: the
+    // precision is dispatched here by type, so that no generic call instantiates
+    // the copies left out (f64 at the baseline)
+    if TypeId::of::<T>() == TypeId::of::<f32>() {
+        // SAFETY: T is f32 (same type, same layout)
+        let (s, xs, ys, out) = unsafe {
+            (
+                &*(s as *const Setup<T>).cast::<Setup<f32>>(),
+                std::slice::from_raw_parts(xs.as_ptr().cast::<f32>(), xs.len()),
+                std::slice::from_raw_parts(ys.as_ptr().cast::<f32>(), ys.len()),
+                std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<f32>(), out.len()),
+            )
+        };
+        block_f32(level, s, xs, ys, row0, out)
+    } else if TypeId::of::<T>() == TypeId::of::<f64>() {
+        // SAFETY: T is f64 (same type, same layout)
+        let (s, xs, ys, out) = unsafe {
+            (
+                &*(s as *const Setup<T>).cast::<Setup<f64>>(),
+                std::slice::from_raw_parts(xs.as_ptr().cast::<f64>(), xs.len()),
+                std::slice::from_raw_parts(ys.as_ptr().cast::<f64>(), ys.len()),
+                std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<f64>(), out.len()),
+            )
+        };
+        block_f64(level, s, xs, ys, row0, out)
+    } else {
+        unreachable!("Real is implemented for f32 and f64 only")
     }
+}
+
+fn block_f32(level: Level, s: &Setup<f32>, xs: &[f32], ys: &[f32], row0: usize, out: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if level == Level::Avx512 {
+        // SAFETY: the level is available (checked by run_tile_values)
+        return unsafe { block_avx512::<f32, 16>(s, xs, ys, row0, out) };
+    }
+    let _ = level;
+    block_impl::<f32, 8>(s, xs, ys, row0, out)
+}
+
+fn block_f64(level: Level, s: &Setup<f64>, xs: &[f64], ys: &[f64], row0: usize, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if level == Level::Avx512 {
+        // SAFETY: the level is available (checked by run_tile_values)
+        return unsafe { block_avx512::<f64, 8>(s, xs, ys, row0, out) };
+    }
+    let _ = (level, s, xs, ys, row0, out);
+    unreachable!("f64 at the baseline runs the scalar twin (run_tile_values)")
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -180,17 +211,6 @@ unsafe fn block_avx512<T: Real, const L: usize>(
     block_impl::<T, L>(s, xs, ys, row0, out)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn block_avx2<T: Real, const L: usize>(
-    s: &Setup<T>,
-    xs: &[T],
-    ys: &[T],
-    row0: usize,
-    out: &mut [T],
-) {
-    block_impl::<T, L>(s, xs, ys, row0, out)
-}
 
 /// `body` for each `i` in 0..n (n a constant expression up to 7), written out so
 /// that LLVM vectorises the loops over the lanes inside it and never the loop
