@@ -24,9 +24,9 @@
 //! vectorises the lane loops. Each level costs two copies of the kernel per
 //! precision (4 and 6 roots) in build time, so only copies that pay are built:
 //! no AVX2 level (measured x1.48 f64, x1.91 f32 per CPU-second over the scalar
-//! twin on this project's AVX-512 machine, but 4 of the 12 copies, about a third
-//! of the library's build), and in f64 the baseline runs the scalar twin itself
-//! (its lanes measured x1.05, no gain over two SSE2 f64 per register).
+//! twin on this project's AVX-512 machine, but 4 of the 12 copies), and in f64
+//! the baseline runs the scalar twin itself (its lanes measured x1.05, no gain
+//! over two SSE2 f64 per register); README, "Performance", has the build times.
 
 use super::real::{Cx, Real};
 use super::stability::{classify, point_roots, stability_run, Setup, FAILED, OUT_WIDTH};
