@@ -84,7 +84,9 @@ pub fn eq16_omega_sq(p: &Params) -> Vec<f64> {
     // stable quadratic formula
     let q = -0.5 * (b - disc.sqrt());
     let mut out = vec![c / q, q / a];
-    out.sort_by(|x, y| x.partial_cmp(y).unwrap());
+    // eps2 = 0 makes r infinite: no finite root (the sort must not panic on NaN)
+    out.retain(|w| w.is_finite());
+    out.sort_by(f64::total_cmp);
     if p.g == 0.0 {
         out.retain(|&w| (w - 1.0).abs() > 1e-12);
     }
@@ -111,7 +113,7 @@ pub fn eq16_18_critical(p: &Params) -> Vec<(f64, f64)> {
             (eq17_wavelength(p, w) * nu, nu)
         })
         .collect();
-    out.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out
 }
 

@@ -248,21 +248,6 @@ pub fn available_memory() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// Refuses a run whose working memory (estimated at `bytes`) is more than the
-/// system has available.
-pub fn check_memory(what: &str, bytes: u64) -> Result<()> {
-    if let Some(free) = available_memory() {
-        if bytes > free {
-            return Err(Error::Request(format!(
-                "{what} needs about {} of memory but only {} is available; use fewer points",
-                human_bytes(bytes),
-                human_bytes(free)
-            )));
-        }
-    }
-    Ok(())
-}
-
 fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),

@@ -289,6 +289,14 @@ fn request_from(r: &Value, path: &Path) -> Result<MapRequest> {
     }
     let vehicle = vehicle_from(&r["vehicle"], path)?;
     check_vehicle(&vehicle, path)?;
+    // the checks that need the vehicle too (value ranges, one damping law), as
+    // `map` makes them before its work
+    for g in &groups {
+        cli_checked(path, "request", grid.base_params(&vehicle, *g))?;
+    }
+    for i in 0..grid.axes.len() {
+        cli_checked(path, "request", grid.model_values(i, &vehicle))?;
+    }
     let boundary = match &r["boundary"] {
         Value::Array(b) => b
             .iter()

@@ -552,8 +552,8 @@ fn a_design_too_large_for_memory_is_refused_with_the_figure() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("a design over 65536 x 65536 (stiffness x damping) cells needs about")
-            && err.contains("GiB of memory but only"),
+        err.contains("65536 x 65536 cells need about")
+            && err.contains("GiB of memory (estimated), more than the"),
         "{err}"
     );
 }

@@ -174,19 +174,11 @@ pub fn memory_estimate(req: &DesignRequest, csv: bool) -> u64 {
     cells * (152 + if csv { 110 } else { 0 })
 }
 
-/// Memory the system can give now (MemAvailable), where known.
-fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
-}
-
 /// Refuses, before any work, a design volume whose estimate exceeds the memory
 /// available (or 2^40 bytes where that is unknown).
 pub fn check_memory(req: &DesignRequest, csv: bool) -> Result<()> {
     let need = memory_estimate(req, csv);
-    let have = available_memory().unwrap_or(1 << 40);
+    let have = crate::output::available_memory().unwrap_or(1 << 40);
     if need > have {
         return Err(Error::Request(format!(
             "--stiffness x --damping: {} x {} cells need about {} of memory (estimated{}), more than the {} available; use fewer points",
