@@ -1,6 +1,8 @@
 //! The CPU backend: the stability kernel's Rust twin, run over a tile on all cores.
 
+pub mod lanes;
 pub mod real;
+pub mod sign;
 pub mod stability;
 
 use rayon::prelude::*;
