@@ -588,11 +588,11 @@ fn run(command: Command) -> Result<()> {
             use huntmap::fuzz::{campaign, Target};
             let targets: Vec<Target> = match target.as_str() {
                 "all" => Target::ALL.to_vec(),
-                t => match Target::ALL.iter().find(|x| x.name() == t) {
+                t => match Target::NAMED.iter().find(|x| x.name() == t) {
                     Some(x) => vec![*x],
                     None => {
                         return Err(Error::Request(format!(
-                            "--target {t}: expected all, vehicle-file, axis, fixed, map or part"
+                            "--target {t}: expected all, vehicle-file, axis, fixed, map, part or signal"
                         )))
                     }
                 },
@@ -604,6 +604,19 @@ fn run(command: Command) -> Result<()> {
                 let start = std::time::Instant::now();
                 huntmap::output::check_interrupt()?;
                 match campaign(t, cases, seed) {
+                    Ok(s) if t == Target::Signal => {
+                        total += s.cases;
+                        println!(
+                            "{:<13} {:>9} cases without a failure ({} stopped by the signal with exit 130 and no output, {} of them before the handler was installed; {} finished first with exit 0 and every output complete) in {:.1} s; slowest case {:.3} s",
+                            t.name(),
+                            s.cases,
+                            s.accepted,
+                            s.before_handler,
+                            s.refused,
+                            start.elapsed().as_secs_f64(),
+                            s.slowest
+                        );
+                    }
                     Ok(s) => {
                         total += s.cases;
                         println!(

@@ -49,3 +49,75 @@ fn fuzz_part_files() {
     // mutated part headers and data through `merge`
     run(Target::Part, 400);
 }
+
+#[test]
+fn fuzz_signals() {
+    // the huntmap binary itself (map, merge of a split run, design), sent
+    // SIGINT, SIGTERM or SIGHUP at a random point: exit 130 and no output,
+    // or exit 0 and every output complete; never a temporary left
+    huntmap::fuzz::set_huntmap_exe(env!("CARGO_BIN_EXE_huntmap").into());
+    let cases = 36;
+    match campaign(Target::Signal, cases, 20261213) {
+        Ok(s) => {
+            assert_eq!(s.cases, cases);
+            // both outcomes occur: signals during the work and runs that finished first
+            assert!(s.accepted > 0 && s.refused > 0, "{s:?}");
+        }
+        Err(f) => panic!(
+            "{}: case {}: {}\ninput: {}",
+            f.target.name(),
+            f.case,
+            f.what,
+            f.input
+        ),
+    }
+}
+
+#[test]
+fn signal_target_tells_complete_outputs_from_cut_ones() {
+    // the completeness check of the signal target, on real outputs of the
+    // binary, each cut short: every cut one is refused
+    use huntmap::fuzz::check_complete;
+    let dir = tempfile::tempdir().unwrap();
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        .args([
+            "map",
+            "--x",
+            "speed:5:250:24",
+            "--y",
+            "eps2:0.01:100:16:log",
+            "--field",
+            "f.npy",
+            "--png",
+            "p.png",
+            "--svg",
+            "s.svg",
+            "--boundary",
+            "b.csv",
+            "--boundary",
+            "b.json",
+            "--backend",
+            "cpu",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    for name in ["f.npy", "f.json", "p.png", "s.svg", "b.csv", "b.json"] {
+        let p = dir.path().join(name);
+        check_complete(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let full = std::fs::read(&p).unwrap();
+        for keep in [full.len() - 1, full.len() - 5, full.len() / 2] {
+            std::fs::write(&p, &full[..keep]).unwrap();
+            assert!(
+                check_complete(&p).is_err(),
+                "{name} cut to {keep} bytes passed"
+            );
+        }
+    }
+}
