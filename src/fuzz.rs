@@ -114,6 +114,9 @@ pub struct Stats {
     /// so ended by the signal's default action, leaving nothing (counted in
     /// `accepted` too).
     pub before_handler: u64,
+    /// `signal` only: longest time from the signal to the child's exit,
+    /// seconds.
+    pub slowest_stop: f64,
 }
 
 /// A case that broke the invariant.
@@ -714,6 +717,9 @@ pub fn campaign(target: Target, cases: u64, seed: u64) -> Result<Stats, Failure>
         if BEFORE_HANDLER.with(|b| b.replace(false)) {
             stats.before_handler += 1;
         }
+        stats.slowest_stop = stats
+            .slowest_stop
+            .max(STOP_SECONDS.with(|b| b.replace(0.0)));
         let dt = t0.elapsed().as_secs_f64();
         stats.slowest = stats.slowest.max(dt);
         stats.cases += 1;
@@ -754,6 +760,8 @@ pub fn campaign(target: Target, cases: u64, seed: u64) -> Result<Stats, Failure>
 thread_local! {
     /// Set by a signal case that ended before the handler was installed.
     static BEFORE_HANDLER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// Set by a signal case: seconds from the signal to the child's exit.
+    static STOP_SECONDS: std::cell::Cell<f64> = const { std::cell::Cell::new(0.0) };
 }
 
 static HUNTMAP_EXE: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
@@ -1170,6 +1178,7 @@ fn check_signal(c: &SignalCase) -> Result<bool, String> {
             match child.try_wait() {
                 Ok(Some(s)) => {
                     status = Some(s);
+                    STOP_SECONDS.with(|b| b.set(sent.elapsed().as_secs_f64()));
                     break;
                 }
                 Ok(None) if crate::output::interrupted() => {

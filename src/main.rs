@@ -607,14 +607,15 @@ fn run(command: Command) -> Result<()> {
                     Ok(s) if t == Target::Signal => {
                         total += s.cases;
                         println!(
-                            "{:<13} {:>9} cases without a failure ({} stopped by the signal with exit 130 and no output, {} of them before the handler was installed; {} finished first with exit 0 and every output complete) in {:.1} s; slowest case {:.3} s",
+                            "{:<13} {:>9} cases without a failure ({} stopped by the signal with exit 130 and no output, {} of them before the handler was installed; {} finished first with exit 0 and every output complete) in {:.1} s; slowest case {:.3} s, slowest stop {:.3} s after the signal",
                             t.name(),
                             s.cases,
                             s.accepted,
                             s.before_handler,
                             s.refused,
                             start.elapsed().as_secs_f64(),
-                            s.slowest
+                            s.slowest,
+                            s.slowest_stop
                         );
                     }
                     Ok(s) => {
