@@ -4,8 +4,8 @@
 //! the governing instability; dimensional axes; the memory check.
 
 mod common;
+use common::state_space_roots;
 use common::rel;
-use huntmap::characteristic::C64;
 use huntmap::critical::{critical_values, Sweep};
 use huntmap::design::{
     analyse, chart, design, margin, optimum, robust_optimum, sensitivity, write_outputs,
@@ -13,10 +13,9 @@ use huntmap::design::{
 };
 use huntmap::grid::{Axis, Quantity};
 use huntmap::map::{Backend, MapOptions};
-use huntmap::model::{Group, Param, Params, Units};
+use huntmap::model::{Group, Param, Units};
 use huntmap::modes::{Label, ModeSel};
 use huntmap::vehicle::builtin;
-use nalgebra::{Matrix3, Matrix6};
 
 fn request(speed_hi: f64) -> DesignRequest {
     DesignRequest {
@@ -235,54 +234,6 @@ fn a_viscous_design_chart_has_the_damper_as_its_axis() {
             other => panic!("({ix},{iy}) {other:?}"),
         }
     }
-}
-
-/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 with a viscous
-/// damper eta (as tests/viscous.rs): no polynomial involved.
-fn state_space_roots(p: &Params) -> Vec<C64> {
-    let w = 1.0 / p.v;
-    let m = Matrix3::new(
-        p.kappa,
-        0.0,
-        0.0,
-        0.0,
-        p.kappa * p.j,
-        0.0,
-        0.0,
-        0.0,
-        0.5 * p.rho_b,
-    );
-    let c = Matrix3::new(
-        p.mu_lat * w + p.eta,
-        0.0,
-        -p.eta,
-        0.0,
-        p.mu * w,
-        0.0,
-        -p.eta,
-        0.0,
-        p.eta,
-    );
-    let k = Matrix3::new(
-        p.eps2g + p.eps2,
-        -p.mu_lat,
-        -p.eps2,
-        p.mu * p.alpha,
-        0.0,
-        0.0,
-        -p.eps2,
-        0.0,
-        p.eps2,
-    );
-    let minv = m.try_inverse().unwrap();
-    let (mk, mc) = (minv * k, minv * c);
-    let a = Matrix6::from_fn(|i, j| match (i < 3, j < 3) {
-        (true, true) => 0.0,
-        (true, false) => f64::from(j - 3 == i),
-        (false, true) => -mk[(i - 3, j)],
-        (false, false) => -mc[(i - 3, j - 3)],
-    });
-    a.complex_eigenvalues().iter().copied().collect()
 }
 
 /// The smallest damping ratio -Re s/|s| of every eigenvalue of both groups at

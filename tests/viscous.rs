@@ -2,6 +2,7 @@
 //! against an independent real-eigenvalue computation of the state-space matrix.
 
 mod common;
+use common::state_space_roots;
 use huntmap::boundary::Boundaries;
 use huntmap::characteristic::C64;
 use huntmap::fuzz::Rng;
@@ -9,55 +10,6 @@ use huntmap::grid::{Axis, Grid, Quantity};
 use huntmap::map::{map_grid, Backend, MapOptions, Precision};
 use huntmap::model::{Group, Param, Params, Units};
 use huntmap::vehicle::{builtin, parse};
-use nalgebra::{Matrix3, Matrix6};
-
-/// Eigenvalues of the first-order form of M q'' + C q' + K q = 0 (docs/MODEL.md §3 with
-/// a damper eta in parallel with eps2), kappa > 0: no polynomial involved.
-fn state_space_roots(p: &Params) -> Vec<C64> {
-    let w = 1.0 / p.v;
-    let m = Matrix3::new(
-        p.kappa,
-        0.0,
-        0.0,
-        0.0,
-        p.kappa * p.j,
-        0.0,
-        0.0,
-        0.0,
-        0.5 * p.rho_b,
-    );
-    let c = Matrix3::new(
-        p.mu_lat * w + p.eta,
-        0.0,
-        -p.eta,
-        0.0,
-        p.mu * w,
-        0.0,
-        -p.eta,
-        0.0,
-        p.eta,
-    );
-    let k = Matrix3::new(
-        p.eps2g + p.eps2,
-        -p.mu_lat,
-        -p.eps2,
-        p.mu * p.alpha,
-        0.0,
-        0.0,
-        -p.eps2,
-        0.0,
-        p.eps2,
-    );
-    let minv = m.try_inverse().unwrap();
-    let (mk, mc) = (minv * k, minv * c);
-    let a = Matrix6::from_fn(|i, j| match (i < 3, j < 3) {
-        (true, true) => 0.0,
-        (true, false) => f64::from(j - 3 == i),
-        (false, true) => -mk[(i - 3, j)],
-        (false, false) => -mc[(i - 3, j - 3)],
-    });
-    a.complex_eigenvalues().iter().copied().collect()
-}
 
 fn viscous(group: Group, v: f64, eta: f64) -> Params {
     let mut p = builtin().params(group, v);
