@@ -486,7 +486,10 @@ fn check_outputs(req: &MapRequest, inputs: &[(String, std::path::PathBuf)]) -> R
                 f.display()
             )));
         }
-        needs.push((f.clone(), 128 + 4 * grid.points() * req.layers.len().max(1) as u64));
+        needs.push((
+            f.clone(),
+            128 + 4 * grid.points() * req.layers.len().max(1) as u64,
+        ));
         needs.push((crate::output::sidecar_path(f), 16 * 1024));
     }
     if !req.layers.is_empty() && req.field.is_none() {
@@ -598,7 +601,11 @@ impl<'a> Outputs<'a> {
             if self.req.layers.is_empty() {
                 w.write(&g)?;
             } else {
-                w.write(&crate::layers::tile_layers(tile, &self.req.layers, &self.req.vehicle))?;
+                w.write(&crate::layers::tile_layers(
+                    tile,
+                    &self.req.layers,
+                    &self.req.vehicle,
+                ))?;
             }
         }
         if let Some(r) = self.raster.as_mut() {
@@ -767,8 +774,16 @@ fn write_axis_criticals(
         let bytes = if b.extension().is_some_and(|e| e == "csv") {
             to_csv(&req.grid, &crits).into_bytes()
         } else {
-            let json = to_json(&req.vehicle, &req.vehicle_source, &req.grid, &req.groups, &crits);
-            serde_json::to_string_pretty(&json).expect("json").into_bytes()
+            let json = to_json(
+                &req.vehicle,
+                &req.vehicle_source,
+                &req.grid,
+                &req.groups,
+                &crits,
+            );
+            serde_json::to_string_pretty(&json)
+                .expect("json")
+                .into_bytes()
         };
         // committed with the run's other outputs, all or none
         let mut f = crate::output::AtomicFile::create(b)?;

@@ -240,12 +240,18 @@ pub fn read_text(path: &str) -> Result<String> {
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
-    std::io::Read::read_to_end(&mut std::io::Read::take(file, MAX_FILE_BYTES + 1), &mut bytes)
-        .map_err(io)?;
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(file, MAX_FILE_BYTES + 1),
+        &mut bytes,
+    )
+    .map_err(io)?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(Error::Malformed {
             context: format!("vehicle file {path}"),
-            message: format!("is larger than {} MiB: not a vehicle file", MAX_FILE_BYTES >> 20),
+            message: format!(
+                "is larger than {} MiB: not a vehicle file",
+                MAX_FILE_BYTES >> 20
+            ),
         });
     }
     String::from_utf8(bytes).map_err(|_| Error::Malformed {

@@ -4,8 +4,8 @@
 //! the governing instability; dimensional axes; the memory check.
 
 mod common;
-use common::state_space_roots;
 use common::rel;
+use common::state_space_roots;
 use huntmap::critical::{critical_values, Sweep};
 use huntmap::design::{
     analyse, chart, design, margin, optimum, robust_optimum, sensitivity, write_outputs,
@@ -169,7 +169,10 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
         &resvg::usvg::Options::default(),
     )
     .expect("the design chart's SVG parses");
-    assert_eq!((tree.size().width(), tree.size().height()), (1600.0, 1200.0));
+    assert_eq!(
+        (tree.size().width(), tree.size().height()),
+        (1600.0, 1200.0)
+    );
     let bytes = std::fs::read(&npy).unwrap();
     let values: Vec<f32> = bytes[128..]
         .chunks(4)
@@ -486,7 +489,11 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
     let fig = chart(&req, &d, &a).unwrap();
     let p = &fig.panels[0];
     // the texts without a dot (contour and marker labels) are the panel's notes
-    let texts: Vec<_> = p.notes.iter().map(|n| (n.at, n.text.clone(), n.color)).collect();
+    let texts: Vec<_> = p
+        .notes
+        .iter()
+        .map(|n| (n.at, n.text.clone(), n.color))
+        .collect();
     assert!(fig.title.contains("m/s") && p.colorbar.as_ref().unwrap().title.contains("[m/s]"));
     assert!(!texts.is_empty() && texts.iter().all(|t| t.1.ends_with(" m/s")));
     let c2 = Quantity::C2.from_model(a.robust.g, &v, Units::Si);
@@ -516,7 +523,11 @@ fn contour_labels_keep_clear_of_each_other_and_of_the_dots() {
     let a = analyse(&req, &d).unwrap();
     let fig = chart(&req, &d, &a).unwrap();
     let p = &fig.panels[0];
-    let texts: Vec<_> = p.notes.iter().map(|n| (n.at, n.text.clone(), n.color)).collect();
+    let texts: Vec<_> = p
+        .notes
+        .iter()
+        .map(|n| (n.at, n.text.clone(), n.color))
+        .collect();
     let labels = texts
         .iter()
         .filter(|t| !t.1.starts_with("robust") && !t.1.starts_with("nominal"))

@@ -275,7 +275,10 @@ fn design_of_a_negative_cone_is_never_stable_over_the_range() {
         "--quiet",
     ]);
     assert!(ok, "{err}");
-    assert!(out.contains(", 0 where the criterion holds over the whole range"), "{out}");
+    assert!(
+        out.contains(", 0 where the criterion holds over the whole range"),
+        "{out}"
+    );
     assert!(
         !out.contains("is stable over the whole speed range"),
         "{out}"

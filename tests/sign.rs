@@ -162,7 +162,10 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
     eprintln!(
         "{compared} decided, {undecided} undecided ({real_undecided} of {real_settled} real), {unsettled} unsettled by the roots, {static_cases} decided with a static divergence"
     );
-    assert!(static_cases > 0, "no decided point with a static divergence");
+    assert!(
+        static_cases > 0,
+        "no decided point with a static divergence"
+    );
     assert!(
         real_cases > n / 10 && complex_cases > n / 20,
         "{real_cases} real, {complex_cases} complex"

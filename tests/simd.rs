@@ -231,18 +231,30 @@ fn negative_alpha_planes() -> Vec<(String, f64, Grid)> {
                     axis(Quantity::Speed, 5.0, 250.0, 45, false),
                     axis(Quantity::Alpha, -2.0, -0.01, 37, false),
                 ],
-                vec![(Quantity::G, g), (Quantity::Kappa, kappa), (Quantity::Eps2, 0.3)],
+                vec![
+                    (Quantity::G, g),
+                    (Quantity::Kappa, kappa),
+                    (Quantity::Eps2, 0.3),
+                ],
                 Units::Imperial,
             )
             .unwrap();
-            planes.push((format!("speed x alpha < 0, g = {g}, kappa = {kappa}"), g, grid));
+            planes.push((
+                format!("speed x alpha < 0, g = {g}, kappa = {kappa}"),
+                g,
+                grid,
+            ));
         }
         let grid = Grid::new(
             vec![
                 axis(Quantity::Eps2, 0.01, 100.0, 41, true),
                 axis(Quantity::Alpha, -1.0, 1.0, 30, false),
             ],
-            vec![(Quantity::G, g), (Quantity::Kappa, 1.0), (Quantity::Speed, 60.0)],
+            vec![
+                (Quantity::G, g),
+                (Quantity::Kappa, 1.0),
+                (Quantity::Speed, 60.0),
+            ],
             Units::Imperial,
         )
         .unwrap();

@@ -211,7 +211,6 @@ unsafe fn block_avx512<T: Real, const L: usize>(
     block_impl::<T, L>(s, xs, ys, row0, out)
 }
 
-
 /// `body` for each `i` in 0..n (n a constant expression up to 7), written out so
 /// that LLVM vectorises the loops over the lanes inside it and never the loop
 /// over roots (which it would with gathers across the lanes).

@@ -123,8 +123,15 @@ pub fn write_outputs(
     field: Option<&std::path::Path>,
     csv: Option<&std::path::Path>,
 ) -> Result<()> {
-    use crate::output::{bytes_file, check_output_path, commit_all, json_file, sidecar_path, NpyWriter};
-    for (p, flag) in [(png, "--png"), (svg, "--svg"), (field, "--field"), (csv, "--csv")] {
+    use crate::output::{
+        bytes_file, check_output_path, commit_all, json_file, sidecar_path, NpyWriter,
+    };
+    for (p, flag) in [
+        (png, "--png"),
+        (svg, "--svg"),
+        (field, "--field"),
+        (csv, "--csv"),
+    ] {
         if let Some(p) = p {
             check_output_path(p, flag)?;
         }
