@@ -230,12 +230,12 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
     /// parser, the axis and --fixed parsers, map on small random grids, and merge
     /// on mutated part files; stops
     /// at the first panic, hang, accepted invalid input or unclear error.
-    /// `--target signal` runs this binary (map, merge, design) and sends it
+    /// `--target signal` runs this binary (map, merge, design, figures) and sends it
     /// SIGINT, SIGTERM or SIGHUP after a random delay: exit 130 and no output,
     /// or exit 0 and every output complete, no temporary left.
     Fuzz {
         /// all (the in-process targets), vehicle-file, axis, fixed, map, part, or
-        /// signal (a process per case, so not in all; a second or so a case).
+        /// signal (a process per case, so not in all; up to about 8 s a case).
         #[arg(long, default_value = "all", value_name = "TARGET")]
         target: String,
         /// Cases per target.

@@ -4,6 +4,8 @@
 //! parsers, `map` on small random grids with random vehicles, and `merge` on
 //! mutated part files (headers and data). The invariant:
 //! no panic, no hang, and either a valid result or a clear error.
+//! The `signal` target runs the `huntmap` binary itself and signals it at a
+//! random point: exit 130 and no output, or exit 0 and every output complete.
 //! `huntmap fuzz --cases N` runs a campaign; CI runs a bounded one (tests/fuzz.rs).
 
 use crate::boundary::Boundaries;
@@ -896,8 +898,8 @@ fn map_outputs(rng: &mut Rng, two_axes: bool, svg: bool) -> (Vec<String>, Vec<St
 fn signal_input(rng: &mut Rng) -> SignalCase {
     let signal = *rng.pick(&[libc::SIGINT, libc::SIGTERM, libc::SIGHUP][..]);
     let common = [s("--backend"), s("cpu"), s("--quiet")];
-    let (setup, args, outputs, inputs, typical_ms) = match rng.below(12) {
-        0..=7 => {
+    let (setup, args, outputs, inputs, typical_ms) = match rng.below(24) {
+        0..=15 => {
             let two = rng.chance(0.8);
             let mut args = vec![s("map")];
             let (grid, points) = small_grid(rng, two);
@@ -908,7 +910,7 @@ fn signal_input(rng: &mut Rng) -> SignalCase {
             let t = typical_ms(points, &outputs);
             (Vec::new(), args, outputs, Vec::new(), t)
         }
-        8..=10 => {
+        16..=21 => {
             // the parts of a split run, made beforehand, then merged
             let n = 2 + rng.below(2);
             let (grid, points) = small_grid(rng, true);
@@ -930,7 +932,7 @@ fn signal_input(rng: &mut Rng) -> SignalCase {
             let t = typical_ms(points / 4, &outputs);
             (setup, args, outputs, inputs, t)
         }
-        _ => {
+        22 => {
             // design on a small volume (its optimum search takes seconds)
             let mut args = vec![
                 s("design"),
@@ -960,6 +962,24 @@ fn signal_input(rng: &mut Rng) -> SignalCase {
             }
             args.extend(common.clone());
             (Vec::new(), args, outputs, Vec::new(), 4500)
+        }
+        _ => {
+            // every figure of the paper, 30 files committed together (8 s)
+            let args = vec![
+                s("figures"),
+                s("--out"),
+                s("."),
+                s("--backend"),
+                s("cpu"),
+                s("--quiet"),
+            ];
+            let mut outputs = Vec::new();
+            for stem in crate::figures::STEMS {
+                for ext in ["png", "svg", "csv"] {
+                    outputs.push(format!("{stem}.{ext}"));
+                }
+            }
+            (Vec::new(), args, outputs, Vec::new(), 8000)
         }
     };
     // from at once to a third past the typical duration: sometimes the run

@@ -52,11 +52,11 @@ fn fuzz_part_files() {
 
 #[test]
 fn fuzz_signals() {
-    // the huntmap binary itself (map, merge of a split run, design), sent
+    // the huntmap binary itself (map, merge of a split run, design, figures), sent
     // SIGINT, SIGTERM or SIGHUP at a random point: exit 130 and no output,
     // or exit 0 and every output complete; never a temporary left
     huntmap::fuzz::set_huntmap_exe(env!("CARGO_BIN_EXE_huntmap").into());
-    let cases = 36;
+    let cases = 30;
     match campaign(Target::Signal, cases, 20261213) {
         Ok(s) => {
             assert_eq!(s.cases, cases);
