@@ -119,6 +119,8 @@ pub struct Stats {
     /// `signal` only: longest time from the signal to the child's exit,
     /// seconds.
     pub slowest_stop: f64,
+    /// `signal` only: the case of `slowest_stop`.
+    pub slowest_stop_case: String,
 }
 
 /// A case that broke the invariant.
@@ -719,9 +721,11 @@ pub fn campaign(target: Target, cases: u64, seed: u64) -> Result<Stats, Failure>
         if BEFORE_HANDLER.with(|b| b.replace(false)) {
             stats.before_handler += 1;
         }
-        stats.slowest_stop = stats
-            .slowest_stop
-            .max(STOP_SECONDS.with(|b| b.replace(0.0)));
+        let stop = STOP_SECONDS.with(|b| b.replace(0.0));
+        if stop > stats.slowest_stop {
+            stats.slowest_stop = stop;
+            stats.slowest_stop_case = describe(&input);
+        }
         let dt = t0.elapsed().as_secs_f64();
         stats.slowest = stats.slowest.max(dt);
         stats.cases += 1;

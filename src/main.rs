@@ -617,6 +617,9 @@ fn run(command: Command) -> Result<()> {
                             s.slowest,
                             s.slowest_stop
                         );
+                        if !s.slowest_stop_case.is_empty() {
+                            println!("slowest stop: {}", s.slowest_stop_case);
+                        }
                     }
                     Ok(s) => {
                         total += s.cases;
