@@ -208,9 +208,13 @@ pub const STEMS: [&str; 10] = [
 
 /// Every figure, in order, drawn (PNG and SVG).
 pub fn all_figures(v: &Vehicle, opts: &MapOptions) -> Result<Vec<Rendered>> {
+    // drawing all of them takes seconds too: a signal is honoured before each
     made_figures(v, opts)?
         .into_iter()
-        .map(Made::render)
+        .map(|m| {
+            crate::output::check_interrupt()?;
+            m.render()
+        })
         .collect()
 }
 
