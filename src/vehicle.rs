@@ -85,7 +85,7 @@ const DIM_FIELDS: &[(&str, &str, &str)] = &[
         "force/length",
     ),
     ("h", "wheelbase factor (wheelbase = 2 h l)", "-"),
-    ("wheelbase", "wheelbase 2 h l (instead of h)", "length"),
+    ("wheelbase", "wheelbase 2 h l, instead of h", "length"),
     ("l", "half the contact-point spacing", "length"),
     ("r0", "rolling radius", "length"),
     ("f", "longitudinal creep coefficient", "force"),
@@ -96,7 +96,7 @@ const DIM_FIELDS: &[(&str, &str, &str)] = &[
     ("delta0", "contact-plane slope", "-"),
     (
         "conicity",
-        "effective conicity lambda (instead of delta0)",
+        "effective conicity lambda, instead of delta0",
         "-",
     ),
     ("V0", "reference speed", "length/s"),
@@ -957,7 +957,7 @@ fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String
         out(
             "C",
             format!(
-                "the wheelset yaw inertia is C/(m l^2) = {} times the wheelset's mass at the contact points, outside the 0.1-10 of real wheelsets ({units_hint})",
+                "the wheelset yaw inertia group C/(m l^2) = {} is outside the 0.1-10 of real wheelsets ({units_hint})",
                 short(j)
             ),
         );
