@@ -23,8 +23,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Exact critical speeds (g = 0, kappa = 1 and 0, body and wheelset modes) and the
-    /// paper's closed forms, for both mode groups.
+    /// Exact critical speeds (with the vehicle's damping, kappa = 1 and 0, body and
+    /// wheelset modes) and the paper's closed forms, for both mode groups.
     Report {
         /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
         #[arg(long, default_value = "wickens1965", value_name = "FILE")]
@@ -123,7 +123,8 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// Damping axis (y): g (hysteretic loss factor), or eta or c2 (viscous damper).
         #[arg(long, default_value = "g:0:2:64", value_name = "AXIS")]
         damping: String,
-        /// Speed axis, reduced along (0 is singular: the default starts at 1 ft/s).
+        /// Speed axis, reduced along, in the run's units (0 is singular: the default
+        /// starts at 1 ft/s, or 1 m/s for an SI vehicle file).
         #[arg(long, default_value = "speed:1:250:512", value_name = "AXIS")]
         speed: String,
         /// Wheelset-inertia factor.

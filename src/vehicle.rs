@@ -217,7 +217,7 @@ pub fn load_full(path_or_name: &str) -> Result<Loaded> {
             let names: Vec<&str> = BUILTINS.iter().map(|b| b.0).collect();
             return Err(Error::Request(format!(
                 "--vehicle {}: no such file and no built-in vehicle of that name; did you mean `{nearest}`? (built-in vehicles: {}; or a vehicle file FILE.toml; --vehicle list describes them)",
-                path_or_name.escape_debug(),
+                printable(path_or_name),
                 names.join(", ")
             )));
         }
@@ -401,11 +401,25 @@ fn check_text(context: &str, field: &str, s: &str) -> Result<()> {
         return Err(Error::invalid(
             context,
             field,
-            format!("\"{}\"", s.escape_debug()),
+            format!("\"{}\"", printable(s)),
             "must not contain control characters (escape sequences, newlines, tabs)",
         ));
     }
     Ok(())
+}
+
+/// `s` with every control character escaped (`\u{1b}`, `\n`), so that nothing read
+/// from a file reaches the terminal raw; other characters, quotes included, as they are.
+fn printable(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 fn keys(fields: &[(&'static str, &str, &str)]) -> Vec<&'static str> {
@@ -433,9 +447,12 @@ fn toml_error(text: &str, e: &toml::de::Error) -> String {
             let before = &text[..span.start.min(text.len())];
             let line = before.matches('\n').count() + 1;
             let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("not valid TOML at line {line}, column {column}: {message}")
+            format!(
+                "not valid TOML at line {line}, column {column}: {}",
+                printable(&message)
+            )
         }
-        None => format!("not valid TOML: {message}"),
+        None => format!("not valid TOML: {}", printable(&message)),
     }
 }
 
@@ -473,7 +490,7 @@ fn check_fields(
             let at = line_of(text, key)
                 .map(|l| format!(" (line {l})"))
                 .unwrap_or_default();
-            let shown = key.escape_debug();
+            let shown = printable(key);
             let hint = match suggestion(key, valid) {
                 Some(v) => {
                     let meaning = DIM_FIELDS
@@ -537,7 +554,7 @@ fn number(context: &str, field: &str, v: &Value) -> Result<f64> {
             return Err(Error::invalid(
                 context,
                 field,
-                format!("{} {other}", other.type_str()).escape_debug(),
+                printable(&format!("{} {other}", other.type_str())),
                 "must be a number",
             ))
         }
@@ -824,7 +841,7 @@ fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String
     let mut out = |field: &str, what: String| {
         w.push(format!("{context}: field `dimensional.{field}`: {what}"));
     };
-    let range = |x: f64, (lo, hi): (f64, f64)| x < lo || x > hi;
+    let range = |x: f64, (lo, hi): (f64, f64)| !(lo..=hi).contains(&x);
     // lengths, in m
     let lengths: [(&str, f64, (f64, f64), &str); 4] = [
         (
@@ -1009,7 +1026,7 @@ fn nondimensional_warnings(context: &str, nd: &NonDim) -> Vec<String> {
             "the wheelbase factor (wheelbase 2 h l)",
         ),
     ] {
-        if x < lo || x > hi {
+        if !(lo..=hi).contains(&x) {
             w.push(format!(
                 "{context}: field `nondimensional.{field}`: {what} = {} is outside the {lo}-{hi} of real vehicles",
                 short(x)
