@@ -377,13 +377,12 @@ impl Report {
             );
             let _ = writeln!(
                 o,
-                "    {:<6} {:<9} {:>11} {:>11} {:>9}  {}",
+                "    {:<6} {:<9} {:>11} {:>11} {:>9}  as speed rises",
                 "kappa",
                 "mode",
                 format!("speed {u1}"),
                 format!("speed {u2}"),
                 "freq Hz",
-                "as speed rises"
             );
             for e in &g.exact {
                 for (mode, list) in [("body", &e.body), ("wheelset", &e.wheelset)] {

@@ -502,6 +502,14 @@ fn implausible_values_warn_naming_the_field() {
         "{}",
         w[0]
     );
+    // non-dimensional groups far outside any real vehicle's
+    let w = warnings(&huntmap::vehicle::BUILTIN_TOML.replace("rho = 4.4", "rho = 4400.0"));
+    assert_eq!(w.len(), 1, "{w:#?}");
+    assert!(
+        w[0].contains("field `nondimensional.rho`: the body/wheelset mass ratio m'/m = 4400"),
+        "{}",
+        w[0]
+    );
     // every warning is one line
     for x in warnings(&tonnes).iter().chain(&warnings(&mm)) {
         assert!(!x.contains('\n'), "{x}");
