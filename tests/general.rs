@@ -947,3 +947,49 @@ fn a_pattern_addresses_every_matching_element() {
     assert_eq!(m.point(0).unwrap().0, g);
     assert_ne!(m.vehicle, v);
 }
+
+#[test]
+fn mutated_files_give_a_vehicle_or_a_one_line_error_never_a_panic() {
+    // every line of every built-in file removed, or its value replaced by an
+    // absurd one; the survivors are analysed on a coarse speed sample
+    let absurd = ["-1", "0", "1e300", "1e-300", "\"x\"", "[]", "nan", "true"];
+    let mut cases = 0;
+    for (name, text) in huntmap::general::BUILTINS {
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            if line.trim().is_empty() || line.trim_start().starts_with('#') {
+                continue;
+            }
+            let mut variants = vec![lines
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, l)| *l)
+                .collect::<Vec<_>>()
+                .join("\n")];
+            if let Some((key, _)) = line.split_once('=') {
+                for a in absurd {
+                    let mut l = lines.clone();
+                    let new = format!("{key}= {a}");
+                    l[i] = &new;
+                    variants.push(l.join("\n"));
+                }
+            }
+            for t in variants {
+                cases += 1;
+                let r = std::panic::catch_unwind(|| match parse(&t, "m.toml") {
+                    Ok(v) => critical_speeds(&v, (1.0, 300.0), 6)
+                        .map(|_| ())
+                        .map_err(|e| e.to_string()),
+                    Err(e) => Err(e.to_string()),
+                });
+                match r {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) => assert_eq!(e.lines().count(), 1, "{name} line {}: {e}", i + 1),
+                    Err(_) => panic!("{name}: line {} mutated: panic on\n{t}", i + 1),
+                }
+            }
+        }
+    }
+    assert!(cases > 1000, "{cases}");
+}

@@ -15,7 +15,10 @@ pub fn balance<T: ComplexField<RealField = f64> + Copy>(a: &mut DMatrix<T>) -> D
     let n = a.nrows();
     let mut d = DVector::from_element(n, 1.0);
     let mut done = false;
-    while !done {
+    // a bounded number of sweeps (each scales by powers of two; 64 is ample)
+    let mut sweeps = 0;
+    while !done && sweeps < 64 {
+        sweeps += 1;
         done = true;
         for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
@@ -25,7 +28,7 @@ pub fn balance<T: ComplexField<RealField = f64> + Copy>(a: &mut DMatrix<T>) -> D
                     r += a[(i, j)].modulus();
                 }
             }
-            if c == 0.0 || r == 0.0 {
+            if c == 0.0 || r == 0.0 || !c.is_finite() || !r.is_finite() {
                 continue;
             }
             let s = c + r;
@@ -59,6 +62,11 @@ fn schur_checked<T: ComplexField<RealField = f64> + Copy>(
     what: &str,
 ) -> Result<Schur<T, nalgebra::Dyn>> {
     let n = a.nrows();
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "{what}: the state matrix has non-finite entries (an overflow: check the magnitudes in the vehicle file)"
+        )));
+    }
     let mut balanced = a.clone();
     balance(&mut balanced);
     // nalgebra's QR iteration (no balancing of its own) sometimes stalls on one
