@@ -993,3 +993,21 @@ fn mutated_files_give_a_vehicle_or_a_one_line_error_never_a_panic() {
     }
     assert!(cases > 1000, "{cases}");
 }
+
+#[test]
+fn a_vehicle_free_to_move_without_restoring_force_is_flagged() {
+    use huntmap::general::report::report;
+    // a frame tied to a wheelset by one lateral spring: its yaw about the spring
+    // meets no stiffness (K singular), so zero eigenvalues occur at every speed
+    let text = format!(
+        "{}\n[[body]]\nname = \"frame\"\nx = 0.0\nmass = 2000.0\nyaw_inertia = 1500.0\n",
+        MINIMAL.replace("[\"w\", \"track\"]", "[\"w\", \"frame\"]")
+    );
+    let v = parse(&text, "t").unwrap();
+    let r = report(&v, Some(((1.0, 50.0), 50))).unwrap();
+    assert!(r.free_motion);
+    assert!(r.to_text().contains("stiffness matrix is singular"));
+    assert_eq!(r.to_json()["singular_stiffness"], true);
+    let r = report(&vehicle("restrained-wheelset"), Some(((1.0, 50.0), 50))).unwrap();
+    assert!(!r.free_motion && !r.to_text().contains("singular"));
+}

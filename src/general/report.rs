@@ -54,6 +54,8 @@ pub struct GeneralReport {
     pub vehicle: GeneralVehicle,
     pub analysis: Analysis,
     pub states: usize,
+    /// The stiffness matrix is singular: a rigid-body motion without restoring force.
+    pub free_motion: bool,
 }
 
 /// Runs the analysis (`speed`: range in m/s and samples; the defaults otherwise).
@@ -61,10 +63,16 @@ pub fn report(v: &GeneralVehicle, speed: Option<((f64, f64), usize)>) -> Result<
     let (range, samples) = speed.unwrap_or((DEFAULT_RANGE_M_S, DEFAULT_SAMPLES));
     let analysis = critical_speeds(v, range, samples)?;
     let states = super::assemble::real_state_matrix(v, range.0 / v.units.length())?.states();
+    // K(V) q = 0 with q != 0 is a zero eigenvalue at every speed (a double one where
+    // no damping acts either), whose computed growth rates are rounding
+    let k = super::assemble::matrices(v, range.0 / v.units.length()).stiffness;
+    let sv = k.clone().svd(false, false).singular_values;
+    let free_motion = sv.min() <= 1e-12 * sv.max();
     Ok(GeneralReport {
         vehicle: v.clone(),
         analysis,
         states,
+        free_motion,
     })
 }
 
@@ -125,6 +133,7 @@ impl GeneralReport {
             "degrees_of_freedom": v.dof(),
             "states": self.states,
             "damping_rule": damping_rule(v),
+            "singular_stiffness": self.free_motion,
             "speed_range_m_s": [a.range_m_s.0, a.range_m_s.1],
             "speed_samples": a.samples,
             "unstable_modes_at_start": a.unstable_at_start,
@@ -155,6 +164,12 @@ impl GeneralReport {
             let _ = writeln!(o, "{}", v.description);
         }
         let _ = writeln!(o, "eigenvalues: {}", damping_rule(v));
+        if self.free_motion {
+            let _ = writeln!(
+                o,
+                "note: the stiffness matrix is singular: some motion meets no restoring force (a member not tied laterally or in yaw), so zero eigenvalues occur at every speed and crossings of them are rounding, not physics"
+            );
+        }
         let _ = writeln!(
             o,
             "critical speeds, searched {}-{} m/s ({} log-spaced speeds, each change in the number of unstable modes refined by bisection to f64):",
