@@ -463,7 +463,9 @@ fn as_table<'a>(context: &str, name: &str, v: &'a Value) -> Result<&'a Table> {
 }
 
 /// "not valid TOML at line L, column C: message" on one line.
-fn toml_error(text: &str, e: &toml::de::Error) -> String {
+/// A TOML parse error as one line with its line and column, control characters
+/// escaped; every vehicle-file parser reports through it.
+pub(crate) fn toml_error(text: &str, e: &toml::de::Error) -> String {
     let message = e
         .message()
         .split('\n')

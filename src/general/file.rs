@@ -178,26 +178,6 @@ fn malformed(context: &str, message: String) -> Error {
     }
 }
 
-/// "not valid TOML at line L, column C: message" on one line.
-fn toml_error(text: &str, e: &toml::de::Error) -> String {
-    let message = e
-        .message()
-        .split('\n')
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join(", ");
-    match e.span() {
-        Some(span) => {
-            let before = &text[..span.start.min(text.len())];
-            let line = before.matches('\n').count() + 1;
-            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("not valid TOML at line {line}, column {column}: {message}")
-        }
-        None => format!("not valid TOML: {message}"),
-    }
-}
-
 fn unknown_keys(context: &str, prefix: &str, t: &Table, valid: &[&str]) -> Result<()> {
     for key in t.keys() {
         if !valid.contains(&key.as_str()) {
@@ -341,7 +321,7 @@ pub fn load(path: &str) -> Result<GeneralVehicle> {
 pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
     let root: Table = text
         .parse()
-        .map_err(|e: toml::de::Error| malformed(context, toml_error(text, &e)))?;
+        .map_err(|e: toml::de::Error| malformed(context, crate::vehicle::toml_error(text, &e)))?;
     unknown_keys(context, "", &root, TOP)?;
     let name = match root.get("name") {
         None => "unnamed".to_string(),
