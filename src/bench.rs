@@ -285,19 +285,7 @@ pub fn kernel_setup_g<T: crate::cpu::real::Real>(
     let grid = speed_eps2_grid(size, g, 1.0)?;
     let p = grid.base_params(vehicle, Group::Lateral)?;
     let f = T::from_f64;
-    let base = Point {
-        alpha: f(p.alpha),
-        rho_b: f(p.rho_b),
-        j: f(p.j),
-        mu: f(p.mu),
-        mu_lat: f(p.mu_lat),
-        eps2: f(p.eps2),
-        eps2g: f(p.eps2g),
-        g: f(p.g),
-        kappa: f(p.kappa),
-        eta: f(p.eta),
-        v: f(p.v),
-    };
+    let base: Point<T> = crate::map::to_point(&p);
     let cv = |x: Vec<f64>| x.into_iter().map(f).collect::<Vec<T>>();
     let s = Setup {
         base,

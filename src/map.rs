@@ -160,7 +160,8 @@ fn precision_name(p: Precision) -> &'static str {
     }
 }
 
-fn to_point<T: Real>(p: &Params) -> Point<T> {
+/// The kernel's point (CPU twin and shader layout) of a parameter set, in T.
+pub fn to_point<T: Real>(p: &Params) -> Point<T> {
     Point {
         alpha: T::from_f64(p.alpha),
         rho_b: T::from_f64(p.rho_b),

@@ -4,28 +4,13 @@
 
 use huntmap::cpu::lanes::{run_tile_values, Level};
 use huntmap::cpu::real::Real;
-use huntmap::cpu::stability::{stability_run, Point, Setup, OUT_WIDTH, P_NONE};
+use huntmap::cpu::stability::{stability_run, Setup, OUT_WIDTH, P_NONE};
 use huntmap::fuzz::Rng;
 use huntmap::grid::{Axis, Grid, Quantity};
-use huntmap::model::{Group, Params, Units, Vehicle};
+use huntmap::model::{Group, Units, Vehicle};
 use huntmap::vehicle::builtin;
 
-fn point<T: Real>(p: &Params) -> Point<T> {
-    let f = T::from_f64;
-    Point {
-        alpha: f(p.alpha),
-        rho_b: f(p.rho_b),
-        j: f(p.j),
-        mu: f(p.mu),
-        mu_lat: f(p.mu_lat),
-        eps2: f(p.eps2),
-        eps2g: f(p.eps2g),
-        g: f(p.g),
-        kappa: f(p.kappa),
-        eta: f(p.eta),
-        v: f(p.v),
-    }
-}
+use huntmap::map::to_point as point;
 
 /// The kernel's set-up of a whole one- or two-axis grid, both groups.
 fn setup<T: Real>(v: &Vehicle, grid: &Grid) -> (Setup<T>, Vec<T>, Vec<T>) {
