@@ -640,6 +640,43 @@ fn a_zero_mass_body_without_damping_is_refused_not_a_panic() {
     assert!(e.contains("b lateral") && e.contains("no damping"), "{e}");
 }
 
+#[test]
+fn control_characters_in_names_are_refused_as_in_3x3_files() {
+    // TOML basic strings spell the control characters as escapes: ESC, newline, tab
+    for bad in ["\\u001b[2J\\u001b[31mt", "two\\nlines", "tab\\there"] {
+        for (old, new, field) in [
+            ("name = \"t\"", format!("name = \"{bad}\""), "`name`"),
+            ("name = \"w\"", format!("name = \"{bad}\""), "`wheelset[1].name`"),
+            ("name = \"s\"", format!("name = \"{bad}\""), "`spring[1].name`"),
+            (
+                "units = \"si\"",
+                format!("units = \"si\"\ndescription = \"{bad}\""),
+                "`description`",
+            ),
+        ] {
+            let e = err(&MINIMAL.replacen(old, &new, 1));
+            assert!(
+                e.contains("t.toml")
+                    && e.contains(&format!(
+                        "field {field}: must not contain control characters"
+                    )),
+                "{field}: {e}"
+            );
+            assert!(
+                !e.chars().any(char::is_control),
+                "raw control character in {e:?}"
+            );
+        }
+    }
+    // printable names, quotes and non-ASCII included, are kept as written
+    let v = parse(
+        &MINIMAL.replacen("name = \"t\"", "name = \"Wagen \\\"Ü\\\" 1\"", 1),
+        "t",
+    )
+    .unwrap();
+    assert_eq!(v.name, "Wagen \"Ü\" 1");
+}
+
 fn huntmap(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
         .args(args)

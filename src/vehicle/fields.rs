@@ -1,0 +1,108 @@
+//! The fields a vehicle file may have: top-level keys, the `[dimensional]` and
+//! `[nondimensional]` tables (key, meaning, unit kind), and the names engineers
+//! use for them (for "did you mean").
+
+pub(super) const TOP_FIELDS: &[&str] = &[
+    "name",
+    "description",
+    "units",
+    "damping",
+    "g",
+    "kappa",
+    "dimensional",
+    "nondimensional",
+];
+
+/// (key, meaning, unit kind) of the `[dimensional]` table.
+pub(super) const DIM_FIELDS: &[(&str, &str, &str)] = &[
+    ("m", "wheelset mass, one wheelset", "mass"),
+    ("m_body", "body mass m', the whole body", "mass"),
+    ("C", "wheelset yaw moment of inertia", "mass length^2"),
+    ("C_body", "body yaw moment of inertia C'", "mass length^2"),
+    (
+        "k2",
+        "lateral suspension stiffness per side",
+        "force/length",
+    ),
+    ("h", "wheelbase factor (wheelbase = 2 h l)", "-"),
+    ("wheelbase", "wheelbase 2 h l, instead of h", "length"),
+    ("l", "half the contact-point spacing", "length"),
+    ("r0", "rolling radius", "length"),
+    ("f", "longitudinal creep coefficient", "force"),
+    ("f_lat", "lateral creep coefficient f'", "force"),
+    ("W", "axle load", "force"),
+    ("R", "wheel tread radius of curvature", "length"),
+    ("R_rail", "rail head radius of curvature R'", "length"),
+    ("delta0", "contact-plane slope", "-"),
+    (
+        "conicity",
+        "effective conicity lambda, instead of delta0",
+        "-",
+    ),
+    ("V0", "reference speed", "length/s"),
+    (
+        "c2",
+        "viscous lateral damper per side (optional)",
+        "force s/length",
+    ),
+];
+
+pub(super) const NONDIM_FIELDS: &[(&str, &str, &str)] = &[
+    ("alpha", "conicity group lambda l/r0", "-"),
+    ("rho", "body/wheelset mass ratio m'/m", "-"),
+    ("sigma", "body yaw inertia C'/(m l^2)", "-"),
+    ("h", "wheelbase factor (wheelbase = 2 h l)", "-"),
+    ("j", "wheelset yaw inertia C/(m l^2)", "-"),
+    ("mu", "longitudinal creep group 2 f l/(m V0^2)", "-"),
+    ("mu_lat", "lateral creep group 2 f' l/(m V0^2)", "-"),
+    ("eps2", "suspension stiffness 2 k2 l^2/(m V0^2)", "-"),
+    ("eps2g", "gravitational stiffness W eps l/(m V0^2)", "-"),
+    ("eta", "viscous damping group 2 c2 l/(m V0) (optional)", "-"),
+    ("V0", "reference speed", "length/s"),
+    ("l", "half the contact-point spacing", "length"),
+];
+
+/// Names engineers use for a field, and the field they mean (for "did you mean").
+pub(super) const ALIASES: &[(&str, &str)] = &[
+    ("lambda", "conicity"),
+    ("equivalent_conicity", "conicity"),
+    ("cone", "conicity"),
+    ("gamma", "conicity"),
+    ("gauge", "l"),
+    ("track_gauge", "l"),
+    ("half_gauge", "l"),
+    ("wheel_radius", "r0"),
+    ("radius", "r0"),
+    ("rolling_radius", "r0"),
+    ("mass", "m"),
+    ("wheelset_mass", "m"),
+    ("m_wheelset", "m"),
+    ("body_mass", "m_body"),
+    ("m_b", "m_body"),
+    ("mb", "m_body"),
+    ("axle_load", "W"),
+    ("load", "W"),
+    ("stiffness", "k2"),
+    ("lateral_stiffness", "k2"),
+    ("k", "k2"),
+    ("ky", "k2"),
+    ("damper", "c2"),
+    ("damping_coefficient", "c2"),
+    ("speed", "V0"),
+    ("reference_speed", "V0"),
+    ("v", "V0"),
+    ("creep", "f"),
+    ("creep_coefficient", "f"),
+    ("f11", "f"),
+    ("f22", "f_lat"),
+    ("wheel_base", "wheelbase"),
+    ("axle_spacing", "wheelbase"),
+    ("inertia", "C_body"),
+    ("body_inertia", "C_body"),
+    ("wheelset_inertia", "C"),
+    ("loss_factor", "g"),
+    ("rail_radius", "R_rail"),
+    ("wheel_profile_radius", "R"),
+    ("slope", "delta0"),
+    ("epsg", "eps2g"),
+];
