@@ -1,0 +1,150 @@
+//! Lane arithmetic: Smith's division, the masked lockstep Newton iteration and
+//! the Vieta checks, each the scalar twin's operations per lane.
+
+use super::*;
+
+/// Smith's division a / b per lane, the scalar [`Cx::div`]'s two branches as
+/// selects, each giving the scalar branch's bits.
+#[inline(always)]
+fn div_lanes<T: Real, const L: usize>(
+    ar: &V<T, L>,
+    ai: &V<T, L>,
+    br: &V<T, L>,
+    bi: &V<T, L>,
+) -> (V<T, L>, V<T, L>) {
+    let mut qr = [T::ZERO; L];
+    let mut qi = [T::ZERO; L];
+    for l in 0..L {
+        let c = br[l].abs() >= bi[l].abs();
+        let (a, b) = if c { (br[l], bi[l]) } else { (bi[l], br[l]) };
+        let (u, v) = if c { (ar[l], ai[l]) } else { (ai[l], ar[l]) };
+        let r = b / a;
+        let d = a + b * r;
+        let ur = u * r;
+        qr[l] = (u + v * r) / d;
+        qi[l] = (if c { v - ur } else { ur - v }) / d;
+    }
+    (qr, qi)
+}
+
+/// Masked lockstep Newton on the `M` roots of every lane in `run` (the scalar
+/// `newton`'s steps, per lane; the Horner chains of the roots interleaved as
+/// there): returns the lanes that converged.
+#[inline(always)]
+pub(super) fn newton_lanes<T: Real, const L: usize, const M: usize>(
+    dr: &[V<T, L>; MAXD + 1],
+    di: &[V<T, L>; MAXD + 1],
+    zr: &mut [V<T, L>; MAXD],
+    zi: &mut [V<T, L>; MAXD],
+    run: [bool; L],
+) -> [bool; L] {
+    let tol = T::EPSILON.sqrt();
+    let mut done = [[false; L]; M];
+    let mut live = run;
+    let mut ok = [false; L];
+    for _ in 0..WARM_ITER {
+        let mut pr = [dr[M]; M];
+        let mut pi = [di[M]; M];
+        let mut qr = [[T::ZERO; L]; M];
+        let mut qi = [[T::ZERO; L]; M];
+        // two passes of half the roots each: enough independent chains to hide
+        // the latency, few enough to stay in registers
+        for half in 0..2 {
+            let h = M / 2;
+            for k in (0..M).rev() {
+                unroll!(ii < { M / 2 } => {
+                    let i = half * h + ii;
+                    for l in 0..L {
+                        let (a, b) = (zr[i][l], zi[i][l]);
+                        let nqr = qr[i][l] * a - qi[i][l] * b + pr[i][l];
+                        let nqi = qr[i][l] * b + qi[i][l] * a + pi[i][l];
+                        let npr = pr[i][l] * a - pi[i][l] * b + dr[k][l];
+                        let npi = pr[i][l] * b + pi[i][l] * a + di[k][l];
+                        qr[i][l] = nqr;
+                        qi[i][l] = nqi;
+                        pr[i][l] = npr;
+                        pi[i][l] = npi;
+                    }
+                });
+            }
+        }
+        let mut all = [true; L];
+        unroll!(i < M => {
+            let (sr, si) = div_lanes(&pr[i], &pi[i], &qr[i], &qi[i]);
+            for l in 0..L {
+                let upd = live[l] & !done[i][l];
+                let zero = (pr[i][l] == T::ZERO) & (pi[i][l] == T::ZERO);
+                let finite = sr[l].is_finite() & si[l].is_finite();
+                let nr = zr[i][l] - sr[l];
+                let ni = zi[i][l] - si[l];
+                let small = sr[l].abs() + si[l].abs() <= tol * (nr.abs() + ni.abs());
+                let step = upd & !zero & finite;
+                zr[i][l] = if step { nr } else { zr[i][l] };
+                zi[i][l] = if step { ni } else { zi[i][l] };
+                let fin = zero | (finite & small);
+                done[i][l] |= upd & fin;
+                all[l] &= !upd | fin;
+                // a step that is not finite fails the lane
+                live[l] &= !(upd & !zero & !finite);
+            }
+        });
+        let mut any = false;
+        for l in 0..L {
+            ok[l] |= live[l] & all[l];
+            live[l] &= !all[l];
+            any |= live[l];
+        }
+        if !any {
+            break;
+        }
+    }
+    ok
+}
+
+/// The scalar `vieta_ok` per lane: sum and product of the roots against the
+/// coefficients.
+#[inline(always)]
+// written as the scalar `vieta_ok` writes it (sum = sum + root), for a side-by-side read
+#[allow(clippy::assign_op_pattern)]
+pub(super) fn vieta_lanes<T: Real, const L: usize, const M: usize>(
+    dr: &[V<T, L>; MAXD + 1],
+    di: &[V<T, L>; MAXD + 1],
+    zr: &[V<T, L>; MAXD],
+    zi: &[V<T, L>; MAXD],
+) -> [bool; L] {
+    let tol = T::EPSILON.sqrt() * T::from_f64(10.0);
+    let mut sr = [T::ZERO; L];
+    let mut si = [T::ZERO; L];
+    let mut size = [T::ZERO; L];
+    let mut pr = [T::ONE; L];
+    let mut pi = [T::ZERO; L];
+    unroll!(i < M => {
+        for l in 0..L {
+            let (a, b) = (zr[i][l], zi[i][l]);
+            sr[l] = sr[l] + a;
+            si[l] = si[l] + b;
+            size[l] += a.abs() + b.abs();
+            let npr = pr[l] * a - pi[l] * b;
+            let npi = pr[l] * b + pi[l] * a;
+            pr[l] = npr;
+            pi[l] = npi;
+        }
+    });
+    let (wsr, wsi) = div_lanes(&dr[M - 1], &di[M - 1], &dr[M], &di[M]);
+    let (mut wpr, mut wpi) = div_lanes(&dr[0], &di[0], &dr[M], &di[M]);
+    let minus = -T::ONE;
+    let mut ok = [false; L];
+    for l in 0..L {
+        let (wsr, wsi) = (wsr[l] * minus, wsi[l] * minus);
+        if M % 2 == 1 {
+            wpr[l] = wpr[l] * minus;
+            wpi[l] = wpi[l] * minus;
+        }
+        let finite =
+            pr[l].is_finite() && pi[l].is_finite() && wpr[l].is_finite() && wpi[l].is_finite();
+        let e_sum = (sr[l] - wsr).abs() + (si[l] - wsi).abs();
+        let e_prod = (pr[l] - wpr[l]).abs() + (pi[l] - wpi[l]).abs();
+        ok[l] = finite && e_sum <= tol * size[l] && e_prod <= tol * (wpr[l].abs() + wpi[l].abs());
+    }
+    ok
+}

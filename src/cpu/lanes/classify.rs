@@ -1,0 +1,226 @@
+//! The scalar `classify`'s rules per lane, and the warm step (Newton, Vieta,
+//! snap, classification) of a block of lanes.
+
+use super::*;
+
+/// Lanes are classified here unless a root lies near the real axis
+/// (|Im s| <= this |s|_1) where that is delicate: a complex polynomial
+/// (hysteretic damping) with negative or zero conicity (alpha <= 0), or a real
+/// polynomial's root between the real-axis snap and this band. Those lanes go to
+/// the scalar [`classify`], so a change of its rules for near-real roots under
+/// hysteretic damping and negative conicity applies to them unchanged; any other
+/// change of the rules shows as a failure of `tests/simd.rs`.
+const OFF_AXIS: f64 = 1e-3;
+
+/// The scalar [`classify`]'s rules per lane for the lanes in `mask` whose roots
+/// are all clearly real or clearly complex (see [`OFF_AXIS`]); returns the values
+/// and the lanes classified. `tests/simd.rs` checks every lane against the scalar
+/// `classify`.
+#[inline(always)]
+// lane loops index several lane vectors by `l` (and `k`) in step: kept as index
+// loops, the form LLVM vectorises over the lanes
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+fn classify_lanes<T: Real, const L: usize, const M: usize>(
+    pts: &Lanes<T, L>,
+    zeros: &[usize; L],
+    dr: &[V<T, L>; MAXD + 1],
+    di: &[V<T, L>; MAXD + 1],
+    zr: &[V<T, L>; MAXD],
+    zi: &[V<T, L>; MAXD],
+    mask: [bool; L],
+    out: &mut [[T; OUT_WIDTH]; L],
+) -> [bool; L] {
+    const NONE: usize = usize::MAX;
+    let real_tol = if T::EPSILON.to_f64() > 1e-10 {
+        T::from_f64(1e-4)
+    } else {
+        T::from_f64(1e-9)
+    };
+    let off = T::from_f64(OFF_AXIS);
+    let absent = T::from_f64(ABSENT);
+    let half_c = T::from_f64(0.5);
+    let mut fast = mask;
+    let mut real_poly = [false; L];
+    for l in 0..L {
+        real_poly[l] = pts.g[l] == T::ZERO || pts.eps2[l] == T::ZERO;
+    }
+    // the roots as classify sees them (numerically real roots of a real
+    // polynomial made real), which to keep, and the lanes with near-real roots
+    let mut sr = [[T::ZERO; L]; M];
+    let mut si = [[T::ZERO; L]; M];
+    let mut keep = [[false; L]; M];
+    unroll!(i < M => {
+        for l in 0..L {
+            let (a, b) = (zr[i][l], zi[i][l]);
+            let n1 = a.abs() + b.abs();
+            let snap = real_poly[l] & (b.abs() <= real_tol * n1);
+            let bb = if snap { T::ZERO } else { b };
+            sr[i][l] = a;
+            si[i][l] = bb;
+            keep[i][l] = if real_poly[l] { bb >= T::ZERO } else { bb > T::ZERO };
+            let near = b.abs() <= off * n1;
+            fast[l] &= if real_poly[l] {
+                snap | !near
+            } else {
+                !near | (pts.alpha[l] > T::ZERO)
+            };
+        }
+    });
+    // the zero-frequency rule (`classify`, `static_divergence`): a complex
+    // polynomial whose real parts (P0's coefficients) change sign may have a
+    // static divergence, found by a cold Aberth on P0: those lanes go to the
+    // scalar `classify` (alpha < 0; alpha >= 0 has no sign change and stays here)
+    for l in 0..L {
+        let (mut neg, mut pos) = (false, false);
+        for k in 0..=M {
+            neg |= dr[k][l] < T::ZERO;
+            pos |= dr[k][l] > T::ZERO;
+        }
+        fast[l] &= real_poly[l] | !(neg & pos);
+    }
+    let mut max_g = [absent; L];
+    let mut max_f = [T::ZERO; L];
+    let mut top = [NONE; L];
+    let mut best = [[NONE; L]; 2];
+    let mut best_o = [[T::ONE; L]; 2];
+    for l in 0..L {
+        // an exact zero root: a static mode of growth 0 for any g, as in `classify`
+        if zeros[l] > 0 {
+            max_g[l] = T::ZERO;
+        }
+    }
+    unroll!(i < M => {
+        for l in 0..L {
+            let (a, b) = (sr[i][l], si[i][l]);
+            let k = keep[i][l];
+            let up = k & (a > max_g[l]);
+            max_g[l] = if up { a } else { max_g[l] };
+            max_f[l] = if up { b } else { max_f[l] };
+            top[l] = if up { i } else { top[l] };
+            let cand = k & (b != T::ZERO);
+            let r2 = a * a + b * b;
+            let o = if r2 == T::ZERO { T::ONE } else { a * a / r2 };
+            let first = cand & ((best[0][l] == NONE) | (o < best_o[0][l]));
+            let second = cand & !first & ((best[1][l] == NONE) | (o < best_o[1][l]));
+            best[1][l] = if first {
+                best[0][l]
+            } else if second {
+                i
+            } else {
+                best[1][l]
+            };
+            best_o[1][l] = if first {
+                best_o[0][l]
+            } else if second {
+                o
+            } else {
+                best_o[1][l]
+            };
+            best[0][l] = if first { i } else { best[0][l] };
+            best_o[0][l] = if first { o } else { best_o[0][l] };
+        }
+    });
+    let mut body = [absent; L];
+    let mut wheel = [absent; L];
+    let mut settled = [true; L];
+    let gamma = T::from_f64(16.0 * M as f64) * T::EPSILON;
+    // the roots whose signs are reported: the two constituents and the top
+    for q in 0..3 {
+        let mut cr = [T::ONE; L];
+        let mut ci = [T::ZERO; L];
+        let mut valid = [false; L];
+        for l in 0..L {
+            let i = if q < 2 { best[q][l] } else { top[l] };
+            let dup = q == 2 && (i == best[0][l] || i == best[1][l]);
+            valid[l] = i != NONE && !dup;
+            let j = if i == NONE { 0 } else { i };
+            cr[l] = if i == NONE { T::ONE } else { sr[j][l] };
+            ci[l] = if i == NONE { T::ZERO } else { si[j][l] };
+            if q < 2 && i != NONE {
+                // K(s) = eps2 (1 + i g) + eta s at this root
+                let half = pts.rho_b[l] * half_c;
+                let (eps2, eta) = (pts.eps2[l], pts.eta[l]);
+                let kr = eps2 + cr[l] * eta;
+                let ki = eps2 * pts.g[l] + ci[l] * eta;
+                let s2r = cr[l] * cr[l] - ci[l] * ci[l];
+                let s2i = cr[l] * ci[l] + ci[l] * cr[l];
+                let ckr = s2r * half + kr;
+                let cki = s2i * half + ki;
+                if kr * kr + ki * ki >= ckr * ckr + cki * cki {
+                    body[l] = body[l].max(cr[l]);
+                } else {
+                    wheel[l] = wheel[l].max(cr[l]);
+                }
+            }
+        }
+        // the scalar sign_settled: |Re s| against gamma sum |c_k| |s|^k / |P'(s)|
+        let mut pr = dr[M];
+        let mut pi = di[M];
+        let mut qr = [T::ZERO; L];
+        let mut qi = [T::ZERO; L];
+        let mut size = [T::ZERO; L];
+        let mut rr = [T::ZERO; L];
+        for l in 0..L {
+            rr[l] = cr[l].abs() + ci[l].abs();
+            size[l] = dr[M][l].abs() + di[M][l].abs();
+        }
+        for k in (0..M).rev() {
+            for l in 0..L {
+                let (a, b) = (cr[l], ci[l]);
+                let nqr = qr[l] * a - qi[l] * b + pr[l];
+                let nqi = qr[l] * b + qi[l] * a + pi[l];
+                let npr = pr[l] * a - pi[l] * b + dr[k][l];
+                let npi = pr[l] * b + pi[l] * a + di[k][l];
+                qr[l] = nqr;
+                qi[l] = nqi;
+                pr[l] = npr;
+                pi[l] = npi;
+                size[l] = size[l] * rr[l] + (dr[k][l].abs() + di[k][l].abs());
+            }
+        }
+        for l in 0..L {
+            let ok = cr[l].abs() * (qr[l].abs() + qi[l].abs()) > gamma * size[l];
+            settled[l] &= !valid[l] | ok;
+        }
+    }
+    for l in 0..L {
+        let mut g = max_g[l];
+        if g == absent || !settled[l] {
+            g = T::from_f64(FAILED);
+        }
+        out[l] = [g, max_f[l], body[l], wheel[l]];
+    }
+    fast
+}
+
+/// The warm step of the lanes in `run` with `M` roots each: Newton, the Vieta
+/// checks, the real-axis snap, the classification. Sets `held` (warm roots
+/// accepted, left in tr/ti) and returns the lanes classified into `outs`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn warm<T: Real, const L: usize, const M: usize>(
+    pts: &Lanes<T, L>,
+    zeros: &[usize; L],
+    dr: &[V<T, L>; MAXD + 1],
+    di: &[V<T, L>; MAXD + 1],
+    tr: &mut [V<T, L>; MAXD],
+    ti: &mut [V<T, L>; MAXD],
+    run: [bool; L],
+    held: &mut [bool; L],
+    outs: &mut [[T; OUT_WIDTH]; L],
+) -> [bool; L] {
+    let conv = newton_lanes::<T, L, M>(dr, di, tr, ti, run);
+    let vieta = vieta_lanes::<T, L, M>(dr, di, tr, ti);
+    let tiny = T::EPSILON * T::EPSILON;
+    for l in 0..L {
+        held[l] = run[l] & conv[l] & vieta[l];
+    }
+    unroll!(i < M => {
+        for l in 0..L {
+            // numerically real roots snapped to the real axis
+            let snap = held[l] & (ti[i][l].abs() <= tiny * tr[i][l].abs());
+            ti[i][l] = if snap { T::ZERO } else { ti[i][l] };
+        }
+    });
+    classify_lanes::<T, L, M>(pts, zeros, dr, di, tr, ti, *held, outs)
+}
