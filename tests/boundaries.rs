@@ -1,5 +1,8 @@
 //! Refined stability boundaries against computations independent of the tracer.
 
+mod common;
+use common::{axis, rel};
+
 use huntmap::boundary::{Boundaries, Curve, FieldKind};
 use huntmap::closed_form as cf;
 use huntmap::grid::{Axis, Grid, Quantity};
@@ -8,16 +11,6 @@ use huntmap::model::{Group, Param, Units};
 use huntmap::modes::ModeSel;
 use huntmap::report::exact_speeds;
 use huntmap::vehicle::builtin;
-
-fn axis(q: Quantity, start: f64, end: f64, count: usize, log: bool) -> Axis {
-    Axis {
-        quantity: q,
-        start,
-        end,
-        count,
-        log,
-    }
-}
 
 fn fig6(n: usize, g: f64, kappa: f64) -> Grid {
     Grid::new(
@@ -46,10 +39,6 @@ fn trace(
     };
     map_grid(&v, grid, groups, &opts, |t| b.push_tile(t)).unwrap();
     (b.curves.clone(), b.stats)
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    ((a - b) / b).abs()
 }
 
 #[test]

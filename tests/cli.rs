@@ -1,15 +1,9 @@
 //! The `huntmap` binary: report keys, exit codes, error messages.
 
-use serde_json::Value;
-use std::process::Command;
+mod common;
+use common::{huntmap, huntmap_env, stderr, stdout, tmpdir as temp_dir};
 
-fn huntmap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run huntmap")
-}
+use serde_json::Value;
 
 fn keys(v: &Value) -> Vec<String> {
     let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
@@ -145,32 +139,6 @@ fn bench_rejects_an_absurd_size() {
     let out = huntmap(&["bench", "--size", "1"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8(out.stderr).unwrap().contains("--size"));
-}
-
-fn huntmap_env(args: &[&str], env: &[(&str, &str)], remove: &[&str]) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
-    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    for k in remove {
-        c.env_remove(k);
-    }
-    c.output().expect("run huntmap")
-}
-
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("huntmap-cli-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
 }
 
 #[test]

@@ -564,7 +564,7 @@ fn a_volume_too_large_for_memory_is_refused_before_any_work() {
     std::fs::create_dir_all(&dir).unwrap();
     let png = dir.join("big.png");
     let start = std::time::Instant::now();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+    let out = common::command()
         .args([
             "design",
             "--stiffness",
@@ -607,7 +607,7 @@ fn min_damping_zero_writes_the_same_bytes_as_no_margin() {
             dir.join(format!("{tag}.npy")),
             dir.join(format!("{tag}.csv")),
         );
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        let out = common::command()
             .args([
                 "design",
                 "--stiffness",
@@ -667,7 +667,7 @@ fn bad_margins_and_tolerances_are_refused_in_one_line() {
             "fits nowhere inside the chart's bounds",
         ),
     ] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        let out = common::command()
             .args(["design", "--backend", "cpu", "--quiet", "--damping", "g:0:1:4"])
             .args(["--speed", "speed:1:100:16"])
             .args(args)

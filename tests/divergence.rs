@@ -7,6 +7,7 @@
 //! characteristic polynomial; and the sign of D(0) = eps2 mu mu' alpha.
 
 mod common;
+use common::tmpdir as temp_dir;
 
 use huntmap::fuzz::Rng;
 use huntmap::grid::{Axis, Grid, Quantity};
@@ -14,7 +15,6 @@ use huntmap::map::{map_grid, Backend, MapOptions, Precision};
 use huntmap::model::{Group, Params, Units, Vehicle};
 use huntmap::vehicle::builtin;
 use nalgebra::DMatrix;
-use std::process::Command;
 
 fn random_negative_cone(rng: &mut Rng) -> Vehicle {
     let mut v = builtin();
@@ -90,8 +90,7 @@ fn growths(v: &Vehicle, grid: &Grid, backend: Backend, precision: Precision) -> 
         Ok(())
     })
     .unwrap();
-    if backend == Backend::Gpu && !s.backend.starts_with("gpu") {
-        assert!(std::env::var_os("CI").is_none(), "CI needs the GPU adapter");
+    if backend == Backend::Gpu && !common::got_gpu(&s.backend, "divergence: a GPU field") {
         return None;
     }
     Some(out)
@@ -217,22 +216,12 @@ fn negative_cone_file(dir: &std::path::Path) -> std::path::PathBuf {
 }
 
 fn huntmap(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = common::huntmap(args);
     (
         out.status.success(),
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-div-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]

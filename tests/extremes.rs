@@ -3,6 +3,8 @@
 //! unflagged wrong sign: wherever f32 cannot settle a sign the point goes to the f64
 //! reference, so every reported sign equals the reference's.
 
+mod common;
+
 use huntmap::boundary::Boundaries;
 use huntmap::cpu::stability::ABSENT;
 use huntmap::grid::{Axis, Grid, Quantity};
@@ -12,13 +14,7 @@ use huntmap::model::Units;
 use huntmap::vehicle::builtin;
 
 fn axis(q: Quantity, start: f64, end: f64, log: bool) -> Axis {
-    Axis {
-        quantity: q,
-        start,
-        end,
-        count: 40,
-        log,
-    }
+    common::axis(q, start, end, 40, log)
 }
 
 fn planes() -> Vec<Grid> {
@@ -103,8 +99,7 @@ fn extremes_give_finite_outputs_and_the_reference_sign_everywhere() {
                 b.push_tile(t)
             })
             .unwrap();
-            if backend == Backend::Gpu && !s.backend.starts_with("gpu") {
-                assert!(std::env::var_os("CI").is_none(), "CI needs the GPU adapter");
+            if backend == Backend::Gpu && !common::got_gpu(&s.backend, "extremes: the GPU planes") {
                 continue;
             }
             if s.backend != "cpu-f64" {
@@ -134,10 +129,7 @@ fn extremes_give_finite_outputs_and_the_reference_sign_everywhere() {
 
 /// Runs the binary; (exit code, stderr).
 fn huntmap_err(args: &[&str]) -> (i32, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = common::huntmap(args);
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stderr).into_owned(),

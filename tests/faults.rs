@@ -2,17 +2,10 @@
 //! outputs, a GPU that fails mid-run.
 
 mod common;
-use common::wait_for_temporary;
+use common::{tmpdir, wait_for_temporary};
 use std::os::unix::process::CommandExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-fault-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A 512 x 512 map whose 1 MiB field outgrows the small limits of these tests;
 /// the field's path follows.
@@ -38,7 +31,7 @@ fn names(d: &Path) -> Vec<String> {
 }
 
 fn big_map(field: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    let mut c = common::command();
     c.args([
         "map",
         "--x",
@@ -72,7 +65,7 @@ fn sigint_and_sigterm_mid_write_leave_no_file_and_a_rerun_completes() {
         assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
         assert_eq!(names(&d), Vec::<String>::new(), "signal {sig} left files");
         // a rerun writes complete files
-        let o = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        let o = common::command()
             .args([
                 "map",
                 "--x",
@@ -97,7 +90,7 @@ fn sigint_and_sigterm_mid_write_leave_no_file_and_a_rerun_completes() {
 fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
     let d = tmpdir("fsize");
     let f = d.join("f.npy");
-    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    let mut c = common::command();
     c.args(MAP_512).arg(&f);
     // SAFETY: only async-signal-safe calls between fork and exec
     unsafe {
@@ -135,11 +128,7 @@ fn a_real_full_file_system_is_refused_before_work_where_tmpfs_can_be_mounted() {
         return;
     }
     let f = d.join("f.npy");
-    let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(MAP_512)
-        .arg(&f)
-        .output()
-        .unwrap();
+    let out = common::command().args(MAP_512).arg(&f).output().unwrap();
     let listing = names(&d);
     let _ = Command::new("umount").arg(&d).status();
     assert_eq!(out.status.code(), Some(1));
@@ -149,7 +138,7 @@ fn a_real_full_file_system_is_refused_before_work_where_tmpfs_can_be_mounted() {
 
 #[test]
 fn devices_are_never_outputs() {
-    let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+    let out = common::command()
         .args([
             "map",
             "--x",
@@ -216,9 +205,7 @@ fn a_gpu_failing_on_every_tile_gives_the_cpu_field_byte_for_byte() {
     };
     // one tile holds the whole grid: failing tile 0 fails them all
     let g = run_map(&req(Backend::Gpu, "gpu.npy", Some(0))).unwrap();
-    if !g.backend.starts_with("gpu") {
-        assert!(std::env::var_os("CI").is_none(), "CI needs the GPU adapter");
-        eprintln!("notice: no GPU adapter; skipped");
+    if !common::got_gpu(&g.backend, "faults: a GPU failing on every tile") {
         return;
     }
     assert_eq!(g.gpu_tiles_failed, 1);
@@ -232,7 +219,7 @@ fn a_gpu_failing_on_every_tile_gives_the_cpu_field_byte_for_byte() {
 // ---- rel-io: temporaries, collisions, signals in every loop, all or none ----
 
 fn hm() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    let mut c = common::command();
     c.stdout(Stdio::null()).stderr(Stdio::piped());
     c
 }
@@ -645,7 +632,7 @@ fn a_closed_stderr_does_not_kill_a_run_holding_temporaries() {
     let f = d.join("f.npy");
     // the default backend writes a notice on stderr after the field's temporary
     // was made; the reader of stderr is gone by then
-    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
+    let mut c = common::command();
     c.args([
         "map",
         "--x",

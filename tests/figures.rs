@@ -1,12 +1,13 @@
 //! Pictures: every figure is written, at full size, with text drawn by the
 //! embedded font, and the map regions agree with the reference classification.
 
+mod common;
+
 use huntmap::figures::{compute_map, Region};
 use huntmap::grid::{Axis, Grid, Quantity};
 use huntmap::map::{Backend, MapOptions};
 use huntmap::model::{Group, Param, Units};
 use huntmap::vehicle::builtin;
-use std::process::Command;
 
 /// An SVG drawn by resvg at its own size (white behind it).
 fn rasterise(svg: &str) -> resvg::tiny_skia::Pixmap {
@@ -41,7 +42,7 @@ fn dark_pixels(img: &image::RgbImage, y0: u32, y1: u32) -> usize {
 fn figures_command_writes_every_figure() {
     let dir = std::env::temp_dir().join(format!("huntmap-figures-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+    let out = common::command()
         .args([
             "figures",
             "--backend",
@@ -126,7 +127,7 @@ fn map_png_is_a_full_size_picture() {
     std::fs::create_dir_all(&dir).unwrap();
     for color in ["regions", "growth"] {
         let p = dir.join(format!("{color}.png"));
-        let out = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+        let out = common::command()
             .args([
                 "map",
                 "--x",
@@ -482,10 +483,7 @@ fn map_svg_and_speed_unit_errors() {
     let run = |extra: &[&str]| {
         let mut args = vec!["map", "--fixed", "g=0.5", "--backend", "cpu", "--quiet"];
         args.extend_from_slice(extra);
-        Command::new(env!("CARGO_BIN_EXE_huntmap"))
-            .args(&args)
-            .output()
-            .unwrap()
+        common::command().args(&args).output().unwrap()
     };
     let s = svg.to_str().unwrap();
     for (extra, want) in [

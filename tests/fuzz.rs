@@ -1,6 +1,8 @@
 //! The bounded fuzzing budget CI runs on every submission (a few seconds); a long
 //! campaign is `cargo run --release -- fuzz --cases 250000` (README).
 
+mod common;
+
 use huntmap::fuzz::{campaign, Target};
 
 fn run(target: Target, cases: u64) {
@@ -55,7 +57,7 @@ fn fuzz_signals() {
     // the huntmap binary itself (map, merge of a split run, design, figures), sent
     // SIGINT, SIGTERM or SIGHUP at a random point: exit 130 and no output,
     // or exit 0 and every output complete; never a temporary left
-    huntmap::fuzz::set_huntmap_exe(env!("CARGO_BIN_EXE_huntmap").into());
+    huntmap::fuzz::set_huntmap_exe(common::exe());
     let cases = 30;
     match campaign(Target::Signal, cases, 20261213) {
         Ok(s) => {
@@ -79,7 +81,7 @@ fn signal_target_tells_complete_outputs_from_cut_ones() {
     // binary, each cut short: every cut one is refused
     use huntmap::fuzz::check_complete;
     let dir = tempfile::tempdir().unwrap();
-    let st = std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
+    let st = common::command()
         .args([
             "map",
             "--x",

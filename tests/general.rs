@@ -2,6 +2,9 @@
 //! model's exact critical speeds for the paper's vehicle, closed forms derived here
 //! from first principles, and a second assembly path from the element energies.
 
+mod common;
+use common::{huntmap, rel};
+
 use huntmap::general::analysis::{critical_speeds, spectrum, Analysis};
 use huntmap::general::assemble::{
     complex_state_matrix, element_vectors, matrices, real_state_matrix,
@@ -12,10 +15,6 @@ use huntmap::general::file::{
 use huntmap::general::{builtin, C64};
 use huntmap::model::FT;
 use nalgebra::{DMatrix, DVector};
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
-}
 
 fn vehicle(name: &str) -> GeneralVehicle {
     builtin(name).expect("built-in").expect("valid")
@@ -675,13 +674,6 @@ fn control_characters_in_names_are_refused_as_in_3x3_files() {
     )
     .unwrap();
     assert_eq!(v.name, "Wagen \"Ü\" 1");
-}
-
-fn huntmap(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

@@ -2,55 +2,14 @@
 //! stable mode per point, checked at every point against the f64 reference roots
 //! (`Params::modes`), computed here independently of the kernel.
 
+mod common;
+use common::{huntmap, read_npy, tmpdir};
+
 use huntmap::grid::{Axis, Grid, Quantity};
 use huntmap::model::{Group, Units};
 use huntmap::modes::Label;
 use huntmap::vehicle::builtin;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn huntmap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-layers-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// A float32 .npy as numpy writes it: (shape, values).
-fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
-    let b = std::fs::read(path).unwrap();
-    assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
-    let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;
-    let header = std::str::from_utf8(&b[10..10 + hlen]).unwrap();
-    assert!(header.contains("'descr': '<f4'") && header.contains("'fortran_order': False"));
-    let shape: Vec<usize> = header
-        .split("'shape': (")
-        .nth(1)
-        .unwrap()
-        .split(')')
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse().unwrap())
-        .collect();
-    let data = &b[10 + hlen..];
-    assert_eq!(data.len(), 4 * shape.iter().product::<usize>());
-    let v = data
-        .chunks(4)
-        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect();
-    (shape, v)
-}
+use std::path::Path;
 
 const LAYERS: &str = "growth,growth_per_s,frequency,damping,label,group";
 

@@ -8,11 +8,9 @@ use huntmap::locus::locus;
 use huntmap::model::{Group, Units};
 use huntmap::modes::Label;
 use huntmap::vehicle::{builtin, load};
-use std::path::PathBuf;
-use std::process::Command;
 
 mod common;
-use common::state_space_roots;
+use common::{huntmap, state_space_roots, tmpdir};
 
 fn speeds(start: f64, end: f64, count: usize) -> Axis {
     Axis {
@@ -138,21 +136,6 @@ fn branches_are_continuous() {
             }
         }
     }
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-locus-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn huntmap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
 }
 
 #[test]

@@ -1,59 +1,11 @@
 //! `huntmap map` from the command line: outputs, units, bad input, interruption.
 
 mod common;
-use std::path::{Path, PathBuf};
+use common::{read_npy, stderr, tmpdir};
 use std::process::{Command, Output};
 
 fn huntmap(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_huntmap"));
-    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run huntmap")
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Reads a float32 .npy: (shape, values), checking the header as numpy writes it.
-fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
-    let b = std::fs::read(path).unwrap();
-    assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
-    let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;
-    assert_eq!((10 + hlen) % 64, 0, "header not 64-byte aligned");
-    let header = std::str::from_utf8(&b[10..10 + hlen]).unwrap();
-    assert!(header.ends_with('\n'));
-    assert!(header.contains("'descr': '<f4'") && header.contains("'fortran_order': False"));
-    let shape_txt = header
-        .split("'shape': (")
-        .nth(1)
-        .unwrap()
-        .split(')')
-        .next()
-        .unwrap();
-    let shape: Vec<usize> = shape_txt
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse().unwrap())
-        .collect();
-    let data = &b[10 + hlen..];
-    let n: usize = shape.iter().product();
-    assert_eq!(data.len(), 4 * n);
-    let v = data
-        .chunks(4)
-        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect();
-    (shape, v)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
+    common::huntmap_env(args, env, &[])
 }
 
 #[test]

@@ -1,8 +1,11 @@
 //! The mapper against the f64 reference: CPU f64 twin, CPU f32 twin and the GPU
 //! shader (lavapipe in CI) on grids that span stable and unstable regions.
 
+mod common;
+use common::axis;
+
 use huntmap::cpu::stability::ABSENT;
-use huntmap::grid::{Axis, Grid, Quantity};
+use huntmap::grid::{Grid, Quantity};
 use huntmap::map::{map_grid, reference_point, Backend, MapOptions, MapSummary, Precision};
 use huntmap::model::{Group, Units};
 use huntmap::vehicle::builtin;
@@ -53,16 +56,6 @@ fn opts(backend: Backend, precision: Precision) -> MapOptions {
         cpu_precision: precision,
         quiet: true,
         ..MapOptions::default()
-    }
-}
-
-fn axis(q: Quantity, start: f64, end: f64, count: usize, log: bool) -> Axis {
-    Axis {
-        quantity: q,
-        start,
-        end,
-        count,
-        log,
     }
 }
 
@@ -236,14 +229,10 @@ fn cpu_f32_twin_agrees_with_f64() {
 
 /// True when a GPU adapter is there; in CI its absence is a failure.
 fn have_gpu(summary: &MapSummary) -> bool {
-    if summary.backend.starts_with("gpu") {
-        return true;
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("CI is set but no GPU adapter was found (install mesa-vulkan-drivers, set VK_DRIVER_FILES): {:?}", summary.notices);
-    }
-    eprintln!("notice: no GPU adapter here; GPU comparison skipped");
-    false
+    common::got_gpu(
+        &summary.backend,
+        &format!("mapper: the GPU comparison (notices {:?})", summary.notices),
+    )
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! Properties over random physically valid vehicles (groups spread over two
 //! decades around the built-in vehicle) and random grids.
 
+mod common;
+
 use huntmap::boundary::Boundaries;
 use huntmap::fuzz::Rng;
 use huntmap::grid::{Axis, Grid, Quantity};
@@ -87,8 +89,7 @@ fn field(v: &Vehicle, grid: &Grid, backend: Backend, precision: Precision) -> Op
         Ok(())
     })
     .unwrap();
-    if backend == Backend::Gpu && !s.backend.starts_with("gpu") {
-        assert!(std::env::var_os("CI").is_none(), "CI needs the GPU adapter");
+    if backend == Backend::Gpu && !common::got_gpu(&s.backend, "properties: a GPU field") {
         return None;
     }
     Some(out)

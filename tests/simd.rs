@@ -2,6 +2,9 @@
 //! level this CPU runs, f64 and f32, on the mapper planes and on random vehicles
 //! and planes (degrees changing inside a block, zero roots, viscous dampers).
 
+mod common;
+use common::axis;
+
 use huntmap::cpu::lanes::{run_tile_values, Level};
 use huntmap::cpu::real::Real;
 use huntmap::cpu::stability::{stability_run, Setup, OUT_WIDTH, P_NONE};
@@ -71,16 +74,6 @@ fn check<T: Real>(v: &Vehicle, grid: &Grid, what: &str) -> usize {
         }
     }
     want.len() / OUT_WIDTH
-}
-
-fn axis(q: Quantity, start: f64, end: f64, count: usize, log: bool) -> Axis {
-    Axis {
-        quantity: q,
-        start,
-        end,
-        count,
-        log,
-    }
 }
 
 /// The planes of `tests/mapper.rs` (row counts that are no multiple of the lanes

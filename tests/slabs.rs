@@ -1,19 +1,17 @@
 //! `--tile I/N` and `huntmap merge`: the merged files are the single run's, byte for
 //! byte; incomplete or mixed sets of parts are refused.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn huntmap(args: &[String]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_huntmap"))
-        .args(args)
-        .output()
-        .expect("run huntmap")
+    common::huntmap(args)
 }
 
+/// A fresh temporary directory with `one/` and `split/` in it.
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-slab-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = common::tmpdir(name);
     std::fs::create_dir_all(d.join("one")).unwrap();
     std::fs::create_dir_all(d.join("split")).unwrap();
     d

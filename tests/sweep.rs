@@ -3,15 +3,13 @@
 //! independent dense sampling of the f64 reference roots.
 
 mod common;
-use common::rel;
+use common::{rel, tmpdir};
 use huntmap::closed_form as cf;
 use huntmap::grid::{Axis, Grid, Quantity};
 use huntmap::model::{Group, Units};
 use huntmap::modes::ModeSel;
 use huntmap::sweep::axis_criticals;
 use huntmap::vehicle::{builtin, parse};
-use std::path::PathBuf;
-use std::process::Command;
 
 /// The SI two-axle wagon of issue 10: wheelset 1400 kg, body 20 t, k2 0.5 MN/m per
 /// side, 9 m wheelbase (2 h l, l = 0.75 m), conicity R delta0/(R - R') = 0.2,
@@ -39,13 +37,6 @@ R_rail = 0.25
 delta0 = 0.0333333333333333
 V0 = 30.0
 "#;
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("huntmap-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn speed_axis(start: f64, end: f64, count: usize) -> Axis {
     Axis {
@@ -204,7 +195,7 @@ fn the_command_writes_csv_and_json_with_units_and_prints_the_values() {
     let file = d.join("wagon.toml");
     std::fs::write(&file, WAGON).unwrap();
     let (csv, json) = (d.join("one.csv"), d.join("one.json"));
-    let o = Command::new(env!("CARGO_BIN_EXE_huntmap"))
+    let o = common::command()
         .args(["map", "--vehicle", file.to_str().unwrap(), "--units", "si"])
         .args([
             "--x",

@@ -116,8 +116,9 @@ fn classification_agrees_with_the_real_eigenvalue_reference_away_from_boundaries
                 Ok(())
             })
             .unwrap();
-            if backend == Backend::Gpu && !summary.backend.starts_with("gpu") {
-                assert!(std::env::var_os("CI").is_none(), "CI needs the GPU adapter");
+            if backend == Backend::Gpu
+                && !common::got_gpu(&summary.backend, "viscous: the GPU classification")
+            {
                 continue;
             }
             let base = grid.base_params(&v, group).unwrap();

@@ -1,12 +1,136 @@
-//! Helpers shared by the integration tests.
+//! Helpers shared by the integration tests (each test file has `mod common;`):
+//! running the `huntmap` binary, fresh temporary directories, reading `.npy`
+//! fields, the GPU-adapter check, axes, relative errors and references.
 #![allow(dead_code)]
 
+use huntmap::grid::{Axis, Quantity};
 use huntmap::model::{Group, Params};
 use huntmap::vehicle;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
-/// |a - b| / |b|.
+/// |a - b| / |b| (|b| floored at 1e-300, so that b = 0 gives a finite large value
+/// for a != 0 and 0 for a = 0, not NaN).
 pub fn rel(a: f64, b: f64) -> f64 {
-    ((a - b) / b).abs()
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// Path of the `huntmap` binary cargo built for these tests.
+pub fn exe() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_huntmap"))
+}
+
+/// A command running the `huntmap` binary from the repository root (where the
+/// tests' relative paths, `vehicles/...`, point).
+pub fn command() -> Command {
+    let mut c = Command::new(exe());
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// Runs `huntmap args` to completion and returns its exit status and output.
+pub fn huntmap<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    command().args(args).output().expect("run huntmap")
+}
+
+/// [`huntmap`] with environment variables set (`env`) and removed (`remove`).
+pub fn huntmap_env(args: &[&str], env: &[(&str, &str)], remove: &[&str]) -> Output {
+    let mut c = command();
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    for k in remove {
+        c.env_remove(k);
+    }
+    c.output().expect("run huntmap")
+}
+
+/// The output's stdout as text (it must be UTF-8).
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
+}
+
+/// The output's stderr as text (it must be UTF-8).
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
+}
+
+/// A fresh, empty temporary directory for one test: `huntmap-<test file>-<name>-<pid>`
+/// under the system's temporary directory, emptied first if a previous run left it.
+pub fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "huntmap-{}-{name}-{}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Reads a little-endian f32 `.npy` file (format 1.0, C order) as (shape, values),
+/// checking its header: the magic, a 64-byte aligned header ending in a newline,
+/// the dtype and order, and a data size matching the shape.
+pub fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
+    let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;
+    assert_eq!((10 + hlen) % 64, 0, "header not 64-byte aligned");
+    let header = std::str::from_utf8(&b[10..10 + hlen]).unwrap();
+    assert!(header.ends_with('\n'));
+    assert!(header.contains("'descr': '<f4'") && header.contains("'fortran_order': False"));
+    let shape_txt = header
+        .split("'shape': (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
+    let shape: Vec<usize> = shape_txt
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let data = &b[10 + hlen..];
+    let n: usize = shape.iter().product();
+    assert_eq!(data.len(), 4 * n);
+    let v = data
+        .chunks(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    (shape, v)
+}
+
+/// Whether a run that asked for the GPU got it, from the backend its summary names
+/// (`gpu...`, else the CPU it fell back to). Without an adapter: a failure where
+/// the `CI` variable is set (CI installs lavapipe), else one line
+/// `skipped: no GPU adapter (...)` on stderr naming `what` was skipped, and false;
+/// the caller then skips its GPU checks (which `cargo test` still reports as ok).
+pub fn got_gpu(backend: &str, what: &str) -> bool {
+    if backend.starts_with("gpu") {
+        return true;
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!(
+            "CI is set but no GPU adapter was found (install mesa-vulkan-drivers, set VK_DRIVER_FILES): {what} ran on {backend}"
+        );
+    }
+    eprintln!("skipped: no GPU adapter ({what}: ran on {backend}; its GPU checks were not made)");
+    false
+}
+
+/// An axis of `count` points from `start` to `end`, logarithmic where `log`.
+pub fn axis(quantity: Quantity, start: f64, end: f64, count: usize, log: bool) -> Axis {
+    Axis {
+        quantity,
+        start,
+        end,
+        count,
+        log,
+    }
 }
 
 /// The built-in vehicle's parameters for one group at speed v, with g and kappa set.
