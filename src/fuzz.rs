@@ -190,7 +190,7 @@ fn check(input: &Input) -> Result<bool, String> {
     match input {
         Input::Part(bytes, _) => check_part(bytes),
         Input::Signal(c) => check_signal(c),
-        Input::Text(text) => match crate::vehicle::parse(&text, "vehicle file fuzz.toml") {
+        Input::Text(text) => match crate::vehicle::parse(text, "vehicle file fuzz.toml") {
             Ok(v) => {
                 let p = v.params(Group::Lateral, 0.5);
                 match p.validate().and_then(|_| p.modes()) {
