@@ -26,7 +26,7 @@
 //! - [`design`]: `huntmap design`, the lowest critical speed over stiffness x damping;
 //! - [`report`]: the `huntmap report` tables;
 //! - [`general`]: any linear vehicle of wheelsets, bodies, springs and dampers;
-//! - [`bench`]: throughput measurements behind `huntmap bench`;
+//! - [`bench`](mod@bench): throughput measurements behind `huntmap bench`;
 //! - [`fuzz`]: the fuzzing harness behind `huntmap fuzz` (and tests/fuzz.rs);
 //! - [`error`]: the library's one error type.
 
