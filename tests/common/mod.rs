@@ -107,8 +107,10 @@ pub fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
 /// Whether a run that asked for the GPU got it, from the backend its summary names
 /// (`gpu...`, else the CPU it fell back to). Without an adapter: a failure where
 /// the `CI` variable is set (CI installs lavapipe), else one line
-/// `skipped: no GPU adapter (...)` on stderr naming `what` was skipped, and false;
-/// the caller then skips its GPU checks (which `cargo test` still reports as ok).
+/// `skipped: no GPU adapter (...)` on stderr naming what was skipped, and false;
+/// the caller then skips its GPU checks (and `cargo test` reports the test ok).
+/// The line is written to the process's stderr itself, not through `eprintln!`,
+/// so the test harness's output capture does not hide it.
 pub fn got_gpu(backend: &str, what: &str) -> bool {
     if backend.starts_with("gpu") {
         return true;
@@ -118,7 +120,11 @@ pub fn got_gpu(backend: &str, what: &str) -> bool {
             "CI is set but no GPU adapter was found (install mesa-vulkan-drivers, set VK_DRIVER_FILES): {what} ran on {backend}"
         );
     }
-    eprintln!("skipped: no GPU adapter ({what}: ran on {backend}; its GPU checks were not made)");
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "skipped: no GPU adapter ({what}: ran on {backend}; its GPU checks were not made)"
+    );
     false
 }
 
