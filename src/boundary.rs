@@ -3,11 +3,11 @@
 //! then moved onto the exact critical condition Re D = Im D = 0 in f64.
 
 use crate::characteristic::C64;
-use crate::cpu::stability::{ABSENT, OUT_WIDTH};
+use crate::kernel::OutPoint;
 use crate::critical::{brent, newton_on_determinant};
 use crate::error::Result;
 use crate::grid::Grid;
-use crate::map::Tile;
+use crate::tiles::Tile;
 use crate::model::{Group, Params, Vehicle};
 use crate::modes::{Label, ModeSel};
 use rayon::prelude::*;
@@ -27,12 +27,12 @@ pub enum FieldKind {
 impl FieldKind {
     pub const ALL: [FieldKind; 3] = [FieldKind::LeastStable, FieldKind::Body, FieldKind::Wheelset];
 
-    /// Position of this growth rate in a kernel output point.
-    fn index(self) -> usize {
+    /// This growth rate of a kernel output point.
+    fn of(self, o: &OutPoint) -> f32 {
         match self {
-            FieldKind::LeastStable => 0,
-            FieldKind::Body => 2,
-            FieldKind::Wheelset => 3,
+            FieldKind::LeastStable => o.growth,
+            FieldKind::Body => o.body,
+            FieldKind::Wheelset => o.wheelset,
         }
     }
 
@@ -73,7 +73,7 @@ pub struct Tracer {
 }
 
 /// Value used for a constituent that is absent at a grid point: stable.
-const ABSENT_F: f32 = ABSENT as f32;
+const ABSENT_F: f32 = OutPoint::ABSENT;
 
 #[inline]
 fn positive(v: f32) -> bool {
@@ -316,9 +316,8 @@ impl<'a> Boundaries<'a> {
             for (k, field) in FieldKind::ALL.iter().enumerate() {
                 let t = &mut self.tracers[slot * FieldKind::ALL.len() + k];
                 for r in 0..tile.rows {
-                    for (ix, cell) in row.iter_mut().enumerate() {
-                        let i = ((slot * tile.rows + r) * nx + ix) * OUT_WIDTH;
-                        *cell = tile.data[i + field.index()];
+                    for (cell, o) in row.iter_mut().zip(tile.row(slot, r)) {
+                        *cell = field.of(o);
                     }
                     t.push_row(tile.row0 + r, &row);
                 }

@@ -9,7 +9,6 @@
 //! `huntmap fuzz --cases N` runs a campaign; CI runs a bounded one (tests/fuzz.rs).
 
 use crate::boundary::Boundaries;
-use crate::cpu::stability::ABSENT;
 use crate::grid::{parse_fixed, Axis, Grid, Quantity};
 use crate::map::{map_grid, Backend, MapOptions, Precision};
 use crate::model::{Group, Units};
@@ -659,12 +658,9 @@ fn check(input: &Input) -> Result<bool, String> {
                 };
                 let mut bad: Option<String> = None;
                 let res = map_grid(v, &grid, groups, &opts, |t| {
-                    for o in t.data.chunks(4) {
-                        let fine = o[0].is_finite()
-                            && o[1].is_finite()
-                            && o[2..].iter().all(|&c| c.is_finite() || c == ABSENT as f32);
-                        if !fine && bad.is_none() {
-                            bad = Some(format!("non-finite output {o:?}"));
+                    for o in &t.data {
+                        if !o.is_finite_output() && bad.is_none() {
+                            bad = Some(format!("non-finite output {:?}", o.to_array()));
                         }
                     }
                     if let Some(b) = b.as_mut() {

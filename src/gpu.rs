@@ -1,7 +1,8 @@
 //! The GPU backend: one owned wgpu context (device, queue, pipeline, buffers) that
 //! runs `shaders/stability.wgsl` over tile after tile.
 
-use crate::cpu::stability::{Setup, OUT_WIDTH, RUN};
+use crate::cpu::stability::{Setup, RUN};
+use crate::kernel::OutPoint;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex, OnceLock};
 use std::time::Duration;
@@ -306,7 +307,7 @@ impl GpuContext {
     /// Most points one tile of `nx` columns and `slots` groups may hold, from the
     /// storage-binding, buffer-size and workgroup-count limits.
     pub fn max_tile_points(&self, nx: usize, slots: usize) -> usize {
-        let bytes_per_point = (OUT_WIDTH * 4 * slots) as u64;
+        let bytes_per_point = (OutPoint::BYTES * slots) as u64;
         let binding = self
             .limits
             .max_storage_buffer_binding_size
@@ -394,7 +395,7 @@ impl GpuContext {
         setup: &Setup<f32>,
         xs: &[f32],
         ys: &[f32],
-    ) -> Result<Vec<f32>, GpuError> {
+    ) -> Result<Vec<OutPoint>, GpuError> {
         let tile = self.tiles_run;
         self.tiles_run += 1;
         if self.inject_failure_at == Some(tile) {
@@ -409,7 +410,7 @@ impl GpuContext {
         let ny = setup.ny as usize;
         let slots = setup.n_groups as usize;
         let points = nx * ny * slots;
-        let out_bytes = (points * OUT_WIDTH * 4) as u64;
+        let out_bytes = (points * OutPoint::BYTES) as u64;
         if nx * ny > self.max_tile_points(nx, slots) {
             return Err(GpuError(format!(
                 "tile of {} points exceeds the adapter's limits",
@@ -475,7 +476,8 @@ impl GpuContext {
             Ok(Err(e)) => return Err(GpuError(format!("reading the tile back: {e}"))),
             Err(_) => return Err(GpuError("the tile never came back".into())),
         }
-        let data: Vec<f32> = match slice.get_mapped_range() {
+        // the shader's array<vec4<f32>>, point by point
+        let data: Vec<OutPoint> = match slice.get_mapped_range() {
             Ok(view) => bytemuck::cast_slice(&view).to_vec(),
             Err(e) => return Err(GpuError(format!("reading the tile back: {e}"))),
         };

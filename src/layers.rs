@@ -9,7 +9,7 @@
 //! units and indices.
 
 use crate::error::{Error, Result};
-use crate::map::Tile;
+use crate::tiles::Tile;
 use crate::model::{Group, Vehicle};
 use std::f64::consts::PI;
 
@@ -110,21 +110,19 @@ pub fn parse_layers(spec: &str) -> Result<Vec<Layer>> {
 
 /// The layers of every point of a tile, point by point (C order, layers last).
 pub fn tile_layers(tile: &Tile, layers: &[Layer], vehicle: &Vehicle) -> Vec<f32> {
-    use crate::cpu::stability::OUT_WIDTH;
-    let n = tile.rows * tile.nx;
     let rate = vehicle.v0 / vehicle.l;
-    let mut out = Vec::with_capacity(n * layers.len());
-    for i in 0..n {
+    let mut out = Vec::with_capacity(tile.len() * layers.len());
+    for i in 0..tile.len() {
         // the group slot with the largest growth rate (the first on a tie, as the
         // field's maximum takes either)
         let mut slot = 0;
         for s in 1..tile.groups.len() {
-            if tile.data[(s * n + i) * OUT_WIDTH] > tile.data[(slot * n + i) * OUT_WIDTH] {
+            if tile.at(s, i).growth > tile.at(slot, i).growth {
                 slot = s;
             }
         }
-        let o = &tile.data[(slot * n + i) * OUT_WIDTH..(slot * n + i + 1) * OUT_WIDTH];
-        let (g, nu, body, wheel) = (o[0], o[1], o[2], o[3]);
+        let o = tile.at(slot, i);
+        let (g, nu, body, wheel) = (o.growth, o.frequency, o.body, o.wheelset);
         // the kernel reports the largest growth rate and the constituents' from the
         // same roots, so the least stable mode is a constituent exactly when its
         // growth rate equals one of theirs
@@ -160,22 +158,29 @@ pub fn tile_layers(tile: &Tile, layers: &[Layer], vehicle: &Vehicle) -> Vec<f32>
     out
 }
 
-/// Adds the layers to a field's sidecar: the shape with its last axis, and each
-/// layer's name, unit, description and index.
-pub fn describe(sidecar: &mut serde_json::Value, layers: &[Layer]) {
-    use serde_json::json;
-    if layers.is_empty() {
-        return;
-    }
-    if let Some(shape) = sidecar["shape"].as_array_mut() {
-        shape.push(json!(layers.len()));
-    }
-    sidecar["field"] =
-        json!("layers of the least stable mode over the groups, last numpy axis (see layers)");
-    sidecar["layers"] = json!(layers
+/// One layer as a field's sidecar lists it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct LayerInfo {
+    pub index: usize,
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
+/// The layers as a field's sidecar lists them, in order.
+pub fn layer_infos(layers: &[Layer]) -> Vec<LayerInfo> {
+    layers
         .iter()
         .enumerate()
-        .map(|(k, l)| json!({"index": k, "name": l.name(), "unit": l.unit(), "description": l.description()}))
-        .collect::<Vec<_>>());
-    sidecar["layers_numpy_axis"] = json!(sidecar["shape"].as_array().map_or(0, |s| s.len() - 1));
+        .map(|(k, l)| LayerInfo {
+            index: k,
+            name: l.name(),
+            unit: l.unit(),
+            description: l.description(),
+        })
+        .collect()
 }
+
+/// What the field holds with layers (the sidecar's `field`).
+pub const LAYERS_FIELD: &str =
+    "layers of the least stable mode over the groups, last numpy axis (see layers)";

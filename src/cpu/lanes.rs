@@ -116,6 +116,21 @@ pub fn run_tile_at<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) 
         .collect()
 }
 
+/// [`run_tile`] as the kernel's output points (`crate::kernel::OutPoint`), the
+/// store to f32 the shader makes.
+pub fn run_tile_points<T: Real>(
+    setup: &Setup<T>,
+    xs: &[T],
+    ys: &[T],
+) -> Vec<crate::kernel::OutPoint> {
+    run_tile_values(detected(), setup, xs, ys)
+        .chunks_exact(OUT_WIDTH)
+        .map(|v| {
+            crate::kernel::OutPoint::from_array(std::array::from_fn(|k| v[k].to_f64() as f32))
+        })
+        .collect()
+}
+
 /// The tile's values in T, before the f32 store: `setup.n_groups` slots x rows x
 /// columns x OUT_WIDTH.
 pub fn run_tile_values<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<T> {

@@ -23,14 +23,9 @@ pub const P_ALPHA: u32 = 5;
 pub const P_ETA: u32 = 6;
 /// "This axis is absent" (a one-axis grid has no y).
 pub const P_NONE: u32 = 255;
-/// Values per output point: largest growth rate, its frequency, body growth rate,
-/// wheelset growth rate.
-pub const OUT_WIDTH: usize = 4;
-/// Growth rate written where a constituent is absent (shaders have no portable NaN).
-pub const ABSENT: f64 = -3.0e38;
-/// Largest growth rate written where the roots failed their checks: the host
-/// recomputes such points with the f64 reference.
-pub const FAILED: f64 = 3.0e38;
+/// The output layout (values per point, the absent and failed markers) is the
+/// kernel's, defined once in [`crate::kernel`]; the twin writes it in T.
+pub use crate::kernel::{ABSENT, FAILED, OUT_WIDTH};
 
 const MAXD: usize = 6;
 const COLD_ITER: usize = 80;

@@ -21,7 +21,6 @@ pub use optimum::{
 };
 pub use scan::Criterion;
 
-use crate::cpu::stability::OUT_WIDTH;
 use crate::critical::{critical_values, Sweep};
 use crate::error::{Error, Result};
 use crate::grid::{Axis, Grid, Quantity};
@@ -301,21 +300,20 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
     let mut windows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nx * ny];
     let t0 = std::time::Instant::now();
     map_grid(v, &grid, &req.groups, &req.options, |t| {
-        let n = t.rows * t.nx;
-        for i in 0..n {
+        for i in 0..t.len() {
             let k = t.row0 * nx + i;
             if first[k].is_some() {
                 continue;
             }
             for s in 0..slots {
-                let gval = t.data[(s * n + i) * OUT_WIDTH];
+                let gval = t.at(s, i).growth;
                 let [a, b] = last2[k][s];
                 if t.iz >= 2 && b < 0.0 && b >= a && b >= gval && windows[k].len() < 8 {
                     windows[k].push((t.iz - 1, s));
                 }
                 last2[k][s] = [b, gval];
             }
-            if (0..slots).any(|s| t.data[(s * n + i) * OUT_WIDTH] > 0.0) {
+            if t.groups_at(i).any(|o| o.unstable()) {
                 first[k] = Some(t.iz);
             }
         }

@@ -1,43 +1,44 @@
 //! The paper's figures (docs/MODEL.md §7) for the built-in vehicle, computed at every
-//! pixel, and the presentable stability map behind `huntmap map --png`.
+//! pixel. Region classification (`crate::regions`) and the map picture behind
+//! `huntmap map --png` (`crate::picture`) live outside; their names are
+//! re-exported here for the binary.
 //!
-//! `regions`: what colour a point of a map gets; `labels`: axis titles and the
-//! fixed-parameter text; `picture`: the map picture; one module per group of
+//! `labels`: axis titles and the fixed-parameter text; `maps`: a two-axis map
+//! computed for a figure (regions and boundaries); one module per group of
 //! figures (`locus`: 3-4, `damping`: 5 and 9, `stiffness`: 6, 6b and 10,
 //! `profile`: 7-8, `schematic`: the vehicle model's plan view).
 
 use crate::boundary::{Boundaries, Curve, FieldKind};
 use crate::closed_form as cf;
-use crate::cpu::stability::OUT_WIDTH;
 use crate::critical::{critical_values, Sweep};
 use crate::error::{Error, Result};
 use crate::grid::{Axis, Grid, Quantity};
-use crate::map::{map_grid, MapOptions, Tile};
+use crate::progress::TileBar;
+use crate::tiles::{map_tiles, MapOptions, TileRequest};
 use crate::model::{Group, Param, Units, Vehicle};
 use crate::modes::ModeSel;
 use crate::render::{
-    palette, Anchor, AxisSpec, ColorBar, Figure, LineStyle, Note, Panel, Raster, RegionLayer,
-    Swatch,
+    palette, Anchor, AxisSpec, Figure, LineStyle, Note, Panel, Swatch,
 };
 use crate::roots::roots;
 use plotters::style::RGBColor;
 use std::fmt::Write;
 
 mod damping;
-mod labels;
+pub(crate) mod labels;
 mod locus;
-mod picture;
+mod maps;
 mod profile;
-mod regions;
 mod schematic;
 mod stiffness;
 
 pub use damping::*;
 pub use labels::*;
 pub use locus::*;
-pub use picture::*;
+pub use maps::*;
+pub use crate::picture::*;
 pub use profile::*;
-pub use regions::*;
+pub use crate::regions::*;
 pub use schematic::*;
 pub use stiffness::*;
 

@@ -1,39 +1,15 @@
-//! The stability-map picture behind `huntmap map --png` / `--svg`.
+//! The stability-map picture behind `huntmap map --png` / `--svg`: the regions
+//! raster (`crate::regions`) and the traced boundaries (`crate::boundary`) drawn
+//! as a `crate::render::Figure`. Axis titles and the fixed-parameter text come
+//! from `crate::figures::labels`.
 
-use super::*;
-
-/// A computed map: raster, boundaries, stats.
-pub struct MapData {
-    pub raster: RegionRaster,
-    pub curves: Vec<Curve>,
-    pub csv: String,
-}
-
-/// Maps a two-axis grid on the CPU and traces its boundaries.
-pub fn compute_map(
-    vehicle: &Vehicle,
-    grid: &Grid,
-    groups: &[Group],
-    opts: &MapOptions,
-) -> Result<MapData> {
-    let mut raster = RegionRaster::new(grid.nx(), grid.ny());
-    raster.massless_wheelsets = massless_wheelsets(vehicle, grid);
-    let mut b = Boundaries::new(vehicle, grid, groups)?;
-    map_grid(vehicle, grid, groups, opts, |t| {
-        raster.push_tile(t);
-        b.push_tile(t)
-    })?;
-    Ok(MapData {
-        raster,
-        curves: b.curves.clone(),
-        csv: b.to_csv(),
-    })
-}
-
-/// Points of a curve in user units.
-pub(crate) fn points(c: &Curve) -> Vec<(f64, f64)> {
-    c.vertices.iter().map(|v| (v.x, v.y)).collect()
-}
+use crate::boundary::{Curve, FieldKind};
+use crate::error::{Error, Result};
+use crate::figures::labels::{axis_spec, fixed_text, fmt_value, groups_text};
+use crate::grid::{Axis, Grid, Quantity};
+use crate::model::{Group, Units, Vehicle};
+use crate::regions::{massless_wheelsets, ColorMode, RegionRaster};
+use crate::render::{palette, Figure, LineStyle, Panel, Swatch};
 
 /// The unit speeds are shown in on a picture.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

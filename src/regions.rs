@@ -1,6 +1,13 @@
-//! Region classification of a map's points and the colour scales of its raster.
+//! Region classification of a map's points and the colour scales of its raster:
+//! a sink of the mapper's tiles (the first z slice), read by the map picture
+//! (`crate::picture`) and the figures.
 
-use super::*;
+use crate::grid::{Grid, Quantity};
+use crate::kernel::OutPoint;
+use crate::model::{Group, Vehicle};
+use crate::render::{palette, ColorBar, Raster, RegionLayer, Swatch};
+use crate::tiles::Tile;
+use plotters::style::RGBColor;
 
 /// How a map's raster is coloured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,7 +59,7 @@ impl Region {
 }
 
 /// Growth rate standing for an absent constituent.
-const ABSENT: f32 = crate::cpu::stability::ABSENT as f32;
+const ABSENT: f32 = OutPoint::ABSENT;
 
 /// The region code and largest growth rate of every point of one slice, filled
 /// from the map's tiles, with the body and wheelset growth rates behind them.
@@ -110,14 +117,12 @@ impl RegionRaster {
         if tile.iz != 0 {
             return;
         }
-        let n = tile.rows * tile.nx;
-        for i in 0..n {
+        for i in 0..tile.len() {
             let mut c = [ABSENT, ABSENT, f32::NEG_INFINITY];
-            for slot in 0..tile.groups.len() {
-                let v = &tile.data[(slot * n + i) * OUT_WIDTH..(slot * n + i + 1) * OUT_WIDTH];
-                c[2] = c[2].max(v[0]);
-                c[0] = c[0].max(v[2]);
-                c[1] = c[1].max(v[3]);
+            for v in tile.groups_at(i) {
+                c[2] = c[2].max(v.growth);
+                c[0] = c[0].max(v.body);
+                c[1] = c[1].max(v.wheelset);
             }
             if self.massless_wheelsets {
                 c = [c[0].max(c[1]), ABSENT, c[2]];

@@ -1,0 +1,436 @@
+//! The mapper: evaluates a grid tile by tile on the chosen backend and streams the
+//! tiles to a sink, so memory is bounded by the tile, not the grid.
+//!
+//! It takes a plain request ([`TileRequest`]: vehicle, grid, groups, options) and
+//! a progress observer ([`crate::progress::TileProgress`]), hands each [`Tile`]
+//! of kernel output ([`OutPoint`]s) to a sink in map order and returns what it
+//! did ([`TileStats`]); it writes no files. The sinks (field, regions,
+//! boundaries, layers, design) and the run layer (`crate::run`) sit above it.
+
+use crate::cpu::lanes::run_tile_points;
+use crate::cpu::real::Real;
+use crate::cpu::stability::{Point, Setup, P_NONE};
+use crate::error::{Error, Result};
+use crate::gpu::GpuContext;
+use crate::grid::Grid;
+use crate::kernel::OutPoint;
+use crate::model::{Group, Param, Params, Vehicle};
+use crate::progress::TileProgress;
+
+/// Which hardware evaluates the kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// A hardware GPU when there is one, the CPU twin otherwise.
+    Auto,
+    /// The GPU, software adapters included; the CPU when there is no adapter.
+    Gpu,
+    /// The CPU twin.
+    Cpu,
+}
+
+/// Precision of the CPU twin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+#[derive(Debug, Clone)]
+pub struct MapOptions {
+    pub backend: Backend,
+    pub cpu_precision: Precision,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Upper bound on the points of one tile (all groups count once).
+    pub tile_points: usize,
+    /// Test hook: make the GPU fail the tile with this index.
+    pub inject_gpu_failure_at: Option<usize>,
+    /// Only these global rows (z-major: row = iz * ny + iy), [start, end): one slab
+    /// of a grid split for a batch scheduler (`--tile I/N`).
+    pub rows: Option<(usize, usize)>,
+}
+
+/// Default tile: a million points (32 MiB of output for two groups).
+pub const TILE_POINTS: usize = 1 << 20;
+
+impl Default for MapOptions {
+    fn default() -> Self {
+        MapOptions {
+            backend: Backend::Auto,
+            cpu_precision: Precision::F64,
+            quiet: false,
+            tile_points: TILE_POINTS,
+            inject_gpu_failure_at: None,
+            rows: None,
+        }
+    }
+}
+
+/// One evaluated tile: rows `row0 .. row0 + rows` of z slice `iz`, every group.
+#[derive(Debug, Clone)]
+pub struct Tile {
+    pub iz: usize,
+    pub row0: usize,
+    pub rows: usize,
+    pub nx: usize,
+    pub groups: Vec<Group>,
+    /// The kernel's output, [group][row][x]: one [`OutPoint`] per point and group.
+    pub data: Vec<OutPoint>,
+}
+
+impl Tile {
+    /// Points of the tile per group (rows x columns).
+    pub fn len(&self) -> usize {
+        self.rows * self.nx
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The output of group `slot` at row `row` (of the tile) and column `ix`.
+    pub fn value(&self, slot: usize, row: usize, ix: usize) -> &OutPoint {
+        &self.data[(slot * self.rows + row) * self.nx + ix]
+    }
+
+    /// The output of group `slot` at point `i` of the tile (C order: i = row * nx + ix).
+    pub fn at(&self, slot: usize, i: usize) -> &OutPoint {
+        &self.data[slot * self.len() + i]
+    }
+
+    /// Every point of group `slot`, C order.
+    pub fn group(&self, slot: usize) -> &[OutPoint] {
+        let n = self.len();
+        &self.data[slot * n..(slot + 1) * n]
+    }
+
+    /// Row `row` (of the tile) of group `slot`.
+    pub fn row(&self, slot: usize, row: usize) -> &[OutPoint] {
+        let i = (slot * self.rows + row) * self.nx;
+        &self.data[i..i + self.nx]
+    }
+
+    /// The outputs of every group at point `i` of the tile, in group order.
+    pub fn groups_at(&self, i: usize) -> impl Iterator<Item = &OutPoint> + '_ {
+        (0..self.groups.len()).map(move |s| self.at(s, i))
+    }
+
+    /// Largest growth rate over the groups, per point of the tile, C order.
+    pub fn max_growth(&self) -> Vec<f32> {
+        (0..self.len())
+            .map(|i| {
+                self.groups_at(i)
+                    .map(|o| o.growth)
+                    .fold(f32::NEG_INFINITY, f32::max)
+            })
+            .collect()
+    }
+}
+
+/// What the mapper did (the run layer's `MapSummary` adds what its sinks found).
+#[derive(Debug, Clone, Default)]
+pub struct TileStats {
+    /// e.g. "cpu-f64" or "gpu-f32 (llvmpipe ...)".
+    pub backend: String,
+    pub points: u64,
+    /// Points this run computed (all of them, or its slab's).
+    pub points_computed: u64,
+    pub tiles: usize,
+    /// Points whose kernel roots failed their checks and were recomputed with the
+    /// f64 reference.
+    pub recomputed_points: u64,
+    /// GPU tiles that failed and were re-run on the CPU.
+    pub gpu_tiles_failed: usize,
+    pub notices: Vec<String>,
+    /// Wall time of the whole run.
+    pub seconds: f64,
+    /// Wall time spent evaluating tiles (no device set-up, no output).
+    pub compute_seconds: f64,
+}
+
+/// What the mapper is asked: a grid of one vehicle, for one or two groups.
+#[derive(Debug, Clone, Copy)]
+pub struct TileRequest<'a> {
+    pub vehicle: &'a Vehicle,
+    pub grid: &'a Grid,
+    pub groups: &'a [Group],
+    pub options: &'a MapOptions,
+}
+
+enum Engine {
+    Cpu(Precision),
+    Gpu(Box<GpuContext>),
+}
+
+/// Picks the engine; every fallback is one notice line.
+fn open_engine(opts: &MapOptions, notices: &mut Vec<String>) -> Engine {
+    let cpu = Engine::Cpu(opts.cpu_precision);
+    if opts.backend == Backend::Cpu {
+        return cpu;
+    }
+    match GpuContext::open() {
+        Ok(Some(ctx)) => {
+            if opts.backend == Backend::Auto && ctx.is_software() {
+                notices.push(format!(
+                    "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
+                    ctx.info.name
+                ));
+                cpu
+            } else {
+                let mut ctx = Box::new(ctx);
+                ctx.inject_failure_at = opts.inject_gpu_failure_at;
+                Engine::Gpu(ctx)
+            }
+        }
+        Ok(None) => {
+            notices.push("no GPU adapter found; using the CPU backend".into());
+            cpu
+        }
+        Err(e) => {
+            notices.push(format!("GPU unusable ({e}); using the CPU backend"));
+            cpu
+        }
+    }
+}
+
+fn precision_name(p: Precision) -> &'static str {
+    match p {
+        Precision::F32 => "cpu-f32",
+        Precision::F64 => "cpu-f64",
+    }
+}
+
+/// The kernel's point (CPU twin and shader layout) of a parameter set, in T.
+pub fn to_point<T: Real>(p: &Params) -> Point<T> {
+    Point {
+        alpha: T::from_f64(p.alpha),
+        rho_b: T::from_f64(p.rho_b),
+        j: T::from_f64(p.j),
+        mu: T::from_f64(p.mu),
+        mu_lat: T::from_f64(p.mu_lat),
+        eps2: T::from_f64(p.eps2),
+        eps2g: T::from_f64(p.eps2g),
+        g: T::from_f64(p.g),
+        kappa: T::from_f64(p.kappa),
+        eta: T::from_f64(p.eta),
+        v: T::from_f64(p.v),
+    }
+}
+
+fn code(p: Param) -> u32 {
+    p as u32
+}
+
+fn setup<T: Real>(
+    base: &Params,
+    rho_b: [f64; 2],
+    slots: usize,
+    x: Param,
+    y: Option<Param>,
+    nx: usize,
+    ny: usize,
+) -> Setup<T> {
+    Setup {
+        base: to_point(base),
+        rho_b: [T::from_f64(rho_b[0]), T::from_f64(rho_b[1])],
+        n_groups: slots as u32,
+        x_param: code(x),
+        y_param: y.map_or(P_NONE, code),
+        nx: nx as u32,
+        ny: ny as u32,
+    }
+}
+
+fn cpu_tile<T: Real>(s: &Setup<T>, xs: &[f64], ys: &[f64]) -> Vec<OutPoint> {
+    let xs: Vec<T> = xs.iter().map(|&x| T::from_f64(x)).collect();
+    let ys: Vec<T> = ys.iter().map(|&y| T::from_f64(y)).collect();
+    run_tile_points(s, &xs, &ys)
+}
+
+/// The f64 reference's answer at one point, as the kernel writes it.
+pub fn reference_point(p: &Params) -> Result<OutPoint> {
+    let m = p.modes()?;
+    let top = m
+        .least_stable()
+        .ok_or_else(|| Error::Numerical(format!("no physical root at {p:?}")))?;
+    let g = |x: Option<&crate::modes::Mode>| x.map_or(OutPoint::ABSENT, |m| m.s.re as f32);
+    Ok(OutPoint::new(
+        top.s.re as f32,
+        top.s.im as f32,
+        g(m.body()),
+        g(m.wheelset()),
+    ))
+}
+
+/// Evaluates the request's grid for its groups, handing each tile to `sink` in
+/// order (z slices, then rows) and telling `progress` of each.
+pub fn map_tiles(
+    req: &TileRequest,
+    progress: &mut dyn TileProgress,
+    mut sink: impl FnMut(&Tile) -> Result<()>,
+) -> Result<TileStats> {
+    let start = std::time::Instant::now();
+    let TileRequest {
+        vehicle,
+        grid,
+        groups,
+        options: opts,
+    } = *req;
+    if groups.is_empty() || groups.len() > 2 {
+        return Err(Error::Request("one or two mode groups".into()));
+    }
+    let mut summary = TileStats {
+        points: grid.points(),
+        ..Default::default()
+    };
+    let base = grid.base_params(vehicle, groups[0])?;
+    let mut rho_b = [0.0; 2];
+    for (i, g) in groups.iter().enumerate() {
+        rho_b[i] = vehicle.rho_b(*g);
+    }
+    let slots = groups.len();
+    let (nx, ny, nz) = (grid.nx(), grid.ny(), grid.nz());
+    let xs = grid.model_values(0, vehicle)?;
+    let ys = if grid.axes.len() > 1 {
+        grid.model_values(1, vehicle)?
+    } else {
+        vec![]
+    };
+    let zs = if grid.axes.len() > 2 {
+        grid.model_values(2, vehicle)?
+    } else {
+        vec![]
+    };
+    let x_param = grid.axes[0].quantity.param();
+    let y_param = grid.axes.get(1).map(|a| a.quantity.param());
+    let z_param = grid.axes.get(2).map(|a| a.quantity.param());
+    // both ends of every axis must give a valid parameter set
+    for (values, param) in [(&xs, Some(x_param)), (&ys, y_param), (&zs, z_param)] {
+        if let (Some(param), Some(first), Some(last)) = (param, values.first(), values.last()) {
+            base.with(param, *first).validate()?;
+            base.with(param, *last).validate()?;
+        }
+    }
+    base.with(x_param, xs[0]).validate()?;
+
+    let mut engine = open_engine(opts, &mut summary.notices);
+    for n in summary
+        .notices
+        .iter()
+        .filter(|n| crate::gpu::first_notice(n))
+    {
+        crate::output::note(&format!("huntmap: {n}"));
+    }
+    let mut tile_points = opts.tile_points.max(1);
+    summary.backend = match &engine {
+        Engine::Cpu(p) => precision_name(*p).to_string(),
+        Engine::Gpu(ctx) => {
+            tile_points = tile_points.min(ctx.max_tile_points(nx, slots));
+            format!("gpu-f32 ({})", ctx.describe())
+        }
+    };
+    let rows_per_tile = (tile_points / nx).clamp(1, ny);
+    let (g0, g1) = opts.rows.unwrap_or((0, ny * nz));
+    if g0 >= g1 || g1 > ny * nz {
+        return Err(Error::Request(format!(
+            "rows {g0}..{g1} are not inside the grid's {} rows",
+            ny * nz
+        )));
+    }
+    // the rows of slice iz that this run computes
+    let slice_rows = |iz: usize| -> (usize, usize) {
+        let (a, b) = (iz * ny, (iz + 1) * ny);
+        (g0.max(a).min(b) - a, g1.max(a).min(b) - a)
+    };
+    let total_tiles: usize = (0..nz)
+        .map(|iz| {
+            let (a, b) = slice_rows(iz);
+            (b - a).div_ceil(rows_per_tile)
+        })
+        .sum();
+    let mut tile_index = 0;
+    progress.begin(total_tiles);
+
+    for iz in 0..nz {
+        let mut zbase = base;
+        if let Some(zp) = z_param {
+            zbase = zbase.with(zp, zs[iz]);
+        }
+        let (first_row, end_row) = slice_rows(iz);
+        for row0 in (first_row..end_row).step_by(rows_per_tile) {
+            crate::output::check_interrupt()?;
+            let rows = rows_per_tile.min(end_row - row0);
+            let ys_tile: &[f64] = if ys.is_empty() {
+                &[]
+            } else {
+                &ys[row0..row0 + rows]
+            };
+            let t0 = std::time::Instant::now();
+            let mut data = match &mut engine {
+                Engine::Cpu(Precision::F64) => cpu_tile(
+                    &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                    &xs,
+                    ys_tile,
+                ),
+                Engine::Cpu(Precision::F32) => cpu_tile(
+                    &setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                    &xs,
+                    ys_tile,
+                ),
+                Engine::Gpu(ctx) => {
+                    let s = setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows);
+                    let xs32: Vec<f32> = xs.iter().map(|&x| x as f32).collect();
+                    let ys32: Vec<f32> = ys_tile.iter().map(|&y| y as f32).collect();
+                    match ctx.run_tile(&s, &xs32, &ys32) {
+                        Ok(d) => d,
+                        Err(e) => {
+                            let n = format!(
+                                "GPU tile {} failed ({e}); recomputing it on the CPU",
+                                tile_index
+                            );
+                            crate::output::note(&format!("huntmap: {n}"));
+                            summary.notices.push(n);
+                            summary.gpu_tiles_failed += 1;
+                            cpu_tile(
+                                &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                                &xs,
+                                ys_tile,
+                            )
+                        }
+                    }
+                }
+            };
+            // points whose roots failed their checks: the f64 reference decides
+            for (k, o) in data.iter_mut().enumerate() {
+                if !o.is_failed() {
+                    continue;
+                }
+                let (slot, r, ix) = (k / (rows * nx), k / nx % rows, k % nx);
+                let mut p = zbase.with(x_param, xs[ix]);
+                p.rho_b = rho_b[slot];
+                if let Some(yp) = y_param {
+                    p = p.with(yp, ys_tile[r]);
+                }
+                *o = reference_point(&p)?;
+                summary.recomputed_points += 1;
+            }
+            summary.compute_seconds += t0.elapsed().as_secs_f64();
+            summary.points_computed += (rows * nx) as u64;
+            let tile = Tile {
+                iz,
+                row0,
+                rows,
+                nx,
+                groups: groups.to_vec(),
+                data,
+            };
+            sink(&tile)?;
+            summary.tiles += 1;
+            tile_index += 1;
+            progress.tile_done();
+        }
+    }
+    progress.end();
+    summary.seconds = start.elapsed().as_secs_f64();
+    Ok(summary)
+}
