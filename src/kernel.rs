@@ -136,7 +136,11 @@ pub fn to_le_bytes(points: &[OutPoint]) -> std::borrow::Cow<'_, [u8]> {
 /// Points from little-endian bytes (a whole number of points), as the part
 /// files hold them.
 pub fn from_le_bytes(bytes: &[u8], out: &mut [OutPoint]) {
-    assert_eq!(bytes.len(), out.len() * OutPoint::BYTES, "whole kernel points");
+    assert_eq!(
+        bytes.len(),
+        out.len() * OutPoint::BYTES,
+        "whole kernel points"
+    );
     let dst: &mut [u8] = bytemuck::cast_slice_mut(out);
     dst.copy_from_slice(bytes);
     if cfg!(target_endian = "big") {

@@ -9,8 +9,8 @@
 //! units and indices.
 
 use crate::error::{Error, Result};
-use crate::tiles::Tile;
 use crate::model::{Group, Vehicle};
+use crate::tiles::Tile;
 use std::f64::consts::PI;
 
 /// One quantity of the least stable mode per point.

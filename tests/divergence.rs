@@ -84,7 +84,7 @@ fn growths(v: &Vehicle, grid: &Grid, backend: Backend, precision: Precision) -> 
     let s = map_grid(v, grid, &[Group::Lateral, Group::Yaw], &opts, |t| {
         for slot in 0..2 {
             for i in 0..t.rows * nx {
-                out[slot * nx + t.row0 * nx + i] = t.data[(slot * t.rows * nx + i) * 4];
+                out[slot * nx + t.row0 * nx + i] = t.at(slot, i).growth;
             }
         }
         Ok(())

@@ -92,7 +92,7 @@ fn extremes_give_finite_outputs_and_the_reference_sign_everywhere() {
                 let n = t.rows * t.nx;
                 for slot in 0..2 {
                     for i in 0..n {
-                        let o = &t.data[(slot * n + i) * 4..(slot * n + i + 1) * 4];
+                        let o = t.at(slot, i).to_array();
                         assert!(o[0].is_finite() && o[1].is_finite(), "{o:?}");
                         for &c in &o[2..] {
                             assert!(c.is_finite() || c == ABSENT as f32, "{o:?}");

@@ -30,8 +30,7 @@ fn run(grid: &Grid, groups: &[Group], opts: &MapOptions) -> Field {
         for s in 0..slots {
             for r in 0..t.rows {
                 for ix in 0..nx {
-                    let x = t.value(s, r, ix);
-                    v[(s * ny + t.row0 + r) * nx + ix] = [x[0], x[1], x[2], x[3]];
+                    v[(s * ny + t.row0 + r) * nx + ix] = t.value(s, r, ix).to_array();
                 }
             }
         }
@@ -150,7 +149,7 @@ fn cpu_f64_twin_equals_the_reference_at_every_point() {
             for iy in 0..f.ny {
                 for ix in 0..f.nx {
                     let p = base.with(xp, xs[ix]).with(yp, ys[iy]);
-                    let want = reference_point(&p).unwrap();
+                    let want = reference_point(&p).unwrap().to_array();
                     let got = f.at(slot, iy, ix);
                     let scale = root_scale(want);
                     // the largest growth rate and its frequency
@@ -334,8 +333,8 @@ fn three_axis_grids_stream_slices_in_order() {
                 huntmap::model::Param::G,
                 grid.model_values(2, &vehicle).unwrap()[t.iz],
             );
-        let want = reference_point(&p).unwrap();
-        let got = t.value(0, 0, 0);
+        let want = reference_point(&p).unwrap().to_array();
+        let got = t.value(0, 0, 0).to_array();
         assert!((got[0] - want[0]).abs() <= 1e-6 * root_scale(want));
         Ok(())
     })

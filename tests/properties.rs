@@ -81,7 +81,7 @@ fn field(v: &Vehicle, grid: &Grid, backend: Backend, precision: Precision) -> Op
         let n = t.rows * nx;
         for slot in 0..2 {
             for i in 0..n {
-                out[slot * nx * ny + t.row0 * nx + i] = t.data[(slot * n + i) * 4];
+                out[slot * nx * ny + t.row0 * nx + i] = t.at(slot, i).growth;
             }
         }
         Ok(())

@@ -111,7 +111,7 @@ fn classification_agrees_with_the_real_eigenvalue_reference_away_from_boundaries
             let mut ours = vec![0.0f32; 60 * 60];
             let summary = map_grid(&v, &grid, &[group], &opts, |t| {
                 for i in 0..t.rows * t.nx {
-                    ours[t.row0 * t.nx + i] = t.data[i * 4];
+                    ours[t.row0 * t.nx + i] = t.at(0, i).growth;
                 }
                 Ok(())
             })

@@ -81,7 +81,10 @@ pub fn output_files(req: &MapRequest) -> Result<Vec<(String, std::path::PathBuf)
 
 /// Checks every requested output before any work: paths, kinds, grid shape,
 /// collisions with each other and with `inputs`, space.
-pub(crate) fn check_outputs(req: &MapRequest, inputs: &[(String, std::path::PathBuf)]) -> Result<()> {
+pub(crate) fn check_outputs(
+    req: &MapRequest,
+    inputs: &[(String, std::path::PathBuf)],
+) -> Result<()> {
     use crate::output::{check_distinct, check_output_path, check_space};
     let grid = &req.grid;
     let mut needs = Vec::new();
@@ -213,4 +216,3 @@ pub fn merge(parts: &[std::path::PathBuf], dir: Option<&std::path::Path>) -> Res
     out.finish(&mut summary)?;
     Ok(summary)
 }
-

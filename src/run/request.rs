@@ -1,8 +1,8 @@
 //! What a run is asked ([`MapRequest`]) and what it did ([`MapSummary`]).
 
+use crate::grid::Grid;
 use crate::model::{Group, Vehicle};
 use crate::tiles::{MapOptions, TileStats};
-use crate::grid::Grid;
 
 /// Everything `huntmap map` needs.
 #[derive(Debug, Clone)]

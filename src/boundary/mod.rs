@@ -3,15 +3,21 @@
 //! then moved onto the exact critical condition Re D = Im D = 0 in f64.
 
 use crate::characteristic::C64;
-use crate::kernel::OutPoint;
 use crate::critical::{brent, newton_on_determinant};
 use crate::error::Result;
 use crate::grid::Grid;
-use crate::tiles::Tile;
+use crate::kernel::OutPoint;
 use crate::model::{Group, Params, Vehicle};
 use crate::modes::{Label, ModeSel};
+use crate::tiles::Tile;
 use rayon::prelude::*;
-use std::collections::{BTreeMap, HashMap};
+
+mod export;
+mod trace;
+
+pub use export::*;
+use trace::ABSENT_F;
+pub use trace::{Edge, Tracer};
 
 /// Which growth rate's sign a curve separates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -53,161 +59,6 @@ impl FieldKind {
     }
 }
 
-/// A grid edge: horizontal (varying x) joins (ix, iy)-(ix+1, iy); vertical joins
-/// (ix, iy)-(ix, iy+1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Edge {
-    pub iy: u32,
-    pub ix: u32,
-    pub vertical: bool,
-}
-
-/// Streaming marching squares over one scalar field of one slice.
-pub struct Tracer {
-    nx: usize,
-    prev: Option<(usize, Vec<f32>)>,
-    /// from-edge -> to-edge, unstable on the left of travel
-    next: BTreeMap<Edge, Edge>,
-    /// values at the two ends of each crossed edge (lower index first)
-    ends: HashMap<Edge, (f32, f32)>,
-}
-
-/// Value used for a constituent that is absent at a grid point: stable.
-const ABSENT_F: f32 = OutPoint::ABSENT;
-
-#[inline]
-fn positive(v: f32) -> bool {
-    v > 0.0
-}
-
-impl Tracer {
-    pub fn new(nx: usize) -> Tracer {
-        Tracer {
-            nx,
-            prev: None,
-            next: BTreeMap::new(),
-            ends: HashMap::new(),
-        }
-    }
-
-    /// Feeds row `iy` (rows must come in order, 0 first).
-    pub fn push_row(&mut self, iy: usize, row: &[f32]) {
-        debug_assert_eq!(row.len(), self.nx);
-        if let Some((py, prev)) = self.prev.take() {
-            debug_assert_eq!(py + 1, iy);
-            self.cells(py, &prev, row);
-        }
-        // horizontal edges of this row
-        self.prev = Some((iy, row.to_vec()));
-    }
-
-    fn cells(&mut self, py: usize, lo: &[f32], hi: &[f32]) {
-        let (y0, y1) = (py as u32, py as u32 + 1);
-        for i in 0..self.nx - 1 {
-            // corners counter-clockwise: a (i, py), b (i+1, py), c (i+1, py+1), d (i, py+1)
-            let v = [lo[i], lo[i + 1], hi[i + 1], hi[i]];
-            let s = v.map(positive);
-            if s.iter().all(|&x| x) || s.iter().all(|&x| !x) {
-                continue;
-            }
-            let i32_ = i as u32;
-            // edges counter-clockwise: bottom a->b, right b->c, top c->d, left d->a
-            let edges = [
-                Edge {
-                    iy: y0,
-                    ix: i32_,
-                    vertical: false,
-                },
-                Edge {
-                    iy: y0,
-                    ix: i32_ + 1,
-                    vertical: true,
-                },
-                Edge {
-                    iy: y1,
-                    ix: i32_,
-                    vertical: false,
-                },
-                Edge {
-                    iy: y0,
-                    ix: i32_,
-                    vertical: true,
-                },
-            ];
-            // (edge, starts here) for each crossing, counter-clockwise; a segment
-            // starts where the walk goes from unstable to stable
-            let mut crossings: [(usize, bool); 4] = [(0, false); 4];
-            let mut n = 0;
-            for k in 0..4 {
-                let (p, q) = (s[k], s[(k + 1) % 4]);
-                if p != q {
-                    crossings[n] = (k, p);
-                    n += 1;
-                    // lower-index end first: bottom a,b; right b,c; top d,c; left a,d
-                    let pair = match k {
-                        0 => (v[0], v[1]),
-                        1 => (v[1], v[2]),
-                        2 => (v[3], v[2]),
-                        _ => (v[0], v[3]),
-                    };
-                    self.ends.insert(edges[k], pair);
-                }
-            }
-            // saddle: the centre decides whether the unstable corners connect
-            let centre_positive = if n == 4 {
-                let clamp = |x: f32| if x == ABSENT_F { -f32::MAX / 8.0 } else { x };
-                positive(0.25 * (clamp(v[0]) + clamp(v[1]) + clamp(v[2]) + clamp(v[3])))
-            } else {
-                true
-            };
-            for c in 0..n {
-                let (k, starts) = crossings[c];
-                if !starts {
-                    continue;
-                }
-                let partner = if centre_positive {
-                    crossings[(c + 1) % n].0
-                } else {
-                    crossings[(c + n - 1) % n].0
-                };
-                self.next.insert(edges[k], edges[partner]);
-            }
-        }
-    }
-
-    /// Links the segments into polylines of edges; a closed curve repeats its first
-    /// edge at the end. Deterministic order.
-    pub fn finish(self) -> (Vec<Vec<Edge>>, HashMap<Edge, (f32, f32)>) {
-        let mut next = self.next;
-        let has_incoming: std::collections::HashSet<Edge> = next.values().copied().collect();
-        let mut lines = Vec::new();
-        // open curves start on an edge nothing leads into (the grid's border)
-        let starts: Vec<Edge> = next
-            .keys()
-            .copied()
-            .filter(|e| !has_incoming.contains(e))
-            .collect();
-        // follows the segments from edge s, consuming them
-        let walk = |next: &mut BTreeMap<Edge, Edge>, s: Edge| {
-            let mut line = vec![s];
-            let mut e = s;
-            while let Some(n) = next.remove(&e) {
-                line.push(n);
-                e = n;
-            }
-            line
-        };
-        for s in starts {
-            lines.push(walk(&mut next, s));
-        }
-        // what is left is closed
-        while let Some((&s, _)) = next.iter().next() {
-            lines.push(walk(&mut next, s));
-        }
-        (lines, self.ends)
-    }
-}
-
 /// A refined boundary point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vertex {
@@ -240,7 +91,7 @@ pub struct Curve {
     pub vertices: Vec<Vertex>,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct BoundaryStats {
     pub vertices: usize,
     /// Vertices refined by Newton's method on D.
@@ -547,148 +398,6 @@ fn split_at_drops(refined: Vec<Option<Vertex>>, closed: bool) -> Vec<(Vec<Vertex
         out.push((cur, false));
     }
     out
-}
-
-fn fmt_num(x: f64) -> String {
-    // shortest round-trip representation
-    format!("{x}")
-}
-
-impl Boundaries<'_> {
-    fn has_z(&self) -> bool {
-        self.grid.axes.len() > 2
-    }
-
-    /// CSV: `curve,x,y[,z],frequency_hz,group,mode,unstable_side,field`, one row per
-    /// vertex, curves in order.
-    pub fn to_csv(&self) -> String {
-        let mut o = Vec::new();
-        self.write_csv(&mut o).expect("writing to memory");
-        String::from_utf8(o).expect("CSV is UTF-8")
-    }
-
-    /// [`Self::to_csv`] streamed to `w`, row by row.
-    pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
-        w.write_all(if self.has_z() {
-            b"curve,x,y,z,frequency_hz,group,mode,unstable_side,field\n"
-        } else {
-            b"curve,x,y,frequency_hz,group,mode,unstable_side,field\n"
-        })?;
-        for (id, c) in self.curves.iter().enumerate() {
-            for v in &c.vertices {
-                let mut o = String::with_capacity(128);
-                o.push_str(&id.to_string());
-                o.push(',');
-                o.push_str(&fmt_num(v.x));
-                o.push(',');
-                o.push_str(&fmt_num(v.y));
-                if let Some((_, z, _)) = c.z {
-                    o.push(',');
-                    o.push_str(&fmt_num(z));
-                }
-                o.push_str(&format!(
-                    ",{},{},{},{},{}\n",
-                    fmt_num(v.frequency_hz),
-                    c.group.name(),
-                    v.mode.name(),
-                    v.unstable_side,
-                    c.field.name()
-                ));
-                w.write_all(o.as_bytes())?;
-            }
-        }
-        Ok(())
-    }
-
-    /// `serde_json::to_string_pretty(&self.to_json(..))`, streamed to `w` one
-    /// curve at a time, so memory holds one curve's JSON, never the file's.
-    pub fn write_json(
-        &self,
-        vehicle_source: &str,
-        w: &mut impl std::io::Write,
-    ) -> std::io::Result<()> {
-        let mut head = self.json_without_curves(vehicle_source);
-        head["curves"] = serde_json::json!([]);
-        let text = serde_json::to_string_pretty(&head).map_err(std::io::Error::other)?;
-        let mark = "\"curves\": []";
-        let at = text.find(mark).expect("the curves key is in the text");
-        if self.curves.is_empty() {
-            return w.write_all(text.as_bytes());
-        }
-        w.write_all(&text.as_bytes()[..at + mark.len() - 1])?;
-        for (id, c) in self.curves.iter().enumerate() {
-            w.write_all(if id == 0 { b"\n" } else { b",\n" })?;
-            let one = serde_json::to_string_pretty(&self.curve_json(id, c))
-                .map_err(std::io::Error::other)?;
-            for (k, line) in one.lines().enumerate() {
-                if k > 0 {
-                    w.write_all(b"\n")?;
-                }
-                w.write_all(b"    ")?;
-                w.write_all(line.as_bytes())?;
-            }
-        }
-        w.write_all(b"\n  ]")?;
-        w.write_all(&text.as_bytes()[at + mark.len()..])
-    }
-
-    fn curve_json(&self, id: usize, c: &Curve) -> serde_json::Value {
-        use serde_json::json;
-        let verts: Vec<_> = c
-            .vertices
-            .iter()
-            .map(|v| {
-                json!({"x": v.x, "y": v.y, "x_nd": v.x_nd, "y_nd": v.y_nd,
-                       "frequency_hz": v.frequency_hz, "nu": v.nu, "mode": v.mode.name(),
-                       "unstable_side": v.unstable_side, "refined_by": if v.fallback { "bisection" } else { "newton" },
-                       "residual": v.residual})
-            })
-            .collect();
-        let mut obj = json!({"curve": id, "group": c.group.name(), "field": c.field.name(),
-                             "closed": c.closed, "vertices": verts});
-        if let Some((iz, z, z_nd)) = c.z {
-            obj["z"] = json!({"index": iz, "value": z, "value_nd": z_nd});
-        }
-        obj
-    }
-
-    /// JSON: the curves as polylines with metadata.
-    pub fn to_json(&self, vehicle_source: &str) -> serde_json::Value {
-        let curves: Vec<_> = self
-            .curves
-            .iter()
-            .enumerate()
-            .map(|(id, c)| self.curve_json(id, c))
-            .collect();
-        let mut v = self.json_without_curves(vehicle_source);
-        v["curves"] = serde_json::Value::Array(curves);
-        v
-    }
-
-    fn json_without_curves(&self, vehicle_source: &str) -> serde_json::Value {
-        use serde_json::json;
-        let g = self.grid;
-        json!({
-            "vehicle": {"name": self.vehicle.name, "source": vehicle_source},
-            "units": g.units.name(),
-            "axes": g.axes_json(),
-            "fixed": g.fixed_json(),
-            "groups": self.groups.iter().map(|g| g.name()).collect::<Vec<_>>(),
-            "columns": {
-                "x": format!("{} [{}]", g.axes[0].quantity.name(), g.axes[0].quantity.unit(g.units)),
-                "y": format!("{} [{}]", g.axes[1].quantity.name(), g.axes[1].quantity.unit(g.units)),
-                "frequency_hz": "critical frequency [Hz]",
-                "unstable_side": "direction along the vertex's grid edge in which the field is unstable",
-                "field": "whose growth rate changes sign: least_stable, body or wheelset",
-            },
-            "refinement": {
-                "method": "Newton on Re D = Im D = 0 in (axis value, nu); bisection of the growth rate where Newton fails",
-                "relative_residual_tolerance": RESIDUAL_TOL,
-            },
-            "stats": {"vertices": self.stats.vertices, "newton": self.stats.newton,
-                      "fallback": self.stats.fallback, "dropped": self.stats.dropped},
-        })
-    }
 }
 
 #[cfg(test)]
