@@ -44,6 +44,7 @@ pub mod roots;
 pub mod run;
 pub mod slab;
 pub mod sweep;
+pub mod text;
 pub mod tiles;
 pub mod vehicle;
 

@@ -1,11 +1,11 @@
 //! The stability-map picture behind `huntmap map --png` / `--svg`: the regions
 //! raster (`crate::regions`) and the traced boundaries (`crate::boundary`) drawn
 //! as a `crate::render::Figure`. Axis titles and the fixed-parameter text come
-//! from `crate::figures::labels`.
+//! from `crate::text`.
 
 use crate::boundary::{Curve, FieldKind};
 use crate::error::{Error, Result};
-use crate::figures::labels::{axis_spec, fixed_text, fmt_value, groups_text};
+use crate::text::{axis_spec, fixed_text, fmt_value, groups_text};
 use crate::grid::{Axis, Grid, Quantity};
 use crate::model::{Group, Units, Vehicle};
 use crate::regions::{massless_wheelsets, ColorMode, RegionRaster};

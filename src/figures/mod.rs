@@ -3,7 +3,7 @@
 //! `huntmap map --png` (`crate::picture`) live outside; their names are
 //! re-exported here for the binary.
 //!
-//! `labels`: axis titles and the fixed-parameter text; `maps`: a two-axis map
+//! `crate::text` (`labels.rs`): axis titles and the fixed-parameter text; `maps`: a two-axis map
 //! computed for a figure (regions and boundaries); one module per group of
 //! figures (`locus`: 3-4, `damping`: 5 and 9, `stiffness`: 6, 6b and 10,
 //! `profile`: 7-8, `schematic`: the vehicle model's plan view).
@@ -25,7 +25,6 @@ use plotters::style::RGBColor;
 use std::fmt::Write;
 
 mod damping;
-pub(crate) mod labels;
 mod locus;
 mod maps;
 mod profile;
@@ -33,7 +32,7 @@ mod schematic;
 mod stiffness;
 
 pub use damping::*;
-pub use labels::*;
+pub use crate::text::*;
 pub use locus::*;
 pub use maps::*;
 pub use crate::picture::*;
