@@ -1,9 +1,11 @@
 //! `huntmap map`'s public names in one place, for the binary and the tests.
 //!
-//! Nothing inside the crate imports this module: the mapper is
-//! [`crate::tiles`] (a plain request and a progress observer in, tiles of
-//! kernel output out, no files), the run layer is [`crate::run`] (outputs,
-//! sidecars, parts, merge). This facade re-exports both.
+//! The mapper is [`crate::tiles`] (a plain request and a progress observer in,
+//! tiles of kernel output out, no files), the run layer is [`crate::run`]
+//! (outputs, sidecars, parts, merge); this facade re-exports both under the
+//! names the binary has always used. The crate's own layers import `tiles` and
+//! `run` directly (only the fuzzer and the bench, above everything, still
+//! use these names).
 
 pub use crate::run::{
     map_grid, merge, output_files, run_map, sidecar, MapRequest, MapSummary, MAX_PNG_PIXELS,

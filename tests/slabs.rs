@@ -440,3 +440,92 @@ fn report_reads_at_most_a_bounded_vehicle_file() {
     );
     assert!(t0.elapsed().as_secs() < 20);
 }
+
+/// A part's rows are the kernel's output points as the shader lays them out:
+/// per grid row, per group, per x, the four f32 (largest growth rate, its
+/// frequency, body and wheelset growth rate) little-endian. Checked value by
+/// value against the f64 reference at every point (an independent
+/// computation, not the kernel), and bit for bit against the library's tiles.
+#[test]
+fn a_parts_rows_are_the_kernel_points_row_by_row_and_group_by_group() {
+    use huntmap::grid::{Axis, Grid, Quantity};
+    use huntmap::map::{map_grid, reference_point, Backend, MapOptions};
+    use huntmap::model::{Group, Param, Units};
+    let d = tmpdir("layout");
+    let (_, b) = one_part(&d);
+    let (_, rest) = split(&b);
+    let (nx, ny, groups) = (12, 9, [Group::Lateral, Group::Yaw]);
+    // 16 bytes per point and group, then the trailer line
+    let n = ny * groups.len() * nx * 16;
+    let (rows, trailer) = rest.split_at(n);
+    assert!(
+        trailer.starts_with(b"{\"backend\":") && trailer.ends_with(b"}\n"),
+        "{}",
+        String::from_utf8_lossy(trailer)
+    );
+    let f = |k: usize| f32::from_le_bytes(rows[4 * k..4 * k + 4].try_into().unwrap());
+    let v = huntmap::vehicle::builtin();
+    let grid = Grid::new(
+        vec![
+            Axis::parse("speed:5:250:12", "--x").unwrap(),
+            Axis::parse("eps2:0.01:100:9:log", "--y").unwrap(),
+        ],
+        vec![(Quantity::G, 0.5)],
+        Units::Imperial,
+    )
+    .unwrap();
+    let (xs, ys) = (
+        grid.model_values(0, &v).unwrap(),
+        grid.model_values(1, &v).unwrap(),
+    );
+    for iy in 0..ny {
+        for (s, g) in groups.iter().enumerate() {
+            let base = grid.base_params(&v, *g).unwrap();
+            for ix in 0..nx {
+                let p = base.with(Param::Speed, xs[ix]).with(Param::Eps2, ys[iy]);
+                let want = reference_point(&p).unwrap();
+                let k = ((iy * groups.len() + s) * nx + ix) * 4;
+                let scale = want.growth.hypot(want.frequency).max(1.0);
+                assert!(
+                    (f(k) - want.growth).abs() <= 1e-6 * scale,
+                    "growth at {ix},{iy},{g:?}"
+                );
+                assert!(
+                    (f(k + 1) - want.frequency).abs() <= 1e-6 * scale,
+                    "frequency"
+                );
+                for (got, w) in [(f(k + 2), want.body), (f(k + 3), want.wheelset)] {
+                    assert_eq!(
+                        got == -3.0e38,
+                        w == -3.0e38,
+                        "constituent present at {ix},{iy}"
+                    );
+                    if w != -3.0e38 {
+                        assert!((got - w).abs() <= 1e-6 * scale, "constituent at {ix},{iy}");
+                    }
+                }
+            }
+        }
+    }
+    // the library's tiles hold the same values, read through the accessors
+    let opts = MapOptions {
+        backend: Backend::Cpu,
+        quiet: true,
+        ..MapOptions::default()
+    };
+    map_grid(&v, &grid, &groups, &opts, |t| {
+        for r in 0..t.rows {
+            for s in 0..groups.len() {
+                for (ix, o) in t.row(s, r).iter().enumerate() {
+                    let k = (((t.row0 + r) * groups.len() + s) * nx + ix) * 4;
+                    assert_eq!(o.to_array(), [f(k), f(k + 1), f(k + 2), f(k + 3)]);
+                    assert_eq!(o, t.value(s, r, ix));
+                    assert_eq!(o, t.at(s, r * nx + ix));
+                }
+            }
+        }
+        Ok(())
+    })
+    .unwrap();
+    let _ = std::fs::remove_dir_all(&d);
+}
