@@ -14,6 +14,8 @@ const MAXD: u32 = 6u;
 const COLD_ITER: u32 = 80u;
 const WARM_ITER: u32 = 12u;
 const NO_WARM: u32 = 1000u;
+// Parameter codes: the registry in src/model.rs (`registry!`) declares them and
+// the field each sets; tests/registry.rs checks these and `Params` against it.
 const P_SPEED: u32 = 0u;
 const P_EPS2: u32 = 1u;
 const P_G: u32 = 2u;
@@ -103,15 +105,17 @@ fn cfinite(a: vec2<f32>) -> bool {
     return finite(a.x) && finite(a.y);
 }
 
+// Sets the field a parameter code names: the table `registry!` in src/model.rs
+// (tests/registry.rs checks each case against it).
 fn set_param(p: ptr<function, Point>, code: u32, value: f32) {
     switch code {
-        case 0u: { (*p).v = value; }
-        case 1u: { (*p).eps2 = value; }
-        case 2u: { (*p).g = value; }
-        case 3u: { (*p).kappa = value; }
-        case 4u: { (*p).eps2g = value; }
-        case 5u: { (*p).alpha = value; }
-        case 6u: { (*p).eta = value; }
+        case P_SPEED: { (*p).v = value; }
+        case P_EPS2: { (*p).eps2 = value; }
+        case P_G: { (*p).g = value; }
+        case P_KAPPA: { (*p).kappa = value; }
+        case P_EPS2G: { (*p).eps2g = value; }
+        case P_ALPHA: { (*p).alpha = value; }
+        case P_ETA: { (*p).eta = value; }
         default: {}
     }
 }

@@ -11,28 +11,55 @@ const WORKGROUP: u32 = 64;
 /// Longest wait for one tile before it is declared failed.
 const TILE_TIMEOUT: Duration = Duration::from_secs(120);
 
-/// The shader's `Params` uniform, byte for byte.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuParams {
-    alpha: f32,
-    j: f32,
-    mu: f32,
-    mu_lat: f32,
-    eps2: f32,
-    eps2g: f32,
-    g: f32,
-    kappa: f32,
-    v: f32,
-    rho_b0: f32,
-    rho_b1: f32,
-    n_groups: u32,
-    x_param: u32,
-    y_param: u32,
-    nx: u32,
-    ny: u32,
-    eta: f32,
-    pad: [f32; 3],
+/// Declares the GPU parameter block and its layout table [`PARAMS_LAYOUT`] from one
+/// field list.
+macro_rules! gpu_block {
+    ($(#[$meta:meta])* struct $name:ident { $($(#[$fmeta:meta])* $field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        struct $name {
+            $($(#[$fmeta])* $field: $ty,)*
+        }
+
+        /// (field, byte offset, byte size) of every field of the GPU parameter block
+        /// (`GpuParams`, WGSL `Params` in shaders/stability.wgsl), in order:
+        /// tests/registry.rs checks the shader's struct against it.
+        pub const PARAMS_LAYOUT: &[(&str, usize, usize)] = &[$(
+            (stringify!($field), std::mem::offset_of!($name, $field), std::mem::size_of::<$ty>()),
+        )*];
+
+        /// Size in bytes of the GPU parameter block.
+        pub const PARAMS_SIZE: usize = std::mem::size_of::<$name>();
+    };
+}
+
+gpu_block! {
+    /// The shader's `Params` uniform, byte for byte. The swept parameters' fields are
+    /// named as in the registry ([`crate::model::PARAMS`]'s `field`); the order
+    /// is the shader's (eta came last, before the padding to 16 bytes).
+    #[repr(C)]
+    #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+    struct GpuParams {
+        alpha: f32,
+        j: f32,
+        mu: f32,
+        mu_lat: f32,
+        eps2: f32,
+        eps2g: f32,
+        g: f32,
+        kappa: f32,
+        v: f32,
+        rho_b0: f32,
+        rho_b1: f32,
+        n_groups: u32,
+        x_param: u32,
+        y_param: u32,
+        nx: u32,
+        ny: u32,
+        eta: f32,
+        pad0: f32,
+        pad1: f32,
+        pad2: f32,
+    }
 }
 
 impl From<&Setup<f32>> for GpuParams {
@@ -56,9 +83,17 @@ impl From<&Setup<f32>> for GpuParams {
             nx: s.nx,
             ny: s.ny,
             eta: b.eta,
-            pad: [0.0; 3],
+            pad0: 0.0,
+            pad1: 0.0,
+            pad2: 0.0,
         }
     }
+}
+
+/// The bytes of the GPU parameter block uploaded for `setup` (what
+/// [`GpuContext`] writes to the uniform buffer), for tests of the layout.
+pub fn params_bytes(setup: &Setup<f32>) -> Vec<u8> {
+    bytemuck::bytes_of(&GpuParams::from(setup)).to_vec()
 }
 
 /// Whether the graphics stack may print to stderr while huntmap probes it

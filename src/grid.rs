@@ -6,32 +6,7 @@ use crate::error::{num, Error, Result};
 use crate::model::{Param, Params, Units, Vehicle, GROUP_FLOOR, GROUP_LIMIT, SLUG};
 use crate::vehicle::edit_distance;
 
-/// A quantity an axis or a fixed value can set, in the user's units.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Quantity {
-    /// Speed V, ft/s (imperial) or m/s (si).
-    Speed,
-    /// Non-dimensional suspension stiffness eps2.
-    Eps2,
-    /// Dimensional suspension stiffness per side k2, lbf/ft or N/m.
-    K2,
-    /// Hysteretic loss factor g.
-    G,
-    /// Wheelset-inertia factor kappa.
-    Kappa,
-    /// Gravitational stiffness eps2~.
-    Epsg,
-    /// Conicity group alpha.
-    Alpha,
-    /// Non-dimensional viscous damping eta = 2 c2 l/(m V0).
-    Eta,
-    /// Dimensional viscous damper per side c2, lbf s/ft or N s/m.
-    C2,
-}
-
-pub const QUANTITY_NAMES: &[&str] = &[
-    "speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2",
-];
+pub use crate::model::{Quantity, QuantitySpec, Rule, QUANTITIES, QUANTITY_NAMES};
 
 /// Names that are not axes, and exactly how to give what they mean: quantities the
 /// model derives (conicity, profile radii), vehicle properties that are not swept,
@@ -75,86 +50,36 @@ const NOT_AXES: &[(&[&str], &str)] = &[
 
 impl Quantity {
     pub fn parse(name: &str) -> Result<Quantity> {
-        Ok(match name {
-            "speed" => Quantity::Speed,
-            "eps2" => Quantity::Eps2,
-            "k2" => Quantity::K2,
-            "g" => Quantity::G,
-            "kappa" => Quantity::Kappa,
-            "epsg" | "eps2g" => Quantity::Epsg,
-            "alpha" => Quantity::Alpha,
-            "eta" => Quantity::Eta,
-            "c2" => Quantity::C2,
-            _ => {
-                let axes = QUANTITY_NAMES.join(", ");
-                let lower = name.to_lowercase();
-                if let Some((_, how)) = NOT_AXES
-                    .iter()
-                    .find(|(names, _)| names.contains(&lower.as_str()))
-                {
-                    return Err(Error::Request(format!(
-                        "`{}` is not an axis: {how} (axes: {axes})",
-                        name.escape_debug()
-                    )));
-                }
-                let (nearest, d) = QUANTITY_NAMES
-                    .iter()
-                    .map(|n| (*n, edit_distance(&lower, n)))
-                    .min_by_key(|x| x.1)
-                    .unwrap();
-                // a near spelling only: at most 2 edits, fewer than half the letters
-                if d <= 2 && 2 * d < lower.chars().count().max(nearest.len()) {
-                    return Err(Error::Request(format!(
-                        "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
-                        name.escape_debug()
-                    )));
-                }
-                return Err(Error::Request(format!(
-                    "unknown axis `{}` (axes: {axes})",
-                    name.escape_debug()
-                )));
-            }
-        })
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Quantity::Speed => "speed",
-            Quantity::Eps2 => "eps2",
-            Quantity::K2 => "k2",
-            Quantity::G => "g",
-            Quantity::Kappa => "kappa",
-            Quantity::Epsg => "epsg",
-            Quantity::Alpha => "alpha",
-            Quantity::Eta => "eta",
-            Quantity::C2 => "c2",
+        if let Some(q) = Quantity::lookup(name) {
+            return Ok(q);
         }
-    }
-
-    /// The model parameter this quantity sets.
-    pub fn param(self) -> Param {
-        match self {
-            Quantity::Speed => Param::Speed,
-            Quantity::Eps2 | Quantity::K2 => Param::Eps2,
-            Quantity::G => Param::G,
-            Quantity::Kappa => Param::Kappa,
-            Quantity::Epsg => Param::Eps2g,
-            Quantity::Alpha => Param::Alpha,
-            Quantity::Eta | Quantity::C2 => Param::Eta,
+        let axes = QUANTITY_NAMES.join(", ");
+        let lower = name.to_lowercase();
+        if let Some((_, how)) = NOT_AXES
+            .iter()
+            .find(|(names, _)| names.contains(&lower.as_str()))
+        {
+            return Err(Error::Request(format!(
+                "`{}` is not an axis: {how} (axes: {axes})",
+                name.escape_debug()
+            )));
         }
-    }
-
-    /// Unit of the quantity as the user gives it.
-    pub fn unit(self, units: Units) -> &'static str {
-        match (self, units) {
-            (Quantity::Speed, Units::Imperial) => "ft/s",
-            (Quantity::Speed, Units::Si) => "m/s",
-            (Quantity::K2, Units::Imperial) => "lbf/ft",
-            (Quantity::K2, Units::Si) => "N/m",
-            (Quantity::C2, Units::Imperial) => "lbf s/ft",
-            (Quantity::C2, Units::Si) => "N s/m",
-            _ => "-",
+        let (nearest, d) = QUANTITY_NAMES
+            .iter()
+            .map(|n| (*n, edit_distance(&lower, n)))
+            .min_by_key(|x| x.1)
+            .unwrap();
+        // a near spelling only: at most 2 edits, fewer than half the letters
+        if d <= 2 && 2 * d < lower.chars().count().max(nearest.len()) {
+            return Err(Error::Request(format!(
+                "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
+                name.escape_debug()
+            )));
         }
+        Err(Error::Request(format!(
+            "unknown axis `{}` (axes: {axes})",
+            name.escape_debug()
+        )))
     }
 
     /// Checks a user value of this quantity; `what` names it in the message.
@@ -165,21 +90,9 @@ impl Quantity {
                 num(x)
             )));
         }
-        let rule = match self {
-            Quantity::Speed if x <= 0.0 => {
-                Some("speed must be > 0 (the creep terms mu/v are singular at zero speed)")
-            }
-            Quantity::Eps2
-            | Quantity::K2
-            | Quantity::G
-            | Quantity::Kappa
-            | Quantity::Epsg
-            | Quantity::Eta
-            | Quantity::C2
-                if x < 0.0 =>
-            {
-                Some("must be >= 0")
-            }
+        let rule = match self.spec().rule {
+            Rule::Positive(why) if x <= 0.0 => Some(format!("{} must be > 0 ({why})", self.name())),
+            Rule::NonNegative if x < 0.0 => Some("must be >= 0".to_string()),
             _ => None,
         };
         match rule {

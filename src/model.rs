@@ -323,78 +323,303 @@ pub struct Params {
     pub v: f64,
 }
 
-/// A parameter that can be swept or mapped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-/// The discriminants are the kernel's parameter codes (`P_SPEED` ...).
-pub enum Param {
-    /// Non-dimensional speed v = V/V0.
-    Speed = 0,
-    Eps2 = 1,
-    G = 2,
-    Kappa = 3,
-    Eps2g = 4,
-    Alpha = 5,
-    /// Viscous damping group eta.
-    Eta = 6,
+/// How a user value of a [`Quantity`] is checked, besides being finite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Must be > 0; the text says why (after "NAME must be > 0 (").
+    Positive(&'static str),
+    /// Must be >= 0.
+    NonNegative,
+    /// Any finite value (alpha may be negative).
+    Any,
+}
+
+/// One row of the parameter registry: a model parameter the kernel can sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    pub param: Param,
+    /// The kernel's parameter code: `P_*` in src/cpu/stability.rs and
+    /// shaders/stability.wgsl, and `Param as u32`.
+    pub code: u32,
+    /// Name in messages and [`Param::parse`].
+    pub name: &'static str,
+    /// Other names [`Param::parse`] accepts.
+    pub aliases: &'static [&'static str],
+    /// The field it sets in [`Params`], the kernel's `Point` (CPU and WGSL) and the
+    /// GPU parameter block (`GpuParams` in src/gpu.rs, WGSL `Params`).
+    pub field: &'static str,
+    /// Name of its code constant (`P_SPEED`), in Rust and WGSL.
+    pub constant: &'static str,
+    /// Symbol in figure text (`ε₂`).
+    pub symbol: &'static str,
+    /// Listed in the figures' fixed-parameter text ("g = 0.5, κ = 1, ...").
+    pub in_fixed_text: bool,
+}
+
+/// One row of the quantity registry: what an axis or `--fixed` value can name, in
+/// the user's units, and the model parameter it sets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuantitySpec {
+    pub quantity: Quantity,
+    /// The CLI name (`NAME:START:END:COUNT`, `NAME=VALUE`), also in sidecars.
+    pub name: &'static str,
+    /// Other names the CLI accepts.
+    pub aliases: &'static [&'static str],
+    /// The model parameter it sets.
+    pub param: Param,
+    /// Unit as the user gives it: (imperial, si); "-" when non-dimensional.
+    pub unit: (&'static str, &'static str),
+    pub rule: Rule,
+    /// Axis title in figures, without the unit.
+    pub title: &'static str,
+}
+
+/// The registry: one macro call below declares [`Param`], [`Quantity`], their
+/// tables [`PARAMS`] and [`QUANTITIES`], the kernel codes ([`codes`], re-exported as
+/// `cpu::stability::P_*`), [`Params::get`]/[`Params::with`] and the kernel point's
+/// `field_mut` (behind `Point::set`). Adding a swept parameter is a row in
+/// `params` (and one in `quantities`), plus, where it is a new field, the field in
+/// [`Params`]/`Point`/`GpuParams`, and the shader's constant and `set_param` case
+/// (tests/registry.rs parses the shader with naga and checks it against this table).
+macro_rules! registry {
+    (
+        params: [$(
+            $(#[$pmeta:meta])*
+            $P:ident = $code:literal {
+                field: $field:ident,
+                name: $name:literal,
+                aliases: [$($alias:literal),*],
+                constant: $cst:ident,
+                symbol: $sym:literal,
+                fixed_text: $ft:literal $(,)?
+            }
+        ),* $(,)?]
+        quantities: [$(
+            $(#[$qmeta:meta])*
+            $Q:ident {
+                param: $QP:ident,
+                name: $qname:literal,
+                aliases: [$($qalias:literal),*],
+                unit: ($ui:literal, $us:literal),
+                rule: $rule:expr,
+                title: $title:literal $(,)?
+            }
+        ),* $(,)?]
+    ) => {
+        /// A parameter that can be swept or mapped.
+        /// The discriminants are the kernel's parameter codes (`P_SPEED` ...).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum Param {
+            $($(#[$pmeta])* $P = $code,)*
+        }
+
+        /// Every swept parameter, in code order.
+        pub const PARAMS: &[ParamSpec] = &[$(ParamSpec {
+            param: Param::$P,
+            code: $code,
+            name: $name,
+            aliases: &[$($alias),*],
+            field: stringify!($field),
+            constant: stringify!($cst),
+            symbol: $sym,
+            in_fixed_text: $ft,
+        },)*];
+
+        /// The kernel's parameter codes (`P_NONE`: this axis is absent).
+        pub mod codes {
+            $(pub const $cst: u32 = $code;)*
+            /// "This axis is absent" (a one-axis grid has no y).
+            pub const P_NONE: u32 = 255;
+        }
+
+        impl Params {
+            pub fn get(&self, p: Param) -> f64 {
+                match p {
+                    $(Param::$P => self.$field,)*
+                }
+            }
+
+            pub fn with(mut self, p: Param, value: f64) -> Params {
+                match p {
+                    $(Param::$P => self.$field = value,)*
+                }
+                self
+            }
+        }
+
+        impl<T> crate::cpu::stability::Point<T> {
+            /// The field that kernel parameter `code` sets; `None` for `P_NONE` and
+            /// unknown codes.
+            pub fn field_mut(&mut self, code: u32) -> Option<&mut T> {
+                match code {
+                    $($code => Some(&mut self.$field),)*
+                    _ => None,
+                }
+            }
+        }
+
+        /// A quantity an axis or a fixed value can set, in the user's units.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum Quantity {
+            $($(#[$qmeta])* $Q,)*
+        }
+
+        /// Every quantity, in the order the CLI lists them.
+        pub const QUANTITIES: &[QuantitySpec] = &[$(QuantitySpec {
+            quantity: Quantity::$Q,
+            name: $qname,
+            aliases: &[$($qalias),*],
+            param: Param::$QP,
+            unit: ($ui, $us),
+            rule: $rule,
+            title: $title,
+        },)*];
+
+        /// The CLI names of the quantities, in [`QUANTITIES`] order.
+        pub const QUANTITY_NAMES: &[&str] = &[$($qname,)*];
+    };
+}
+
+registry! {
+    params: [
+        /// Non-dimensional speed v = V/V0.
+        Speed = 0 { field: v, name: "speed", aliases: ["v"], constant: P_SPEED, symbol: "v", fixed_text: true },
+        Eps2 = 1 { field: eps2, name: "eps2", aliases: [], constant: P_EPS2, symbol: "ε₂", fixed_text: true },
+        G = 2 { field: g, name: "g", aliases: [], constant: P_G, symbol: "g", fixed_text: true },
+        Kappa = 3 { field: kappa, name: "kappa", aliases: [], constant: P_KAPPA, symbol: "κ", fixed_text: true },
+        Eps2g = 4 { field: eps2g, name: "epsg", aliases: ["eps2g"], constant: P_EPS2G, symbol: "ε₂~", fixed_text: true },
+        Alpha = 5 { field: alpha, name: "alpha", aliases: [], constant: P_ALPHA, symbol: "α", fixed_text: true },
+        /// Viscous damping group eta.
+        // not in the figures' fixed text: it was added after them (the text of the
+        // existing figures stays as it is)
+        Eta = 6 { field: eta, name: "eta", aliases: [], constant: P_ETA, symbol: "η", fixed_text: false },
+    ]
+    quantities: [
+        /// Speed V, ft/s (imperial) or m/s (si).
+        Speed {
+            param: Speed, name: "speed", aliases: [], unit: ("ft/s", "m/s"),
+            rule: Rule::Positive("the creep terms mu/v are singular at zero speed"),
+            title: "speed V",
+        },
+        /// Non-dimensional suspension stiffness eps2.
+        Eps2 {
+            param: Eps2, name: "eps2", aliases: [], unit: ("-", "-"),
+            rule: Rule::NonNegative, title: "suspension stiffness ε₂",
+        },
+        /// Dimensional suspension stiffness per side k2, lbf/ft or N/m.
+        K2 {
+            param: Eps2, name: "k2", aliases: [], unit: ("lbf/ft", "N/m"),
+            rule: Rule::NonNegative, title: "lateral stiffness per side k₂",
+        },
+        /// Hysteretic loss factor g.
+        G {
+            param: G, name: "g", aliases: [], unit: ("-", "-"),
+            rule: Rule::NonNegative, title: "loss factor g",
+        },
+        /// Wheelset-inertia factor kappa.
+        Kappa {
+            param: Kappa, name: "kappa", aliases: [], unit: ("-", "-"),
+            rule: Rule::NonNegative, title: "wheelset-inertia factor κ",
+        },
+        /// Gravitational stiffness eps2~.
+        Epsg {
+            param: Eps2g, name: "epsg", aliases: ["eps2g"], unit: ("-", "-"),
+            rule: Rule::NonNegative, title: "gravitational stiffness ε₂~",
+        },
+        /// Conicity group alpha.
+        Alpha {
+            param: Alpha, name: "alpha", aliases: [], unit: ("-", "-"),
+            rule: Rule::Any, title: "conicity group α = λ l/r₀",
+        },
+        /// Non-dimensional viscous damping eta = 2 c2 l/(m V0).
+        Eta {
+            param: Eta, name: "eta", aliases: [], unit: ("-", "-"),
+            rule: Rule::NonNegative, title: "viscous damping η",
+        },
+        /// Dimensional viscous damper per side c2, lbf s/ft or N s/m.
+        C2 {
+            param: Eta, name: "c2", aliases: [], unit: ("lbf s/ft", "N s/m"),
+            rule: Rule::NonNegative, title: "lateral damper per side c₂",
+        },
+    ]
 }
 
 impl Param {
+    /// This parameter's registry row.
+    pub fn spec(self) -> &'static ParamSpec {
+        PARAMS
+            .iter()
+            .find(|s| s.param == self)
+            .expect("every Param has a registry row")
+    }
+
     pub fn name(self) -> &'static str {
-        match self {
-            Param::Speed => "speed",
-            Param::Eps2 => "eps2",
-            Param::G => "g",
-            Param::Kappa => "kappa",
-            Param::Eps2g => "epsg",
-            Param::Alpha => "alpha",
-            Param::Eta => "eta",
-        }
+        self.spec().name
+    }
+
+    /// The kernel's parameter code (`P_*`).
+    pub fn code(self) -> u32 {
+        self.spec().code
     }
 
     pub fn parse(name: &str) -> Result<Param> {
-        Ok(match name {
-            "speed" | "v" => Param::Speed,
-            "eps2" => Param::Eps2,
-            "g" => Param::G,
-            "kappa" => Param::Kappa,
-            "epsg" | "eps2g" => Param::Eps2g,
-            "alpha" => Param::Alpha,
-            "eta" => Param::Eta,
-            _ => {
-                return Err(Error::Request(format!(
-                    "unknown parameter `{name}`: expected one of speed, eps2, g, kappa, epsg, alpha, eta"
-                )))
-            }
-        })
+        PARAMS
+            .iter()
+            .find(|s| s.name == name || s.aliases.contains(&name))
+            .map(|s| s.param)
+            .ok_or_else(|| {
+                let names: Vec<&str> = PARAMS.iter().map(|s| s.name).collect();
+                Error::Request(format!(
+                    "unknown parameter `{name}`: expected one of {}",
+                    names.join(", ")
+                ))
+            })
+    }
+}
+
+impl Quantity {
+    /// This quantity's registry row.
+    pub fn spec(self) -> &'static QuantitySpec {
+        QUANTITIES
+            .iter()
+            .find(|s| s.quantity == self)
+            .expect("every Quantity has a registry row")
+    }
+
+    /// The quantity of a CLI name or alias (exact match; `grid::Quantity::parse`
+    /// adds the hints for near misses).
+    pub fn lookup(name: &str) -> Option<Quantity> {
+        QUANTITIES
+            .iter()
+            .find(|s| s.name == name || s.aliases.contains(&name))
+            .map(|s| s.quantity)
+    }
+
+    pub fn name(self) -> &'static str {
+        self.spec().name
+    }
+
+    /// The model parameter this quantity sets.
+    pub fn param(self) -> Param {
+        self.spec().param
+    }
+
+    /// Unit of the quantity as the user gives it ("-" when non-dimensional).
+    pub fn unit(self, units: Units) -> &'static str {
+        let (imperial, si) = self.spec().unit;
+        match units {
+            Units::Imperial => imperial,
+            Units::Si => si,
+        }
+    }
+
+    /// Axis title in figures, without the unit.
+    pub fn title(self) -> &'static str {
+        self.spec().title
     }
 }
 
 impl Params {
-    pub fn get(&self, p: Param) -> f64 {
-        match p {
-            Param::Speed => self.v,
-            Param::Eps2 => self.eps2,
-            Param::G => self.g,
-            Param::Kappa => self.kappa,
-            Param::Eps2g => self.eps2g,
-            Param::Alpha => self.alpha,
-            Param::Eta => self.eta,
-        }
-    }
-
-    pub fn with(mut self, p: Param, value: f64) -> Params {
-        match p {
-            Param::Speed => self.v = value,
-            Param::Eps2 => self.eps2 = value,
-            Param::G => self.g = value,
-            Param::Kappa => self.kappa = value,
-            Param::Eps2g => self.eps2g = value,
-            Param::Alpha => self.alpha = value,
-            Param::Eta => self.eta = value,
-        }
-        self
-    }
-
     /// Checks the rules the polynomial needs: everything finite, v > 0 (the creep
     /// terms mu/v are singular at v = 0), inertias and creep coefficients > 0,
     /// g >= 0, kappa >= 0, eps2 >= 0.

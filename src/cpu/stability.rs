@@ -13,16 +13,9 @@ use super::real::{Cx, Real};
 
 /// Grid points per run (one shader invocation).
 pub const RUN: usize = 16;
-/// Parameter codes of the axes (the order of [`crate::model::Param`]).
-pub const P_SPEED: u32 = 0;
-pub const P_EPS2: u32 = 1;
-pub const P_G: u32 = 2;
-pub const P_KAPPA: u32 = 3;
-pub const P_EPS2G: u32 = 4;
-pub const P_ALPHA: u32 = 5;
-pub const P_ETA: u32 = 6;
-/// "This axis is absent" (a one-axis grid has no y).
-pub const P_NONE: u32 = 255;
+/// Parameter codes of the axes (`P_SPEED` ..., and `P_NONE` for an absent axis):
+/// the registry in [`crate::model`] declares them, with the field each sets.
+pub use crate::model::codes::*;
 /// Values per output point: largest growth rate, its frequency, body growth rate,
 /// wheelset growth rate.
 pub const OUT_WIDTH: usize = 4;
@@ -68,16 +61,11 @@ pub struct Setup<T> {
 }
 
 impl<T: Real> Point<T> {
+    /// Sets the field that kernel parameter `code` names (the registry's
+    /// `field_mut`); `P_NONE` and unknown codes set nothing.
     pub fn set(&mut self, code: u32, value: T) {
-        match code {
-            P_SPEED => self.v = value,
-            P_EPS2 => self.eps2 = value,
-            P_G => self.g = value,
-            P_KAPPA => self.kappa = value,
-            P_EPS2G => self.eps2g = value,
-            P_ALPHA => self.alpha = value,
-            P_ETA => self.eta = value,
-            _ => {}
+        if let Some(field) = self.field_mut(code) {
+            *field = value;
         }
     }
 }

@@ -1,20 +1,11 @@
 //! Axis titles, units and the text naming a plane's fixed parameters.
 
 use super::*;
+use crate::model::PARAMS;
 
 /// Axis title with unit (and the log scale named).
 pub fn axis_title(q: Quantity, units: Units, log: bool) -> String {
-    let name = match q {
-        Quantity::Speed => "speed V",
-        Quantity::Eps2 => "suspension stiffness ε₂",
-        Quantity::K2 => "lateral stiffness per side k₂",
-        Quantity::G => "loss factor g",
-        Quantity::Kappa => "wheelset-inertia factor κ",
-        Quantity::Epsg => "gravitational stiffness ε₂~",
-        Quantity::Alpha => "conicity group α = λ l/r₀",
-        Quantity::Eta => "viscous damping η",
-        Quantity::C2 => "lateral damper per side c₂",
-    };
+    let name = q.title();
     let unit = match q.unit(units) {
         "-" => "[-]".to_string(),
         u => format!("[{u}]"),
@@ -32,15 +23,7 @@ pub fn axis_spec(a: &Axis, units: Units) -> AxisSpec {
 }
 
 pub(crate) fn short_name(p: Param) -> &'static str {
-    match p {
-        Param::Speed => "v",
-        Param::Eps2 => "ε₂",
-        Param::G => "g",
-        Param::Kappa => "κ",
-        Param::Eps2g => "ε₂~",
-        Param::Alpha => "α",
-        Param::Eta => "η",
-    }
+    p.spec().symbol
 }
 
 /// "g = 0.5, κ = 1, ε₂~ = 0.6539, ...": every model parameter that is not an axis.
@@ -48,14 +31,7 @@ pub fn fixed_text(vehicle: &Vehicle, grid: &Grid, group: Group) -> Result<String
     let base = grid.base_params(vehicle, group)?;
     let on_axis: Vec<Param> = grid.axes.iter().map(|a| a.quantity.param()).collect();
     let mut parts = Vec::new();
-    for p in [
-        Param::Speed,
-        Param::Eps2,
-        Param::G,
-        Param::Kappa,
-        Param::Eps2g,
-        Param::Alpha,
-    ] {
+    for p in PARAMS.iter().filter(|s| s.in_fixed_text).map(|s| s.param) {
         if on_axis.contains(&p) {
             continue;
         }

@@ -1,0 +1,490 @@
+//! The parameter registry (`registry!` in src/model.rs) against everything it must
+//! agree with: the CPU kernel's `Point::set` and `P_*` codes, the GPU parameter
+//! block (`GpuParams`, its layout and upload), the CLI names, units and labels, and
+//! the WGSL shader, parsed with naga: its `Params` struct (names, offsets, sizes),
+//! its `P_*` constants, the `set_param` switch, its `Point` struct and the size of
+//! one output element.
+
+use huntmap::cpu::stability::{self, Point, Setup, OUT_WIDTH};
+use huntmap::gpu::{params_bytes, PARAMS_LAYOUT, PARAMS_SIZE};
+use huntmap::grid::{Quantity, QUANTITIES, QUANTITY_NAMES};
+use huntmap::model::{codes, Param, Params, Rule, Units, PARAMS};
+use naga::{AddressSpace, Expression, Literal, Module, Statement, SwitchValue, TypeInner};
+use std::collections::HashSet;
+
+const SHADER: &str = include_str!("../shaders/stability.wgsl");
+
+fn parse(src: &str, name: &str) -> Module {
+    let module = naga::front::wgsl::parse_str(src)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{name} does not validate: {e:?}"));
+    module
+}
+
+/// The shader's `const NAME: u32` values.
+fn u32_constants(m: &Module) -> Vec<(String, u32)> {
+    m.constants
+        .iter()
+        .filter_map(|(_, c)| match m.global_expressions[c.init] {
+            Expression::Literal(Literal::U32(v)) => Some((c.name.clone()?, v)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// (name, offset, size) of each member of the named struct.
+fn struct_layout(m: &Module, name: &str) -> Vec<(String, usize, usize)> {
+    let (_, ty) = m
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("the shader has no struct {name}"));
+    let TypeInner::Struct { members, .. } = &ty.inner else {
+        panic!("{name} is not a struct");
+    };
+    members
+        .iter()
+        .map(|mb| {
+            (
+                mb.name.clone().unwrap(),
+                mb.offset as usize,
+                m.types[mb.ty].inner.size(m.to_ctx()) as usize,
+            )
+        })
+        .collect()
+}
+
+fn struct_size(m: &Module, name: &str) -> usize {
+    let (_, ty) = m
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap();
+    ty.inner.size(m.to_ctx()) as usize
+}
+
+/// Field names of a struct in declaration order, from its `Debug` output
+/// (`Point { alpha: 1.0, rho_b: 2.0, ... }`).
+fn debug_fields(debug: &str) -> Vec<String> {
+    let inner = &debug[debug.find('{').unwrap() + 1..debug.rfind('}').unwrap()];
+    inner
+        .split(',')
+        .map(|kv| kv.split(':').next().unwrap().trim().to_string())
+        .filter(|k| !k.is_empty())
+        .collect()
+}
+
+/// A point whose fields all differ: field k holds 1 + k.
+fn distinct_point() -> Point<f32> {
+    Point {
+        alpha: 1.0,
+        rho_b: 2.0,
+        j: 3.0,
+        mu: 4.0,
+        mu_lat: 5.0,
+        eps2: 6.0,
+        eps2g: 7.0,
+        g: 8.0,
+        kappa: 9.0,
+        eta: 10.0,
+        v: 11.0,
+    }
+}
+
+/// Value of a named field in a `Debug` print.
+fn debug_value(debug: &str, field: &str) -> String {
+    let inner = &debug[debug.find('{').unwrap() + 1..debug.rfind('}').unwrap()];
+    inner
+        .split(',')
+        .find_map(|kv| {
+            let (k, v) = kv.split_once(':')?;
+            (k.trim() == field).then(|| v.trim().to_string())
+        })
+        .unwrap_or_else(|| panic!("no field {field} in {debug}"))
+}
+
+#[test]
+fn registry_codes_are_the_enum_discriminants_and_the_kernel_constants() {
+    // the kernel's codes as the shader and the part files have always used them
+    let expected = [
+        (Param::Speed, "speed", "v", "P_SPEED", 0),
+        (Param::Eps2, "eps2", "eps2", "P_EPS2", 1),
+        (Param::G, "g", "g", "P_G", 2),
+        (Param::Kappa, "kappa", "kappa", "P_KAPPA", 3),
+        (Param::Eps2g, "epsg", "eps2g", "P_EPS2G", 4),
+        (Param::Alpha, "alpha", "alpha", "P_ALPHA", 5),
+        (Param::Eta, "eta", "eta", "P_ETA", 6),
+    ];
+    assert_eq!(PARAMS.len(), expected.len());
+    for (spec, (p, name, field, constant, code)) in PARAMS.iter().zip(expected) {
+        assert_eq!(spec.param, p);
+        assert_eq!(
+            (spec.name, spec.field, spec.constant, spec.code),
+            (name, field, constant, code)
+        );
+        assert_eq!(p as u32, code);
+        assert_eq!(p.code(), code);
+        assert_eq!(p.spec(), spec);
+    }
+    assert_eq!(
+        [
+            stability::P_SPEED,
+            stability::P_EPS2,
+            stability::P_G,
+            stability::P_KAPPA,
+            stability::P_EPS2G,
+            stability::P_ALPHA,
+            stability::P_ETA,
+        ],
+        [0, 1, 2, 3, 4, 5, 6]
+    );
+    assert_eq!(stability::P_NONE, 255);
+    assert_eq!(codes::P_NONE, 255);
+    assert!(PARAMS.iter().all(|s| s.code != codes::P_NONE));
+}
+
+#[test]
+fn params_get_with_and_point_set_touch_the_registry_field() {
+    let base = Params {
+        alpha: 1.0,
+        rho_b: 2.0,
+        j: 3.0,
+        mu: 4.0,
+        mu_lat: 5.0,
+        eps2: 6.0,
+        eps2g: 7.0,
+        g: 8.0,
+        kappa: 9.0,
+        eta: 10.0,
+        v: 11.0,
+    };
+    // Params and the kernel's Point have the same fields in the same order
+    assert_eq!(
+        debug_fields(&format!("{base:?}")),
+        debug_fields(&format!("{:?}", distinct_point()))
+    );
+    for spec in PARAMS {
+        let before = format!("{base:?}");
+        assert_eq!(
+            debug_value(&before, spec.field),
+            format!("{:?}", base.get(spec.param))
+        );
+        let after = format!("{:?}", base.with(spec.param, -42.5));
+        assert_eq!(debug_value(&after, spec.field), "-42.5", "{}", spec.name);
+        // nothing else changed
+        for f in debug_fields(&before) {
+            if f != spec.field {
+                assert_eq!(debug_value(&after, &f), debug_value(&before, &f));
+            }
+        }
+
+        let mut p = distinct_point();
+        let before = format!("{p:?}");
+        p.set(spec.code, -42.5);
+        let after = format!("{p:?}");
+        assert_eq!(
+            debug_value(&after, spec.field),
+            "-42.5",
+            "{}",
+            spec.constant
+        );
+        for f in debug_fields(&before) {
+            if f != spec.field {
+                assert_eq!(debug_value(&after, &f), debug_value(&before, &f));
+            }
+        }
+    }
+    // P_NONE sets nothing
+    let mut p = distinct_point();
+    p.set(codes::P_NONE, -1.0);
+    assert_eq!(p, distinct_point());
+}
+
+#[test]
+fn names_aliases_units_and_labels_come_from_the_registry() {
+    assert_eq!(
+        QUANTITY_NAMES,
+        ["speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2"]
+    );
+    let mut seen = HashSet::new();
+    for q in QUANTITIES {
+        for n in std::iter::once(&q.name).chain(q.aliases) {
+            assert!(seen.insert(*n), "name {n} twice");
+            assert_eq!(Quantity::parse(n).unwrap(), q.quantity);
+        }
+        assert_eq!(q.quantity.name(), q.name);
+        assert_eq!(q.quantity.param(), q.param);
+    }
+    assert_eq!(Quantity::parse("eps2g").unwrap(), Quantity::Epsg);
+    assert_eq!(Quantity::K2.param(), Param::Eps2);
+    assert_eq!(Quantity::C2.param(), Param::Eta);
+    // every parameter is reachable from the CLI
+    for spec in PARAMS {
+        assert!(
+            QUANTITIES.iter().any(|q| q.param == spec.param),
+            "{}",
+            spec.name
+        );
+        assert_eq!(Param::parse(spec.name).unwrap(), spec.param);
+        for a in spec.aliases {
+            assert_eq!(Param::parse(a).unwrap(), spec.param);
+        }
+    }
+    assert_eq!(Param::parse("v").unwrap(), Param::Speed);
+    assert_eq!(
+        Param::parse("mass").unwrap_err().to_string(),
+        "unknown parameter `mass`: expected one of speed, eps2, g, kappa, epsg, alpha, eta"
+    );
+    assert_eq!(Quantity::Speed.unit(Units::Imperial), "ft/s");
+    assert_eq!(Quantity::Speed.unit(Units::Si), "m/s");
+    assert_eq!(Quantity::K2.unit(Units::Imperial), "lbf/ft");
+    assert_eq!(Quantity::C2.unit(Units::Si), "N s/m");
+    assert_eq!(Quantity::Alpha.unit(Units::Si), "-");
+    assert_eq!(Quantity::Alpha.spec().rule, Rule::Any);
+    assert_eq!(
+        huntmap::figures::axis_title(Quantity::K2, Units::Si, true),
+        "lateral stiffness per side k₂ [N/m], log scale"
+    );
+    assert_eq!(
+        huntmap::figures::axis_title(Quantity::Epsg, Units::Imperial, false),
+        "gravitational stiffness ε₂~ [-]"
+    );
+}
+
+#[test]
+fn quantity_rules_give_the_same_messages() {
+    let e = huntmap::grid::parse_fixed("speed=0")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "--fixed speed: speed must be > 0 (the creep terms mu/v are singular at zero speed), got 0"
+    );
+    let e = huntmap::grid::parse_fixed("c2=-1").unwrap_err().to_string();
+    assert_eq!(e, "--fixed c2: must be >= 0, got -1");
+    assert!(huntmap::grid::parse_fixed("alpha=-1").is_ok());
+}
+
+#[test]
+fn gpu_parameter_block_layout_and_upload() {
+    // independent expectation: 20 four-byte words, eta in word 16 (it came after
+    // ny), the block padded to a multiple of 16 bytes for the uniform
+    assert_eq!(PARAMS_SIZE, 80);
+    assert_eq!(PARAMS_LAYOUT.len(), 20);
+    let mut end = 0;
+    for &(name, offset, size) in PARAMS_LAYOUT {
+        assert_eq!(offset, end, "{name}: gap before it");
+        assert_eq!(size, 4, "{name}");
+        end = offset + size;
+    }
+    assert_eq!(end, PARAMS_SIZE);
+    let offset_of = |f: &str| {
+        PARAMS_LAYOUT
+            .iter()
+            .find(|l| l.0 == f)
+            .unwrap_or_else(|| panic!("GpuParams has no field {f}"))
+            .1
+    };
+    assert_eq!(offset_of("eta"), 64);
+    assert_eq!(offset_of("v"), 32);
+
+    let setup = Setup {
+        base: distinct_point(),
+        rho_b: [20.0, 21.0],
+        n_groups: 2,
+        x_param: stability::P_EPS2,
+        y_param: stability::P_NONE,
+        nx: 300,
+        ny: 7,
+    };
+    let bytes = params_bytes(&setup);
+    assert_eq!(bytes.len(), PARAMS_SIZE);
+    let word = |f: &str| {
+        let o = offset_of(f);
+        [bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]
+    };
+    let f32_at = |f: &str| f32::from_le_bytes(word(f));
+    let u32_at = |f: &str| u32::from_le_bytes(word(f));
+    // every swept parameter lands in its registry field
+    for spec in PARAMS {
+        let mut p = setup.base;
+        p.set(spec.code, 0.0);
+        // the value set before is the distinct one of the field the code names
+        let expected: f32 = debug_value(&format!("{:?}", setup.base), spec.field)
+            .parse()
+            .unwrap();
+        assert_ne!(p, setup.base, "{}", spec.name);
+        assert_eq!(f32_at(spec.field), expected, "{}", spec.field);
+    }
+    assert_eq!(f32_at("j"), 3.0);
+    assert_eq!(f32_at("mu"), 4.0);
+    assert_eq!(f32_at("mu_lat"), 5.0);
+    assert_eq!(f32_at("rho_b0"), 20.0);
+    assert_eq!(f32_at("rho_b1"), 21.0);
+    assert_eq!(u32_at("n_groups"), 2);
+    assert_eq!(u32_at("x_param"), 1);
+    assert_eq!(u32_at("y_param"), 255);
+    assert_eq!(u32_at("nx"), 300);
+    assert_eq!(u32_at("ny"), 7);
+    for pad in ["pad0", "pad1", "pad2"] {
+        assert_eq!(u32_at(pad), 0);
+    }
+}
+
+#[test]
+fn every_shader_parses_and_validates() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "wgsl") {
+            let src = std::fs::read_to_string(&path).unwrap();
+            parse(&src, &path.display().to_string());
+            n += 1;
+        }
+    }
+    assert!(n >= 1, "no shader in {}", dir.display());
+}
+
+#[test]
+fn shader_params_struct_matches_gpu_params() {
+    let m = parse(SHADER, "stability.wgsl");
+    let wgsl = struct_layout(&m, "Params");
+    let rust: Vec<(String, usize, usize)> = PARAMS_LAYOUT
+        .iter()
+        .map(|&(n, o, s)| (n.to_string(), o, s))
+        .collect();
+    assert_eq!(wgsl, rust, "WGSL Params vs GpuParams (name, offset, size)");
+    assert_eq!(struct_size(&m, "Params"), PARAMS_SIZE);
+    // the uniform the kernel reads is that struct
+    let (_, params) = m
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some("params"))
+        .expect("a global `params`");
+    assert_eq!(params.space, AddressSpace::Uniform);
+    assert_eq!(m.types[params.ty].name.as_deref(), Some("Params"));
+    // every swept parameter has a f32 field there
+    for spec in PARAMS {
+        assert!(
+            wgsl.iter().any(|(n, _, s)| n == spec.field && *s == 4),
+            "{}",
+            spec.field
+        );
+    }
+}
+
+#[test]
+fn shader_constants_match_the_registry() {
+    let m = parse(SHADER, "stability.wgsl");
+    let consts = u32_constants(&m);
+    let get = |name: &str| {
+        consts
+            .iter()
+            .find(|c| c.0 == name)
+            .unwrap_or_else(|| panic!("the shader has no constant {name}"))
+            .1
+    };
+    for spec in PARAMS {
+        assert_eq!(get(spec.constant), spec.code, "{}", spec.constant);
+    }
+    assert_eq!(get("P_NONE"), stability::P_NONE);
+    assert_eq!(get("RUN") as usize, stability::RUN);
+    // no parameter code in the shader that the registry does not know
+    for (name, v) in &consts {
+        if name.starts_with("P_") && name != "P_NONE" {
+            assert!(
+                PARAMS.iter().any(|s| s.constant == name && s.code == *v),
+                "shader constant {name} = {v} is not in the registry"
+            );
+        }
+    }
+}
+
+#[test]
+fn shader_set_param_sets_the_registry_field() {
+    let m = parse(SHADER, "stability.wgsl");
+    let point = struct_layout(&m, "Point");
+    // the shader's Point has the CPU twin's fields, in order
+    let names: Vec<String> = point.iter().map(|p| p.0.clone()).collect();
+    assert_eq!(names, debug_fields(&format!("{:?}", distinct_point())));
+
+    let (_, f) = m
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some("set_param"))
+        .expect("fn set_param");
+    let cases = f
+        .body
+        .iter()
+        .find_map(|s| match s {
+            Statement::Switch { cases, .. } => Some(cases),
+            _ => None,
+        })
+        .expect("set_param switches on the code");
+    let mut found = Vec::new();
+    for case in cases {
+        let code = match case.value {
+            SwitchValue::U32(v) => v,
+            SwitchValue::Default => {
+                assert!(
+                    !case
+                        .body
+                        .iter()
+                        .any(|s| matches!(s, Statement::Store { .. })),
+                    "the default case sets nothing"
+                );
+                continue;
+            }
+            SwitchValue::I32(v) => panic!("i32 case {v}"),
+        };
+        assert!(!case.fall_through);
+        let stores: Vec<_> = case
+            .body
+            .iter()
+            .filter_map(|s| match s {
+                Statement::Store { pointer, .. } => Some(*pointer),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(stores.len(), 1, "case {code}: one store");
+        let Expression::AccessIndex { base, index } = f.expressions[stores[0]] else {
+            panic!("case {code}: the store is not to a field");
+        };
+        // into the pointer argument, through a field of Point
+        assert!(
+            matches!(f.expressions[base], Expression::FunctionArgument(0)),
+            "case {code}: store into the argument p"
+        );
+        found.push((code, names[index as usize].clone()));
+    }
+    let expected: Vec<(u32, String)> = PARAMS
+        .iter()
+        .map(|s| (s.code, s.field.to_string()))
+        .collect();
+    assert_eq!(found, expected, "set_param cases (code, Point field)");
+}
+
+#[test]
+fn shader_output_element_matches_the_rust_width() {
+    let m = parse(SHADER, "stability.wgsl");
+    let (_, out) = m
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some("out"))
+        .expect("a global `out`");
+    assert!(matches!(out.space, AddressSpace::Storage { .. }));
+    let TypeInner::Array { base, stride, .. } = m.types[out.ty].inner else {
+        panic!("out is not an array");
+    };
+    // one point's values: OUT_WIDTH f32 (16 bytes today)
+    let element = m.types[base].inner.size(m.to_ctx()) as usize;
+    assert_eq!(element, OUT_WIDTH * std::mem::size_of::<f32>());
+    assert_eq!(stride as usize, OUT_WIDTH * std::mem::size_of::<f32>());
+    assert_eq!(element, 16);
+}
