@@ -5,6 +5,8 @@
 use crate::error::{num, Error, Result};
 use crate::model::{Param, Params, Units, Vehicle, GROUP_FLOOR, GROUP_LIMIT, SLUG};
 use crate::vehicle::edit_distance;
+use serde::Serialize;
+use std::collections::BTreeMap;
 
 pub use crate::model::{Quantity, QuantitySpec, Rule, QUANTITIES, QUANTITY_NAMES};
 
@@ -450,42 +452,75 @@ impl Grid {
             .collect()
     }
 
+    /// The axes' schema: role, name, unit, range, count, spacing, numpy axis.
+    pub fn axes_schema(&self) -> Vec<AxisJson> {
+        let n = self.axes.len();
+        self.axes
+            .iter()
+            .zip(["x", "y", "z"])
+            .enumerate()
+            .map(|(i, (a, role))| AxisJson {
+                count: a.count,
+                end: a.end,
+                name: a.quantity.name(),
+                numpy_axis: Some(n - 1 - i),
+                role: Some(role),
+                spacing: if a.log { "log" } else { "linear" },
+                start: a.start,
+                unit: a.quantity.unit(self.units),
+            })
+            .collect()
+    }
+
+    /// The fixed values' schema: name -> {unit, value}.
+    pub fn fixed_schema(&self) -> BTreeMap<&'static str, ValueJson> {
+        self.fixed
+            .iter()
+            .map(|(q, x)| {
+                (
+                    q.name(),
+                    ValueJson {
+                        unit: q.unit(self.units),
+                        value: *x,
+                    },
+                )
+            })
+            .collect()
+    }
+
     /// The axes as JSON: role, name, unit, range, count, spacing, numpy axis.
     pub fn axes_json(&self) -> serde_json::Value {
-        let n = self.axes.len();
-        serde_json::Value::Array(
-            self.axes
-                .iter()
-                .zip(["x", "y", "z"])
-                .enumerate()
-                .map(|(i, (a, role))| {
-                    serde_json::json!({
-                        "role": role,
-                        "name": a.quantity.name(),
-                        "unit": a.quantity.unit(self.units),
-                        "start": a.start,
-                        "end": a.end,
-                        "count": a.count,
-                        "spacing": if a.log { "log" } else { "linear" },
-                        "numpy_axis": n - 1 - i,
-                    })
-                })
-                .collect(),
-        )
+        serde_json::to_value(self.axes_schema()).expect("the axis schema is JSON")
     }
 
     /// The fixed values as JSON: name -> {value, unit}.
     pub fn fixed_json(&self) -> serde_json::Value {
-        serde_json::Value::Object(
-            self.fixed
-                .iter()
-                .map(|(q, x)| {
-                    (
-                        q.name().to_string(),
-                        serde_json::json!({"value": x, "unit": q.unit(self.units)}),
-                    )
-                })
-                .collect(),
-        )
+        serde_json::to_value(self.fixed_schema()).expect("the fixed-value schema is JSON")
     }
+}
+
+/// One axis in a sidecar (map, sweep, boundary and design JSON). Fields in the
+/// sorted order serde_json's `Value` writes them in.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AxisJson {
+    pub count: usize,
+    pub end: f64,
+    pub name: &'static str,
+    /// The numpy axis of the field along it (absent for an axis reduced along).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numpy_axis: Option<usize>,
+    /// "x", "y" or "z" (absent for an axis reduced along).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub role: Option<&'static str>,
+    /// "log" or "linear".
+    pub spacing: &'static str,
+    pub start: f64,
+    pub unit: &'static str,
+}
+
+/// A value with its unit ("-" when non-dimensional).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ValueJson {
+    pub unit: &'static str,
+    pub value: f64,
 }

@@ -4,24 +4,105 @@ use super::chart::{chart, to_csv, user_speed, user_xy, what, Analysis};
 use super::optimum::{Margin, Optimum, Sensitivity, WorstCase};
 use super::{Design, DesignRequest};
 use crate::error::Result;
+use crate::grid::{AxisJson, ValueJson};
+use serde::Serialize;
+use std::collections::BTreeMap;
 
-/// The design values as JSON: {axis name: {value, unit}}.
-fn design_json(req: &DesignRequest, x: f64, y: f64) -> serde_json::Map<String, serde_json::Value> {
-    let (ux, uy) = user_xy(req, x, y);
-    let mut m = serde_json::Map::new();
-    for (a, val) in [(&req.stiffness, ux), (&req.damping, uy)] {
-        m.insert(
-            a.quantity.name().to_string(),
-            serde_json::json!({"value": val, "unit": a.quantity.unit(req.units)}),
-        );
-    }
-    m
+// The schema of the design field's JSON sidecar. The sidecar is written as a
+// serde_json `Value`, whose objects (without `preserve_order`) write their keys
+// sorted, as the sidecar always has: the fields below are declared in that order
+// where the keys are fixed; a design point's two axis names sort in among them.
+
+/// A design point: its two axis values by axis name, the lowest speed and what
+/// governs it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignPointJson {
+    /// {stiffness axis name: {unit, value}, damping axis name: {unit, value}}.
+    #[serde(flatten)]
+    pub values: BTreeMap<&'static str, ValueJson>,
+    pub governing: String,
+    /// In the run's speed unit; null where the criterion holds over the whole range.
+    pub lowest_speed: Option<f64>,
 }
 
-fn sp_json(req: &DesignRequest, s: Option<f64>) -> serde_json::Value {
-    s.map_or(serde_json::Value::Null, |s| {
-        serde_json::json!(user_speed(req, s))
-    })
+/// One sensitivity step: an axis scaled by `factor`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensitivityJson {
+    pub axis: &'static str,
+    pub factor: f64,
+    pub governing: String,
+    pub lowest_speed: Option<f64>,
+}
+
+/// The closest approach to failure below a design's lowest speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindowJson {
+    pub governing: String,
+    pub speed: f64,
+    pub value: f64,
+}
+
+/// A nominal or robust optimum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimumJson {
+    #[serde(flatten)]
+    pub point: DesignPointJson,
+    pub closest_window_below: Option<WindowJson>,
+    pub sensitivity: Vec<SensitivityJson>,
+    pub worst_case_in_box: DesignPointJson,
+}
+
+/// The design criterion.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CriterionJson {
+    pub kind: &'static str,
+    pub min_damping_ratio: f64,
+}
+
+/// The sidecar of the design field (`--field FILE.npy` -> `FILE.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignSidecar {
+    /// The stiffness (x, numpy axis 1) and damping (y, numpy axis 0) axes.
+    pub axes: Vec<AxisJson>,
+    pub criterion: CriterionJson,
+    pub dtype: &'static str,
+    pub field: String,
+    pub fixed: BTreeMap<&'static str, ValueJson>,
+    pub groups: Vec<&'static str>,
+    pub nominal_optimum: OptimumJson,
+    pub order: &'static str,
+    /// The speed axis, without role and numpy axis.
+    pub reduced_along: Option<AxisJson>,
+    pub refinement: &'static str,
+    pub robust_optimum: OptimumJson,
+    pub shape: [usize; 2],
+    pub speed_unit: &'static str,
+    /// {stiffness axis name: fraction, damping axis name: fraction}.
+    pub tolerance: BTreeMap<&'static str, f64>,
+    pub unrefined_cells: usize,
+    pub units: &'static str,
+    pub vehicle: String,
+}
+
+/// The design values: {axis name: {unit, value}}.
+fn design_values(req: &DesignRequest, x: f64, y: f64) -> BTreeMap<&'static str, ValueJson> {
+    let (ux, uy) = user_xy(req, x, y);
+    [(&req.stiffness, ux), (&req.damping, uy)]
+        .into_iter()
+        .map(|(a, value)| {
+            (
+                a.quantity.name(),
+                ValueJson {
+                    unit: a.quantity.unit(req.units),
+                    value,
+                },
+            )
+        })
+        .collect()
+}
+
+fn sp_json(req: &DesignRequest, s: Option<f64>) -> Option<f64> {
+    s.map(|s| user_speed(req, s))
 }
 
 fn optimum_json(
@@ -30,87 +111,114 @@ fn optimum_json(
     w: &WorstCase,
     s: &Sensitivity,
     m: &Option<Margin>,
-) -> serde_json::Value {
-    let mut j = design_json(req, o.eps2, o.g);
-    j.insert("lowest_speed".into(), sp_json(req, o.speed_ft_s));
-    j.insert(
-        "governing".into(),
-        serde_json::json!(o.governing.described()),
-    );
-    let mut wj = design_json(req, w.eps2, w.g);
-    wj.insert("lowest_speed".into(), sp_json(req, w.speed_ft_s));
-    wj.insert(
-        "governing".into(),
-        serde_json::json!(w.governing.described()),
-    );
-    j.insert("worst_case_in_box".into(), serde_json::Value::Object(wj));
+) -> OptimumJson {
     let (sx, sy) = (req.stiffness.quantity.name(), req.damping.quantity.name());
-    let sens: Vec<serde_json::Value> = (0..4)
-        .map(|i| {
-            let (axis, f) = if i < 2 {
-                (sx, s.factors[i].0)
-            } else {
-                (sy, s.factors[i].1)
-            };
-            serde_json::json!({"axis": axis, "factor": f, "lowest_speed": sp_json(req, s.speed_ft_s[i]), "governing": s.governing[i].described()})
-        })
-        .collect();
-    j.insert("sensitivity".into(), serde_json::json!(sens));
-    j.insert(
-        "closest_window_below".into(),
-        match m {
-            Some(m) => serde_json::json!({"value": m.value, "speed": user_speed(req, m.speed_ft_s), "governing": m.governing.described()}),
-            None => serde_json::Value::Null,
+    OptimumJson {
+        point: DesignPointJson {
+            values: design_values(req, o.eps2, o.g),
+            governing: o.governing.described(),
+            lowest_speed: sp_json(req, o.speed_ft_s),
         },
-    );
-    serde_json::Value::Object(j)
+        closest_window_below: m.as_ref().map(|m| WindowJson {
+            governing: m.governing.described(),
+            speed: user_speed(req, m.speed_ft_s),
+            value: m.value,
+        }),
+        sensitivity: (0..4)
+            .map(|i| {
+                let (axis, factor) = if i < 2 {
+                    (sx, s.factors[i].0)
+                } else {
+                    (sy, s.factors[i].1)
+                };
+                SensitivityJson {
+                    axis,
+                    factor,
+                    governing: s.governing[i].described(),
+                    lowest_speed: sp_json(req, s.speed_ft_s[i]),
+                }
+            })
+            .collect(),
+        worst_case_in_box: DesignPointJson {
+            values: design_values(req, w.eps2, w.g),
+            governing: w.governing.described(),
+            lowest_speed: sp_json(req, w.speed_ft_s),
+        },
+    }
 }
 
-/// The sidecar of the field.
-pub fn sidecar(req: &DesignRequest, d: &Design, a: &Analysis) -> serde_json::Value {
-    let mut axes = d.grid.axes_json();
+/// The sidecar of the field, as its schema.
+pub fn sidecar_schema(req: &DesignRequest, d: &Design, a: &Analysis) -> DesignSidecar {
+    let mut axes = d.grid.axes_schema();
     // the field is 2-D: x is numpy axis 1, y numpy axis 0; speed was reduced along
-    let reduced = axes.as_array_mut().and_then(|v| v.pop());
-    if let Some(v) = axes.as_array_mut() {
-        for (i, a) in v.iter_mut().enumerate() {
-            a["numpy_axis"] = serde_json::json!(1 - i);
-        }
+    let reduced = axes.pop().map(|mut r| {
+        r.numpy_axis = None;
+        r.role = None;
+        r
+    });
+    for (i, a) in axes.iter_mut().enumerate() {
+        a.numpy_axis = Some(1 - i);
     }
-    let mut reduced = reduced.unwrap_or(serde_json::Value::Null);
-    if let Some(o) = reduced.as_object_mut() {
-        o.remove("numpy_axis");
-        o.remove("role");
-    }
-    serde_json::json!({
-        "field": format!("{} over the speed axis, in {}; -1 where the criterion holds over the whole speed range", what(req), req.speed_unit()),
-        "dtype": "float32",
-        "order": "C",
-        "shape": [d.ny, d.nx],
-        "axes": axes,
-        "reduced_along": reduced,
-        "speed_unit": req.speed_unit(),
-        "fixed": d.grid.fixed_json(),
-        "groups": req.groups.iter().map(|g| g.name()).collect::<Vec<_>>(),
-        "units": req.units.name(),
-        "vehicle": req.vehicle.name,
-        "criterion": if req.min_damping == 0.0 {
-            serde_json::json!({"kind": "critical speed: the largest growth rate reaches 0", "min_damping_ratio": 0.0})
+    let refined = req.min_damping == 0.0;
+    DesignSidecar {
+        axes,
+        criterion: if refined {
+            CriterionJson {
+                kind: "critical speed: the largest growth rate reaches 0",
+                min_damping_ratio: 0.0,
+            }
         } else {
-            serde_json::json!({"kind": "damping margin: a mode's damping ratio -Re s/|s| falls below min_damping_ratio", "min_damping_ratio": req.min_damping})
+            CriterionJson {
+                kind: "damping margin: a mode's damping ratio -Re s/|s| falls below min_damping_ratio",
+                min_damping_ratio: req.min_damping,
+            }
         },
-        "tolerance": {
-            req.stiffness.quantity.name(): req.tolerance[0],
-            req.damping.quantity.name(): req.tolerance[1],
-        },
-        "refinement": if req.min_damping == 0.0 {
+        dtype: "float32",
+        field: format!(
+            "{} over the speed axis, in {}; -1 where the criterion holds over the whole speed range",
+            what(req),
+            req.speed_unit()
+        ),
+        fixed: d.grid.fixed_schema(),
+        groups: req.groups.iter().map(|g| g.name()).collect(),
+        nominal_optimum: optimum_json(
+            req,
+            &a.nominal,
+            &a.nominal_worst,
+            &a.nominal_sensitivity,
+            &a.nominal_margin,
+        ),
+        order: "C",
+        reduced_along: reduced,
+        refinement: if refined {
             "each cell refined along speed in f64 (Brent, then Newton on D) to 1e-12 relative; cells whose bracket held no crossing keep the grid speed"
         } else {
             "each cell scanned along the speed axis in f64 (every mode's damping ratio), its first failure bisected to 1e-13 relative"
         },
-        "unrefined_cells": d.unrefined,
-        "nominal_optimum": optimum_json(req, &a.nominal, &a.nominal_worst, &a.nominal_sensitivity, &a.nominal_margin),
-        "robust_optimum": optimum_json(req, &a.robust, &a.robust_worst, &a.robust_sensitivity, &a.robust_margin),
-    })
+        robust_optimum: optimum_json(
+            req,
+            &a.robust,
+            &a.robust_worst,
+            &a.robust_sensitivity,
+            &a.robust_margin,
+        ),
+        shape: [d.ny, d.nx],
+        speed_unit: req.speed_unit(),
+        tolerance: [
+            (req.stiffness.quantity.name(), req.tolerance[0]),
+            (req.damping.quantity.name(), req.tolerance[1]),
+        ]
+        .into_iter()
+        .collect(),
+        unrefined_cells: d.unrefined,
+        units: req.units.name(),
+        vehicle: req.vehicle.name.clone(),
+    }
+}
+
+/// The sidecar of the field.
+pub fn sidecar(req: &DesignRequest, d: &Design, a: &Analysis) -> serde_json::Value {
+    serde_json::to_value(sidecar_schema(req, d, a)).expect("the design sidecar schema is JSON")
 }
 
 /// Writes the requested outputs of a design run; each file is complete or absent.
