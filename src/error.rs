@@ -19,9 +19,31 @@ pub enum Error {
     /// A request that makes no sense (bad range, unknown name, ...).
     #[error("{0}")]
     Request(String),
+    /// A command-line flag's value was refused: `flag` names it (`--x`, `--fixed`),
+    /// the message says what was wrong (and names the flag too).
+    #[error("{message}")]
+    Flag { flag: String, message: String },
+    /// A name that is none of the known ones (an axis, a parameter): `kind` says
+    /// which ("axis", "parameter"), `suggestion` is the nearest known name where
+    /// one is close (the message's "did you mean").
+    #[error("{message}")]
+    UnknownName {
+        kind: &'static str,
+        name: String,
+        suggestion: Option<String>,
+        message: String,
+    },
     /// A numerical step that did not meet its own accuracy check.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// Drawing a figure or encoding a picture failed. The text keeps the
+    /// "numerical failure: " prefix these errors had when they were `Numerical`.
+    #[error("numerical failure: {0}")]
+    Render(String),
+    /// An output did not come out whole (a field written with the wrong number of
+    /// values). The text keeps the "numerical failure: " prefix it had as `Numerical`.
+    #[error("numerical failure: {0}")]
+    Output(String),
     /// SIGINT or SIGTERM arrived; the outputs in progress were removed.
     #[error("interrupted: no output file was left half-written")]
     Interrupted,
@@ -37,6 +59,27 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// The flag a [`Error::Flag`] names.
+    pub fn flag(&self) -> Option<&str> {
+        match self {
+            Error::Flag { flag, .. } => Some(flag),
+            _ => None,
+        }
+    }
+
+    /// A refused flag value; `message` names the flag as the user reads it.
+    pub fn flag_value(flag: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Flag {
+            flag: flag.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A drawing or picture-encoding failure ("drawing failed: ...").
+    pub fn render(message: impl Into<String>) -> Self {
+        Error::Render(message.into())
+    }
+
     pub fn invalid(
         context: impl Into<String>,
         field: impl Into<String>,

@@ -61,10 +61,15 @@ impl Quantity {
             .iter()
             .find(|(names, _)| names.contains(&lower.as_str()))
         {
-            return Err(Error::Request(format!(
-                "`{}` is not an axis: {how} (axes: {axes})",
-                name.escape_debug()
-            )));
+            return Err(Error::UnknownName {
+                kind: "axis",
+                name: name.to_string(),
+                suggestion: None,
+                message: format!(
+                    "`{}` is not an axis: {how} (axes: {axes})",
+                    name.escape_debug()
+                ),
+            });
         }
         let (nearest, d) = QUANTITY_NAMES
             .iter()
@@ -73,15 +78,22 @@ impl Quantity {
             .unwrap();
         // a near spelling only: at most 2 edits, fewer than half the letters
         if d <= 2 && 2 * d < lower.chars().count().max(nearest.len()) {
-            return Err(Error::Request(format!(
-                "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
-                name.escape_debug()
-            )));
+            return Err(Error::UnknownName {
+                kind: "axis",
+                name: name.to_string(),
+                suggestion: Some(nearest.to_string()),
+                message: format!(
+                    "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
+                    name.escape_debug()
+                ),
+            });
         }
-        Err(Error::Request(format!(
-            "unknown axis `{}` (axes: {axes})",
-            name.escape_debug()
-        )))
+        Err(Error::UnknownName {
+            kind: "axis",
+            name: name.to_string(),
+            suggestion: None,
+            message: format!("unknown axis `{}` (axes: {axes})", name.escape_debug()),
+        })
     }
 
     /// Checks a user value of this quantity; `what` names it in the message.
@@ -179,9 +191,12 @@ impl Axis {
     pub fn parse(spec: &str, flag: &str) -> Result<Axis> {
         let parts: Vec<&str> = spec.split(':').collect();
         let bad = |why: String| {
-            Error::Request(format!(
-                "{flag} {spec}: {why} (expected NAME:START:END:COUNT[:log], e.g. speed:10:250:512)"
-            ))
+            Error::flag_value(
+                flag,
+                format!(
+                    "{flag} {spec}: {why} (expected NAME:START:END:COUNT[:log], e.g. speed:10:250:512)"
+                ),
+            )
         };
         if parts.len() != 4 && parts.len() != 5 {
             return Err(bad(format!("has {} fields", parts.len())));
@@ -275,17 +290,18 @@ impl Axis {
 
 /// A fixed value `NAME=VALUE`.
 pub fn parse_fixed(spec: &str) -> Result<(Quantity, f64)> {
-    let (name, value) = spec.split_once('=').ok_or_else(|| {
-        Error::Request(format!("--fixed {spec}: expected NAME=VALUE, e.g. g=0.5"))
-    })?;
-    let q =
-        Quantity::parse(name.trim()).map_err(|e| Error::Request(format!("--fixed {spec}: {e}")))?;
+    let bad = |message: String| Error::flag_value("--fixed", message);
+    let (name, value) = spec
+        .split_once('=')
+        .ok_or_else(|| bad(format!("--fixed {spec}: expected NAME=VALUE, e.g. g=0.5")))?;
+    let q = Quantity::parse(name.trim()).map_err(|e| bad(format!("--fixed {spec}: {e}")))?;
     let x: f64 = value
         .trim()
         .parse::<f64>()
-        .map_err(|_| Error::Request(format!("--fixed {spec}: `{value}` is not a number")))?
+        .map_err(|_| bad(format!("--fixed {spec}: `{value}` is not a number")))?
         + 0.0; // -0 is 0
-    q.check(&format!("--fixed {}", q.name()), x)?;
+    q.check(&format!("--fixed {}", q.name()), x)
+        .map_err(|e| bad(e.to_string()))?;
     Ok((q, x))
 }
 
@@ -345,10 +361,13 @@ impl Grid {
         }
         for (q, _) in &fixed {
             if seen.contains(&q.param()) {
-                return Err(Error::Request(format!(
-                    "--fixed {}: that parameter is already an axis (or fixed twice)",
-                    q.name()
-                )));
+                return Err(Error::flag_value(
+                    "--fixed",
+                    format!(
+                        "--fixed {}: that parameter is already an axis (or fixed twice)",
+                        q.name()
+                    ),
+                ));
             }
             seen.push(q.param());
         }

@@ -569,10 +569,15 @@ impl Param {
             .map(|s| s.param)
             .ok_or_else(|| {
                 let names: Vec<&str> = PARAMS.iter().map(|s| s.name).collect();
-                Error::Request(format!(
-                    "unknown parameter `{name}`: expected one of {}",
-                    names.join(", ")
-                ))
+                Error::UnknownName {
+                    kind: "parameter",
+                    name: name.to_string(),
+                    suggestion: None,
+                    message: format!(
+                        "unknown parameter `{name}`: expected one of {}",
+                        names.join(", ")
+                    ),
+                }
             })
     }
 }

@@ -130,7 +130,10 @@ impl Damping {
     /// The `damping` object of `--json`.
     pub fn schema(&self, units: Units) -> DampingJson {
         match *self {
-            Damping::None => DampingJson::Undamped { g: 0.0, law: "none" },
+            Damping::None => DampingJson::Undamped {
+                g: 0.0,
+                law: "none",
+            },
             Damping::Hysteretic { g } => DampingJson::Undamped {
                 g,
                 law: "hysteretic",
