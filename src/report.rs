@@ -413,7 +413,7 @@ fn speeds_json(list: &[CriticalSpeed]) -> Vec<SpeedJson> {
 
 /// The m/s twin of a speed in ft/s, where it is finite.
 fn m_s(ft_s: f64) -> Option<f64> {
-    ft_s.is_finite().then(|| ft_s * FT)
+    ft_s.is_finite().then_some(ft_s * FT)
 }
 
 impl Report {
