@@ -416,7 +416,8 @@ impl Grid {
                 m,
                 self.units,
                 &format!("--fixed {}={}", q.name(), num(x)),
-            )?;
+            )
+            .map_err(|e| Error::flag_value("--fixed", e.to_string()))?;
             p = p.with(q.param(), m);
         }
         self.check_one_damping_law(&p)?;

@@ -546,7 +546,7 @@ impl NpyWriter {
     /// The complete file, not yet committed (for [`commit_all`]).
     pub fn into_file(self) -> Result<AtomicFile> {
         if self.written != self.expected {
-            return Err(Error::Numerical(format!(
+            return Err(Error::Output(format!(
                 "field has {} values, expected {}",
                 self.written, self.expected
             )));

@@ -171,6 +171,26 @@ fn flag_errors_name_their_flag_with_the_same_text() {
 }
 
 #[test]
+fn fixed_values_out_of_range_name_the_flag() {
+    let grid = Grid::new(
+        vec![Axis::parse("speed:10:250:5", "--x").unwrap()],
+        vec![parse_fixed("kappa=1e-12").unwrap()],
+        Units::Imperial,
+    )
+    .unwrap();
+    let v = builtin("wickens1965").unwrap();
+    let e = grid
+        .base_params(&v, huntmap::model::Group::Lateral)
+        .unwrap_err();
+    assert_eq!(e.flag(), Some("--fixed"));
+    assert_eq!(
+        e.to_string(),
+        "--fixed kappa=1e-12: kappa = 1e-12 must be 0 or lie within 1e-9..1e9 in magnitude \
+         (the range the characteristic polynomial is computed in; check the units)"
+    );
+}
+
+#[test]
 fn unknown_names_carry_the_suggestion() {
     let axes = "speed, eps2, k2, g, kappa, epsg, alpha, eta, c2";
     match Quantity::parse("sped").unwrap_err() {
