@@ -5,33 +5,10 @@
 use crate::error::{num, Error, Result};
 use crate::model::{Param, Params, Units, Vehicle, GROUP_FLOOR, GROUP_LIMIT, SLUG};
 use crate::vehicle::edit_distance;
+use serde::Serialize;
+use std::collections::BTreeMap;
 
-/// A quantity an axis or a fixed value can set, in the user's units.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Quantity {
-    /// Speed V, ft/s (imperial) or m/s (si).
-    Speed,
-    /// Non-dimensional suspension stiffness eps2.
-    Eps2,
-    /// Dimensional suspension stiffness per side k2, lbf/ft or N/m.
-    K2,
-    /// Hysteretic loss factor g.
-    G,
-    /// Wheelset-inertia factor kappa.
-    Kappa,
-    /// Gravitational stiffness eps2~.
-    Epsg,
-    /// Conicity group alpha.
-    Alpha,
-    /// Non-dimensional viscous damping eta = 2 c2 l/(m V0).
-    Eta,
-    /// Dimensional viscous damper per side c2, lbf s/ft or N s/m.
-    C2,
-}
-
-pub const QUANTITY_NAMES: &[&str] = &[
-    "speed", "eps2", "k2", "g", "kappa", "epsg", "alpha", "eta", "c2",
-];
+pub use crate::model::{Quantity, QuantitySpec, Rule, QUANTITIES, QUANTITY_NAMES};
 
 /// Names that are not axes, and exactly how to give what they mean: quantities the
 /// model derives (conicity, profile radii), vehicle properties that are not swept,
@@ -75,86 +52,48 @@ const NOT_AXES: &[(&[&str], &str)] = &[
 
 impl Quantity {
     pub fn parse(name: &str) -> Result<Quantity> {
-        Ok(match name {
-            "speed" => Quantity::Speed,
-            "eps2" => Quantity::Eps2,
-            "k2" => Quantity::K2,
-            "g" => Quantity::G,
-            "kappa" => Quantity::Kappa,
-            "epsg" | "eps2g" => Quantity::Epsg,
-            "alpha" => Quantity::Alpha,
-            "eta" => Quantity::Eta,
-            "c2" => Quantity::C2,
-            _ => {
-                let axes = QUANTITY_NAMES.join(", ");
-                let lower = name.to_lowercase();
-                if let Some((_, how)) = NOT_AXES
-                    .iter()
-                    .find(|(names, _)| names.contains(&lower.as_str()))
-                {
-                    return Err(Error::Request(format!(
-                        "`{}` is not an axis: {how} (axes: {axes})",
-                        name.escape_debug()
-                    )));
-                }
-                let (nearest, d) = QUANTITY_NAMES
-                    .iter()
-                    .map(|n| (*n, edit_distance(&lower, n)))
-                    .min_by_key(|x| x.1)
-                    .unwrap();
-                // a near spelling only: at most 2 edits, fewer than half the letters
-                if d <= 2 && 2 * d < lower.chars().count().max(nearest.len()) {
-                    return Err(Error::Request(format!(
-                        "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
-                        name.escape_debug()
-                    )));
-                }
-                return Err(Error::Request(format!(
-                    "unknown axis `{}` (axes: {axes})",
+        if let Some(q) = Quantity::lookup(name) {
+            return Ok(q);
+        }
+        let axes = QUANTITY_NAMES.join(", ");
+        let lower = name.to_lowercase();
+        if let Some((_, how)) = NOT_AXES
+            .iter()
+            .find(|(names, _)| names.contains(&lower.as_str()))
+        {
+            return Err(Error::UnknownName {
+                kind: "axis",
+                name: name.to_string(),
+                suggestion: None,
+                message: format!(
+                    "`{}` is not an axis: {how} (axes: {axes})",
                     name.escape_debug()
-                )));
-            }
+                ),
+            });
+        }
+        let (nearest, d) = QUANTITY_NAMES
+            .iter()
+            .map(|n| (*n, edit_distance(&lower, n)))
+            .min_by_key(|x| x.1)
+            .unwrap();
+        // a near spelling only: at most 2 edits, fewer than half the letters
+        if d <= 2 && 2 * d < lower.chars().count().max(nearest.len()) {
+            return Err(Error::UnknownName {
+                kind: "axis",
+                name: name.to_string(),
+                suggestion: Some(nearest.to_string()),
+                message: format!(
+                    "unknown axis `{}`; did you mean `{nearest}`? (axes: {axes})",
+                    name.escape_debug()
+                ),
+            });
+        }
+        Err(Error::UnknownName {
+            kind: "axis",
+            name: name.to_string(),
+            suggestion: None,
+            message: format!("unknown axis `{}` (axes: {axes})", name.escape_debug()),
         })
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Quantity::Speed => "speed",
-            Quantity::Eps2 => "eps2",
-            Quantity::K2 => "k2",
-            Quantity::G => "g",
-            Quantity::Kappa => "kappa",
-            Quantity::Epsg => "epsg",
-            Quantity::Alpha => "alpha",
-            Quantity::Eta => "eta",
-            Quantity::C2 => "c2",
-        }
-    }
-
-    /// The model parameter this quantity sets.
-    pub fn param(self) -> Param {
-        match self {
-            Quantity::Speed => Param::Speed,
-            Quantity::Eps2 | Quantity::K2 => Param::Eps2,
-            Quantity::G => Param::G,
-            Quantity::Kappa => Param::Kappa,
-            Quantity::Epsg => Param::Eps2g,
-            Quantity::Alpha => Param::Alpha,
-            Quantity::Eta | Quantity::C2 => Param::Eta,
-        }
-    }
-
-    /// Unit of the quantity as the user gives it.
-    pub fn unit(self, units: Units) -> &'static str {
-        match (self, units) {
-            (Quantity::Speed, Units::Imperial) => "ft/s",
-            (Quantity::Speed, Units::Si) => "m/s",
-            (Quantity::K2, Units::Imperial) => "lbf/ft",
-            (Quantity::K2, Units::Si) => "N/m",
-            (Quantity::C2, Units::Imperial) => "lbf s/ft",
-            (Quantity::C2, Units::Si) => "N s/m",
-            _ => "-",
-        }
     }
 
     /// Checks a user value of this quantity; `what` names it in the message.
@@ -165,21 +104,9 @@ impl Quantity {
                 num(x)
             )));
         }
-        let rule = match self {
-            Quantity::Speed if x <= 0.0 => {
-                Some("speed must be > 0 (the creep terms mu/v are singular at zero speed)")
-            }
-            Quantity::Eps2
-            | Quantity::K2
-            | Quantity::G
-            | Quantity::Kappa
-            | Quantity::Epsg
-            | Quantity::Eta
-            | Quantity::C2
-                if x < 0.0 =>
-            {
-                Some("must be >= 0")
-            }
+        let rule = match self.spec().rule {
+            Rule::Positive(why) if x <= 0.0 => Some(format!("{} must be > 0 ({why})", self.name())),
+            Rule::NonNegative if x < 0.0 => Some("must be >= 0".to_string()),
             _ => None,
         };
         match rule {
@@ -264,9 +191,12 @@ impl Axis {
     pub fn parse(spec: &str, flag: &str) -> Result<Axis> {
         let parts: Vec<&str> = spec.split(':').collect();
         let bad = |why: String| {
-            Error::Request(format!(
-                "{flag} {spec}: {why} (expected NAME:START:END:COUNT[:log], e.g. speed:10:250:512)"
-            ))
+            Error::flag_value(
+                flag,
+                format!(
+                    "{flag} {spec}: {why} (expected NAME:START:END:COUNT[:log], e.g. speed:10:250:512)"
+                ),
+            )
         };
         if parts.len() != 4 && parts.len() != 5 {
             return Err(bad(format!("has {} fields", parts.len())));
@@ -360,17 +290,18 @@ impl Axis {
 
 /// A fixed value `NAME=VALUE`.
 pub fn parse_fixed(spec: &str) -> Result<(Quantity, f64)> {
-    let (name, value) = spec.split_once('=').ok_or_else(|| {
-        Error::Request(format!("--fixed {spec}: expected NAME=VALUE, e.g. g=0.5"))
-    })?;
-    let q =
-        Quantity::parse(name.trim()).map_err(|e| Error::Request(format!("--fixed {spec}: {e}")))?;
+    let bad = |message: String| Error::flag_value("--fixed", message);
+    let (name, value) = spec
+        .split_once('=')
+        .ok_or_else(|| bad(format!("--fixed {spec}: expected NAME=VALUE, e.g. g=0.5")))?;
+    let q = Quantity::parse(name.trim()).map_err(|e| bad(format!("--fixed {spec}: {e}")))?;
     let x: f64 = value
         .trim()
         .parse::<f64>()
-        .map_err(|_| Error::Request(format!("--fixed {spec}: `{value}` is not a number")))?
+        .map_err(|_| bad(format!("--fixed {spec}: `{value}` is not a number")))?
         + 0.0; // -0 is 0
-    q.check(&format!("--fixed {}", q.name()), x)?;
+    q.check(&format!("--fixed {}", q.name()), x)
+        .map_err(|e| bad(e.to_string()))?;
     Ok((q, x))
 }
 
@@ -430,10 +361,13 @@ impl Grid {
         }
         for (q, _) in &fixed {
             if seen.contains(&q.param()) {
-                return Err(Error::Request(format!(
-                    "--fixed {}: that parameter is already an axis (or fixed twice)",
-                    q.name()
-                )));
+                return Err(Error::flag_value(
+                    "--fixed",
+                    format!(
+                        "--fixed {}: that parameter is already an axis (or fixed twice)",
+                        q.name()
+                    ),
+                ));
             }
             seen.push(q.param());
         }
@@ -482,7 +416,8 @@ impl Grid {
                 m,
                 self.units,
                 &format!("--fixed {}={}", q.name(), num(x)),
-            )?;
+            )
+            .map_err(|e| Error::flag_value("--fixed", e.to_string()))?;
             p = p.with(q.param(), m);
         }
         self.check_one_damping_law(&p)?;
@@ -537,42 +472,75 @@ impl Grid {
             .collect()
     }
 
+    /// The axes' schema: role, name, unit, range, count, spacing, numpy axis.
+    pub fn axes_schema(&self) -> Vec<AxisJson> {
+        let n = self.axes.len();
+        self.axes
+            .iter()
+            .zip(["x", "y", "z"])
+            .enumerate()
+            .map(|(i, (a, role))| AxisJson {
+                count: a.count,
+                end: a.end,
+                name: a.quantity.name(),
+                numpy_axis: Some(n - 1 - i),
+                role: Some(role),
+                spacing: if a.log { "log" } else { "linear" },
+                start: a.start,
+                unit: a.quantity.unit(self.units),
+            })
+            .collect()
+    }
+
+    /// The fixed values' schema: name -> {unit, value}.
+    pub fn fixed_schema(&self) -> BTreeMap<&'static str, ValueJson> {
+        self.fixed
+            .iter()
+            .map(|(q, x)| {
+                (
+                    q.name(),
+                    ValueJson {
+                        unit: q.unit(self.units),
+                        value: *x,
+                    },
+                )
+            })
+            .collect()
+    }
+
     /// The axes as JSON: role, name, unit, range, count, spacing, numpy axis.
     pub fn axes_json(&self) -> serde_json::Value {
-        let n = self.axes.len();
-        serde_json::Value::Array(
-            self.axes
-                .iter()
-                .zip(["x", "y", "z"])
-                .enumerate()
-                .map(|(i, (a, role))| {
-                    serde_json::json!({
-                        "role": role,
-                        "name": a.quantity.name(),
-                        "unit": a.quantity.unit(self.units),
-                        "start": a.start,
-                        "end": a.end,
-                        "count": a.count,
-                        "spacing": if a.log { "log" } else { "linear" },
-                        "numpy_axis": n - 1 - i,
-                    })
-                })
-                .collect(),
-        )
+        serde_json::to_value(self.axes_schema()).expect("the axis schema is JSON")
     }
 
     /// The fixed values as JSON: name -> {value, unit}.
     pub fn fixed_json(&self) -> serde_json::Value {
-        serde_json::Value::Object(
-            self.fixed
-                .iter()
-                .map(|(q, x)| {
-                    (
-                        q.name().to_string(),
-                        serde_json::json!({"value": x, "unit": q.unit(self.units)}),
-                    )
-                })
-                .collect(),
-        )
+        serde_json::to_value(self.fixed_schema()).expect("the fixed-value schema is JSON")
     }
+}
+
+/// One axis in a sidecar (map, sweep, boundary and design JSON). Fields in the
+/// sorted order serde_json's `Value` writes them in.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AxisJson {
+    pub count: usize,
+    pub end: f64,
+    pub name: &'static str,
+    /// The numpy axis of the field along it (absent for an axis reduced along).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numpy_axis: Option<usize>,
+    /// "x", "y" or "z" (absent for an axis reduced along).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub role: Option<&'static str>,
+    /// "log" or "linear".
+    pub spacing: &'static str,
+    pub start: f64,
+    pub unit: &'static str,
+}
+
+/// A value with its unit ("-" when non-dimensional).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ValueJson {
+    pub unit: &'static str,
+    pub value: f64,
 }
