@@ -215,6 +215,16 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Design axis x of a vehicle of members and elements (instead of --stiffness):
+        /// NAME.KEY:START:END:COUNT[:log] of members or elements, `*` in NAME for several.
+        #[arg(long, value_name = "AXIS")]
+        x: Option<String>,
+        /// Design axis y of a vehicle of members and elements (instead of --damping).
+        #[arg(long, value_name = "AXIS")]
+        y: Option<String>,
+        /// A property of a vehicle of members and elements held fixed, NAME.KEY=VALUE (repeatable).
+        #[arg(long, value_name = "NAME=VALUE")]
+        fixed: Vec<String>,
     },
     /// Join the part files of a run split with --tile into the files a single run
     /// writes (byte for byte).

@@ -192,45 +192,32 @@ fn run(command: Command) -> Result<()> {
             };
             if let Some(gv) = huntmap::general::load(&vehicle)? {
                 let refused = [
-                    (png.is_some(), "--png"),
-                    (!boundary.is_empty(), "--boundary"),
                     (tile.is_some(), "--tile"),
                     (backend == "gpu", "--backend gpu"),
                     (precision == "f32", "--precision f32"),
                 ];
                 if let Some((_, flag)) = refused.iter().find(|r| r.0) {
                     return Err(Error::Request(format!(
-                        "{flag}: not yet for a vehicle of members and elements (the CPU f64 map writes --field only)"
+                        "{flag}: not yet for a vehicle of members and elements (the CPU f64 map writes --field, --png, --svg and --boundary; run without {flag})"
                     )));
                 }
-                let axes: Vec<String> = [Some(x), y, z].into_iter().flatten().collect();
                 let run_units = units_or(units.as_deref(), gv.units)?;
-                let m = huntmap::general::map::GeneralMap::new(gv, &axes, &fixed, run_units)?;
-                if let Some(f) = &field {
-                    huntmap::output::check_output_path(f, "--field")?;
-                }
-                let s = m.run()?;
-                if let Some(f) = &field {
-                    m.write(&s, f)?;
-                }
-                let shape: Vec<String> = m.shape().iter().map(|d| d.to_string()).collect();
-                println!(
-                    "mapped {} points ({}) of vehicle {} on the CPU in f64 (every eigenvalue of the state matrix) in {:.2} s; unstable at {} ({:.1} %)",
-                    s.points,
-                    shape.join(" x "),
-                    m.vehicle.name,
-                    s.seconds,
-                    s.unstable,
-                    100.0 * s.unstable as f64 / s.points as f64
-                );
-                if let Some(f) = &field {
-                    println!(
-                        "field: {} (float32 largest growth rate in 1/s, shape ({})), sidecar {}",
-                        f.display(),
-                        shape.join(", "),
-                        huntmap::output::sidecar_path(f).display()
-                    );
-                }
+                let out = huntmap::general::commands::run_general_map(
+                    &huntmap::general::commands::GeneralMapArgs {
+                        vehicle: gv,
+                        vehicle_source: vehicle,
+                        axes: [Some(x), y, z].into_iter().flatten().collect(),
+                        fixed,
+                        units: run_units,
+                        field,
+                        png,
+                        svg,
+                        color,
+                        speed_unit,
+                        boundary,
+                    },
+                )?;
+                print!("{}", out.text);
                 return Ok(());
             }
             let (v, file_units) = load_vehicle(&vehicle)?;
@@ -484,9 +471,59 @@ fn run(command: Command) -> Result<()> {
             min_damping,
             tolerance,
             quiet,
+            x,
+            y,
+            fixed,
         } => {
             use huntmap::design::{analyse, design, paper_routes, write_outputs, DesignRequest};
-            three_by_three_only(&vehicle, "design")?;
+            if let Some(gv) = huntmap::general::load(&vehicle)? {
+                let flags = [
+                    (stiffness != "eps2:0.01:100:1024:log", "--stiffness (use --x)"),
+                    (damping != "g:0:2:64", "--damping (use --y)"),
+                    (kappa != 1.0, "--kappa (use --fixed NAME.mass=...)"),
+                    (group != "both", "--group"),
+                    (backend == "gpu", "--backend gpu"),
+                    (min_damping != 0.0, "--min-damping"),
+                ];
+                if let Some((_, flag)) = flags.iter().find(|f| f.0) {
+                    return Err(Error::Request(format!(
+                        "{flag}: not for a vehicle of members and elements (its design axes are --x and --y, NAME.KEY:START:END:COUNT[:log])"
+                    )));
+                }
+                let (Some(x), Some(y)) = (x, y) else {
+                    return Err(Error::Request(format!(
+                        "--vehicle {vehicle}: a vehicle of members and elements needs design axes --x and --y (NAME.KEY:START:END:COUNT[:log], e.g. --x '*primary-longitudinal.stiffness:1e6:1e8:24:log')"
+                    )));
+                };
+                let _ = quiet;
+                let run_units = units_or(units.as_deref(), gv.units)?;
+                let (_, text) = huntmap::general::design::run_general_design(
+                    &huntmap::general::design::GeneralDesignArgs {
+                        vehicle: gv,
+                        vehicle_source: vehicle,
+                        x,
+                        y,
+                        speed,
+                        fixed,
+                        units: run_units,
+                        tolerance: huntmap::general::design::parse_tolerance(&tolerance)?,
+                        png,
+                        svg,
+                        csv,
+                        field,
+                        speed_unit: figures::SpeedUnit::Native,
+                    },
+                )?;
+                print!("{text}");
+                return Ok(());
+            }
+            for (given, flag) in [(x.is_some(), "--x"), (y.is_some(), "--y"), (!fixed.is_empty(), "--fixed")] {
+                if given {
+                    return Err(Error::Request(format!(
+                        "{flag}: for vehicles of members and elements; the 3 x 3 design's axes are --stiffness and --damping"
+                    )));
+                }
+            }
             let start = std::time::Instant::now();
             let (v, file_units) = load_vehicle(&vehicle)?;
             let req = DesignRequest {

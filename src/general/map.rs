@@ -132,7 +132,7 @@ pub fn glob(pattern: &str, name: &str) -> bool {
 }
 
 /// Sets a property (not speed) to `x`, checking its rule.
-fn set(v: &mut GeneralVehicle, t: &Target, x: f64, what: &str) -> Result<()> {
+pub(crate) fn set(v: &mut GeneralVehicle, t: &Target, x: f64, what: &str) -> Result<()> {
     let rule = |ok: bool, r: &str| {
         if ok {
             Ok(())

@@ -5,13 +5,20 @@
 //! - [`eigen`]: every eigenvalue in f64 (balanced Schur, residual-checked);
 //! - [`analysis`]: physical modes, critical speeds and mode shapes;
 //! - [`report`]: `huntmap report` for such vehicles;
-//! - [`map`]: `huntmap map` over speed and any member or element property (CPU f64).
+//! - [`map`]: `huntmap map` over speed and any member or element property (CPU f64);
+//! - [`boundary`], [`picture`], [`design`], [`commands`]: refined boundaries and
+//!   critical values, map pictures, design charts, and the command logic of `map`
+//!   and `design` for these vehicles.
 
 pub mod analysis;
 pub mod assemble;
+pub mod boundary;
+pub mod commands;
+pub mod design;
 pub mod eigen;
 pub mod file;
 pub mod map;
+pub mod picture;
 pub mod report;
 
 pub use file::{is_general, GeneralVehicle};

@@ -1,0 +1,737 @@
+//! `huntmap design` for a vehicle of members and elements (issue #16 item 6): over
+//! two member or element properties (`--x '*primary-longitudinal.stiffness:1e6:1e8:24:log'`),
+//! the lowest critical speed of each cell, refined in f64; the nominal optimum
+//! (the cell with the highest lowest critical speed) and the robust optimum (the
+//! cell whose worst lowest critical speed over its tolerance box is highest); the
+//! chart (PNG/SVG), a CSV of every cell and a JSON sidecar.
+//!
+//! Lowest critical speed of a cell: the number of unstable physical modes (every
+//! eigenvalue of the state matrix, as `huntmap report`) is computed at the
+//! `--speed` axis's samples from the lowest up, until the first sample where a
+//! mode is unstable; the change between it and the sample below is refined by
+//! bisection to adjacent f64 speeds. A window of instability narrower than the
+//! sample spacing can be missed (as in every sampled search): refine `--speed`
+//! where one is suspected.
+
+use super::analysis::{largest_growth, spectrum, unstable_count};
+use super::boundary::{axis_unit, column, speed_to_file_units, titled, vehicle_at};
+use super::file::GeneralVehicle;
+use super::map::{GAxis, GeneralMap, Target};
+use super::picture::{axis_spec, fmt_value, own_value};
+use crate::boundary::Tracer;
+use crate::error::{Error, Result};
+use crate::figures::SpeedUnit;
+use crate::model::Units;
+use crate::output::{bytes_file, check_distinct, check_output_path, commit_all, json_file};
+use crate::render::{palette, ColorBar, Figure, LineStyle, Panel, Raster, Swatch};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use std::path::PathBuf;
+
+/// `huntmap design` for a vehicle of members and elements.
+#[derive(Debug, Clone)]
+pub struct GeneralDesignArgs {
+    pub vehicle: GeneralVehicle,
+    pub vehicle_source: String,
+    /// `--x` and `--y`: NAME.KEY:START:END:COUNT[:log] of members or elements.
+    pub x: String,
+    pub y: String,
+    /// `--speed speed:START:END:COUNT[:log]` in the run's units.
+    pub speed: String,
+    /// `--fixed NAME=VALUE` (not speed).
+    pub fixed: Vec<String>,
+    pub units: Units,
+    /// Tolerance of x and y as fractions (0.05 for 5 %).
+    pub tolerance: (f64, f64),
+    pub png: Option<PathBuf>,
+    pub svg: Option<PathBuf>,
+    pub csv: Option<PathBuf>,
+    /// float32 lowest critical speed, shape (ny, nx), NaN where none in range; JSON sidecar beside it.
+    pub field: Option<PathBuf>,
+    pub speed_unit: SpeedUnit,
+}
+
+/// The lowest critical speed of one cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// Speed (the run's units) and the frequency (Hz) of the mode that goes unstable.
+    Critical(f64, f64),
+    /// No mode unstable at any sample of the speed axis.
+    Stable,
+    /// A mode is unstable already at the lowest speed.
+    UnstableAtStart,
+}
+
+impl Cell {
+    /// The speed ordering designs: stable over the range best, unstable at the
+    /// start worst.
+    pub fn score(self) -> f64 {
+        match self {
+            Cell::Critical(s, _) => s,
+            Cell::Stable => f64::INFINITY,
+            Cell::UnstableAtStart => f64::NEG_INFINITY,
+        }
+    }
+    pub fn status(self) -> &'static str {
+        match self {
+            Cell::Critical(..) => "critical",
+            Cell::Stable => "stable over the speed range",
+            Cell::UnstableAtStart => "unstable at the lowest speed",
+        }
+    }
+    pub fn speed(self) -> Option<f64> {
+        match self {
+            Cell::Critical(s, _) => Some(s),
+            _ => None,
+        }
+    }
+}
+
+/// A design and its robustness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Optimum {
+    pub ix: usize,
+    pub iy: usize,
+    pub x: f64,
+    pub y: f64,
+    pub cell: Cell,
+    /// The worst cell inside its tolerance box and where it is.
+    pub worst: Cell,
+    pub worst_at: (f64, f64),
+}
+
+/// The chart's cells and optima.
+#[derive(Debug, Clone)]
+pub struct GeneralDesign {
+    /// x and y axes, the vehicle with the fixed values set (speed fixed at the start).
+    pub map: GeneralMap,
+    pub speed: GAxis,
+    pub nx: usize,
+    pub ny: usize,
+    /// x fastest.
+    pub cells: Vec<Cell>,
+    pub nominal: Optimum,
+    /// None where no cell's tolerance box fits inside the chart.
+    pub robust: Option<Optimum>,
+    pub tolerance: (f64, f64),
+    pub seconds: f64,
+}
+
+/// The lowest critical speed of a vehicle over speeds (run units, ascending),
+/// `to_file` converting one to the file's length unit per second.
+pub fn lowest_critical(
+    v: &GeneralVehicle,
+    speeds: &[f64],
+    to_file: impl Fn(f64) -> f64,
+) -> Result<Cell> {
+    let unstable = |s: f64| -> Result<bool> { Ok(unstable_count(&spectrum(v, to_file(s))?) > 0) };
+    if unstable(speeds[0])? {
+        return Ok(Cell::UnstableAtStart);
+    }
+    for k in 1..speeds.len() {
+        if !unstable(speeds[k])? {
+            continue;
+        }
+        let (mut lo, mut hi) = (speeds[k - 1], speeds[k]);
+        for _ in 0..200 {
+            let m = 0.5 * (lo + hi);
+            if m <= lo || m >= hi {
+                break;
+            }
+            if unstable(m)? {
+                hi = m;
+            } else {
+                lo = m;
+            }
+        }
+        let modes = spectrum(v, to_file(hi))?;
+        let f = modes
+            .iter()
+            .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
+            .map_or(0.0, |m| m.s.im.abs() / (2.0 * std::f64::consts::PI));
+        debug_assert!(largest_growth(&modes) > 0.0);
+        return Ok(Cell::Critical(0.5 * (lo + hi), f));
+    }
+    Ok(Cell::Stable)
+}
+
+/// Parses `--tolerance PCT` or `X_PCT,Y_PCT` as fractions.
+pub fn parse_tolerance(s: &str) -> Result<(f64, f64)> {
+    let bad = || {
+        Error::Request(format!(
+            "--tolerance {s}: expected PCT or X_PCT,Y_PCT, each from 0 to 50 per cent"
+        ))
+    };
+    let p: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>().ok().filter(|x| (0.0..=50.0).contains(x)))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(bad)?;
+    match p[..] {
+        [a] => Ok((a / 100.0, a / 100.0)),
+        [a, b] => Ok((a / 100.0, b / 100.0)),
+        _ => Err(bad()),
+    }
+}
+
+fn design_axis(v: &GeneralVehicle, s: &str, flag: &str) -> Result<GAxis> {
+    let a = GAxis::parse(v, s, flag)?;
+    if a.target == Target::Speed {
+        return Err(Error::Request(format!(
+            "{flag} {s}: a design axis is a member or element property (NAME.KEY), not speed; speed is --speed"
+        )));
+    }
+    Ok(a)
+}
+
+/// Checks the request and every output, then computes the chart.
+pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
+    let start = std::time::Instant::now();
+    let v = &args.vehicle;
+    let ax = design_axis(v, &args.x, "--x")?;
+    let ay = design_axis(v, &args.y, "--y")?;
+    let sp = GAxis::parse(v, &args.speed, "--speed")?;
+    if sp.target != Target::Speed {
+        return Err(Error::Request(format!(
+            "--speed {}: the reduced axis is speed (speed:START:END:COUNT[:log])",
+            args.speed
+        )));
+    }
+    if args.fixed.iter().any(|f| f.split('=').next() == Some("speed")) {
+        return Err(Error::Request(
+            "--fixed speed=...: speed is the design's reduced axis (--speed), not a fixed value"
+                .into(),
+        ));
+    }
+    let mut fixed = args.fixed.clone();
+    fixed.push(format!("speed={}", sp.start));
+    let map = GeneralMap::new(v.clone(), &[args.x.clone(), args.y.clone()], &fixed, args.units)?;
+    let (nx, ny) = (ax.count, ay.count);
+    if nx * ny > 1 << 20 {
+        return Err(Error::Request(format!(
+            "a {nx} x {ny} design chart: at most {} cells",
+            1 << 20
+        )));
+    }
+    let speeds: Vec<f64> = (0..sp.count).map(|k| sp.value(k)).collect();
+    let cells: Vec<Cell> = (0..nx * ny)
+        .collect::<Vec<_>>()
+        .chunks(256)
+        .map(|chunk| {
+            crate::output::check_interrupt()?;
+            chunk
+                .par_iter()
+                .map(|&i| {
+                    let (vv, _) = vehicle_at(&map, &[ax.value(i % nx), ay.value(i / nx)])?;
+                    lowest_critical(&vv, &speeds, |s| speed_to_file_units(&map, s))
+                })
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<Vec<_>>>>()?
+        .concat();
+    let (nominal, robust) = optima(&ax, &ay, &cells, args.tolerance);
+    Ok(GeneralDesign {
+        map,
+        speed: sp,
+        nx,
+        ny,
+        cells,
+        nominal,
+        robust,
+        tolerance: args.tolerance,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The cells of the tolerance box of cell (ix, iy): every cell whose axis values lie
+/// within value x (1 -+ tolerance); None where the box reaches past the chart.
+pub fn tolerance_box(
+    ax: &GAxis,
+    ay: &GAxis,
+    ix: usize,
+    iy: usize,
+    tol: (f64, f64),
+) -> Option<(std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>)> {
+    let range = |a: &GAxis, i: usize, t: f64| {
+        let x = a.value(i);
+        let (lo, hi) = ((x * (1.0 - t)).min(x * (1.0 + t)), (x * (1.0 - t)).max(x * (1.0 + t)));
+        // a relative slack of 1e-12 keeps the cells at the box's edge inside it
+        let slack = 1e-12 * x.abs();
+        if lo < a.start.min(a.end) - slack || hi > a.start.max(a.end) + slack {
+            return None;
+        }
+        let inside: Vec<usize> = (0..a.count)
+            .filter(|&k| {
+                let v = a.value(k);
+                v >= lo - slack && v <= hi + slack
+            })
+            .collect();
+        Some(inside[0]..=inside[inside.len() - 1])
+    };
+    Some((range(ax, ix, tol.0)?, range(ay, iy, tol.1)?))
+}
+
+/// The nominal optimum (highest lowest critical speed; ties: the better worst case,
+/// then the first cell) and the robust one (highest worst case inside the box).
+pub fn optima(ax: &GAxis, ay: &GAxis, cells: &[Cell], tol: (f64, f64)) -> (Optimum, Option<Optimum>) {
+    let nx = ax.count;
+    let worst = |ix: usize, iy: usize| -> Option<(Cell, (f64, f64))> {
+        let (rx, ry) = tolerance_box(ax, ay, ix, iy, tol)?;
+        let mut w: Option<(Cell, (f64, f64))> = None;
+        for j in ry {
+            for i in rx.clone() {
+                let c = cells[j * nx + i];
+                if w.is_none_or(|(wc, _)| c.score() < wc.score()) {
+                    w = Some((c, (ax.value(i), ay.value(j))));
+                }
+            }
+        }
+        w
+    };
+    let make = |i: usize, w: Option<(Cell, (f64, f64))>| {
+        let (ix, iy) = (i % nx, i / nx);
+        let (wc, wat) = w.unwrap_or((cells[i], (ax.value(ix), ay.value(iy))));
+        Optimum {
+            ix,
+            iy,
+            x: ax.value(ix),
+            y: ay.value(iy),
+            cell: cells[i],
+            worst: wc,
+            worst_at: wat,
+        }
+    };
+    let worsts: Vec<Option<(Cell, (f64, f64))>> =
+        (0..cells.len()).map(|i| worst(i % nx, i / nx)).collect();
+    let key = |i: usize| {
+        (
+            cells[i].score(),
+            worsts[i].map_or(f64::NEG_INFINITY, |w| w.0.score()),
+        )
+    };
+    let mut best = 0;
+    for i in 1..cells.len() {
+        if key(i) > key(best) {
+            best = i;
+        }
+    }
+    let nominal = make(best, worsts[best]);
+    let mut rbest: Option<usize> = None;
+    for i in 0..cells.len() {
+        if let Some(w) = worsts[i] {
+            let k = (w.0.score(), cells[i].score());
+            if rbest.is_none_or(|b| {
+                let wb = worsts[b].expect("a box");
+                k > (wb.0.score(), cells[b].score())
+            }) {
+                rbest = Some(i);
+            }
+        }
+    }
+    (nominal, rbest.map(|i| make(i, worsts[i])))
+}
+
+fn speed_unit_name(units: Units) -> &'static str {
+    match units {
+        Units::Imperial => "ft/s",
+        Units::Si => "m/s",
+    }
+}
+
+fn cell_text(c: Cell, d: &GeneralDesign) -> String {
+    let u = speed_unit_name(d.map.units);
+    match c {
+        Cell::Critical(s, f) => format!("{s:.3} {u} ({f:.3} Hz)"),
+        Cell::Stable => format!("none up to {} {u} (stable over the range)", fmt_value(d.speed.end)),
+        Cell::UnstableAtStart => format!("at or below {} {u} (unstable at the lowest speed)", fmt_value(d.speed.start)),
+    }
+}
+
+/// The lines `huntmap design` prints.
+pub fn summary(d: &GeneralDesign) -> String {
+    use std::fmt::Write;
+    let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
+    let u = speed_unit_name(d.map.units);
+    let crit = d.cells.iter().filter(|c| matches!(c, Cell::Critical(..))).count();
+    let stable = d.cells.iter().filter(|c| **c == Cell::Stable).count();
+    let at_start = d.cells.len() - crit - stable;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "design chart of vehicle {} (members and elements, CPU f64): {} x {} cells of {} x {}, lowest critical speed over speed {}-{} {u} ({} samples, refined by bisection to f64) in {:.1} s; {crit} cells with a critical speed, {stable} stable over the range, {at_start} unstable at the lowest speed",
+        d.map.vehicle.name,
+        d.nx,
+        d.ny,
+        ax.name,
+        ay.name,
+        fmt_value(d.speed.start),
+        fmt_value(d.speed.end),
+        d.speed.count,
+        d.seconds
+    );
+    let xy = |x: f64, y: f64| {
+        format!(
+            "{} = {} {}, {} = {} {}",
+            ax.name,
+            fmt_value(x),
+            axis_unit(&d.map, ax),
+            ay.name,
+            fmt_value(y),
+            axis_unit(&d.map, ay)
+        )
+    };
+    let n = &d.nominal;
+    let _ = writeln!(
+        o,
+        "nominal optimum: {}: lowest critical speed {}",
+        xy(n.x, n.y),
+        cell_text(n.cell, d)
+    );
+    let tol = format!(
+        "+-{} % x +-{} %",
+        fmt_value(100.0 * d.tolerance.0),
+        fmt_value(100.0 * d.tolerance.1)
+    );
+    if n.worst != n.cell || n.worst_at != (n.x, n.y) {
+        let _ = writeln!(
+            o,
+            "  worst inside its tolerance box ({tol}): {} at {}",
+            cell_text(n.worst, d),
+            xy(n.worst_at.0, n.worst_at.1)
+        );
+    }
+    match &d.robust {
+        Some(r) => {
+            let _ = writeln!(
+                o,
+                "robust optimum (tolerance {tol}, box cells on the chart's grid): {}: lowest critical speed {}; worst inside its box {} at {}",
+                xy(r.x, r.y),
+                cell_text(r.cell, d),
+                cell_text(r.worst, d),
+                xy(r.worst_at.0, r.worst_at.1)
+            );
+        }
+        None => {
+            let _ = writeln!(
+                o,
+                "robust optimum: none (no cell's tolerance box {tol} fits inside the chart; widen the axes or lower --tolerance)"
+            );
+        }
+    }
+    o
+}
+
+/// CSV of every cell: `<x>_<unit>,<y>_<unit>,critical_speed_<unit>,frequency_hz,status`.
+pub fn to_csv(d: &GeneralDesign) -> String {
+    let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
+    let u = speed_unit_name(d.map.units);
+    let mut o = format!(
+        "{},{},{},frequency_hz,status\n",
+        column(&ax.name, axis_unit(&d.map, ax)),
+        column(&ay.name, axis_unit(&d.map, ay)),
+        column("critical_speed", u)
+    );
+    for (i, c) in d.cells.iter().enumerate() {
+        let (x, y) = (ax.value(i % d.nx), ay.value(i / d.nx));
+        match c {
+            Cell::Critical(s, f) => o.push_str(&format!("{x},{y},{s},{f},{}\n", c.status())),
+            _ => o.push_str(&format!("{x},{y},,,{}\n", c.status())),
+        }
+    }
+    o
+}
+
+fn cell_json(c: Cell) -> Value {
+    match c {
+        Cell::Critical(s, f) => json!({"critical_speed": s, "frequency_hz": f, "status": c.status()}),
+        _ => json!({"critical_speed": null, "frequency_hz": null, "status": c.status()}),
+    }
+}
+
+fn optimum_json(d: &GeneralDesign, o: &Optimum) -> Value {
+    let mut v = cell_json(o.cell);
+    v["x"] = json!(o.x);
+    v["y"] = json!(o.y);
+    v["worst_in_box"] = cell_json(o.worst);
+    v["worst_in_box"]["x"] = json!(o.worst_at.0);
+    v["worst_in_box"]["y"] = json!(o.worst_at.1);
+    let _ = d;
+    v
+}
+
+/// The JSON sidecar: request, columns with units, optima.
+pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
+    let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
+    let u = speed_unit_name(d.map.units);
+    let mut head = super::boundary::axes_json(&d.map);
+    // speed is the reduced axis, not a fixed value
+    head["fixed"] = json!(head["fixed"]
+        .as_array()
+        .map(|a| a.iter().filter(|f| f["name"] != "speed").cloned().collect::<Vec<_>>())
+        .unwrap_or_default());
+    head["vehicle"] = json!({"name": d.map.vehicle.name, "source": source});
+    head["model"] = json!("members and elements (docs/GENERAL_MODEL.md), CPU f64");
+    head["quantity"] = json!(format!("lowest critical speed [{u}]: the lowest speed of the --speed axis at which a physical mode is unstable, refined by bisection to f64; NaN in the field where none is in range"));
+    head["speed"] = json!({"start": d.speed.start, "end": d.speed.end, "count": d.speed.count, "log": d.speed.log, "unit": u});
+    head["shape"] = json!([d.ny, d.nx]);
+    head["columns"] = json!({
+        "x": titled(&ax.name, axis_unit(&d.map, ax)),
+        "y": titled(&ay.name, axis_unit(&d.map, ay)),
+        "critical_speed": format!("lowest critical speed [{u}]"),
+        "frequency_hz": "frequency of the mode that goes unstable there [Hz]",
+        "status": "critical, stable over the speed range, or unstable at the lowest speed",
+    });
+    head["tolerance_fraction"] = json!([d.tolerance.0, d.tolerance.1]);
+    head["nominal_optimum"] = optimum_json(d, &d.nominal);
+    head["robust_optimum"] = d.robust.as_ref().map_or(Value::Null, |r| optimum_json(d, r));
+    head
+}
+
+/// The design chart: lowest critical speed coloured, iso-speed contours, the
+/// optima with their tolerance boxes.
+pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Result<Figure> {
+    let m = &d.map;
+    let f = speed_unit.factor(m.units);
+    let u = if f != 1.0 { "km/h" } else { speed_unit_name(m.units) };
+    let (xa, _) = axis_spec(m, 0, speed_unit);
+    let (ya, _) = axis_spec(m, 1, speed_unit);
+    let mut p = Panel::new("", xa, ya);
+    let field: Vec<Option<f64>> = d.cells.iter().map(|c| c.speed().map(|s| s * f)).collect();
+    let smax = field.iter().flatten().fold(0.0f64, |a, &s| a.max(s)).max(1e-9);
+    let stops = palette::SEQUENTIAL.to_vec();
+    let mut hatch = Vec::with_capacity(d.cells.len());
+    let rgb = d
+        .cells
+        .iter()
+        .zip(&field)
+        .map(|(c, s)| {
+            hatch.push(u8::from(*c == Cell::UnstableAtStart) * 3);
+            match (c, s) {
+                (_, Some(s)) => crate::render::interpolate(&stops, s / smax),
+                (Cell::Stable, _) => [255, 255, 255],
+                _ => [150, 150, 150],
+            }
+        })
+        .collect();
+    p.raster = Some(Raster {
+        nx: d.nx,
+        ny: d.ny,
+        rgb,
+        hatch: Some(hatch),
+    });
+    let step = nice_step(smax);
+    p.colorbar = Some(ColorBar {
+        title: format!("lowest critical\nspeed [{u}]"),
+        stops,
+        ticks: (0..)
+            .map(|i| i as f64 * step)
+            .take_while(|&s| s <= smax * (1.0 + 1e-9))
+            .map(|s| (2.0 * s / smax - 1.0, fmt_value(s)))
+            .collect(),
+    });
+    let (ax, ay) = (&m.axes[0], &m.axes[1]);
+    // iso-speed contours on the cells' refined values, linear between cell centres
+    let at = |a: &GAxis, t: f64| {
+        let i = t.floor().clamp(0.0, (a.count - 2) as f64) as usize;
+        let w = t - i as f64;
+        let (p0, p1) = (a.value(i), a.value(i + 1));
+        if a.log {
+            p0 * (p1 / p0).powf(w)
+        } else {
+            p0 + w * (p1 - p0)
+        }
+    };
+    let contour = LineStyle::solid(palette::BLACK, 1);
+    let mut level = step;
+    let mut any = false;
+    while level < smax {
+        let value = |i: usize| match d.cells[i] {
+            Cell::Critical(s, _) => (s * f - level) as f32,
+            Cell::Stable => 1e30,
+            Cell::UnstableAtStart => -1e30,
+        };
+        let mut tr = Tracer::new(d.nx);
+        for iy in 0..d.ny {
+            let row: Vec<f32> = (0..d.nx).map(|ix| value(iy * d.nx + ix)).collect();
+            tr.push_row(iy, &row);
+        }
+        let (lines, ends) = tr.finish();
+        for line in lines {
+            let pts: Vec<(f64, f64)> = line
+                .iter()
+                .map(|e| {
+                    let (a, b) = ends[e];
+                    let t = (a / (a - b)) as f64;
+                    let (ix, iy) = (e.ix as f64, e.iy as f64);
+                    let (tx, ty) = if e.vertical { (ix, iy + t) } else { (ix + t, iy) };
+                    (at(ax, tx), at(ay, ty))
+                })
+                .collect();
+            if pts.len() > 1 {
+                any = true;
+                p.lines.push((pts, contour));
+            }
+        }
+        level += step;
+    }
+    let mut legend: Vec<(String, Swatch)> = Vec::new();
+    if any {
+        legend.push((
+            format!("lowest critical speed every {} {u}", fmt_value(step)),
+            Swatch::Line(contour),
+        ));
+    }
+    if d.cells.contains(&Cell::Stable) {
+        legend.push((
+            format!("stable up to {} {u}", fmt_value(d.speed.end * f)),
+            Swatch::Patch(plotters::style::RGBColor(255, 255, 255)),
+        ));
+    }
+    if d.cells.contains(&Cell::UnstableAtStart) {
+        legend.push((
+            format!("unstable at {} {u}", fmt_value(d.speed.start * f)),
+            Swatch::Hatch(3),
+        ));
+    }
+    let boxed = |o: &Optimum| -> Vec<(f64, f64)> {
+        let (tx, ty) = d.tolerance;
+        let (x0, x1) = (o.x * (1.0 - tx), o.x * (1.0 + tx));
+        let (y0, y1) = (o.y * (1.0 - ty), o.y * (1.0 + ty));
+        vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]
+    };
+    let speed = |c: Cell| match c {
+        Cell::Critical(s, _) => format!("{} {u}", fmt_value(s * f)),
+        Cell::Stable => format!("> {} {u}", fmt_value(d.speed.end * f)),
+        Cell::UnstableAtStart => format!("< {} {u}", fmt_value(d.speed.start * f)),
+    };
+    let n = &d.nominal;
+    p.markers.push(((n.x, n.y), String::new(), palette::BLUE));
+    legend.push((
+        format!("nominal optimum: {}", speed(n.cell)),
+        Swatch::Marker(palette::BLUE),
+    ));
+    if let Some(r) = &d.robust {
+        p.markers.push(((r.x, r.y), String::new(), palette::VERMILLION));
+        p.lines.push((boxed(r), LineStyle::solid(palette::VERMILLION, 3)));
+        legend.push((
+            format!(
+                "robust optimum: {}, worst in its tolerance box {}",
+                speed(r.cell),
+                speed(r.worst)
+            ),
+            Swatch::Line(LineStyle::solid(palette::VERMILLION, 3)),
+        ));
+    }
+    if let (Some(x), Some(y)) = (own_value(m, &ax.target), own_value(m, &ay.target)) {
+        p.markers.push(((x, y), String::new(), palette::GREEN));
+        legend.push((
+            format!("vehicle {}: its own values", m.vehicle.name),
+            Swatch::Marker(palette::GREEN),
+        ));
+    }
+    p.legend = legend;
+    let fixed: Vec<String> = super::picture::fixed_text(m, speed_unit)
+        .split(", ")
+        .filter(|s| !s.starts_with("speed"))
+        .map(String::from)
+        .collect();
+    let title = format!(
+        "Design chart: vehicle {}, lowest critical speed over {} x {}{}",
+        m.vehicle.name,
+        ax.name,
+        ay.name,
+        if fixed.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", fixed.join(", "))
+        }
+    );
+    Ok(Figure {
+        title,
+        width: size.0,
+        height: size.1,
+        panels: vec![p],
+    })
+}
+
+fn nice_step(smax: f64) -> f64 {
+    let raw = smax / 6.0;
+    let p = 10f64.powf(raw.log10().floor());
+    let r = raw / p;
+    p * if r < 1.5 {
+        1.0
+    } else if r < 3.5 {
+        2.0
+    } else if r < 7.5 {
+        5.0
+    } else {
+        10.0
+    }
+}
+
+/// Checks outputs, computes the chart, writes every output (all or none) and
+/// returns the design and the text to print.
+pub fn run_general_design(args: &GeneralDesignArgs) -> Result<(GeneralDesign, String)> {
+    let mut outs = Vec::new();
+    for (p, flag) in [
+        (&args.png, "--png"),
+        (&args.svg, "--svg"),
+        (&args.csv, "--csv"),
+        (&args.field, "--field"),
+    ] {
+        if let Some(p) = p {
+            check_output_path(p, flag)?;
+            outs.push((flag.to_string(), p.clone()));
+        }
+    }
+    let sidecar_path = args.field.as_ref().map(|f| crate::output::sidecar_path(f));
+    if let Some(s) = &sidecar_path {
+        check_output_path(s, "--field's sidecar")?;
+        outs.push(("--field's sidecar".to_string(), s.clone()));
+    }
+    let inputs = vec![("--vehicle".to_string(), PathBuf::from(&args.vehicle_source))];
+    check_distinct(&outs, &inputs)?;
+    let d = design(args)?;
+    crate::output::check_interrupt()?;
+    let mut files = Vec::new();
+    if args.png.is_some() || args.svg.is_some() {
+        let fig = chart(&d, crate::map::PNG_SIZE, args.speed_unit)?;
+        if let Some(p) = &args.png {
+            files.push(bytes_file(p, &crate::render::render(&fig)?)?);
+        }
+        if let Some(p) = &args.svg {
+            files.push(bytes_file(p, crate::render::render_svg(&fig)?.as_bytes())?);
+        }
+    }
+    if let Some(p) = &args.csv {
+        files.push(bytes_file(p, to_csv(&d).as_bytes())?);
+    }
+    if let (Some(p), Some(s)) = (&args.field, &sidecar_path) {
+        let mut w = crate::output::NpyWriter::create(p, &[d.ny, d.nx])?;
+        let vals: Vec<f32> = d
+            .cells
+            .iter()
+            .map(|c| c.speed().map_or(f32::NAN, |s| s as f32))
+            .collect();
+        w.write(&vals)?;
+        files.push(w.into_file()?);
+        files.push(json_file(s, &sidecar(&d, &args.vehicle_source))?);
+    }
+    crate::output::check_interrupt()?;
+    commit_all(files)?;
+    let mut text = summary(&d);
+    for (p, what) in [
+        (&args.png, "png"),
+        (&args.svg, "svg"),
+        (&args.csv, "csv"),
+        (&args.field, "field"),
+    ] {
+        if let Some(p) = p {
+            text.push_str(&format!("{what}: {}\n", p.display()));
+        }
+    }
+    if let Some(s) = &sidecar_path {
+        text.push_str(&format!("sidecar: {}\n", s.display()));
+    }
+    Ok((d, text))
+}
