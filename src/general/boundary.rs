@@ -69,7 +69,7 @@ pub fn growth_at(m: &GeneralMap, values: &[f64]) -> Result<(f64, f64)> {
 /// Brent's method on the largest growth rate between axis values `a` and `b` of
 /// axis `k` (the other axes at `values`); `ga`, `gb` the growth rates there, of
 /// opposite sign. Runs in ln(value) on a log axis.
-fn refine(
+pub fn refine(
     m: &GeneralMap,
     values: &[f64],
     k: usize,

@@ -95,7 +95,8 @@ pub struct Optimum {
     pub x: f64,
     pub y: f64,
     pub cell: Cell,
-    /// The worst cell inside its tolerance box and where it is.
+    /// The worst lowest critical speed inside its tolerance box (the chart's cells
+    /// inside it and the box's corners and edge midpoints, computed) and where it is.
     pub worst: Cell,
     pub worst_at: (f64, f64),
 }
@@ -222,14 +223,52 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
             chunk
                 .par_iter()
                 .map(|&i| {
-                    let (vv, _) = vehicle_at(&map, &[ax.value(i % nx), ay.value(i / nx)])?;
-                    lowest_critical(&vv, &speeds, |s| speed_to_file_units(&map, s))
+                    let (x, y) = (ax.value(i % nx), ay.value(i / nx));
+                    let (vv, _) = vehicle_at(&map, &[x, y])?;
+                    lowest_critical(&vv, &speeds, |s| speed_to_file_units(&map, s)).map_err(
+                        |e| match e {
+                            Error::Numerical(msg) => Error::Numerical(format!(
+                                "design cell {} = {x}, {} = {y}: {msg}",
+                                ax.name, ay.name
+                            )),
+                            e => e,
+                        },
+                    )
                 })
                 .collect::<Result<Vec<_>>>()
         })
         .collect::<Result<Vec<Vec<_>>>>()?
         .concat();
-    let (nominal, robust) = optima(&ax, &ay, &cells, args.tolerance);
+    let (mut nominal, mut robust) = optima(&ax, &ay, &cells, args.tolerance);
+    // the box's perimeter off the grid too: corners and edge midpoints
+    let to_file = |s: f64| speed_to_file_units(&map, s);
+    for o in std::iter::once(&mut nominal).chain(robust.as_mut()) {
+        let (tx, ty) = args.tolerance;
+        for (fx, fy) in [
+            (-1.0, -1.0),
+            (0.0, -1.0),
+            (1.0, -1.0),
+            (1.0, 0.0),
+            (1.0, 1.0),
+            (0.0, 1.0),
+            (-1.0, 1.0),
+            (-1.0, 0.0),
+        ] {
+            let (x, y) = (o.x * (1.0 + fx * tx), o.y * (1.0 + fy * ty));
+            if (fx == 0.0 && fy == 0.0) || (tx == 0.0 && fy == 0.0) || (ty == 0.0 && fx == 0.0) {
+                continue;
+            }
+            // outside the axes' ranges the properties may break their rules: skip
+            let Ok((vv, _)) = vehicle_at(&map, &[x, y]) else {
+                continue;
+            };
+            let c = lowest_critical(&vv, &speeds, to_file)?;
+            if c.score() < o.worst.score() {
+                o.worst = c;
+                o.worst_at = (x, y);
+            }
+        }
+    }
     Ok(GeneralDesign {
         map,
         speed: sp,
@@ -404,7 +443,7 @@ pub fn summary(d: &GeneralDesign) -> String {
         Some(r) => {
             let _ = writeln!(
                 o,
-                "robust optimum (tolerance {tol}, box cells on the chart's grid): {}: lowest critical speed {}; worst inside its box {} at {}",
+                "robust optimum (tolerance {tol}: chosen on the chart's cells inside each box; the worst case also over the box's corners and edge midpoints): {}: lowest critical speed {}; worst inside its box {} at {}",
                 xy(r.x, r.y),
                 cell_text(r.cell, d),
                 cell_text(r.worst, d),
@@ -545,6 +584,12 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
     let mut level = step;
     let mut any = false;
     while level < smax {
+        // the contour of lowest critical speed L is the stability boundary at speed L:
+        // its vertices refined there by Brent on the largest growth rate
+        let mut at_level = m.clone();
+        for fx in at_level.fixed.iter_mut().filter(|fx| fx.1 == Target::Speed) {
+            fx.2 = level / f;
+        }
         let value = |i: usize| match d.cells[i] {
             Cell::Critical(s, _) => (s * f - level) as f32,
             Cell::Stable => 1e30,
@@ -558,13 +603,14 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
         let (lines, ends) = tr.finish();
         for line in lines {
             let pts: Vec<(f64, f64)> = line
-                .iter()
+                .par_iter()
                 .map(|e| {
                     let (a, b) = ends[e];
                     let t = (a / (a - b)) as f64;
                     let (ix, iy) = (e.ix as f64, e.iy as f64);
                     let (tx, ty) = if e.vertical { (ix, iy + t) } else { (ix + t, iy) };
-                    (at(ax, tx), at(ay, ty))
+                    let guess = (at(ax, tx), at(ay, ty));
+                    refined_vertex(&at_level, e, level / f).unwrap_or(guess)
                 })
                 .collect();
             if pts.len() > 1 {
@@ -577,7 +623,7 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
     let mut legend: Vec<(String, Swatch)> = Vec::new();
     if any {
         legend.push((
-            format!("lowest critical speed every {} {u}", fmt_value(step)),
+            format!("lowest critical speed every {} {u} (= the stability boundary at that speed, refined in f64)", fmt_value(step)),
             Swatch::Line(contour),
         ));
     }
@@ -652,6 +698,30 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
         height: size.1,
         panels: vec![p],
     })
+}
+
+/// The stability boundary's crossing of grid edge `e` at the speed of map `m`
+/// (fixed): Brent on the largest growth rate along the edge, where the ends
+/// differ in sign at that speed (else None: a window of instability between them).
+fn refined_vertex(m: &GeneralMap, e: &crate::boundary::Edge, _speed: f64) -> Option<(f64, f64)> {
+    let (ix, iy) = (e.ix as usize, e.iy as usize);
+    let (ax, ay) = (&m.axes[0], &m.axes[1]);
+    let mut p = vec![ax.value(ix), ay.value(iy)];
+    let k = usize::from(e.vertical);
+    let (a, b) = if e.vertical {
+        (ay.value(iy), ay.value(iy + 1))
+    } else {
+        (ax.value(ix), ax.value(ix + 1))
+    };
+    p[k] = a;
+    let ga = super::boundary::growth_at(m, &p).ok()?.0;
+    p[k] = b;
+    let gb = super::boundary::growth_at(m, &p).ok()?.0;
+    if (ga > 0.0) == (gb > 0.0) {
+        return None;
+    }
+    p[k] = super::boundary::refine(m, &p, k, (a, ga), (b, gb)).ok()?;
+    Some((p[0], p[1]))
 }
 
 fn nice_step(smax: f64) -> f64 {
