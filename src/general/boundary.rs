@@ -108,8 +108,13 @@ pub fn target_unit(v: &GeneralVehicle, t: &Target, speed_units: Units) -> &'stat
     let si = v.units == Units::Si;
     if let Target::Element(list, k) = t {
         let e = &v.elements[list[0]];
-        let yaw = e.direction == Direction::Yaw && list.iter().all(|&i| v.elements[i].direction == Direction::Yaw);
-        let any_yaw = list.iter().any(|&i| v.elements[i].direction == Direction::Yaw);
+        let yaw = e.direction == Direction::Yaw
+            && list
+                .iter()
+                .all(|&i| v.elements[i].direction == Direction::Yaw);
+        let any_yaw = list
+            .iter()
+            .any(|&i| v.elements[i].direction == Direction::Yaw);
         if *k != "loss_factor" && yaw == any_yaw {
             return match (e.kind, yaw, si) {
                 (ElementKind::Spring, false, true) => "N/m",
@@ -305,9 +310,7 @@ fn refine_edge(
 /// Two crossings inside one sample interval cancel and are not seen.
 pub fn criticals(m: &GeneralMap, field: &[f32]) -> Result<Vec<GCritical>> {
     if m.axes.len() != 1 {
-        return Err(Error::Request(
-            "critical values need a one-axis map".into(),
-        ));
+        return Err(Error::Request("critical values need a one-axis map".into()));
     }
     let a = &m.axes[0];
     let found: Vec<Option<GCritical>> = (0..a.count - 1)
@@ -463,8 +466,10 @@ pub fn criticals_json(m: &GeneralMap, c: &[GCritical], source: &str) -> Value {
     });
     head["criticals"] = c
         .iter()
-        .map(|c| json!({"value": c.value, "frequency_hz": c.frequency_hz,
-                        "onset": onset_name(c.onset), "growth_1_s": c.growth}))
+        .map(|c| {
+            json!({"value": c.value, "frequency_hz": c.frequency_hz,
+                        "onset": onset_name(c.onset), "growth_1_s": c.growth})
+        })
         .collect();
     head
 }

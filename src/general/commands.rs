@@ -68,12 +68,7 @@ fn check_boundary_names(files: &[PathBuf]) -> Result<()> {
 
 /// Checks every output, maps, refines, draws and writes.
 pub fn run_general_map(args: &GeneralMapArgs) -> Result<GeneralMapOutcome> {
-    let m = GeneralMap::new(
-        args.vehicle.clone(),
-        &args.axes,
-        &args.fixed,
-        args.units,
-    )?;
+    let m = GeneralMap::new(args.vehicle.clone(), &args.axes, &args.fixed, args.units)?;
     let mut outs = Vec::new();
     if let Some(f) = &args.field {
         if f.extension().is_some_and(|e| e == "json") {
@@ -133,7 +128,14 @@ pub fn run_general_map(args: &GeneralMapArgs) -> Result<GeneralMapOutcome> {
         });
     }
     if picture {
-        let fig = map_figure(&m, &s.field, bnd.as_ref(), args.color, PNG_SIZE, args.speed_unit)?;
+        let fig = map_figure(
+            &m,
+            &s.field,
+            bnd.as_ref(),
+            args.color,
+            PNG_SIZE,
+            args.speed_unit,
+        )?;
         if let Some(p) = &args.png {
             files.push(bytes_file(p, &crate::render::render(&fig)?)?);
         }

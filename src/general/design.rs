@@ -165,7 +165,12 @@ pub fn parse_tolerance(s: &str) -> Result<(f64, f64)> {
     };
     let p: Vec<f64> = s
         .split(',')
-        .map(|t| t.trim().parse::<f64>().ok().filter(|x| (0.0..=50.0).contains(x)))
+        .map(|t| {
+            t.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| (0.0..=50.0).contains(x))
+        })
         .collect::<Option<Vec<_>>>()
         .ok_or_else(bad)?;
     match p[..] {
@@ -198,7 +203,11 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
             args.speed
         )));
     }
-    if args.fixed.iter().any(|f| f.split('=').next() == Some("speed")) {
+    if args
+        .fixed
+        .iter()
+        .any(|f| f.split('=').next() == Some("speed"))
+    {
         return Err(Error::Request(
             "--fixed speed=...: speed is the design's reduced axis (--speed), not a fixed value"
                 .into(),
@@ -206,7 +215,12 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
     }
     let mut fixed = args.fixed.clone();
     fixed.push(format!("speed={}", sp.start));
-    let map = GeneralMap::new(v.clone(), &[args.x.clone(), args.y.clone()], &fixed, args.units)?;
+    let map = GeneralMap::new(
+        v.clone(),
+        &[args.x.clone(), args.y.clone()],
+        &fixed,
+        args.units,
+    )?;
     let (nx, ny) = (ax.count, ay.count);
     if nx * ny > 1 << 20 {
         return Err(Error::Request(format!(
@@ -225,15 +239,15 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
                 .map(|&i| {
                     let (x, y) = (ax.value(i % nx), ay.value(i / nx));
                     let (vv, _) = vehicle_at(&map, &[x, y])?;
-                    lowest_critical(&vv, &speeds, |s| speed_to_file_units(&map, s)).map_err(
-                        |e| match e {
+                    lowest_critical(&vv, &speeds, |s| speed_to_file_units(&map, s)).map_err(|e| {
+                        match e {
                             Error::Numerical(msg) => Error::Numerical(format!(
                                 "design cell {} = {x}, {} = {y}: {msg}",
                                 ax.name, ay.name
                             )),
                             e => e,
-                        },
-                    )
+                        }
+                    })
                 })
                 .collect::<Result<Vec<_>>>()
         })
@@ -290,10 +304,16 @@ pub fn tolerance_box(
     ix: usize,
     iy: usize,
     tol: (f64, f64),
-) -> Option<(std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>)> {
+) -> Option<(
+    std::ops::RangeInclusive<usize>,
+    std::ops::RangeInclusive<usize>,
+)> {
     let range = |a: &GAxis, i: usize, t: f64| {
         let x = a.value(i);
-        let (lo, hi) = ((x * (1.0 - t)).min(x * (1.0 + t)), (x * (1.0 - t)).max(x * (1.0 + t)));
+        let (lo, hi) = (
+            (x * (1.0 - t)).min(x * (1.0 + t)),
+            (x * (1.0 - t)).max(x * (1.0 + t)),
+        );
         // a relative slack of 1e-12 keeps the cells at the box's edge inside it
         let slack = 1e-12 * x.abs();
         if lo < a.start.min(a.end) - slack || hi > a.start.max(a.end) + slack {
@@ -312,7 +332,12 @@ pub fn tolerance_box(
 
 /// The nominal optimum (highest lowest critical speed; ties: the better worst case,
 /// then the first cell) and the robust one (highest worst case inside the box).
-pub fn optima(ax: &GAxis, ay: &GAxis, cells: &[Cell], tol: (f64, f64)) -> (Optimum, Option<Optimum>) {
+pub fn optima(
+    ax: &GAxis,
+    ay: &GAxis,
+    cells: &[Cell],
+    tol: (f64, f64),
+) -> (Optimum, Option<Optimum>) {
     let nx = ax.count;
     let worst = |ix: usize, iy: usize| -> Option<(Cell, (f64, f64))> {
         let (rx, ry) = tolerance_box(ax, ay, ix, iy, tol)?;
@@ -381,8 +406,14 @@ fn cell_text(c: Cell, d: &GeneralDesign) -> String {
     let u = speed_unit_name(d.map.units);
     match c {
         Cell::Critical(s, f) => format!("{s:.3} {u} ({f:.3} Hz)"),
-        Cell::Stable => format!("none up to {} {u} (stable over the range)", fmt_value(d.speed.end)),
-        Cell::UnstableAtStart => format!("at or below {} {u} (unstable at the lowest speed)", fmt_value(d.speed.start)),
+        Cell::Stable => format!(
+            "none up to {} {u} (stable over the range)",
+            fmt_value(d.speed.end)
+        ),
+        Cell::UnstableAtStart => format!(
+            "at or below {} {u} (unstable at the lowest speed)",
+            fmt_value(d.speed.start)
+        ),
     }
 }
 
@@ -391,7 +422,11 @@ pub fn summary(d: &GeneralDesign) -> String {
     use std::fmt::Write;
     let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
     let u = speed_unit_name(d.map.units);
-    let crit = d.cells.iter().filter(|c| matches!(c, Cell::Critical(..))).count();
+    let crit = d
+        .cells
+        .iter()
+        .filter(|c| matches!(c, Cell::Critical(..)))
+        .count();
     let stable = d.cells.iter().filter(|c| **c == Cell::Stable).count();
     let at_start = d.cells.len() - crit - stable;
     let mut o = String::new();
@@ -482,7 +517,9 @@ pub fn to_csv(d: &GeneralDesign) -> String {
 
 fn cell_json(c: Cell) -> Value {
     match c {
-        Cell::Critical(s, f) => json!({"critical_speed": s, "frequency_hz": f, "status": c.status()}),
+        Cell::Critical(s, f) => {
+            json!({"critical_speed": s, "frequency_hz": f, "status": c.status()})
+        }
         _ => json!({"critical_speed": null, "frequency_hz": null, "status": c.status()}),
     }
 }
@@ -506,7 +543,11 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     // speed is the reduced axis, not a fixed value
     head["fixed"] = json!(head["fixed"]
         .as_array()
-        .map(|a| a.iter().filter(|f| f["name"] != "speed").cloned().collect::<Vec<_>>())
+        .map(|a| a
+            .iter()
+            .filter(|f| f["name"] != "speed")
+            .cloned()
+            .collect::<Vec<_>>())
         .unwrap_or_default());
     head["vehicle"] = json!({"name": d.map.vehicle.name, "source": source});
     head["model"] = json!("members and elements (docs/GENERAL_MODEL.md), CPU f64");
@@ -522,7 +563,10 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     });
     head["tolerance_fraction"] = json!([d.tolerance.0, d.tolerance.1]);
     head["nominal_optimum"] = optimum_json(d, &d.nominal);
-    head["robust_optimum"] = d.robust.as_ref().map_or(Value::Null, |r| optimum_json(d, r));
+    head["robust_optimum"] = d
+        .robust
+        .as_ref()
+        .map_or(Value::Null, |r| optimum_json(d, r));
     head
 }
 
@@ -531,12 +575,20 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
 pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Result<Figure> {
     let m = &d.map;
     let f = speed_unit.factor(m.units);
-    let u = if f != 1.0 { "km/h" } else { speed_unit_name(m.units) };
+    let u = if f != 1.0 {
+        "km/h"
+    } else {
+        speed_unit_name(m.units)
+    };
     let (xa, _) = axis_spec(m, 0, speed_unit);
     let (ya, _) = axis_spec(m, 1, speed_unit);
     let mut p = Panel::new("", xa, ya);
     let field: Vec<Option<f64>> = d.cells.iter().map(|c| c.speed().map(|s| s * f)).collect();
-    let smax = field.iter().flatten().fold(0.0f64, |a, &s| a.max(s)).max(1e-9);
+    let smax = field
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, &s| a.max(s))
+        .max(1e-9);
     let stops = palette::SEQUENTIAL.to_vec();
     let mut hatch = Vec::with_capacity(d.cells.len());
     let rgb = d
@@ -608,7 +660,11 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
                     let (a, b) = ends[e];
                     let t = (a / (a - b)) as f64;
                     let (ix, iy) = (e.ix as f64, e.iy as f64);
-                    let (tx, ty) = if e.vertical { (ix, iy + t) } else { (ix + t, iy) };
+                    let (tx, ty) = if e.vertical {
+                        (ix, iy + t)
+                    } else {
+                        (ix + t, iy)
+                    };
                     let guess = (at(ax, tx), at(ay, ty));
                     refined_vertex(&at_level, e, level / f).unwrap_or(guess)
                 })
@@ -657,8 +713,10 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
         Swatch::Marker(palette::BLUE),
     ));
     if let Some(r) = &d.robust {
-        p.markers.push(((r.x, r.y), String::new(), palette::VERMILLION));
-        p.lines.push((boxed(r), LineStyle::solid(palette::VERMILLION, 3)));
+        p.markers
+            .push(((r.x, r.y), String::new(), palette::VERMILLION));
+        p.lines
+            .push((boxed(r), LineStyle::solid(palette::VERMILLION, 3)));
         legend.push((
             format!(
                 "robust optimum: {}, worst in its tolerance box {}",

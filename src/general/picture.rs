@@ -40,10 +40,7 @@ pub fn axis_spec(m: &GeneralMap, k: usize, speed_unit: SpeedUnit) -> (AxisSpec, 
     let unit = if unit == "-" { "-" } else { unit };
     (
         AxisSpec {
-            title: format!(
-                "{name} [{unit}]{}",
-                if a.log { ", log scale" } else { "" }
-            ),
+            title: format!("{name} [{unit}]{}", if a.log { ", log scale" } else { "" }),
             lo: a.start * f,
             hi: a.end * f,
             log: a.log,
@@ -174,7 +171,11 @@ pub fn map_figure(
     }
     let style = LineStyle::solid(palette::BLACK, 2);
     if let Some(b) = boundary {
-        for c in b.curves.iter().filter(|c| c.z.is_none_or(|(iz, _)| iz == 0)) {
+        for c in b
+            .curves
+            .iter()
+            .filter(|c| c.z.is_none_or(|(iz, _)| iz == 0))
+        {
             panel.lines.push((
                 c.vertices.iter().map(|v| (v.x * fx, v.y * fy)).collect(),
                 style,
