@@ -91,7 +91,7 @@ pub fn refine(
             }
         }
     };
-    let u = crate::critical::brent(&f, to(a), to(b), ga, gb);
+    let u = crate::critical::brent(f, to(a), to(b), ga, gb);
     if let Some(e) = err.into_inner() {
         return Err(e);
     }

@@ -269,7 +269,7 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
             (-1.0, 0.0),
         ] {
             let (x, y) = (o.x * (1.0 + fx * tx), o.y * (1.0 + fy * ty));
-            if (fx == 0.0 && fy == 0.0) || (tx == 0.0 && fy == 0.0) || (ty == 0.0 && fx == 0.0) {
+            if (fx == 0.0 || tx == 0.0) && (fy == 0.0 || ty == 0.0) {
                 continue;
             }
             // outside the axes' ranges the properties may break their rules: skip
@@ -345,7 +345,7 @@ pub fn optima(
         for j in ry {
             for i in rx.clone() {
                 let c = cells[j * nx + i];
-                if w.is_none_or(|(wc, _)| c.score() < wc.score()) {
+                if w.map_or(true, |(wc, _)| c.score() < wc.score()) {
                     w = Some((c, (ax.value(i), ay.value(j))));
                 }
             }
@@ -384,7 +384,7 @@ pub fn optima(
     for i in 0..cells.len() {
         if let Some(w) = worsts[i] {
             let k = (w.0.score(), cells[i].score());
-            if rbest.is_none_or(|b| {
+            if rbest.map_or(true, |b| {
                 let wb = worsts[b].expect("a box");
                 k > (wb.0.score(), cells[b].score())
             }) {
