@@ -882,7 +882,7 @@ fn map_over_speed_and_an_element_stiffness_agrees_with_the_closed_form() {
     for (args, says) in [
         (
             &["--x", "speed:50:400:8", "--png", "x.png"][..],
-            "--png: not yet",
+            "--png needs a two-axis map",
         ),
         (
             &["--x", "lateral.stifness:1:2:8", "--fixed", "speed=50"][..],
