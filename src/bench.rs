@@ -119,6 +119,14 @@ pub fn map_bench_grid(size: usize) -> Result<Grid> {
     speed_eps2_grid(size, 0.5, 1.0)
 }
 
+/// The runs of the mapping benchmark: the name printed, the backend and the CPU
+/// twin's precision (the GPU computes in f32 whatever this says).
+pub const MAP_RUNS: [(&str, Backend, Precision); 3] = [
+    ("cpu f64", Backend::Cpu, Precision::F64),
+    ("cpu f32", Backend::Cpu, Precision::F32),
+    ("gpu f32", Backend::Gpu, Precision::F64),
+];
+
 /// One mapping run of the benchmark grid on one backend, outputs discarded.
 pub fn map_throughput(
     vehicle: &Vehicle,

@@ -12,12 +12,17 @@
 //! - [`closed_form`]: the paper's closed forms (approximations);
 //! - [`report`]: the `huntmap report` tables;
 //! - [`general`]: any linear vehicle of wheelsets, bodies, springs and dampers;
-//! - [`bench`]: throughput measurements behind `huntmap bench`.
+//! - [`bench`]: throughput measurements behind `huntmap bench`;
+//! - [`cli`]: the command line (clap), typed flags converted into the library's types;
+//! - [`commands`]: one module per subcommand: checks, runs, writes, and returns a
+//!   result whose `Display` is the summary printed on stdout.
 
 pub mod bench;
 pub mod boundary;
 pub mod characteristic;
 pub mod closed_form;
+pub mod cli;
+pub mod commands;
 pub mod cpu;
 pub mod critical;
 pub mod design;

@@ -1,0 +1,118 @@
+//! `huntmap design`: the design chart, its optima and the paper's design routes.
+
+use super::{load_vehicle, three_by_three_only, units_or};
+use crate::cli::DesignArgs;
+use crate::design::{analyse, design, paper_routes, write_outputs, Analysis, DesignRequest};
+use crate::grid::Axis;
+use crate::map::MapOptions;
+use crate::{output, Result};
+use std::fmt;
+use std::path::PathBuf;
+
+/// A finished design run: its request and analysis, and the sizes and times of
+/// its stages.
+pub struct DesignOutcome {
+    pub req: Box<DesignRequest>,
+    pub analysis: Analysis,
+    /// Cells along stiffness, damping; grid points along speed.
+    pub shape: [usize; 3],
+    pub cells: usize,
+    /// Cells kept at the grid estimate (no crossing in the bracket).
+    pub unrefined: usize,
+    /// Cells where the criterion holds over the whole speed range.
+    pub stable: usize,
+    pub seconds_map: f64,
+    pub seconds_refine: f64,
+    pub seconds_optima: f64,
+    pub seconds: f64,
+}
+
+pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
+    three_by_three_only(&args.vehicle, "design")?;
+    let start = std::time::Instant::now();
+    let (v, file_units) = load_vehicle(&args.vehicle)?;
+    let req = DesignRequest {
+        vehicle: v,
+        stiffness: Axis::parse(&args.stiffness, "--stiffness")?,
+        damping: Axis::parse(&args.damping, "--damping")?,
+        speed: Axis::parse(&args.speed, "--speed")?,
+        kappa: args.kappa,
+        groups: args.group.groups(),
+        units: units_or(args.units, file_units),
+        options: MapOptions {
+            backend: args.backend.into(),
+            quiet: args.quiet,
+            ..MapOptions::default()
+        },
+        min_damping: args.min_damping / 100.0,
+        tolerance: crate::design::parse_tolerance(&args.tolerance)?,
+    };
+    // every output free, distinct and not the vehicle file before any work
+    let mut outs = Vec::new();
+    let outputs = [
+        (&args.png, "--png"),
+        (&args.svg, "--svg"),
+        (&args.field, "--field"),
+        (&args.csv, "--csv"),
+    ];
+    for (p, flag) in outputs {
+        if let Some(p) = p {
+            output::check_output_path(p, flag)?;
+            outs.push((flag.to_string(), p.clone()));
+        }
+    }
+    if let Some(f) = &args.field {
+        let s = output::sidecar_path(f);
+        output::check_output_path(&s, "--field's sidecar")?;
+        outs.push(("--field's sidecar".to_string(), s));
+    }
+    let input = vec![("--vehicle".to_string(), PathBuf::from(&args.vehicle))];
+    output::check_distinct(&outs, &input)?;
+    crate::design::check_memory(&req, args.csv.is_some())?;
+    let d = design(&req)?;
+    let t_opt = std::time::Instant::now();
+    let analysis = analyse(&req, &d)?;
+    let seconds_optima = t_opt.elapsed().as_secs_f64();
+    write_outputs(
+        &req,
+        &d,
+        &analysis,
+        args.png.as_deref(),
+        args.svg.as_deref(),
+        args.field.as_deref(),
+        args.csv.as_deref(),
+    )?;
+    // TODO(src/design/): a count the design module could own (Design::stable_cells)
+    let stable = d.cells.iter().filter(|c| c.speed_ft_s.is_none()).count();
+    Ok(DesignOutcome {
+        shape: [d.nx, d.ny, d.grid.nz()],
+        cells: d.cells.len(),
+        unrefined: d.unrefined,
+        stable,
+        seconds_map: d.seconds_map,
+        seconds_refine: d.seconds_refine,
+        seconds_optima,
+        seconds: start.elapsed().as_secs_f64(),
+        req: Box::new(req),
+        analysis,
+    })
+}
+
+impl fmt::Display for DesignOutcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [nx, ny, nz] = self.shape;
+        writeln!(
+            f,
+            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
+            self.seconds_map,
+            self.cells,
+            self.seconds_refine,
+            self.unrefined,
+            self.stable,
+            self.seconds_optima,
+            self.seconds
+        )?;
+        f.write_str(&crate::design::summary(&self.req, &self.analysis))?;
+        f.write_str(&paper_routes(&self.req.vehicle, self.req.units))
+    }
+}

@@ -1,0 +1,95 @@
+//! The subcommands: each module's `run` checks its flags, does the work, writes
+//! its outputs (all or none) and returns a result whose `Display` is exactly the
+//! summary `huntmap` prints on stdout. The binary only parses, dispatches and
+//! prints; nothing here prints except the commands whose lines stream while they
+//! run (`bench`, `fuzz`: a measurement or a campaign takes seconds to hours).
+
+pub mod bench;
+pub mod design;
+pub mod figures;
+pub mod fuzz;
+pub mod locus;
+pub mod map;
+pub mod merge;
+pub mod report;
+
+use crate::cli::{Command, UnitsArg};
+use crate::model::{Units, Vehicle};
+use crate::{vehicle, Error, Result};
+use std::fmt;
+
+/// What a command leaves on stdout.
+pub enum Outcome {
+    /// `--vehicle list` (or `help`): the built-in vehicles.
+    VehicleList(String),
+    Report(report::ReportOutcome),
+    Map(map::MapOutcome),
+    Locus(locus::LocusOutcome),
+    Figures(figures::FiguresOutcome),
+    Design(design::DesignOutcome),
+    Merge(merge::MergeOutcome),
+    Fuzz(fuzz::FuzzOutcome),
+    Bench(bench::BenchOutcome),
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Outcome::VehicleList(s) => f.write_str(s),
+            Outcome::Report(o) => o.fmt(f),
+            Outcome::Map(o) => o.fmt(f),
+            Outcome::Locus(o) => o.fmt(f),
+            Outcome::Figures(o) => o.fmt(f),
+            Outcome::Design(o) => o.fmt(f),
+            Outcome::Merge(o) => o.fmt(f),
+            Outcome::Fuzz(o) => o.fmt(f),
+            Outcome::Bench(o) => o.fmt(f),
+        }
+    }
+}
+
+/// `--vehicle list` (or `help`) names the built-in vehicles instead of running.
+pub fn vehicle_list(command: &Command) -> Option<Outcome> {
+    let vehicle = match command {
+        Command::Report(a) => &a.vehicle,
+        Command::Map(a) => &a.vehicle,
+        Command::Design(a) => &a.vehicle,
+        Command::Bench(a) => &a.vehicle,
+        _ => return None,
+    };
+    (vehicle == "list" || vehicle == "help").then(|| Outcome::VehicleList(vehicle::builtin_list()))
+}
+
+/// `--units`, or the vehicle's own units where it is not given.
+pub(crate) fn units_or(units: Option<UnitsArg>, vehicle_units: Units) -> Units {
+    units.map_or(vehicle_units, Units::from)
+}
+
+/// A vehicle and its file's units; its plausibility warnings go to stderr, one
+/// line each.
+pub(crate) fn load_vehicle(name: &str) -> Result<(Vehicle, Units)> {
+    let l = vehicle::load_full(name)?;
+    for w in &l.warnings {
+        eprintln!("huntmap: warning: {w}");
+    }
+    Ok((l.vehicle, l.units))
+}
+
+/// Refuses a vehicle of members and elements where only the 3 x 3 model is mapped yet.
+pub(crate) fn three_by_three_only(vehicle: &str, command: &str) -> Result<()> {
+    if crate::general::load(vehicle)?.is_some() {
+        return Err(Error::Request(format!(
+            "--vehicle {vehicle}: a vehicle of members and elements; `huntmap {command}` handles only the 3 x 3 model so far (huntmap report handles both)"
+        )));
+    }
+    Ok(())
+}
+
+/// Paths joined by ", " as the summaries name them.
+pub(crate) fn joined(paths: &[std::path::PathBuf]) -> String {
+    paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
