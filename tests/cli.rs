@@ -206,6 +206,10 @@ fn an_si_file_is_reported_and_mapped_in_si_by_default() {
     );
     let out = huntmap(&["report", "--units", "furlongs"]);
     assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        stderr(&out),
+        "huntmap: error: --units furlongs: expected imperial or si\n"
+    );
 
     // mapped without --units: the axis is read in m/s. The wagon's lateral body
     // critical speed is 9.26 m/s (30.4 ft/s): 9 and 9.5 m/s straddle it, 9 and
@@ -451,4 +455,75 @@ fn control_characters_in_a_name_never_reach_the_terminal() {
     );
     assert!(!err.trim_end().chars().any(char::is_control), "{err:?}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn enumerated_flags_list_their_values_and_refuse_others_in_one_line() {
+    // --help lists each flag's values (clap's ValueEnum), short and long help alike
+    for help in ["-h", "--help"] {
+        let text = stdout(&huntmap(&["map", help]));
+        for values in [
+            "[possible values: lateral, yaw, both]",
+            "[possible values: imperial, si]",
+            "[possible values: auto, gpu, cpu]",
+            "[possible values: f64, f32]",
+            "[possible values: regions, growth]",
+        ] {
+            assert!(text.contains(values), "map {help} lacks {values}:\n{text}");
+        }
+    }
+    let text = stdout(&huntmap(&["fuzz", "--help"]));
+    assert!(text.contains("[possible values: all, vehicle-file, axis, fixed, map, part, signal]"));
+    // a value outside them: exit 1, one line naming the flag, the value and every
+    // valid value; a near spelling (at most 2 edits, one candidate) suggested
+    for (args, want) in [
+        (
+            &["report", "--units", "imperail"][..],
+            "--units imperail: expected imperial or si; did you mean `imperial`?",
+        ),
+        (
+            &["map", "--x", "speed:5:250:8", "--group", "pitch"][..],
+            "--group pitch: expected lateral, yaw or both",
+        ),
+        (
+            &["map", "--x", "speed:5:250:8", "--precision", "f16"][..],
+            "--precision f16: expected f64 or f32",
+        ),
+        (
+            &["map", "--x", "speed:5:250:8", "--color", "Growth"][..],
+            "--color Growth: expected regions or growth; did you mean `growth`?",
+        ),
+        (
+            // as near gpu as cpu: no suggestion
+            &["design", "--backend", "tpu"][..],
+            "--backend tpu: expected auto, gpu or cpu",
+        ),
+        (
+            &["figures", "--backend", "cpy"][..],
+            "--backend cpy: expected auto, gpu or cpu; did you mean `cpu`?",
+        ),
+        (
+            &["fuzz", "--target", "maps"][..],
+            "--target maps: expected all, vehicle-file, axis, fixed, map, part or signal; did you mean `map`?",
+        ),
+        (
+            &["locus", "--speed", "1:60:10", "--units", "\u{1b}[2J"][..],
+            "--units \\u{1b}[2J: expected imperial or si",
+        ),
+    ] {
+        let out = huntmap(args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(stderr(&out), format!("huntmap: error: {want}\n"), "{args:?}");
+        assert!(out.stdout.is_empty());
+    }
+    // the aliases the hand parser took are still taken
+    assert!(huntmap(&["report", "--units", "SI"]).status.success());
+    for unit in ["km/h", "kmh", "native", "ft/s", "m/s"] {
+        let out = huntmap(&[
+            "map", "--x", "speed:5:250:4", "--backend", "cpu", "--quiet", "--speed-unit", unit,
+        ]);
+        assert!(out.status.success(), "--speed-unit {unit}: {}", stderr(&out));
+    }
+    // a missing value is clap's usage error, as before (exit 2)
+    assert_eq!(huntmap(&["report", "--units"]).status.code(), Some(2));
 }

@@ -341,7 +341,7 @@ fn bad_axes_and_values_fail_before_any_work() {
     );
     fails_with(
         &["map", "--backend", "tpu", "--x", "speed:10:100:8"],
-        "--backend tpu",
+        "huntmap: error: --backend tpu: expected auto, gpu or cpu",
     );
     fails_with(
         &[
