@@ -470,23 +470,33 @@ pub fn invalid_value_line(e: &clap::Error) -> Option<String> {
         Some(ContextValue::Strings(v)) if !v.is_empty() => v,
         _ => return None,
     };
-    // the values with their meaning where they have one, from the flag's definition
+    // the values with their meaning where they have one, from the flag's
+    // definition (the first subcommand's flag of that name with these values)
     let cmd = <Cli as clap::CommandFactory>::command();
     let described: Vec<String> = std::iter::once(&cmd)
         .chain(cmd.get_subcommands())
         .flat_map(|c| c.get_arguments())
-        .find(|a| a.get_long().map(|l| format!("--{l}")) == Some(flag.clone()))
+        .filter(|a| a.get_long().map(|l| format!("--{l}")).as_ref() == Some(&flag))
         .map(|a| {
-            a.get_possible_values()
-                .iter()
-                .filter(|p| !p.is_hide_set())
+            let shown = a
+                .get_possible_values()
+                .into_iter()
+                .filter(|p| !p.is_hide_set());
+            shown.collect::<Vec<_>>()
+        })
+        .find(|p| {
+            p.iter()
+                .map(|p| p.get_name())
+                .eq(valid.iter().map(|v| v.as_str()))
+        })
+        .map(|p| {
+            p.iter()
                 .map(|p| match p.get_help() {
                     Some(h) => format!("{} ({h})", p.get_name()),
                     None => p.get_name().to_string(),
                 })
                 .collect()
         })
-        .filter(|d: &Vec<String>| d.len() == valid.len())
         .unwrap_or_else(|| valid.clone());
     let list = match described.split_last() {
         Some((last, [])) => last.clone(),
