@@ -59,7 +59,7 @@ fn run(command: Command) -> Result<Outcome> {
         Command::Map(args) => Outcome::Map(commands::map::run(args)?),
         Command::Locus(args) => Outcome::Locus(commands::locus::run(args)?),
         Command::Figures(args) => Outcome::Figures(commands::figures::run(args)?),
-        Command::Design(args) => Outcome::Design(commands::design::run(args)?),
+        Command::Design(args) => Outcome::Design(Box::new(commands::design::run(args)?)),
         Command::Merge(args) => Outcome::Merge(commands::merge::run(args)?),
         Command::Fuzz(args) => Outcome::Fuzz(commands::fuzz::run(args)?),
         Command::Bench(args) => Outcome::Bench(commands::bench::run(args)?),

@@ -26,7 +26,7 @@ pub enum Outcome {
     Map(map::MapOutcome),
     Locus(locus::LocusOutcome),
     Figures(figures::FiguresOutcome),
-    Design(design::DesignOutcome),
+    Design(Box<design::DesignOutcome>),
     Merge(merge::MergeOutcome),
     Fuzz(fuzz::FuzzOutcome),
     Bench(bench::BenchOutcome),
