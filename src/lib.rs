@@ -28,12 +28,17 @@
 //! - [`general`]: any linear vehicle of wheelsets, bodies, springs and dampers;
 //! - [`bench`](mod@bench): throughput measurements behind `huntmap bench`;
 //! - [`fuzz`]: the fuzzing harness behind `huntmap fuzz` (and tests/fuzz.rs);
-//! - [`error`]: the library's one error type.
+//! - [`error`]: the library's one error type;
+//! - [`cli`]: the command line (clap), typed flags converted into the library's types;
+//! - [`commands`]: one module per subcommand: checks, runs, writes, and returns a
+//!   result whose `Display` is the summary printed on stdout.
 
 pub mod bench;
 pub mod boundary;
 pub mod characteristic;
 pub mod closed_form;
+pub mod cli;
+pub mod commands;
 pub mod cpu;
 pub mod critical;
 pub mod design;
