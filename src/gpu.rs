@@ -115,7 +115,7 @@ pub fn first_notice(notice: &str) -> bool {
 /// restores it afterwards, on panic too. Only the graphics stack's own set-up runs
 /// inside: huntmap prints nothing there, and no other thread of huntmap writes to
 /// stderr while the adapter is probed (it is probed before any work starts).
-fn quietly<T>(f: impl FnOnce() -> T) -> T {
+pub(crate) fn quietly<T>(f: impl FnOnce() -> T) -> T {
     if VERBOSE.load(Ordering::SeqCst) {
         return f();
     }

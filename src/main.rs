@@ -195,8 +195,6 @@ fn run(command: Command) -> Result<()> {
                     (png.is_some(), "--png"),
                     (!boundary.is_empty(), "--boundary"),
                     (tile.is_some(), "--tile"),
-                    (backend == "gpu", "--backend gpu"),
-                    (precision == "f32", "--precision f32"),
                 ];
                 if let Some((_, flag)) = refused.iter().find(|r| r.0) {
                     return Err(Error::Request(format!(
@@ -205,7 +203,17 @@ fn run(command: Command) -> Result<()> {
                 }
                 let axes: Vec<String> = [Some(x), y, z].into_iter().flatten().collect();
                 let run_units = units_or(units.as_deref(), gv.units)?;
-                let m = huntmap::general::map::GeneralMap::new(gv, &axes, &fixed, run_units)?;
+                let general_precision = match precision.as_str() {
+                    "f64" => Precision::F64,
+                    "f32" => Precision::F32,
+                    other => {
+                        return Err(Error::Request(format!(
+                            "--precision {other}: expected f64 or f32"
+                        )))
+                    }
+                };
+                let m = huntmap::general::map::GeneralMap::new(gv, &axes, &fixed, run_units)?
+                    .with_backend(parse_backend(&backend)?, general_precision);
                 if let Some(f) = &field {
                     huntmap::output::check_output_path(f, "--field")?;
                 }
@@ -215,10 +223,11 @@ fn run(command: Command) -> Result<()> {
                 }
                 let shape: Vec<String> = m.shape().iter().map(|d| d.to_string()).collect();
                 println!(
-                    "mapped {} points ({}) of vehicle {} on the CPU in f64 (every eigenvalue of the state matrix) in {:.2} s; unstable at {} ({:.1} %)",
+                    "mapped {} points ({}) of vehicle {} {} in {:.2} s; unstable at {} ({:.1} %)",
                     s.points,
                     shape.join(" x "),
                     m.vehicle.name,
+                    s.engine(),
                     s.seconds,
                     s.unstable,
                     100.0 * s.unstable as f64 / s.points as f64

@@ -1,10 +1,18 @@
 //! `huntmap map` for a vehicle of members and elements: the largest growth rate over
-//! a grid of speed and any member or element property (`--y primary.stiffness:1e5:1e8:512:log`),
-//! on the CPU in f64 (every eigenvalue at every point; no GPU kernel yet).
+//! a grid of speed and any member or element property (`--y primary.stiffness:1e5:1e8:512:log`).
+//!
+//! Engines ([`GeneralMap::with_backend`]): the general kernel ([`super::kernel`]) on
+//! the GPU (f32, `shaders/general.wgsl`) or its CPU twin (f32 or f64), each point's
+//! unsettled result recomputed by the f64 reference ([`GeneralMap::point`]:
+//! `analysis::spectrum`, nalgebra's residual-checked Schur decomposition); the
+//! reference alone for vehicles with loss factors (complex state matrices), more than
+//! [`super::kernel::MAX_DOF`] degrees of freedom or tables over [`super::kernel::MAX_TABLE`].
 
 use super::analysis::{largest_growth, spectrum, unstable_count};
 use super::file::GeneralVehicle;
+use super::kernel::{self, Cluster, PointOut, Tables, SETTLED};
 use crate::error::{Error, Result};
+pub use crate::map::{Backend, Precision};
 use crate::model::{Units, FT};
 use rayon::prelude::*;
 use serde_json::json;
@@ -288,6 +296,10 @@ pub struct GeneralMap {
     pub fixed: Vec<(String, Target, f64)>,
     /// Units of speed on axes and fixed values.
     pub units: Units,
+    /// Which hardware runs the kernel (default auto: a hardware GPU, else the CPU).
+    pub backend: Backend,
+    /// Precision of the CPU kernel (default f64; the GPU runs f32).
+    pub precision: Precision,
 }
 
 /// Summary of a run.
@@ -297,6 +309,45 @@ pub struct GeneralMapSummary {
     pub unstable: usize,
     pub seconds: f64,
     pub field: Vec<f32>,
+    /// What ran: "cpu-f64 kernel", "cpu-f32 kernel", "gpu-f32 kernel (ADAPTER)" or
+    /// "cpu-f64 reference".
+    pub backend: String,
+    /// Points whose kernel result was unsettled (near a boundary, QR not converged)
+    /// and were recomputed by the f64 reference.
+    pub recomputed: usize,
+    /// Fallback notices (also printed once per process to stderr).
+    pub notices: Vec<String>,
+}
+
+impl GeneralMapSummary {
+    /// Where and how the map ran, for the summary line ("on the CPU in f64 (...)").
+    pub fn engine(&self) -> String {
+        if self.backend == REFERENCE {
+            return "on the CPU in f64 (every eigenvalue of the state matrix)".into();
+        }
+        let (place, rest) = match self.backend.strip_prefix("gpu-f32 kernel ") {
+            Some(adapter) => (format!("on the GPU {adapter} in f32"), ""),
+            None if self.backend.starts_with("cpu-f32") => ("on the CPU in f32".into(), ""),
+            None => ("on the CPU in f64".into(), ""),
+        };
+        format!(
+            "{place}{rest} (general kernel: every eigenvalue by balanced Hessenberg QR; {} point{} near a boundary recomputed in f64 by the Schur path)",
+            self.recomputed,
+            if self.recomputed == 1 { "" } else { "s" }
+        )
+    }
+}
+
+/// The name of the f64 reference engine in [`GeneralMapSummary::backend`].
+pub const REFERENCE: &str = "cpu-f64 reference";
+
+/// Points per interrupt check and per GPU dispatch (at most).
+const CHUNK: usize = 1 << 14;
+
+enum Engine {
+    Reference,
+    Cpu(Precision, Box<Tables<f64>>),
+    Gpu(Box<super::gpu::GeneralGpu>, Box<Tables<f64>>),
 }
 
 impl GeneralMap {
@@ -367,6 +418,211 @@ impl GeneralMap {
             axes,
             fixed: fixed_v,
             units,
+            backend: Backend::Auto,
+            precision: Precision::F64,
+        })
+    }
+
+    /// The same request on another backend and CPU precision (`--backend`,
+    /// `--precision`).
+    pub fn with_backend(mut self, backend: Backend, precision: Precision) -> GeneralMap {
+        self.backend = backend;
+        self.precision = precision;
+        self
+    }
+
+    /// The members and elements one axis changes (None for speed); `x` of a member
+    /// moves the elements attached to it too.
+    fn items(&self, t: &Target) -> Option<(Vec<bool>, Vec<bool>)> {
+        let v = &self.vehicle;
+        let mut members = vec![false; v.members.len()];
+        let mut elements = vec![false; v.elements.len()];
+        match t {
+            Target::Speed => return None,
+            Target::Member(list, k) => {
+                for &i in list {
+                    members[i] = true;
+                    if *k == "x" {
+                        for (ei, e) in v.elements.iter().enumerate() {
+                            if e.a == i || e.b == Some(i) {
+                                elements[ei] = true;
+                            }
+                        }
+                    }
+                }
+            }
+            Target::Element(list, _) => {
+                for &i in list {
+                    elements[i] = true;
+                }
+            }
+        }
+        Some((members, elements))
+    }
+
+    /// The kernel's tables in f64 (see [`super::kernel`]), or why the kernel cannot
+    /// take this map (then the f64 reference runs).
+    pub fn kernel_tables(&self) -> Result<std::result::Result<Tables<f64>, String>> {
+        let v = &self.vehicle;
+        let n = v.dof();
+        if n > kernel::MAX_DOF {
+            return Ok(Err(format!(
+                "vehicle {} has {n} degrees of freedom, the general kernel at most {}",
+                v.name,
+                kernel::MAX_DOF
+            )));
+        }
+        let loss_axis = self.axes.iter().any(|a| {
+            matches!(a.target, Target::Element(_, "loss_factor")) && a.end > 0.0
+        });
+        if v.hysteretic() || loss_axis {
+            return Ok(Err(format!(
+                "vehicle {} has loss factors (a complex state matrix), which the general kernel does not take",
+                v.name
+            )));
+        }
+        let mut counts = [1usize; 3];
+        for (k, a) in self.axes.iter().enumerate() {
+            counts[k] = a.count;
+        }
+        // clusters: axes whose members or elements overlap share one table
+        let items: Vec<Option<(Vec<bool>, Vec<bool>)>> =
+            self.axes.iter().map(|a| self.items(&a.target)).collect();
+        let overlap = |a: &(Vec<bool>, Vec<bool>), b: &(Vec<bool>, Vec<bool>)| {
+            a.0.iter().zip(&b.0).any(|(x, y)| *x && *y)
+                || a.1.iter().zip(&b.1).any(|(x, y)| *x && *y)
+        };
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for k in 0..self.axes.len() {
+            let Some(ik) = &items[k] else { continue };
+            let hit: Vec<usize> = (0..groups.len())
+                .filter(|&g| {
+                    groups[g]
+                        .iter()
+                        .any(|&j| overlap(ik, items[j].as_ref().expect("non-speed")))
+                })
+                .collect();
+            let mut merged = vec![k];
+            for &g in hit.iter().rev() {
+                merged.extend(groups.remove(g));
+            }
+            merged.sort_unstable();
+            groups.push(merged);
+        }
+        let block = n + 3 * n * n;
+        let configs: usize = 1 + groups
+            .iter()
+            .map(|g| g.iter().map(|&k| counts[k]).product::<usize>())
+            .sum::<usize>();
+        if configs.saturating_mul(block) > kernel::MAX_TABLE {
+            return Ok(Err(format!(
+                "the general kernel's tables for this grid would hold {configs} blocks of {block} values (axes on the same members or elements multiply), more than {}",
+                kernel::MAX_TABLE
+            )));
+        }
+        let mut data = vec![0.0; configs * block];
+        let mut clusters = Vec::new();
+        // base: everything no axis changes
+        let (mut bm, mut be) = (vec![true; v.members.len()], vec![true; v.elements.len()]);
+        for it in items.iter().flatten() {
+            for (x, y) in bm.iter_mut().zip(&it.0) {
+                *x &= !*y;
+            }
+            for (x, y) in be.iter_mut().zip(&it.1) {
+                *x &= !*y;
+            }
+        }
+        kernel::contribute(v, &bm, &be, &mut data[..block]);
+        clusters.push(Cluster {
+            offset: 0,
+            strides: [0; 3],
+        });
+        let mut offset = block;
+        for g in &groups {
+            let (mut gm, mut ge) = (vec![false; v.members.len()], vec![false; v.elements.len()]);
+            let mut strides = [0usize; 3];
+            let mut stride = 1;
+            for &k in g {
+                let it = items[k].as_ref().expect("non-speed");
+                for (x, y) in gm.iter_mut().zip(&it.0) {
+                    *x |= *y;
+                }
+                for (x, y) in ge.iter_mut().zip(&it.1) {
+                    *x |= *y;
+                }
+                strides[k] = stride;
+                stride *= counts[k];
+            }
+            for c in 0..stride {
+                let mut w = v.clone();
+                for &k in g {
+                    let a = &self.axes[k];
+                    set(&mut w, &a.target, a.value((c / strides[k]) % a.count), &a.name)?;
+                }
+                let at = offset + c * block;
+                kernel::contribute(&w, &gm, &ge, &mut data[at..at + block]);
+            }
+            clusters.push(Cluster { offset, strides });
+            offset += stride * block;
+        }
+        let speed_axis = self.axes.iter().position(|a| a.target == Target::Speed);
+        let inv_speed = match speed_axis {
+            Some(k) => (0..self.axes[k].count)
+                .map(|i| 1.0 / self.speed_to_file_units(self.axes[k].value(i)))
+                .collect(),
+            None => {
+                let s = self
+                    .fixed
+                    .iter()
+                    .find(|f| f.1 == Target::Speed)
+                    .map(|f| f.2)
+                    .unwrap_or(f64::NAN);
+                vec![1.0 / self.speed_to_file_units(s)]
+            }
+        };
+        Ok(Ok(Tables {
+            n,
+            counts,
+            clusters,
+            data,
+            speed_axis,
+            inv_speed,
+        }))
+    }
+
+    /// Picks the engine; every fallback is one notice.
+    fn engine(&self, notices: &mut Vec<String>) -> Result<Engine> {
+        let tables = match self.kernel_tables()? {
+            Ok(t) => Box::new(t),
+            Err(why) => {
+                notices.push(format!("{why}; mapping with the CPU f64 reference (Schur decomposition at every point)"));
+                return Ok(Engine::Reference);
+            }
+        };
+        let cpu = |t| Engine::Cpu(self.precision, t);
+        if self.backend == Backend::Cpu {
+            return Ok(cpu(tables));
+        }
+        Ok(match super::gpu::GeneralGpu::open() {
+            Ok(Some(g)) => {
+                if self.backend == Backend::Auto && g.is_software() {
+                    notices.push(format!(
+                        "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
+                        g.info.name
+                    ));
+                    cpu(tables)
+                } else {
+                    Engine::Gpu(Box::new(g), tables)
+                }
+            }
+            Ok(None) => {
+                notices.push("no GPU adapter found; using the CPU backend".into());
+                cpu(tables)
+            }
+            Err(e) => {
+                notices.push(format!("GPU unusable ({e}); using the CPU backend"));
+                cpu(tables)
+            }
         })
     }
 
@@ -405,7 +661,9 @@ impl GeneralMap {
         Ok((largest_growth(&modes), unstable_count(&modes)))
     }
 
-    /// Every point, in C order (x fastest), on all CPU threads.
+    /// Every point, in C order (x fastest), on the chosen backend: the general
+    /// kernel, with unsettled points recomputed by the f64 reference, or the
+    /// reference alone where the kernel cannot take the map (one notice).
     pub fn run(&self) -> Result<GeneralMapSummary> {
         let start = std::time::Instant::now();
         let n: usize = self.axes.iter().map(|a| a.count).product();
@@ -415,24 +673,105 @@ impl GeneralMap {
                 1u64 << 26
             )));
         }
+        let mut notices = Vec::new();
+        let mut engine = self.engine(&mut notices)?;
+        let note = |n: &str| {
+            if crate::gpu::first_notice(n) {
+                crate::output::note(&format!("huntmap: {n}"));
+            }
+        };
+        for n in &notices {
+            note(n);
+        }
+        let mut backend = match &engine {
+            Engine::Reference => REFERENCE.to_string(),
+            Engine::Cpu(Precision::F64, _) => "cpu-f64 kernel".into(),
+            Engine::Cpu(Precision::F32, _) => "cpu-f32 kernel".into(),
+            Engine::Gpu(g, _) => format!("gpu-f32 kernel ({})", g.describe()),
+        };
+        let mut uploaded = None;
+        if let Engine::Gpu(g, t) = &engine {
+            match g.upload(&t.cast::<f32>()) {
+                Ok(u) => uploaded = Some(u),
+                Err(e) => {
+                    let msg = format!("GPU unusable ({e}); using the CPU backend");
+                    note(&msg);
+                    notices.push(msg);
+                    let Engine::Gpu(_, t) = engine else { unreachable!() };
+                    engine = Engine::Cpu(self.precision, t);
+                    backend = format!("cpu-{} kernel", precision_name(self.precision));
+                }
+            }
+        }
+        let t32 = match &engine {
+            Engine::Cpu(Precision::F32, t) | Engine::Gpu(_, t) => Some(t.cast::<f32>()),
+            _ => None,
+        };
         let mut field = vec![0f32; n];
-        let mut unstable = 0;
-        for chunk in (0..n).collect::<Vec<_>>().chunks(4096) {
+        let (mut unstable, mut recomputed) = (0, 0);
+        let mut first = 0;
+        while first < n {
             crate::output::check_interrupt()?;
-            let r: Vec<(f64, usize)> = chunk
-                .par_iter()
-                .map(|&i| self.point(i))
-                .collect::<Result<Vec<_>>>()?;
-            for (&i, (g, c)) in chunk.iter().zip(r) {
-                field[i] = g as f32;
+            let count = CHUNK.min(n - first);
+            let outs: Option<Vec<PointOut>> = match &engine {
+                Engine::Reference => None,
+                Engine::Cpu(Precision::F64, t) => Some(kernel::run(t, first, count)),
+                Engine::Cpu(Precision::F32, _) => {
+                    Some(kernel::run(t32.as_ref().expect("f32 tables"), first, count))
+                }
+                Engine::Gpu(g, _) => {
+                    match g.run(uploaded.as_ref().expect("uploaded"), first, count) {
+                        Ok(o) => Some(o),
+                        Err(e) => {
+                            // the rest on the CPU twin, in the chosen precision
+                            let msg = format!(
+                                "GPU failed ({e}); the remaining {} points on the CPU",
+                                n - first
+                            );
+                            note(&msg);
+                            notices.push(msg);
+                            let Engine::Gpu(_, t) = engine else { unreachable!() };
+                            engine = Engine::Cpu(self.precision, t);
+                            backend = format!("{backend}, then cpu-{} kernel", precision_name(self.precision));
+                            continue;
+                        }
+                    }
+                }
+            };
+            let results: Vec<(f64, usize)> = match outs {
+                None => (first..first + count)
+                    .into_par_iter()
+                    .map(|i| self.point(i))
+                    .collect::<Result<Vec<_>>>()?,
+                Some(outs) => {
+                    let redo: Vec<usize> = (0..count).filter(|&k| outs[k].status != SETTLED).collect();
+                    recomputed += redo.len();
+                    let exact = redo
+                        .par_iter()
+                        .map(|&k| self.point(first + k))
+                        .collect::<Result<Vec<_>>>()?;
+                    let mut r: Vec<(f64, usize)> =
+                        outs.iter().map(|o| (o.growth, o.unstable as usize)).collect();
+                    for (&k, e) in redo.iter().zip(exact) {
+                        r[k] = e;
+                    }
+                    r
+                }
+            };
+            for (k, (g, c)) in results.into_iter().enumerate() {
+                field[first + k] = g as f32;
                 unstable += usize::from(c > 0);
             }
+            first += count;
         }
         Ok(GeneralMapSummary {
             points: n,
             unstable,
             seconds: start.elapsed().as_secs_f64(),
             field,
+            backend,
+            recomputed,
+            notices,
         })
     }
 
@@ -452,10 +791,19 @@ impl GeneralMap {
             "fixed": self.fixed.iter().map(|f| json!({"name": f.0, "value": f.2, "unit": unit(&f.1, self.units, self.vehicle.units)})).collect::<Vec<_>>(),
             "points": s.points,
             "unstable_points": s.unstable,
+            "backend": s.backend,
+            "recomputed_points": s.recomputed,
         });
         let sidecar = crate::output::sidecar_path(path);
         w.finish()?;
         crate::output::write_json(&sidecar, &side)
+    }
+}
+
+fn precision_name(p: Precision) -> &'static str {
+    match p {
+        Precision::F32 => "f32",
+        Precision::F64 => "f64",
     }
 }
 

@@ -9,8 +9,11 @@
 
 pub mod analysis;
 pub mod assemble;
+pub mod bench;
 pub mod eigen;
 pub mod file;
+pub mod gpu;
+pub mod kernel;
 pub mod map;
 pub mod report;
 
