@@ -407,3 +407,52 @@ fn the_gpu_maps_the_bogie_vehicle_as_the_cpu() {
         assert_eq!(*a > 0.0, *b > 0.0);
     }
 }
+
+/// `cargo test --release --test general_kernel bench_general -- --ignored --nocapture`:
+/// the general kernel's benchmark (src/general/bench.rs) until `huntmap bench` runs it.
+#[test]
+#[ignore]
+fn bench_general() {
+    let size: usize = std::env::var("HUNTMAP_GENERAL_BENCH_SIZE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(huntmap::general::bench::GRID_SIZE);
+    for r in huntmap::general::bench::general_throughput(size, 3).unwrap() {
+        println!("{}", r.line());
+    }
+}
+
+#[test]
+fn the_exported_state_matrices_are_the_kernels() {
+    let dir = std::env::temp_dir().join(format!("huntmap-gk-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("a.npy");
+    let n = huntmap::general::bench::write_state_matrices(3, &f).unwrap();
+    assert_eq!(n, 9);
+    let bytes = std::fs::read(&f).unwrap();
+    assert_eq!(&bytes[..6], b"\x93NUMPY");
+    let hl = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + hl]).unwrap();
+    assert!(header.contains("'shape': (9, 28, 28)"), "{header}");
+    assert_eq!(bytes.len(), 10 + hl + 9 * 28 * 28 * 8);
+    // point 4 (speed 85 m/s, stiffness 1e6.5 N/m): the assembler's matrix
+    let m = huntmap::general::bench::bench_map(3, Backend::Cpu, Precision::F64).unwrap();
+    let (sm, _) = (huntmap::general::assemble::real_state_matrix(&{
+        let mut v = m.vehicle.clone();
+        for e in v.elements.iter_mut().filter(|e| e.name.ends_with("primary-longitudinal")) {
+            e.value = m.axes[1].value(1);
+        }
+        v
+    }, m.axes[0].value(1)).unwrap(), ());
+    let at = |r: usize, c: usize| {
+        let o = 10 + hl + ((4 * 28 + r) * 28 + c) * 8;
+        f64::from_le_bytes(bytes[o..o + 8].try_into().unwrap())
+    };
+    let norm = sm.a.norm();
+    for r in 0..28 {
+        for c in 0..28 {
+            assert!((at(r, c) - sm.a[(r, c)]).abs() <= 1e-13 * norm);
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
