@@ -84,7 +84,8 @@ fn twin<T: huntmap::cpu::real::Real>(m: &GeneralMap) -> Vec<PointOut> {
 fn twins_gpu_and_the_reference_agree_on_random_vehicles() {
     let mut rng = Rng(0x9e3779b97f4a7c15);
     let gpu = gpu();
-    let (mut points, mut settled32, mut checked_gpu, mut worst64, mut strict64) = (0, 0, 0, 0f64, 0);
+    let (mut points, mut settled32, mut checked_gpu, mut worst64, mut strict64) =
+        (0, 0, 0, 0f64, 0);
     for round in 0..3 {
         for name in [
             "restrained-wheelset",
@@ -142,7 +143,9 @@ fn twins_gpu_and_the_reference_agree_on_random_vehicles() {
                     }
                     // the shader is the f32 twin up to the GPU's rounding
                     assert!(
-                        (o.growth - o32[i].growth).abs() <= o32[i].tol.max(o.tol) || o.status != SETTLED || o32[i].status != SETTLED,
+                        (o.growth - o32[i].growth).abs() <= o32[i].tol.max(o.tol)
+                            || o.status != SETTLED
+                            || o32[i].status != SETTLED,
                         "{what}: GPU {o:?} against the f32 twin {:?}",
                         o32[i]
                     );
@@ -182,14 +185,20 @@ fn the_f64_twin_state_matrix_is_the_assemblers() {
         let t = m.kernel_tables().unwrap().unwrap();
         for i in 0..4 {
             let speed = m.axes[0].value(i) * units.length() / units.length();
-            let reference = huntmap::general::assemble::real_state_matrix(&m.vehicle, speed).unwrap();
+            let reference =
+                huntmap::general::assemble::real_state_matrix(&m.vehicle, speed).unwrap();
             let (s, a) = kernel::point_state_matrix(&t, i).unwrap();
             assert_eq!(s, reference.states(), "{name}");
             let norm = reference.a.norm();
             for r in 0..s {
                 for c in 0..s {
                     let d = (a[r * s + c] - reference.a[(r, c)]).abs();
-                    assert!(d <= 1e-13 * norm, "{name} at {speed}: ({r},{c}) {} against {}", a[r * s + c], reference.a[(r, c)]);
+                    assert!(
+                        d <= 1e-13 * norm,
+                        "{name} at {speed}: ({r},{c}) {} against {}",
+                        a[r * s + c],
+                        reference.a[(r, c)]
+                    );
                 }
             }
         }
@@ -217,7 +226,17 @@ fn the_kernel_eigenvalues_solve_a_known_spectrum() {
     // T = I + upper unit-triangular ones: T^-1 has alternating signs on the
     // superdiagonals ((T^-1)_{ij} = (-1)^(j-i) for a bidiagonal I + N with N the shift)
     let tm = |i: usize, j: usize| if i == j || j == i + 1 { 1.0 } else { 0.0 };
-    let ti = |i: usize, j: usize| if j >= i { if (j - i) % 2 == 0 { 1.0 } else { -1.0 } } else { 0.0 };
+    let ti = |i: usize, j: usize| {
+        if j >= i {
+            if (j - i) % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            }
+        } else {
+            0.0
+        }
+    };
     let mut a = vec![0.0f64; s * s];
     for i in 0..s {
         for j in 0..s {
@@ -242,7 +261,10 @@ fn the_kernel_eigenvalues_solve_a_known_spectrum() {
         (0.5, 0.0),
     ];
     for (g, w) in got.iter().zip(want) {
-        assert!((g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12, "{got:?}");
+        assert!(
+            (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12,
+            "{got:?}"
+        );
     }
     let got32 = kernel::eigenvalues(&a.iter().map(|&x| x as f32).collect::<Vec<_>>(), s).unwrap();
     let top = got32.iter().map(|x| x.0).fold(f32::MIN, f32::max);
@@ -255,15 +277,30 @@ fn three_by_three(speeds: (f64, f64, usize), k2: (f64, f64, usize), kappa: f64) 
     let v = huntmap::vehicle::load("vehicles/wickens1965-imperial.toml").unwrap();
     let grid = Grid::new(
         vec![
-            Axis { quantity: Quantity::Speed, start: speeds.0, end: speeds.1, count: speeds.2, log: false },
-            Axis { quantity: Quantity::K2, start: k2.0, end: k2.1, count: k2.2, log: true },
+            Axis {
+                quantity: Quantity::Speed,
+                start: speeds.0,
+                end: speeds.1,
+                count: speeds.2,
+                log: false,
+            },
+            Axis {
+                quantity: Quantity::K2,
+                start: k2.0,
+                end: k2.1,
+                count: k2.2,
+                log: true,
+            },
         ],
         vec![(Quantity::G, 0.0), (Quantity::Kappa, kappa)],
         Units::Imperial,
     )
     .unwrap();
     let mut out = vec![vec![false; speeds.2]; k2.2];
-    let opts = MapOptions { quiet: true, ..MapOptions::default() };
+    let opts = MapOptions {
+        quiet: true,
+        ..MapOptions::default()
+    };
     map_grid(&v, &grid, &[Group::Lateral, Group::Yaw], &opts, |t| {
         let g = t.max_growth();
         for r in 0..t.rows {
@@ -284,14 +321,22 @@ fn the_paper_planes_classify_as_the_three_by_three_kernel() {
         let three = three_by_three(speeds, k2, kappa);
         let mut fixed = vec![];
         if kappa == 0.0 {
-            for f in ["front.mass", "rear.mass", "front.yaw_inertia", "rear.yaw_inertia"] {
+            for f in [
+                "front.mass",
+                "rear.mass",
+                "front.yaw_inertia",
+                "rear.yaw_inertia",
+            ] {
                 fixed.push(format!("{f}=0"));
             }
         }
         for precision in [Precision::F64, Precision::F32] {
             let m = GeneralMap::new(
                 vehicle("wickens1965-general"),
-                &["speed:5:120:72".into(), "*-lateral.stiffness:100:1e6:48:log".into()],
+                &[
+                    "speed:5:120:72".into(),
+                    "*-lateral.stiffness:100:1e6:48:log".into(),
+                ],
                 &fixed,
                 Units::Imperial,
             )
@@ -310,12 +355,19 @@ fn the_paper_planes_classify_as_the_three_by_three_kernel() {
                         continue;
                     }
                     let g = s.field[iy * 72 + ix];
-                    assert_eq!(g > 0.0, c, "kappa {kappa}, {precision:?}: speed {ix}, k2 {iy}: growth {g}");
+                    assert_eq!(
+                        g > 0.0,
+                        c,
+                        "kappa {kappa}, {precision:?}: speed {ix}, k2 {iy}: growth {g}"
+                    );
                     checked += 1;
                     unstable += usize::from(c);
                 }
             }
-            assert!(checked > 2500 && unstable > 300 && checked - unstable > 300, "kappa {kappa}: {checked} {unstable}");
+            assert!(
+                checked > 2500 && unstable > 300 && checked - unstable > 300,
+                "kappa {kappa}: {checked} {unstable}"
+            );
         }
     }
 }
@@ -328,7 +380,10 @@ fn a_point_on_a_boundary_is_recomputed_by_the_reference() {
     let vc = a.critical[0].speed_m_s;
     let axis = format!("speed:{vc}:{}:2", vc * 1.5);
     let gpu_here = huntmap::gpu::probe().is_some();
-    let mut backends = vec![(Backend::Cpu, Precision::F64), (Backend::Cpu, Precision::F32)];
+    let mut backends = vec![
+        (Backend::Cpu, Precision::F64),
+        (Backend::Cpu, Precision::F32),
+    ];
     if gpu_here {
         backends.push((Backend::Gpu, Precision::F64));
     }
@@ -368,15 +423,36 @@ fn loss_factors_run_the_reference_with_a_notice() {
         Err(_) => {
             // the bogie names its elements otherwise: any spring will do
             let v = vehicle("bogie");
-            let e = v.elements.iter().find(|e| e.kind == huntmap::general::file::ElementKind::Spring).unwrap().name.clone();
-            GeneralMap::new(v, &["speed:20:200:4".into()], &[format!("{e}.loss_factor=0.1")], Units::Si).unwrap()
+            let e = v
+                .elements
+                .iter()
+                .find(|e| e.kind == huntmap::general::file::ElementKind::Spring)
+                .unwrap()
+                .name
+                .clone();
+            GeneralMap::new(
+                v,
+                &["speed:20:200:4".into()],
+                &[format!("{e}.loss_factor=0.1")],
+                Units::Si,
+            )
+            .unwrap()
         }
     }
     .with_backend(Backend::Cpu, Precision::F64);
     let s = m.run().unwrap();
     assert_eq!(s.backend, REFERENCE);
-    assert!(s.notices.iter().any(|n| n.contains("loss factors") && n.contains("reference")), "{:?}", s.notices);
-    assert_eq!(s.engine(), "on the CPU in f64 (every eigenvalue of the state matrix)");
+    assert!(
+        s.notices
+            .iter()
+            .any(|n| n.contains("loss factors") && n.contains("reference")),
+        "{:?}",
+        s.notices
+    );
+    assert_eq!(
+        s.engine(),
+        "on the CPU in f64 (every eigenvalue of the state matrix)"
+    );
     for i in 0..4 {
         assert_eq!(s.field[i], m.point(i).unwrap().0 as f32);
     }
@@ -385,14 +461,20 @@ fn loss_factors_run_the_reference_with_a_notice() {
 #[test]
 fn the_gpu_maps_the_bogie_vehicle_as_the_cpu() {
     if huntmap::gpu::probe().is_none() {
-        assert!(std::env::var_os("CI").is_none(), "CI is set but no GPU adapter was found");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but no GPU adapter was found"
+        );
         eprintln!("skipped: no GPU adapter");
         return;
     }
     let mk = |b, p| {
         GeneralMap::new(
             vehicle("bogie-vehicle"),
-            &["speed:20:150:24".into(), "*primary-longitudinal.stiffness:1e5:1e8:8:log".into()],
+            &[
+                "speed:20:150:24".into(),
+                "*primary-longitudinal.stiffness:1e5:1e8:8:log".into(),
+            ],
             &[],
             Units::Si,
         )
@@ -437,13 +519,24 @@ fn the_exported_state_matrices_are_the_kernels() {
     assert_eq!(bytes.len(), 10 + hl + 9 * 28 * 28 * 8);
     // point 4 (speed 85 m/s, stiffness 1e6.5 N/m): the assembler's matrix
     let m = huntmap::general::bench::bench_map(3, Backend::Cpu, Precision::F64).unwrap();
-    let (sm, _) = (huntmap::general::assemble::real_state_matrix(&{
-        let mut v = m.vehicle.clone();
-        for e in v.elements.iter_mut().filter(|e| e.name.ends_with("primary-longitudinal")) {
-            e.value = m.axes[1].value(1);
-        }
-        v
-    }, m.axes[0].value(1)).unwrap(), ());
+    let (sm, _) = (
+        huntmap::general::assemble::real_state_matrix(
+            &{
+                let mut v = m.vehicle.clone();
+                for e in v
+                    .elements
+                    .iter_mut()
+                    .filter(|e| e.name.ends_with("primary-longitudinal"))
+                {
+                    e.value = m.axes[1].value(1);
+                }
+                v
+            },
+            m.axes[0].value(1),
+        )
+        .unwrap(),
+        (),
+    );
     let at = |r: usize, c: usize| {
         let o = 10 + hl + ((4 * 28 + r) * 28 + c) * 8;
         f64::from_le_bytes(bytes[o..o + 8].try_into().unwrap())

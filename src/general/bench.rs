@@ -94,7 +94,10 @@ pub fn general_throughput(size: usize, repeats: usize) -> Result<Vec<GeneralRate
     let m = bench_map(size, Backend::Cpu, Precision::F64)?;
     out.push(reference_rate(&m)?);
     out.push(rate(&m, repeats)?);
-    out.push(rate(&bench_map(size, Backend::Cpu, Precision::F32)?, repeats)?);
+    out.push(rate(
+        &bench_map(size, Backend::Cpu, Precision::F32)?,
+        repeats,
+    )?);
     if crate::gpu::probe().is_some() {
         let g = bench_map(size, Backend::Gpu, Precision::F32)?;
         let r = rate(&g, repeats)?;
@@ -131,24 +134,20 @@ fn reference_rate(m: &GeneralMap) -> Result<GeneralRate> {
 /// for comparing numpy's eigenvalues with the kernel's. Returns the point count.
 pub fn write_state_matrices(size: usize, path: &std::path::Path) -> Result<usize> {
     let m = bench_map(size, Backend::Cpu, Precision::F64)?;
-    let t = m
-        .kernel_tables()?
-        .map_err(crate::error::Error::Request)?;
+    let t = m.kernel_tables()?.map_err(crate::error::Error::Request)?;
     let n = t.points();
     let mut bytes = Vec::new();
     let mut s0 = 0;
     for i in 0..n {
-        let (s, a) = super::kernel::point_state_matrix(&t, i).ok_or_else(|| {
-            crate::error::Error::Numerical(format!("point {i}: no state matrix"))
-        })?;
+        let (s, a) = super::kernel::point_state_matrix(&t, i)
+            .ok_or_else(|| crate::error::Error::Numerical(format!("point {i}: no state matrix")))?;
         s0 = s;
         for x in a {
             bytes.extend_from_slice(&x.to_le_bytes());
         }
     }
-    let mut header = format!(
-        "{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {s0}, {s0}), }}"
-    );
+    let mut header =
+        format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {s0}, {s0}), }}");
     while (10 + header.len() + 1) % 64 != 0 {
         header.push(' ');
     }

@@ -67,11 +67,12 @@ impl GeneralGpu {
                 info.name
             )));
         }
-        let mut required = wgpu::Limits::default();
-        required.max_storage_buffer_binding_size = supported.max_storage_buffer_binding_size;
-        required.max_buffer_size = supported.max_buffer_size;
-        required.max_compute_workgroups_per_dimension =
-            supported.max_compute_workgroups_per_dimension;
+        let required = wgpu::Limits {
+            max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
+            max_buffer_size: supported.max_buffer_size,
+            max_compute_workgroups_per_dimension: supported.max_compute_workgroups_per_dimension,
+            ..wgpu::Limits::default()
+        };
         let (device, queue) = crate::gpu::quietly(|| {
             pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
                 label: Some("huntmap-general"),
@@ -155,7 +156,8 @@ impl GeneralGpu {
 
     /// Most points of one dispatch (1-D, 64 per workgroup, 16 bytes out each).
     pub fn max_chunk(&self) -> usize {
-        let by_groups = self.limits.max_compute_workgroups_per_dimension as usize * WORKGROUP as usize;
+        let by_groups =
+            self.limits.max_compute_workgroups_per_dimension as usize * WORKGROUP as usize;
         let binding = self
             .limits
             .max_storage_buffer_binding_size
@@ -172,7 +174,7 @@ impl GeneralGpu {
         if (t.data.len() * 4) as u64 > binding {
             return Err(GpuError(format!(
                 "tables of {} MiB exceed the adapter's storage binding of {} MiB",
-                t.data.len() * 4 >> 20,
+                (t.data.len() * 4) >> 20,
                 binding >> 20
             )));
         }
@@ -225,7 +227,12 @@ impl GeneralGpu {
     }
 
     /// Points `first .. first + count` (count <= [`GeneralGpu::max_chunk`]).
-    pub fn run(&self, up: &Uploaded, first: usize, count: usize) -> Result<Vec<PointOut>, GpuError> {
+    pub fn run(
+        &self,
+        up: &Uploaded,
+        first: usize,
+        count: usize,
+    ) -> Result<Vec<PointOut>, GpuError> {
         if self.lost.load(Ordering::SeqCst) {
             return Err(GpuError("device lost".into()));
         }

@@ -98,7 +98,11 @@ impl<T: Real> Tables<T> {
             clusters: self.clusters.clone(),
             data: self.data.iter().map(|x| U::from_f64(x.to_f64())).collect(),
             speed_axis: self.speed_axis,
-            inv_speed: self.inv_speed.iter().map(|x| U::from_f64(x.to_f64())).collect(),
+            inv_speed: self
+                .inv_speed
+                .iter()
+                .map(|x| U::from_f64(x.to_f64()))
+                .collect(),
         }
     }
 }
@@ -276,7 +280,9 @@ pub fn state_matrix<T: Real>(
                 }
             }
             let p = w.lu[piv * MAX_DOF + col];
-            if !(p.abs() > T::from_f64(1e3) * T::EPSILON * scale) {
+            // a NaN pivot fails too
+            let usable = p.abs() > T::from_f64(1e3) * T::EPSILON * scale;
+            if !usable {
                 return None;
             }
             if piv != col {
@@ -558,7 +564,8 @@ pub fn hqr<T: Real>(a: &mut [T], s: usize, wr: &mut [T], wi: &mut [T]) -> bool {
                     break;
                 }
                 let u = a[idx(m, m - 1)].abs() * (q.abs() + r.abs());
-                let v = p.abs() * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
+                let v =
+                    p.abs() * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
                 if u <= eps * v {
                     break;
                 }

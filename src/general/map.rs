@@ -325,13 +325,13 @@ impl GeneralMapSummary {
         if self.backend == REFERENCE {
             return "on the CPU in f64 (every eigenvalue of the state matrix)".into();
         }
-        let (place, rest) = match self.backend.strip_prefix("gpu-f32 kernel ") {
-            Some(adapter) => (format!("on the GPU {adapter} in f32"), ""),
-            None if self.backend.starts_with("cpu-f32") => ("on the CPU in f32".into(), ""),
-            None => ("on the CPU in f64".into(), ""),
+        let place = match self.backend.strip_prefix("gpu-f32 kernel ") {
+            Some(adapter) => format!("on the GPU {adapter} in f32"),
+            None if self.backend.starts_with("cpu-f32") => "on the CPU in f32".into(),
+            None => "on the CPU in f64".into(),
         };
         format!(
-            "{place}{rest} (general kernel: every eigenvalue by balanced Hessenberg QR; {} point{} near a boundary recomputed in f64 by the Schur path)",
+            "{place} (general kernel: every eigenvalue by balanced Hessenberg QR; {} point{} near a boundary recomputed in f64 by the Schur path)",
             self.recomputed,
             if self.recomputed == 1 { "" } else { "s" }
         )
@@ -472,9 +472,10 @@ impl GeneralMap {
                 kernel::MAX_DOF
             )));
         }
-        let loss_axis = self.axes.iter().any(|a| {
-            matches!(a.target, Target::Element(_, "loss_factor")) && a.end > 0.0
-        });
+        let loss_axis = self
+            .axes
+            .iter()
+            .any(|a| matches!(a.target, Target::Element(_, "loss_factor")) && a.end > 0.0);
         if v.hysteretic() || loss_axis {
             return Ok(Err(format!(
                 "vehicle {} has loss factors (a complex state matrix), which the general kernel does not take",
@@ -557,7 +558,12 @@ impl GeneralMap {
                 let mut w = v.clone();
                 for &k in g {
                     let a = &self.axes[k];
-                    set(&mut w, &a.target, a.value((c / strides[k]) % a.count), &a.name)?;
+                    set(
+                        &mut w,
+                        &a.target,
+                        a.value((c / strides[k]) % a.count),
+                        &a.name,
+                    )?;
                 }
                 let at = offset + c * block;
                 kernel::contribute(&w, &gm, &ge, &mut data[at..at + block]);
@@ -602,6 +608,20 @@ impl GeneralMap {
         let cpu = |t| Engine::Cpu(self.precision, t);
         if self.backend == Backend::Cpu {
             return Ok(cpu(tables));
+        }
+        // auto with a software adapter: the CPU, without building the shader for it
+        // (lavapipe takes seconds to compile the general kernel)
+        if self.backend == Backend::Auto {
+            if let Some(a) = crate::gpu::probe() {
+                let info = a.get_info();
+                if info.device_type == wgpu::DeviceType::Cpu {
+                    notices.push(format!(
+                        "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
+                        info.name
+                    ));
+                    return Ok(cpu(tables));
+                }
+            }
         }
         Ok(match super::gpu::GeneralGpu::open() {
             Ok(Some(g)) => {
@@ -697,7 +717,9 @@ impl GeneralMap {
                     let msg = format!("GPU unusable ({e}); using the CPU backend");
                     note(&msg);
                     notices.push(msg);
-                    let Engine::Gpu(_, t) = engine else { unreachable!() };
+                    let Engine::Gpu(_, t) = engine else {
+                        unreachable!()
+                    };
                     engine = Engine::Cpu(self.precision, t);
                     backend = format!("cpu-{} kernel", precision_name(self.precision));
                 }
@@ -730,9 +752,14 @@ impl GeneralMap {
                             );
                             note(&msg);
                             notices.push(msg);
-                            let Engine::Gpu(_, t) = engine else { unreachable!() };
+                            let Engine::Gpu(_, t) = engine else {
+                                unreachable!()
+                            };
                             engine = Engine::Cpu(self.precision, t);
-                            backend = format!("{backend}, then cpu-{} kernel", precision_name(self.precision));
+                            backend = format!(
+                                "{backend}, then cpu-{} kernel",
+                                precision_name(self.precision)
+                            );
                             continue;
                         }
                     }
@@ -744,14 +771,17 @@ impl GeneralMap {
                     .map(|i| self.point(i))
                     .collect::<Result<Vec<_>>>()?,
                 Some(outs) => {
-                    let redo: Vec<usize> = (0..count).filter(|&k| outs[k].status != SETTLED).collect();
+                    let redo: Vec<usize> =
+                        (0..count).filter(|&k| outs[k].status != SETTLED).collect();
                     recomputed += redo.len();
                     let exact = redo
                         .par_iter()
                         .map(|&k| self.point(first + k))
                         .collect::<Result<Vec<_>>>()?;
-                    let mut r: Vec<(f64, usize)> =
-                        outs.iter().map(|o| (o.growth, o.unstable as usize)).collect();
+                    let mut r: Vec<(f64, usize)> = outs
+                        .iter()
+                        .map(|o| (o.growth, o.unstable as usize))
+                        .collect();
                     for (&k, e) in redo.iter().zip(exact) {
                         r[k] = e;
                     }
