@@ -68,6 +68,8 @@ fn args(v: GeneralVehicle, axes: &[&str], fixed: &[&str]) -> GeneralMapArgs {
         color: huntmap::figures::ColorMode::Regions,
         speed_unit: huntmap::figures::SpeedUnit::Native,
         boundary: Vec::new(),
+        backend: huntmap::map::Backend::Cpu,
+        precision: huntmap::map::Precision::F64,
     }
 }
 

@@ -1,7 +1,7 @@
 //! `huntmap map`: a stability map over one to three parameters.
 
 use super::{joined, load_vehicle, units_or};
-use crate::cli::{BackendArg, MapArgs, PrecisionArg};
+use crate::cli::MapArgs;
 use crate::general::commands::{run_general_map, GeneralMapArgs, GeneralMapOutcome};
 use crate::general::GeneralVehicle;
 use crate::grid::{parse_fixed, Axis, Grid};
@@ -100,14 +100,10 @@ pub fn run(args: MapArgs) -> Result<MapOutcome> {
 /// The map of a vehicle of members and elements (src/general/): the field, the
 /// picture and the refined boundaries of [`crate::general::commands`].
 fn general_map(gv: GeneralVehicle, args: MapArgs) -> Result<MapOutcome> {
-    let refused = [
-        (args.tile.is_some(), "--tile"),
-        (args.backend == BackendArg::Gpu, "--backend gpu"),
-        (args.precision == PrecisionArg::F32, "--precision f32"),
-    ];
+    let refused = [(args.tile.is_some(), "--tile")];
     if let Some((_, flag)) = refused.iter().find(|r| r.0) {
         return Err(Error::Request(format!(
-            "{flag}: not yet for a vehicle of members and elements (the CPU f64 map writes --field, --png, --svg and --boundary; run without {flag})"
+            "{flag}: not yet for a vehicle of members and elements (a single run writes --field, --png, --svg and --boundary; run without {flag})"
         )));
     }
     let run_units = units_or(args.units, gv.units);
@@ -126,6 +122,8 @@ fn general_map(gv: GeneralVehicle, args: MapArgs) -> Result<MapOutcome> {
         color: args.color.into(),
         speed_unit: args.speed_unit.into(),
         boundary: args.boundary,
+        backend: args.backend.into(),
+        precision: args.precision.into(),
     })?;
     Ok(MapOutcome::General(Box::new(out)))
 }

@@ -38,6 +38,10 @@ pub struct GeneralMapArgs {
     pub speed_unit: SpeedUnit,
     /// `.csv` and/or `.json` files.
     pub boundary: Vec<PathBuf>,
+    /// Where the map's points run (the boundary refinement is f64 on the CPU).
+    pub backend: super::map::Backend,
+    /// Precision of the CPU kernel.
+    pub precision: super::map::Precision,
 }
 
 /// What a run did.
@@ -68,7 +72,8 @@ fn check_boundary_names(files: &[PathBuf]) -> Result<()> {
 
 /// Checks every output, maps, refines, draws and writes.
 pub fn run_general_map(args: &GeneralMapArgs) -> Result<GeneralMapOutcome> {
-    let m = GeneralMap::new(args.vehicle.clone(), &args.axes, &args.fixed, args.units)?;
+    let m = GeneralMap::new(args.vehicle.clone(), &args.axes, &args.fixed, args.units)?
+        .with_backend(args.backend, args.precision);
     let mut outs = Vec::new();
     if let Some(f) = &args.field {
         if f.extension().is_some_and(|e| e == "json") {
@@ -178,10 +183,11 @@ fn summary_text(
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "mapped {} points ({}) of vehicle {} on the CPU in f64 (every eigenvalue of the state matrix) in {:.2} s; unstable at {} ({:.1} %)",
+        "mapped {} points ({}) of vehicle {} {} in {:.2} s; unstable at {} ({:.1} %)",
         s.points,
         shape.join(" x "),
         m.vehicle.name,
+        s.engine(),
         s.seconds,
         s.unstable,
         100.0 * s.unstable as f64 / s.points as f64

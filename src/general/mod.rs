@@ -12,11 +12,14 @@
 
 pub mod analysis;
 pub mod assemble;
+pub mod bench;
 pub mod boundary;
 pub mod commands;
 pub mod design;
 pub mod eigen;
 pub mod file;
+pub mod gpu;
+pub mod kernel;
 pub mod map;
 pub mod picture;
 pub mod report;
