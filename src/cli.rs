@@ -306,6 +306,11 @@ pub struct BenchArgs {
     /// Also time the default design chart end to end (about 20 s).
     #[arg(long)]
     pub design: bool,
+    /// Also measure the general kernel (f64 reference, CPU f64 and f32, GPU) on
+    /// the 14-degree-of-freedom bogie vehicle, on an N x N grid of speed x primary
+    /// longitudinal stiffness (compare: bench/numpy_general.py --size N).
+    #[arg(long, value_name = "N")]
+    pub general: Option<usize>,
     /// Grid points along each axis of the boundary benchmark.
     #[arg(long, default_value_t = 4096, value_name = "N")]
     pub boundary_size: usize,

@@ -248,11 +248,12 @@ impl GpuContext {
             )));
         }
         // ask for the adapter's own buffer limits: the tiling reads them back
-        let mut required = wgpu::Limits::default();
-        required.max_storage_buffer_binding_size = supported.max_storage_buffer_binding_size;
-        required.max_buffer_size = supported.max_buffer_size;
-        required.max_compute_workgroups_per_dimension =
-            supported.max_compute_workgroups_per_dimension;
+        let required = wgpu::Limits {
+            max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
+            max_buffer_size: supported.max_buffer_size,
+            max_compute_workgroups_per_dimension: supported.max_compute_workgroups_per_dimension,
+            ..wgpu::Limits::default()
+        };
         let (device, queue) = quietly(|| {
             pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
                 label: Some("huntmap"),

@@ -227,7 +227,7 @@ fn label_constituents(modes: &mut [Mode]) {
             continue;
         }
         let o = obliquity(m.s);
-        let beats = |slot: Option<usize>| slot.map_or(true, |k| o < obliquity(modes[k].s));
+        let beats = |slot: Option<usize>| slot.is_none_or(|k| o < obliquity(modes[k].s));
         if beats(best[0]) {
             best = [Some(i), best[0]];
         } else if beats(best[1]) {

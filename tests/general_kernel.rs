@@ -228,7 +228,7 @@ fn the_kernel_eigenvalues_solve_a_known_spectrum() {
     let tm = |i: usize, j: usize| if i == j || j == i + 1 { 1.0 } else { 0.0 };
     let ti = |i: usize, j: usize| {
         if j >= i {
-            if (j - i) % 2 == 0 {
+            if (j - i).is_multiple_of(2) {
                 1.0
             } else {
                 -1.0
@@ -388,7 +388,7 @@ fn a_point_on_a_boundary_is_recomputed_by_the_reference() {
         backends.push((Backend::Gpu, Precision::F64));
     }
     for (b, p) in backends {
-        let m = GeneralMap::new(v.clone(), &[axis.clone()], &[], Units::Si)
+        let m = GeneralMap::new(v.clone(), std::slice::from_ref(&axis), &[], Units::Si)
             .unwrap()
             .with_backend(b, p);
         let s = m.run().unwrap();

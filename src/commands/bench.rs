@@ -37,6 +37,13 @@ pub fn run(args: BenchArgs) -> Result<BenchOutcome> {
             )));
         }
     }
+    if let Some(n) = args.general {
+        if !(2..=4096).contains(&n) {
+            return Err(Error::Request(format!(
+                "--general: must be between 2 and 4096, got {n}"
+            )));
+        }
+    }
     three_by_three_only(&args.vehicle, "bench")?;
     let (v, _) = load_vehicle(&args.vehicle)?;
     crate::bench::print_kernels(&v, args.kernel_size, args.repeats)?;
@@ -75,6 +82,16 @@ pub fn run(args: BenchArgs) -> Result<BenchOutcome> {
             "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, nominal and robust optima and render in {secs:.1} s (robust optimum, worst case in its box {} ft/s)",
             best.map_or("stable".to_string(), |s| format!("{s:.2}"))
         );
+    }
+    if let Some(n) = args.general {
+        println!(
+            "general kernel: vehicle bogie-vehicle (14 degrees of freedom, 28 states), {n} x {n} grid, {} repeat(s), {} CPU thread(s)",
+            args.repeats,
+            rayon::current_num_threads()
+        );
+        for r in crate::general::bench::general_throughput(n, args.repeats)? {
+            println!("  {}", r.line());
+        }
     }
     let grid = RootsGrid {
         n_speed: args.roots_size,

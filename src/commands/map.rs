@@ -1,7 +1,7 @@
 //! `huntmap map`: a stability map over one to three parameters.
 
 use super::{joined, load_vehicle, units_or};
-use crate::cli::MapArgs;
+use crate::cli::{GroupArg, MapArgs};
 use crate::general::commands::{run_general_map, GeneralMapArgs, GeneralMapOutcome};
 use crate::general::GeneralVehicle;
 use crate::grid::{parse_fixed, Axis, Grid};
@@ -100,7 +100,11 @@ pub fn run(args: MapArgs) -> Result<MapOutcome> {
 /// The map of a vehicle of members and elements (src/general/): the field, the
 /// picture and the refined boundaries of [`crate::general::commands`].
 fn general_map(gv: GeneralVehicle, args: MapArgs) -> Result<MapOutcome> {
-    let refused = [(args.tile.is_some(), "--tile")];
+    let refused = [
+        (args.tile.is_some(), "--tile"),
+        (args.group != GroupArg::Both, "--group"),
+        (args.layers.is_some(), "--layers"),
+    ];
     if let Some((_, flag)) = refused.iter().find(|r| r.0) {
         return Err(Error::Request(format!(
             "{flag}: not yet for a vehicle of members and elements (a single run writes --field, --png, --svg and --boundary; run without {flag})"

@@ -171,7 +171,7 @@ fn newton_polygon_start<T: Real>(c: &[Cx<T>; MAXD + 1], n: usize, z: &mut [Cx<T>
         let u = ((logs[a] - logs[b]) / T::from_f64(cnt as f64)).exp();
         for jj in 0..cnt {
             // the golden angle keeps points of edges with equal radii apart
-            let theta = 6.283_185_307_179_586 * jj as f64 / cnt as f64
+            let theta = std::f64::consts::TAU * jj as f64 / cnt as f64
                 + 2.399_963_229_728_653 * idx as f64
                 + 0.7;
             let th = T::from_f64(theta);

@@ -213,7 +213,6 @@ pub fn fig10(v: &Vehicle, opts: &MapOptions) -> Result<Made> {
         Swatch::Line(st),
     ));
     // the difference as a series of its own: x = eps2, y = (c) - (d) in ft/s
-    let mut csv = csv;
     for l in diff_csv.lines() {
         let f: Vec<&str> = l.split(',').collect();
         let _ = writeln!(

@@ -227,9 +227,13 @@ pub(super) fn signal_input(rng: &mut Rng) -> SignalCase {
         }
     };
     // from at once to a third past the typical duration: sometimes the run
-    // has finished first
+    // has finished first; and one case in seven long after it (six times the
+    // typical duration and 3 s more), so that finished runs occur on a loaded
+    // machine too (the wait ends as soon as the run does)
     let delay_ms = if rng.chance(0.1) {
         0
+    } else if rng.chance(0.15) {
+        (typical_ms * 6 + 3000) as u64
     } else {
         rng.below(typical_ms * 4 / 3 + 1) as u64
     };

@@ -174,7 +174,7 @@ pub fn map_figure(
         for c in b
             .curves
             .iter()
-            .filter(|c| c.z.map_or(true, |(iz, _)| iz == 0))
+            .filter(|c| c.z.is_none_or(|(iz, _)| iz == 0))
         {
             panel.lines.push((
                 c.vertices.iter().map(|v| (v.x * fx, v.y * fy)).collect(),
