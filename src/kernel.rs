@@ -1,4 +1,4 @@
-//! The kernel's output: what the shader (`shaders/stability.wgsl`) and its CPU
+//! The kernel's input point ([`Point`]) and its output: what the shader (`shaders/stability.wgsl`) and its CPU
 //! twin (`crate::cpu`) write per grid point and mode group, and the one place
 //! that knows its layout.
 //!
@@ -13,6 +13,25 @@
 //! point through its accessors, never by index.
 
 use bytemuck::{Pod, Zeroable};
+
+/// The parameters of one point, the kernel's input (mirrors the WGSL `Point`;
+/// tests/registry.rs checks the two agree). Its methods are the CPU twin's
+/// (`crate::cpu::stability`); the parameter registry (`crate::model`) sets its
+/// fields by kernel parameter code.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point<T> {
+    pub alpha: T,
+    pub rho_b: T,
+    pub j: T,
+    pub mu: T,
+    pub mu_lat: T,
+    pub eps2: T,
+    pub eps2g: T,
+    pub g: T,
+    pub kappa: T,
+    pub eta: T,
+    pub v: T,
+}
 
 /// f32 values per output point (the WGSL `vec4<f32>`).
 pub const OUT_WIDTH: usize = 4;

@@ -447,7 +447,7 @@ macro_rules! registry {
             }
         }
 
-        impl<T> crate::cpu::stability::Point<T> {
+        impl<T> crate::kernel::Point<T> {
             /// The field that kernel parameter `code` sets; `None` for `P_NONE` and
             /// unknown codes.
             pub fn field_mut(&mut self, code: u32) -> Option<&mut T> {

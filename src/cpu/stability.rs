@@ -25,21 +25,9 @@ const COLD_ITER: usize = 80;
 const WARM_ITER: usize = 12;
 const NO_WARM: usize = usize::MAX;
 
-/// The parameters of one point (mirrors the WGSL `Point`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point<T> {
-    pub alpha: T,
-    pub rho_b: T,
-    pub j: T,
-    pub mu: T,
-    pub mu_lat: T,
-    pub eps2: T,
-    pub eps2g: T,
-    pub g: T,
-    pub kappa: T,
-    pub eta: T,
-    pub v: T,
-}
+/// The parameters of one point: the kernel's input, defined beside its output in
+/// [`crate::kernel`] (the parameter registry of [`crate::model`] sets its fields).
+pub use crate::kernel::Point;
 
 /// What the kernel needs besides the axis values (mirrors the WGSL `Params`).
 #[derive(Debug, Clone, Copy, PartialEq)]
