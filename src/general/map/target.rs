@@ -1,0 +1,341 @@
+//! The targets of map axes and fixed values: which member or element property an
+//! axis sets (`NAME.KEY`, `*` globs), the axis grid and the unit of each quantity.
+
+use crate::error::{Error, Result};
+use crate::general::file::GeneralVehicle;
+use crate::model::Units;
+
+/// What an axis or fixed value sets.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Target {
+    /// Speed, in the `--units` of the command (ft/s or m/s).
+    Speed,
+    /// `NAME.KEY` of members (several where NAME holds a `*`).
+    Member(Vec<usize>, &'static str),
+    /// `NAME.KEY` of elements (several where NAME holds a `*`).
+    Element(Vec<usize>, &'static str),
+}
+
+const MEMBER_KEYS: &[&str] = &["x", "mass", "yaw_inertia"];
+const WHEELSET_KEYS: &[&str] = &[
+    "rolling_radius",
+    "half_gauge",
+    "conicity",
+    "f11",
+    "f22",
+    "gravitational_stiffness",
+];
+const SPRING_KEYS: &[&str] = &["stiffness", "loss_factor"];
+const DAMPER_KEYS: &[&str] = &["damping"];
+
+/// Resolves `speed` or `NAME.KEY` against the vehicle; `flag` names it in errors.
+pub fn target(v: &GeneralVehicle, name: &str, flag: &str) -> Result<Target> {
+    if name == "speed" {
+        return Ok(Target::Speed);
+    }
+    let all = || {
+        let mut names = vec!["speed".to_string()];
+        for m in &v.members {
+            let keys = MEMBER_KEYS.iter().chain(if m.contact.is_some() {
+                WHEELSET_KEYS
+            } else {
+                &[]
+            });
+            names.extend(keys.map(|k| format!("{}.{k}", m.name)));
+        }
+        for e in &v.elements {
+            let keys = match e.kind {
+                crate::general::file::ElementKind::Spring => SPRING_KEYS,
+                crate::general::file::ElementKind::Damper => DAMPER_KEYS,
+            };
+            names.extend(keys.iter().map(|k| format!("{}.{k}", e.name)));
+        }
+        names
+    };
+    let unknown = || {
+        let names = all();
+        let nearest = names
+            .iter()
+            .min_by_key(|n| crate::vehicle::edit_distance(name, n))
+            .cloned()
+            .unwrap_or_default();
+        Error::Request(format!(
+            "{flag} {name}: unknown quantity of vehicle {}; did you mean `{nearest}`? (speed, MEMBER.{{{}}}, WHEELSET.{{{}}}, SPRING.{{{}}}, DAMPER.{{{}}})",
+            v.name,
+            MEMBER_KEYS.join(","),
+            WHEELSET_KEYS.join(","),
+            SPRING_KEYS.join(","),
+            DAMPER_KEYS.join(",")
+        ))
+    };
+    let (owner, key) = name.rsplit_once('.').ok_or_else(unknown)?;
+    let members: Vec<usize> = (0..v.members.len())
+        .filter(|&i| glob(owner, &v.members[i].name))
+        .collect();
+    let elements: Vec<usize> = (0..v.elements.len())
+        .filter(|&i| glob(owner, &v.elements[i].name))
+        .collect();
+    if !members.is_empty() && elements.is_empty() {
+        let wheelsets = members.iter().all(|&i| v.members[i].contact.is_some());
+        let k = MEMBER_KEYS
+            .iter()
+            .chain(if wheelsets { WHEELSET_KEYS } else { &[] })
+            .find(|k| **k == key)
+            .ok_or_else(unknown)?;
+        return Ok(Target::Member(members, k));
+    }
+    if !elements.is_empty() && members.is_empty() {
+        let kind = v.elements[elements[0]].kind;
+        if elements.iter().any(|&i| v.elements[i].kind != kind) {
+            return Err(Error::Request(format!(
+                "{flag} {name}: `{owner}` matches both springs and dampers; narrow the pattern"
+            )));
+        }
+        let keys = match kind {
+            crate::general::file::ElementKind::Spring => SPRING_KEYS,
+            crate::general::file::ElementKind::Damper => DAMPER_KEYS,
+        };
+        let k = keys.iter().find(|k| **k == key).ok_or_else(unknown)?;
+        return Ok(Target::Element(elements, k));
+    }
+    if !elements.is_empty() {
+        return Err(Error::Request(format!(
+            "{flag} {name}: `{owner}` matches both members and elements; narrow the pattern"
+        )));
+    }
+    Err(unknown())
+}
+
+/// `pattern` with `*` standing for any run of characters matches `name`.
+pub fn glob(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if !name.starts_with(first) || name.len() < first.len() + last.len() || !name.ends_with(last) {
+        return false;
+    }
+    let mut rest = &name[first.len()..name.len() - last.len()];
+    for p in &parts[1..parts.len() - 1] {
+        match rest.find(p) {
+            Some(i) => rest = &rest[i + p.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Sets a property (not speed) to `x`, checking its rule.
+pub(crate) fn set(v: &mut GeneralVehicle, t: &Target, x: f64, what: &str) -> Result<()> {
+    let rule = |ok: bool, r: &str| {
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::Request(format!("{what}: must be {r}, got {x}")))
+        }
+    };
+    if !x.is_finite() {
+        return Err(Error::Request(format!("{what}: must be finite, got {x}")));
+    }
+    match *t {
+        Target::Speed => {}
+        Target::Member(ref list, k) => {
+            for &i in list {
+                let m = &mut v.members[i];
+                match k {
+                    "x" => m.x = x,
+                    "mass" => {
+                        rule(x >= 0.0, ">= 0")?;
+                        m.mass = x
+                    }
+                    "yaw_inertia" => {
+                        rule(x >= 0.0, ">= 0")?;
+                        m.yaw_inertia = x
+                    }
+                    _ => {
+                        let c = m.contact.as_mut().expect("a wheelset key");
+                        match k {
+                            "rolling_radius" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.rolling_radius = x
+                            }
+                            "half_gauge" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.half_gauge = x
+                            }
+                            "conicity" => c.conicity = x,
+                            "f11" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.f11 = x
+                            }
+                            "f22" => {
+                                rule(x > 0.0, "> 0")?;
+                                c.f22 = x
+                            }
+                            _ => {
+                                rule(x >= 0.0, ">= 0")?;
+                                c.gravitational_stiffness = x
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Target::Element(ref list, k) => {
+            rule(x >= 0.0, ">= 0")?;
+            for &i in list {
+                let e = &mut v.elements[i];
+                match k {
+                    "loss_factor" => e.loss_factor = x,
+                    _ => e.value = x,
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One axis: NAME:START:END:COUNT[:log].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GAxis {
+    pub name: String,
+    pub target: Target,
+    pub start: f64,
+    pub end: f64,
+    pub count: usize,
+    pub log: bool,
+}
+
+impl GAxis {
+    pub fn parse(v: &GeneralVehicle, s: &str, flag: &str) -> Result<GAxis> {
+        let bad = |why: String| Error::Request(format!("{flag} {s}: {why}"));
+        let f: Vec<&str> = s.split(':').collect();
+        if !(4..=5).contains(&f.len()) {
+            return Err(bad(format!(
+                "has {} fields (expected NAME:START:END:COUNT[:log], e.g. speed:10:150:256)",
+                f.len()
+            )));
+        }
+        let target = target(v, f[0], flag)?;
+        let num = |p: &str, w: &str| {
+            p.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(format!("{w} must be a finite number, got `{p}`")))
+        };
+        let (start, end) = (num(f[1], "START")?, num(f[2], "END")?);
+        let count = f[3]
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (2..=65536).contains(n))
+            .ok_or_else(|| {
+                bad(format!(
+                    "COUNT must be an integer from 2 to 65536, got `{}`",
+                    f[3]
+                ))
+            })?;
+        let log = match f.get(4) {
+            None => false,
+            Some(&"log") => true,
+            Some(o) => return Err(bad(format!("the fifth field must be `log`, got `{o}`"))),
+        };
+        if start >= end {
+            return Err(bad(format!("START {start} must be below END {end}")));
+        }
+        if log && start <= 0.0 {
+            return Err(bad(format!(
+                "a log axis cannot reach or cross zero, got START {start}"
+            )));
+        }
+        if target == Target::Speed && start <= 0.0 {
+            return Err(bad(format!(
+                "speed must be > 0 (creep damping is singular at rest), got START {start}"
+            )));
+        }
+        Ok(GAxis {
+            name: f[0].to_string(),
+            target,
+            start,
+            end,
+            count,
+            log,
+        })
+    }
+    pub fn value(&self, i: usize) -> f64 {
+        let t = i as f64 / (self.count - 1) as f64;
+        if i + 1 == self.count {
+            self.end
+        } else if self.log {
+            self.start * (self.end / self.start).powf(t)
+        } else {
+            self.start + (self.end - self.start) * t
+        }
+    }
+}
+
+/// The unit of a quantity on an axis.
+pub fn unit(t: &Target, speed_units: Units, file: Units) -> &'static str {
+    let si = file == Units::Si;
+    match t {
+        Target::Speed => match speed_units {
+            Units::Imperial => "ft/s",
+            Units::Si => "m/s",
+        },
+        Target::Member(_, k) => match *k {
+            "x" | "rolling_radius" | "half_gauge" => {
+                if si {
+                    "m"
+                } else {
+                    "ft"
+                }
+            }
+            "mass" => {
+                if si {
+                    "kg"
+                } else {
+                    "slug"
+                }
+            }
+            "yaw_inertia" => {
+                if si {
+                    "kg m^2"
+                } else {
+                    "slug ft^2"
+                }
+            }
+            "conicity" => "-",
+            "f11" | "f22" => {
+                if si {
+                    "N"
+                } else {
+                    "lbf"
+                }
+            }
+            _ => {
+                if si {
+                    "N/m"
+                } else {
+                    "lbf/ft"
+                }
+            }
+        },
+        Target::Element(_, k) => match *k {
+            "loss_factor" => "-",
+            "stiffness" => {
+                if si {
+                    "N/m (N m/rad for yaw)"
+                } else {
+                    "lbf/ft (lbf ft/rad for yaw)"
+                }
+            }
+            _ => {
+                if si {
+                    "N s/m (N m s/rad for yaw)"
+                } else {
+                    "lbf s/ft (lbf ft s/rad for yaw)"
+                }
+            }
+        },
+    }
+}
