@@ -347,7 +347,7 @@ pub fn optima(
         for j in ry {
             for i in rx.clone() {
                 let c = cells[j * nx + i];
-                if w.map_or(true, |(wc, _)| c.score() < wc.score()) {
+                if w.is_none_or(|(wc, _)| c.score() < wc.score()) {
                     w = Some((c, (ax.value(i), ay.value(j))));
                 }
             }
@@ -386,7 +386,7 @@ pub fn optima(
     for i in 0..cells.len() {
         if let Some(w) = worsts[i] {
             let k = (w.0.score(), cells[i].score());
-            if rbest.map_or(true, |b| {
+            if rbest.is_none_or(|b| {
                 let wb = worsts[b].expect("a box");
                 k > (wb.0.score(), cells[b].score())
             }) {
