@@ -247,81 +247,15 @@ impl GpuContext {
                 info.name
             )));
         }
-        // ask for the adapter's own buffer limits: the tiling reads them back
-        let required = wgpu::Limits {
-            max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
-            max_buffer_size: supported.max_buffer_size,
-            max_compute_workgroups_per_dimension: supported.max_compute_workgroups_per_dimension,
-            ..wgpu::Limits::default()
-        };
-        let (device, queue) = quietly(|| {
-            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-                label: Some("huntmap"),
-                required_features: wgpu::Features::empty(),
-                required_limits: required.clone(),
-                experimental_features: wgpu::ExperimentalFeatures::disabled(),
-                memory_hints: wgpu::MemoryHints::Performance,
-                trace: wgpu::Trace::Off,
-            }))
-        })
-        .map_err(|e| GpuError(format!("cannot open device on {}: {e}", info.name)))?;
-        let lost = Arc::new(AtomicBool::new(false));
-        let flag = lost.clone();
-        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
-        // errors are collected through error scopes per tile; anything else is logged
-        device.on_uncaptured_error(Arc::new(|e| eprintln!("huntmap: GPU error: {e}")));
-
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("stability.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("stability"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, wgpu::BufferBindingType::Storage { read_only: true }),
-                entry(2, wgpu::BufferBindingType::Storage { read_only: true }),
-                entry(3, wgpu::BufferBindingType::Storage { read_only: false }),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("stability"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("stability"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError(format!(
-                "stability.wgsl does not build on {}: {e}",
-                info.name
-            )));
-        }
+        let c = open_compute(&adapter, &info, "huntmap", "stability", SHADER)?;
         Ok(Some(GpuContext {
             info,
-            device,
-            queue,
-            pipeline,
-            layout,
-            limits: required,
-            lost,
+            device: c.device,
+            queue: c.queue,
+            pipeline: c.pipeline,
+            layout: c.layout,
+            limits: c.limits,
+            lost: c.lost,
             buffers: None,
             inject_failure_at: None,
             tiles_run: 0,
@@ -523,4 +457,103 @@ impl GpuContext {
         }
         Ok(data)
     }
+}
+
+/// A device on `adapter` with one compute pipeline of `shader` over four
+/// bindings (0 uniform, 1 and 2 read-only storage, 3 read-write storage): the
+/// set-up the 3 x 3 kernel and the general kernel (`crate::general::gpu`) share.
+/// The device asks for the adapter's own buffer limits; a lost device sets `lost`.
+pub(crate) struct Compute {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub pipeline: wgpu::ComputePipeline,
+    pub layout: wgpu::BindGroupLayout,
+    pub limits: wgpu::Limits,
+    pub lost: Arc<AtomicBool>,
+}
+
+/// Opens [`Compute`] on `adapter` for the shader `name`.wgsl (`shader`, its text).
+pub(crate) fn open_compute(
+    adapter: &wgpu::Adapter,
+    info: &wgpu::AdapterInfo,
+    device_label: &str,
+    name: &str,
+    shader: &str,
+) -> Result<Compute, GpuError> {
+    let supported = adapter.limits();
+    // ask for the adapter's own buffer limits: the tiling reads them back
+    let required = wgpu::Limits {
+        max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
+        max_buffer_size: supported.max_buffer_size,
+        max_compute_workgroups_per_dimension: supported.max_compute_workgroups_per_dimension,
+        ..wgpu::Limits::default()
+    };
+    let (device, queue) = quietly(|| {
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some(device_label),
+            required_features: wgpu::Features::empty(),
+            required_limits: required.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+    })
+    .map_err(|e| GpuError(format!("cannot open device on {}: {e}", info.name)))?;
+    let lost = Arc::new(AtomicBool::new(false));
+    let flag = lost.clone();
+    device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
+    // errors are collected through error scopes per tile; anything else is logged
+    device.on_uncaptured_error(Arc::new(|e| eprintln!("huntmap: GPU error: {e}")));
+
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(&format!("{name}.wgsl")),
+        source: wgpu::ShaderSource::Wgsl(shader.into()),
+    });
+    let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(name),
+        entries: &[
+            entry(0, wgpu::BufferBindingType::Uniform),
+            entry(1, wgpu::BufferBindingType::Storage { read_only: true }),
+            entry(2, wgpu::BufferBindingType::Storage { read_only: true }),
+            entry(3, wgpu::BufferBindingType::Storage { read_only: false }),
+        ],
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(name),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(name),
+        layout: Some(&pipeline_layout),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(GpuError(format!(
+            "{name}.wgsl does not build on {}: {e}",
+            info.name
+        )));
+    }
+    Ok(Compute {
+        device,
+        queue,
+        pipeline,
+        layout,
+        limits: required,
+        lost,
+    })
 }

@@ -67,78 +67,15 @@ impl GeneralGpu {
                 info.name
             )));
         }
-        let required = wgpu::Limits {
-            max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
-            max_buffer_size: supported.max_buffer_size,
-            max_compute_workgroups_per_dimension: supported.max_compute_workgroups_per_dimension,
-            ..wgpu::Limits::default()
-        };
-        let (device, queue) = crate::gpu::quietly(|| {
-            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-                label: Some("huntmap-general"),
-                required_features: wgpu::Features::empty(),
-                required_limits: required.clone(),
-                experimental_features: wgpu::ExperimentalFeatures::disabled(),
-                memory_hints: wgpu::MemoryHints::Performance,
-                trace: wgpu::Trace::Off,
-            }))
-        })
-        .map_err(|e| GpuError(format!("cannot open device on {}: {e}", info.name)))?;
-        let lost = Arc::new(AtomicBool::new(false));
-        let flag = lost.clone();
-        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
-        device.on_uncaptured_error(Arc::new(|e| eprintln!("huntmap: GPU error: {e}")));
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("general.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("general"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, wgpu::BufferBindingType::Storage { read_only: true }),
-                entry(2, wgpu::BufferBindingType::Storage { read_only: true }),
-                entry(3, wgpu::BufferBindingType::Storage { read_only: false }),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("general"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("general"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError(format!(
-                "general.wgsl does not build on {}: {e}",
-                info.name
-            )));
-        }
+        let c = crate::gpu::open_compute(&adapter, &info, "huntmap-general", "general", SHADER)?;
         Ok(Some(GeneralGpu {
             info,
-            device,
-            queue,
-            pipeline,
-            layout,
-            limits: required,
-            lost,
+            device: c.device,
+            queue: c.queue,
+            pipeline: c.pipeline,
+            layout: c.layout,
+            limits: c.limits,
+            lost: c.lost,
         }))
     }
 
