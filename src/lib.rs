@@ -36,8 +36,8 @@
 pub mod bench;
 pub mod boundary;
 pub mod characteristic;
-pub mod closed_form;
 pub mod cli;
+pub mod closed_form;
 pub mod commands;
 pub mod cpu;
 pub mod critical;

@@ -5,11 +5,11 @@
 
 use crate::boundary::{Curve, FieldKind};
 use crate::error::{Error, Result};
-use crate::text::{axis_spec, fixed_text, fmt_value, groups_text};
 use crate::grid::{Axis, Grid, Quantity};
 use crate::model::{Group, Units, Vehicle};
 use crate::regions::{massless_wheelsets, ColorMode, RegionRaster};
 use crate::render::{palette, Figure, LineStyle, Panel, Swatch};
+use crate::text::{axis_spec, fixed_text, fmt_value, groups_text};
 
 /// The unit speeds are shown in on a picture.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -488,9 +488,20 @@ fn enumerated_flags_list_their_values_and_refuse_others_in_one_line() {
     assert!(huntmap(&["report", "--units", "SI"]).status.success());
     for unit in ["km/h", "kmh", "native", "ft/s", "m/s"] {
         let out = huntmap(&[
-            "map", "--x", "speed:5:250:4", "--backend", "cpu", "--quiet", "--speed-unit", unit,
+            "map",
+            "--x",
+            "speed:5:250:4",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--speed-unit",
+            unit,
         ]);
-        assert!(out.status.success(), "--speed-unit {unit}: {}", stderr(&out));
+        assert!(
+            out.status.success(),
+            "--speed-unit {unit}: {}",
+            stderr(&out)
+        );
     }
     // a missing value is clap's usage error, as before (exit 2)
     assert_eq!(huntmap(&["report", "--units"]).status.code(), Some(2));

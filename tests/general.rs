@@ -645,8 +645,16 @@ fn control_characters_in_names_are_refused_as_in_3x3_files() {
     for bad in ["\\u001b[2J\\u001b[31mt", "two\\nlines", "tab\\there"] {
         for (old, new, field) in [
             ("name = \"t\"", format!("name = \"{bad}\""), "`name`"),
-            ("name = \"w\"", format!("name = \"{bad}\""), "`wheelset[1].name`"),
-            ("name = \"s\"", format!("name = \"{bad}\""), "`spring[1].name`"),
+            (
+                "name = \"w\"",
+                format!("name = \"{bad}\""),
+                "`wheelset[1].name`",
+            ),
+            (
+                "name = \"s\"",
+                format!("name = \"{bad}\""),
+                "`spring[1].name`",
+            ),
             (
                 "units = \"si\"",
                 format!("units = \"si\"\ndescription = \"{bad}\""),

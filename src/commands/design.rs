@@ -51,7 +51,10 @@ pub fn run_any(args: DesignArgs) -> Result<super::Outcome> {
 /// The design chart of a vehicle of members and elements; its summary text.
 fn general_design(gv: crate::general::GeneralVehicle, args: DesignArgs) -> Result<String> {
     let flags = [
-        (args.stiffness != "eps2:0.01:100:1024:log", "--stiffness (use --x)"),
+        (
+            args.stiffness != "eps2:0.01:100:1024:log",
+            "--stiffness (use --x)",
+        ),
         (args.damping != "g:0:2:64", "--damping (use --y)"),
         (args.kappa != 1.0, "--kappa (use --fixed NAME.mass=...)"),
         (args.group != GroupArg::Both, "--group"),
@@ -70,8 +73,8 @@ fn general_design(gv: crate::general::GeneralVehicle, args: DesignArgs) -> Resul
         )));
     };
     let units = units_or(args.units, gv.units);
-    let (_, text) = crate::general::design::run_general_design(
-        &crate::general::design::GeneralDesignArgs {
+    let (_, text) =
+        crate::general::design::run_general_design(&crate::general::design::GeneralDesignArgs {
             vehicle: gv,
             vehicle_source: args.vehicle,
             x,
@@ -85,8 +88,7 @@ fn general_design(gv: crate::general::GeneralVehicle, args: DesignArgs) -> Resul
             csv: args.csv,
             field: args.field,
             speed_unit: crate::figures::SpeedUnit::Native,
-        },
-    )?;
+        })?;
     Ok(text)
 }
 

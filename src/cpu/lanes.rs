@@ -125,9 +125,7 @@ pub fn run_tile_points<T: Real>(
 ) -> Vec<crate::kernel::OutPoint> {
     run_tile_values(detected(), setup, xs, ys)
         .chunks_exact(OUT_WIDTH)
-        .map(|v| {
-            crate::kernel::OutPoint::from_array(std::array::from_fn(|k| v[k].to_f64() as f32))
-        })
+        .map(|v| crate::kernel::OutPoint::from_array(std::array::from_fn(|k| v[k].to_f64() as f32)))
         .collect()
 }
 

@@ -13,12 +13,12 @@ use super::real::{Cx, Real};
 
 /// Grid points per run (one shader invocation).
 pub const RUN: usize = 16;
-/// Parameter codes of the axes (`P_SPEED` ..., and `P_NONE` for an absent axis):
-/// the registry in [`crate::model`] declares them, with the field each sets.
-pub use crate::model::codes::*;
 /// The output layout (values per point, the absent and failed markers) is the
 /// kernel's, defined once in [`crate::kernel`]; the twin writes it in T.
 pub use crate::kernel::{ABSENT, FAILED, OUT_WIDTH};
+/// Parameter codes of the axes (`P_SPEED` ..., and `P_NONE` for an absent axis):
+/// the registry in [`crate::model`] declares them, with the field each sets.
+pub use crate::model::codes::*;
 
 const MAXD: usize = 6;
 const COLD_ITER: usize = 80;

@@ -24,10 +24,10 @@ pub use scan::Criterion;
 use crate::critical::{critical_values, Sweep};
 use crate::error::{Error, Result};
 use crate::grid::{Axis, Grid, Quantity};
-use crate::run::map_grid;
-use crate::tiles::MapOptions;
 use crate::model::{Group, Param, Params, Units, Vehicle};
 use crate::modes::{Label, ModeSel};
+use crate::run::map_grid;
+use crate::tiles::MapOptions;
 use rayon::prelude::*;
 
 /// The instability that sets the lowest critical speed.

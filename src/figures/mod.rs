@@ -13,14 +13,12 @@ use crate::closed_form as cf;
 use crate::critical::{critical_values, Sweep};
 use crate::error::{Error, Result};
 use crate::grid::{Axis, Grid, Quantity};
-use crate::progress::TileBar;
-use crate::tiles::{map_tiles, MapOptions, TileRequest};
 use crate::model::{Group, Param, Units, Vehicle};
 use crate::modes::ModeSel;
-use crate::render::{
-    palette, Anchor, AxisSpec, Figure, LineStyle, Note, Panel, Swatch,
-};
+use crate::progress::TileBar;
+use crate::render::{palette, Anchor, AxisSpec, Figure, LineStyle, Note, Panel, Swatch};
 use crate::roots::roots;
+use crate::tiles::{map_tiles, MapOptions, TileRequest};
 use plotters::style::RGBColor;
 use std::fmt::Write;
 
@@ -31,13 +29,13 @@ mod profile;
 mod schematic;
 mod stiffness;
 
-pub use damping::*;
+pub use crate::picture::*;
+pub use crate::regions::*;
 pub use crate::text::*;
+pub use damping::*;
 pub use locus::*;
 pub use maps::*;
-pub use crate::picture::*;
 pub use profile::*;
-pub use crate::regions::*;
 pub use schematic::*;
 pub use stiffness::*;
 
