@@ -313,11 +313,10 @@ fn aberth(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>, iters: u3
     return true;
 }
 
-// Newton on all roots in lockstep from the neighbour's values
+// Newton on all roots in lockstep from the neighbour's values, one root after the
+// other and of any degree: the general path (degrees other than 6 and 4)
 fn newton(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
     let n = (*d).n;
-    // once a step is below sqrt(eps) |z|, the next error is below eps |z|
-    let tol = SQRT_EPS;
     var done = array<bool, 6>(false, false, false, false, false, false);
     for (var it = 0u; it < WARM_ITER; it = it + 1u) {
         var all = true;
@@ -325,17 +324,124 @@ fn newton(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
             if (done[i]) {
                 continue;
             }
-            let hv = horner(d, (*z)[i]);
-            if (hv.p.x == 0.0 && hv.p.y == 0.0) {
-                done[i] = true;
-                continue;
-            }
-            let step = cdiv(hv.p, hv.dp);
-            if (!cfinite(step)) {
+            let u = newton_update(horner(d, (*z)[i]), (*z)[i]);
+            if (u.state == STEP_BAD) {
                 return false;
             }
-            (*z)[i] = (*z)[i] - step;
-            if (cnorm1(step) <= tol * cnorm1((*z)[i])) {
+            (*z)[i] = u.z;
+            if (u.state == STEP_DONE) {
+                done[i] = true;
+            } else {
+                all = false;
+            }
+        }
+        if (all) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// Newton's update of one root from P and P' there (the twin's per-root step of
+// `newton`): STEP_DONE where P is exactly 0 (z unchanged) or the step is below
+// sqrt(eps) |z| (once it is, the next error is below eps |z|), STEP_MORE, or
+// STEP_BAD for a step that is not finite.
+const STEP_DONE: u32 = 0u;
+const STEP_MORE: u32 = 1u;
+const STEP_BAD: u32 = 2u;
+
+struct Update {
+    z: vec2<R>,
+    state: u32,
+}
+
+fn newton_update(h: Horner, z: vec2<R>) -> Update {
+    if (h.p.x == 0.0 && h.p.y == 0.0) {
+        return Update(z, STEP_DONE);
+    }
+    let step = cdiv(h.p, h.dp);
+    if (!cfinite(step)) {
+        return Update(z, STEP_BAD);
+    }
+    let zn = z - step;
+    if (cnorm1(step) <= SQRT_EPS * cnorm1(zn)) {
+        return Update(zn, STEP_DONE);
+    }
+    return Update(zn, STEP_MORE);
+}
+
+// `newton` for degree 6 (the usual case) with constant bounds, for ILP: per
+// iteration the Horner chains of all six roots advance together, one loop over k
+// (as `newton` in the twin interleaves them), then each root not yet done takes
+// its update. Each root's arithmetic is `horner`'s and `newton_update`'s, in the
+// same order, so the roots are those of `newton`, bit for bit.
+fn newton6(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
+    var done = array<bool, 6>(false, false, false, false, false, false);
+    for (var it = 0u; it < WARM_ITER; it = it + 1u) {
+        var p: array<vec2<R>, 6>;
+        var dp: array<vec2<R>, 6>;
+        for (var i = 0u; i < 6u; i = i + 1u) {
+            p[i] = (*d).c[6];
+            dp[i] = vec2<R>(0.0, 0.0);
+        }
+        for (var kk = 0u; kk < 6u; kk = kk + 1u) {
+            let k = 5u - kk;
+            for (var i = 0u; i < 6u; i = i + 1u) {
+                dp[i] = cmul(dp[i], (*z)[i]) + p[i];
+                p[i] = cmul(p[i], (*z)[i]) + (*d).c[k];
+            }
+        }
+        var all = true;
+        for (var i = 0u; i < 6u; i = i + 1u) {
+            if (done[i]) {
+                continue;
+            }
+            let u = newton_update(Horner(p[i], dp[i]), (*z)[i]);
+            if (u.state == STEP_BAD) {
+                return false;
+            }
+            (*z)[i] = u.z;
+            if (u.state == STEP_DONE) {
+                done[i] = true;
+            } else {
+                all = false;
+            }
+        }
+        if (all) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// `newton6` for degree 4 (kappa = 0 with a damper).
+fn newton4(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
+    var done = array<bool, 4>(false, false, false, false);
+    for (var it = 0u; it < WARM_ITER; it = it + 1u) {
+        var p: array<vec2<R>, 4>;
+        var dp: array<vec2<R>, 4>;
+        for (var i = 0u; i < 4u; i = i + 1u) {
+            p[i] = (*d).c[4];
+            dp[i] = vec2<R>(0.0, 0.0);
+        }
+        for (var kk = 0u; kk < 4u; kk = kk + 1u) {
+            let k = 3u - kk;
+            for (var i = 0u; i < 4u; i = i + 1u) {
+                dp[i] = cmul(dp[i], (*z)[i]) + p[i];
+                p[i] = cmul(p[i], (*z)[i]) + (*d).c[k];
+            }
+        }
+        var all = true;
+        for (var i = 0u; i < 4u; i = i + 1u) {
+            if (done[i]) {
+                continue;
+            }
+            let u = newton_update(Horner(p[i], dp[i]), (*z)[i]);
+            if (u.state == STEP_BAD) {
+                return false;
+            }
+            (*z)[i] = u.z;
+            if (u.state == STEP_DONE) {
                 done[i] = true;
             } else {
                 all = false;
@@ -383,6 +489,8 @@ struct PointRoots {
     m: u32,
     zeros: u32,
     ok: bool,
+    // whether the warm start held (the run's history of `march_point`)
+    held: bool,
 }
 
 fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> PointRoots {
@@ -393,7 +501,7 @@ fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> Poi
     }
     let m = n - zeros;
     if (m == 0u) {
-        return PointRoots(0u, zeros, true);
+        return PointRoots(0u, zeros, true, false);
     }
     var d: Poly;
     for (var k = 0u; k <= MAXD; k = k + 1u) {
@@ -405,16 +513,24 @@ fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> Poi
     d.n = m;
     if (warm_m == m) {
         var trial = *z;
-        if (newton(&d, &trial) && vieta_ok(&d, &trial)) {
+        var held = false;
+        if (m == 6u) {
+            held = newton6(&d, &trial);
+        } else if (m == 4u) {
+            held = newton4(&d, &trial);
+        } else {
+            held = newton(&d, &trial);
+        }
+        if (held && vieta_ok(&d, &trial)) {
             *z = trial;
             snap_real(z, m);
-            return PointRoots(m, zeros, true);
+            return PointRoots(m, zeros, true, true);
         }
     }
     newton_polygon_start(&d, z);
     let ok = aberth(&d, z, COLD_ITER) && vieta_ok(&d, z);
     snap_real(z, m);
-    return PointRoots(m, zeros, ok);
+    return PointRoots(m, zeros, ok, false);
 }
 
 // (Re s)^2 / |s|^2: only the order matters
@@ -643,6 +759,56 @@ fn run_point(run: Run) -> Point {
     return p;
 }
 
+// The state a run carries from point to point (twin: the locals of
+// `stability_run` in src/cpu/stability.rs): the roots, the previous point's roots,
+// how many roots z holds (NO_WARM: start cold) and `history`, the consecutive
+// points whose roots are in the same order (2: predict linearly).
+struct March {
+    z: array<vec2<R>, 6>,
+    z_prev: array<vec2<R>, 6>,
+    warm_m: u32,
+    history: u32,
+}
+
+fn march_start() -> March {
+    var st: March;
+    st.warm_m = NO_WARM;
+    st.history = 0u;
+    return st;
+}
+
+// One point of a run, x its x value: the roots, warm from the previous point's
+// (predicted linearly from the two previous points once two warm points are in
+// the same order, as the twin's `stability_run`), and the four outputs, or
+// FAILED where the roots failed their checks.
+fn march_point(p: ptr<function, Point>, st: ptr<function, March>, x: R) -> vec4<R> {
+    set_param(p, params.x_param, x);
+    var c = coefficients(*p);
+    let last = (*st).z;
+    if ((*st).history >= 2u) {
+        for (var i = 0u; i < MAXD; i = i + 1u) {
+            (*st).z[i] = (*st).z[i] + ((*st).z[i] - (*st).z_prev[i]);
+        }
+    }
+    var z = (*st).z;
+    let pr = point_roots(c, &z, (*st).warm_m);
+    (*st).z = z;
+    if (!pr.ok) {
+        (*st).warm_m = NO_WARM;
+        (*st).history = 0u;
+        return vec4<R>(FAILED, 0.0, ABSENT, ABSENT);
+    }
+    let o = classify(*p, &c, &z, pr.m, pr.zeros);
+    if (pr.held && (*st).warm_m == pr.m) {
+        (*st).history = min((*st).history + 1u, 2u);
+    } else {
+        (*st).history = 1u;
+    }
+    (*st).warm_m = pr.m;
+    (*st).z_prev = last;
+    return o;
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let r = gid.x + gid.y * nwg.x * WORKGROUP;
@@ -650,25 +816,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     let run = run_of(r);
-    let slot = run.slot;
-    let iy = run.iy;
-    let ix0 = run.ix0;
-    let end = run.end;
     var p = run_point(run);
-    var z: array<vec2<R>, 6>;
-    var warm_m = NO_WARM;
-    let base = (slot * params.ny + iy) * params.nx;
-    for (var ix = ix0; ix < end; ix = ix + 1u) {
-        set_param(&p, params.x_param, xs[ix]);
-        var c = coefficients(p);
-        let pr = point_roots(c, &z, warm_m);
-        if (pr.ok) {
-            out[base + ix] = vec4<f32>(classify(p, &c, &z, pr.m, pr.zeros));
-            warm_m = pr.m;
-        } else {
-            out[base + ix] = vec4<f32>(FAILED, 0.0, ABSENT, ABSENT);
-            warm_m = NO_WARM;
-        }
+    var st = march_start();
+    let base = (run.slot * params.ny + run.iy) * params.nx;
+    for (var ix = run.ix0; ix < run.end; ix = ix + 1u) {
+        out[base + ix] = vec4<f32>(march_point(&p, &st, xs[ix]));
     }
 }
 
@@ -712,28 +864,14 @@ fn main_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         return;
     }
     let run = run_of(r);
-    let slot = run.slot;
-    let iy = run.iy;
-    let ix0 = run.ix0;
-    let end = run.end;
     var p = run_point(run);
-    var z: array<vec2<R>, 6>;
-    var warm_m = NO_WARM;
+    var st = march_start();
     var growth: array<f32, RUN>;
     var labels: array<u32, RUN>;
-    for (var ix = ix0; ix < end; ix = ix + 1u) {
-        set_param(&p, params.x_param, xs[ix]);
-        var c = coefficients(p);
-        let pr = point_roots(c, &z, warm_m);
-        var o = vec4<R>(FAILED, 0.0, ABSENT, ABSENT);
-        if (pr.ok) {
-            o = classify(p, &c, &z, pr.m, pr.zeros);
-            warm_m = pr.m;
-        } else {
-            warm_m = NO_WARM;
-        }
-        growth[ix - ix0] = f32(o.x);
-        labels[ix - ix0] = label_byte(vec4<f32>(o));
+    for (var ix = run.ix0; ix < run.end; ix = ix + 1u) {
+        let o = march_point(&p, &st, xs[ix]);
+        growth[ix - run.ix0] = f32(o.x);
+        labels[ix - run.ix0] = label_byte(vec4<f32>(o));
     }
     let w = r * COMPACT_BLOCK;
     var words: vec4<u32>;

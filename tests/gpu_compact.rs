@@ -276,3 +276,92 @@ fn a_failed_tile_in_flight_is_recomputed_in_its_place() {
         }
     }
 }
+
+/// The CPU f32 twin run as the shader runs: runs of `RUN` points (the twin's
+/// `stability_run` with run_len RUN), every row of both groups, as OutPoints.
+fn twin_in_runs(s: &Setup<f32>, xs: &[f32], ys: &[f32]) -> Vec<OutPoint> {
+    use huntmap::cpu::stability::{stability_run, OUT_WIDTH, RUN};
+    let (nx, ny) = (s.nx as usize, s.ny as usize);
+    let mut values = vec![0f32; 2 * ny * nx * OUT_WIDTH];
+    for slot in 0..2 {
+        for iy in 0..ny {
+            for ix0 in (0..nx).step_by(RUN) {
+                let k = ((slot * ny + iy) * nx + ix0) * OUT_WIDTH;
+                let len = RUN.min(nx - ix0);
+                stability_run(
+                    s,
+                    xs,
+                    ys,
+                    slot,
+                    iy,
+                    ix0,
+                    RUN,
+                    &mut values[k..k + len * OUT_WIDTH],
+                );
+            }
+        }
+    }
+    points_from_values(&values)
+}
+
+/// The f32 shader is the f32 twin, function for function, with the same runs and
+/// the same warm starts (linear prediction along the run, as `stability_run`):
+/// every value within 1e-5 of the root scale |s| of the twin's, run in runs of
+/// RUN points as the shader's are. Bit for bit they differ where the driver
+/// rounds otherwise (lavapipe's exp, log, cos, sin, division, contraction): on
+/// lavapipe (LLVM 15, 2026-12-17) 80 162 of the 143 320 values differ (56 %), at
+/// most 5.1e-6 of |s|; before the shader predicted, 95 937 (67 %), one by 1.2e-5.
+#[test]
+fn the_f32_shader_follows_the_f32_twin_run_for_run() {
+    let Some(mut ctx) = gpu("gpu_compact: the f32 shader vs the f32 twin in runs") else {
+        return;
+    };
+    let (mut values, mut differing, mut failed, mut far) = (0usize, 0usize, 0usize, 0usize);
+    let mut worst = 0f32;
+    for (name, grid) in planes() {
+        let (s, xs, ys) = plane_setup(&grid);
+        let gpu = ctx.run_tile(&s, &xs, &ys).unwrap();
+        let twin = twin_in_runs(&s, &xs, &ys);
+        assert_eq!(gpu.len(), twin.len(), "{name}");
+        let mut plane_diff = 0;
+        for (g, t) in gpu.iter().zip(&twin) {
+            if g.is_failed() || t.is_failed() {
+                failed += usize::from(g.is_failed() != t.is_failed());
+                continue;
+            }
+            let scale = t.growth.hypot(t.frequency).max(1e-3);
+            for (a, b) in g.to_array().into_iter().zip(t.to_array()) {
+                values += 1;
+                if a.to_bits() != b.to_bits() {
+                    differing += 1;
+                    plane_diff += 1;
+                    let d = (a - b).abs() / scale;
+                    worst = worst.max(d);
+                    far += usize::from(d > 1e-5);
+                }
+            }
+        }
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr().lock(),
+            "gpu_compact: {name}: {plane_diff} of {} f32 values differ from the f32 twin in runs",
+            4 * gpu.len()
+        );
+    }
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "gpu_compact: {differing} of {values} f32 values differ from the f32 twin in runs, {far} by more than 1e-5 of the root scale, at most {worst:e}; {failed} points failed on one side only"
+    );
+    assert!(values > 140_000, "{values} values compared");
+    assert_eq!(failed, 0, "points failed on one side only");
+    assert_eq!(
+        far, 0,
+        "values off by more than 1e-5 |s| (at most {worst:e})"
+    );
+    // lavapipe, with prediction: 56 % (67 % without)
+    assert!(
+        differing * 5 <= values * 3,
+        "{differing} of {values} values differ"
+    );
+}
