@@ -19,6 +19,12 @@ const MAXD: u32 = 6u;
 const COLD_ITER: u32 = 80u;
 const WARM_ITER: u32 = 12u;
 const NO_WARM: u32 = 1000u;
+// The warm Newton of degrees 6 and 4 written for ILP (`newton6`, `newton4`: the
+// roots' Horner chains interleaved and unrolled, as a GPU wants them) rather
+// than root after root (`newton`, as a CPU running invocations side by side in
+// SIMD lanes wants it: lavapipe maps 15 % faster so). The roots are the same,
+// bit for bit; src/gpu.rs sets it false on a software adapter.
+override ILP: bool = true;
 // Parameter codes: the registry in src/model.rs (`registry!`) declares them and
 // the field each sets; tests/registry.rs checks these and `Params` against it.
 const P_SPEED: u32 = 0u;
@@ -370,85 +376,92 @@ fn newton_update(h: Horner, z: vec2<R>) -> Update {
     return Update(zn, STEP_MORE);
 }
 
-// `newton` for degree 6 (the usual case) with constant bounds, for ILP: per
-// iteration the Horner chains of all six roots advance together, one loop over k
-// (as `newton` in the twin interleaves them), then each root not yet done takes
-// its update. Each root's arithmetic is `horner`'s and `newton_update`'s, in the
-// same order, so the roots are those of `newton`, bit for bit.
+// One step of a Horner chain at z: P and P' advanced by the next coefficient c
+// (the step of `horner`: dp = dp z + p, then p = p z + c).
+fn horner_step(h: Horner, z: vec2<R>, c: vec2<R>) -> Horner {
+    return Horner(cmul(h.p, z) + c, cmul(h.dp, z) + h.p);
+}
+
+// Newton's updates of the roots not yet done from their P and P' (`hs`), as
+// `newton`'s inner loop: STEP_BAD (a step not finite) if any, else STEP_DONE
+// when every root is done, else STEP_MORE.
+fn newton_updates(hs: array<Horner, 6>, z: ptr<function, array<vec2<R>, 6>>, done: ptr<function, array<bool, 6>>, n: u32) -> u32 {
+    var all = true;
+    for (var i = 0u; i < n; i = i + 1u) {
+        if ((*done)[i]) {
+            continue;
+        }
+        let u = newton_update(hs[i], (*z)[i]);
+        if (u.state == STEP_BAD) {
+            return STEP_BAD;
+        }
+        (*z)[i] = u.z;
+        if (u.state == STEP_DONE) {
+            (*done)[i] = true;
+        } else {
+            all = false;
+        }
+    }
+    return select(STEP_MORE, STEP_DONE, all);
+}
+
+// The Horner chains of six roots z advanced together by the next coefficient c:
+// six independent chains (ILP), each `horner_step`.
+fn chains6(h: array<Horner, 6>, z: array<vec2<R>, 6>, c: vec2<R>) -> array<Horner, 6> {
+    return array<Horner, 6>(horner_step(h[0], z[0], c), horner_step(h[1], z[1], c),
+                            horner_step(h[2], z[2], c), horner_step(h[3], z[3], c),
+                            horner_step(h[4], z[4], c), horner_step(h[5], z[5], c));
+}
+
+// `chains6` for the first four roots (the others' chains stay as they are).
+fn chains4(h: array<Horner, 6>, z: array<vec2<R>, 6>, c: vec2<R>) -> array<Horner, 6> {
+    return array<Horner, 6>(horner_step(h[0], z[0], c), horner_step(h[1], z[1], c),
+                            horner_step(h[2], z[2], c), horner_step(h[3], z[3], c),
+                            h[4], h[5]);
+}
+
+// `newton` for degree 6 (the usual case), written for ILP: per iteration the
+// Horner chains of the six roots advance together, coefficient after
+// coefficient (as `newton` in the twin interleaves them; unrolled, every index a
+// constant), then each root not yet done takes its update. Each root's
+// arithmetic is `horner`'s and `newton_update`'s, in the same order, so the
+// roots are `newton`'s, bit for bit.
 fn newton6(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
     var done = array<bool, 6>(false, false, false, false, false, false);
+    let c = (*d).c;
+    let h6 = Horner(c[6], vec2<R>(0.0, 0.0));
     for (var it = 0u; it < WARM_ITER; it = it + 1u) {
-        var p: array<vec2<R>, 6>;
-        var dp: array<vec2<R>, 6>;
-        for (var i = 0u; i < 6u; i = i + 1u) {
-            p[i] = (*d).c[6];
-            dp[i] = vec2<R>(0.0, 0.0);
-        }
-        for (var kk = 0u; kk < 6u; kk = kk + 1u) {
-            let k = 5u - kk;
-            for (var i = 0u; i < 6u; i = i + 1u) {
-                dp[i] = cmul(dp[i], (*z)[i]) + p[i];
-                p[i] = cmul(p[i], (*z)[i]) + (*d).c[k];
-            }
-        }
-        var all = true;
-        for (var i = 0u; i < 6u; i = i + 1u) {
-            if (done[i]) {
-                continue;
-            }
-            let u = newton_update(Horner(p[i], dp[i]), (*z)[i]);
-            if (u.state == STEP_BAD) {
-                return false;
-            }
-            (*z)[i] = u.z;
-            if (u.state == STEP_DONE) {
-                done[i] = true;
-            } else {
-                all = false;
-            }
-        }
-        if (all) {
-            return true;
+        let zs = *z;
+        var h = array<Horner, 6>(h6, h6, h6, h6, h6, h6);
+        h = chains6(h, zs, c[5]);
+        h = chains6(h, zs, c[4]);
+        h = chains6(h, zs, c[3]);
+        h = chains6(h, zs, c[2]);
+        h = chains6(h, zs, c[1]);
+        h = chains6(h, zs, c[0]);
+        let state = newton_updates(h, z, &done, 6u);
+        if (state != STEP_MORE) {
+            return state == STEP_DONE;
         }
     }
     return false;
 }
 
-// `newton6` for degree 4 (kappa = 0 with a damper).
+// `newton6` for degree 4 (kappa = 0 with a damper): four chains.
 fn newton4(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
-    var done = array<bool, 4>(false, false, false, false);
+    var done = array<bool, 6>(false, false, false, false, false, false);
+    let c = (*d).c;
+    let h4 = Horner(c[4], vec2<R>(0.0, 0.0));
     for (var it = 0u; it < WARM_ITER; it = it + 1u) {
-        var p: array<vec2<R>, 4>;
-        var dp: array<vec2<R>, 4>;
-        for (var i = 0u; i < 4u; i = i + 1u) {
-            p[i] = (*d).c[4];
-            dp[i] = vec2<R>(0.0, 0.0);
-        }
-        for (var kk = 0u; kk < 4u; kk = kk + 1u) {
-            let k = 3u - kk;
-            for (var i = 0u; i < 4u; i = i + 1u) {
-                dp[i] = cmul(dp[i], (*z)[i]) + p[i];
-                p[i] = cmul(p[i], (*z)[i]) + (*d).c[k];
-            }
-        }
-        var all = true;
-        for (var i = 0u; i < 4u; i = i + 1u) {
-            if (done[i]) {
-                continue;
-            }
-            let u = newton_update(Horner(p[i], dp[i]), (*z)[i]);
-            if (u.state == STEP_BAD) {
-                return false;
-            }
-            (*z)[i] = u.z;
-            if (u.state == STEP_DONE) {
-                done[i] = true;
-            } else {
-                all = false;
-            }
-        }
-        if (all) {
-            return true;
+        let zs = *z;
+        var h = array<Horner, 6>(h4, h4, h4, h4, h4, h4);
+        h = chains4(h, zs, c[3]);
+        h = chains4(h, zs, c[2]);
+        h = chains4(h, zs, c[1]);
+        h = chains4(h, zs, c[0]);
+        let state = newton_updates(h, z, &done, 4u);
+        if (state != STEP_MORE) {
+            return state == STEP_DONE;
         }
     }
     return false;
@@ -514,9 +527,9 @@ fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> Poi
     if (warm_m == m) {
         var trial = *z;
         var held = false;
-        if (m == 6u) {
+        if (ILP && m == 6u) {
             held = newton6(&d, &trial);
-        } else if (m == 4u) {
+        } else if (ILP && m == 4u) {
             held = newton4(&d, &trial);
         } else {
             held = newton(&d, &trial);

@@ -415,6 +415,10 @@ pub struct GpuContext {
     /// The shader's f64 build (inputs and arithmetic in f64, output f32) rather
     /// than the f32 shader.
     f64: bool,
+    /// The shader's override `ILP`: the warm Newton of degrees 6 and 4 with the
+    /// roots' Horner chains interleaved (a GPU) rather than root after root (a
+    /// software adapter); the same roots either way.
+    ilp: bool,
     limits: wgpu::Limits,
     lost: Arc<AtomicBool>,
     sets: [Option<Buffers>; IN_FLIGHT],
@@ -469,9 +473,11 @@ impl GpuContext {
         } else {
             open_module(&adapter, &info, "huntmap", "stability", SHADER)?
         };
+        let ilp = info.device_type != wgpu::DeviceType::Cpu;
         Ok(Some(GpuContext {
             info,
             f64,
+            ilp,
             device: m.device.clone(),
             queue: m.queue.clone(),
             limits: m.limits.clone(),
@@ -497,7 +503,7 @@ impl GpuContext {
             return Ok(());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let p = self.module.pipeline(ENTRIES[which]);
+        let p = self.stability_pipeline(which);
         if let Some(e) = pollster::block_on(scope.pop()) {
             let build = if self.f64 { " f64 build" } else { "" };
             return Err(GpuError(format!(
@@ -513,6 +519,28 @@ impl GpuContext {
     /// tiles then take f64 setups and axis values ([`Self::submit_tile`]).
     pub fn is_f64(&self) -> bool {
         self.f64
+    }
+
+    /// The pipeline of entry point `ENTRIES[which]`, with the shader's `ILP`.
+    fn stability_pipeline(&self, which: usize) -> wgpu::ComputePipeline {
+        let ilp = if self.ilp { 1.0 } else { 0.0 };
+        self.module.pipeline_with(ENTRIES[which], &[("ILP", ilp)])
+    }
+
+    /// Whether the shader runs its warm Newton with the roots' Horner chains
+    /// interleaved (`ILP`; by default on every adapter but a software one).
+    pub fn ilp(&self) -> bool {
+        self.ilp
+    }
+
+    /// Sets the shader's `ILP` (the pipelines are built again at their next
+    /// use): the roots are the same either way (tests/gpu_compact.rs checks it),
+    /// only the speed differs.
+    pub fn set_ilp(&mut self, on: bool) {
+        if on != self.ilp {
+            self.ilp = on;
+            self.pipelines = [None, None];
+        }
     }
 
     /// A software rasteriser (lavapipe, WARP, SwiftShader) rather than a GPU.
@@ -724,7 +752,7 @@ impl GpuContext {
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let which = usize::from(compact);
         if self.pipelines[which].is_none() {
-            self.pipelines[which] = Some(self.module.pipeline(ENTRIES[which]));
+            self.pipelines[which] = Some(self.stability_pipeline(which));
         }
         self.ensure_buffers(set, xs.len() as u64, ys_padded.len() as u64, out_bytes);
         let b = self.sets[set].as_ref().expect("buffers");
@@ -962,13 +990,22 @@ impl ComputeModule {
     /// The compute pipeline of entry point `entry` (errors go to the caller's
     /// error scope).
     pub fn pipeline(&self, entry: &str) -> wgpu::ComputePipeline {
+        self.pipeline_with(entry, &[])
+    }
+
+    /// [`Self::pipeline`] with values of the shader's pipeline-overridable
+    /// constants (name, value).
+    pub fn pipeline_with(&self, entry: &str, constants: &[(&str, f64)]) -> wgpu::ComputePipeline {
         self.device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(&self.name),
                 layout: Some(&self.pipeline_layout),
                 module: &self.module,
                 entry_point: Some(entry),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
     }

@@ -365,3 +365,42 @@ fn the_f32_shader_follows_the_f32_twin_run_for_run() {
         "{differing} of {values} values differ"
     );
 }
+
+/// The shader's two warm Newtons, the ILP one (`newton6`, `newton4`: the roots'
+/// Horner chains interleaved and unrolled, what a GPU runs) and root after root
+/// (`newton`, what a software adapter runs), give the same field, bit for bit:
+/// each root's arithmetic is the same, in the same order. Both outputs, on every
+/// plane (kappa = 0 holds the degree-4 points).
+#[test]
+fn the_ilp_newton_gives_the_same_field_bit_for_bit() {
+    let Some(mut ctx) = gpu("gpu_compact: ILP Newton vs root after root") else {
+        return;
+    };
+    // a software adapter runs root after root by default, a GPU the ILP Newton
+    assert_eq!(ctx.ilp(), !ctx.is_software());
+    for (name, grid) in planes() {
+        let (s, xs, ys) = plane_setup(&grid);
+        let mut fields = Vec::new();
+        for ilp in [true, false] {
+            ctx.set_ilp(ilp);
+            assert_eq!(ctx.ilp(), ilp);
+            let full = ctx.run_tile(&s, &xs, &ys).unwrap();
+            let bits: Vec<u32> = full
+                .iter()
+                .flat_map(|o| o.to_array().map(f32::to_bits))
+                .collect();
+            fields.push((bits, ctx.run_tile_compact(&s, &xs, &ys).unwrap()));
+        }
+        assert!(
+            fields[0].0 == fields[1].0,
+            "{name}: the full output differs"
+        );
+        let (g0, l0) = &fields[0].1;
+        let (g1, l1) = &fields[1].1;
+        assert!(
+            g0.iter().zip(g1).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{name}: the compact growth differs"
+        );
+        assert!(l0 == l1, "{name}: the labels differ");
+    }
+}

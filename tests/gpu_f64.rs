@@ -299,3 +299,27 @@ fn the_cli_runs_the_f64_shader_by_default_on_the_gpu_and_f32_when_asked() {
     };
     assert!(auto.starts_with(want), "{auto}");
 }
+
+/// The f64 build's two warm Newtons (the ILP one and root after root: the
+/// shader's override `ILP`) give the same field, bit for bit, as the f32
+/// shader's do (tests/gpu_compact.rs).
+#[test]
+fn the_f64_ilp_newton_gives_the_same_field_bit_for_bit() {
+    let Some(mut ctx) = gpu_f64("gpu_f64: ILP Newton vs root after root") else {
+        return;
+    };
+    for (name, grid) in planes() {
+        let (s, xs, ys) = plane_setup(&grid);
+        let mut fields = Vec::new();
+        for ilp in [true, false] {
+            ctx.set_ilp(ilp);
+            let full = ctx.run_tile(&s, &xs, &ys).unwrap();
+            fields.push(
+                full.iter()
+                    .flat_map(|o| o.to_array().map(f32::to_bits))
+                    .collect::<Vec<u32>>(),
+            );
+        }
+        assert!(fields[0] == fields[1], "{name}: the fields differ");
+    }
+}
