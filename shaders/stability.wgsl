@@ -64,7 +64,7 @@ const LABEL_BODY: u32 = 16u;
 const LABEL_WHEEL: u32 = 32u;
 const LABEL_FAILED: u32 = 128u;
 // vec4 blocks per run in `main_compact`'s output: RUN growth rates, RUN label bytes
-const COMPACT_BLOCK: u32 = 5u;
+const COMPACT_BLOCK: u32 = RUN * 5u / 16u;
 
 struct Params {
     alpha: R,
@@ -867,9 +867,10 @@ fn label_byte(o: vec4<f32>) -> u32 {
 }
 
 // `main` with compact output: the same runs, the same points, and per run r the
-// COMPACT_BLOCK vec4 at 5 r: four of the RUN largest growth rates, then the RUN
-// label bytes (four per word, the first point in the lowest byte). The host
-// (`crate::gpu`) puts them back in point order.
+// COMPACT_BLOCK (RUN 5 / 16) vec4 at COMPACT_BLOCK r: the RUN largest growth
+// rates, four per vec4, then the RUN label bytes (four per word, sixteen per
+// vec4, the first point in the lowest byte). The host (`crate::gpu`) puts them
+// back in point order.
 @compute @workgroup_size(64)
 fn main_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let r = gid.x + gid.y * nwg.x * WORKGROUP;
@@ -887,12 +888,17 @@ fn main_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         labels[ix - run.ix0] = label_byte(vec4<f32>(o));
     }
     let w = r * COMPACT_BLOCK;
-    var words: vec4<u32>;
-    for (var q = 0u; q < 4u; q = q + 1u) {
+    for (var q = 0u; q < RUN / 4u; q = q + 1u) {
         let k = 4u * q;
         out[w + q] = vec4<f32>(growth[k], growth[k + 1u], growth[k + 2u], growth[k + 3u]);
-        words[q] = labels[k] | (labels[k + 1u] << 8u) | (labels[k + 2u] << 16u) | (labels[k + 3u] << 24u);
     }
     // label bytes are at most 0x80 or 0x3f: the words are never an f32 infinity or NaN
-    out[w + 4u] = bitcast<vec4<f32>>(words);
+    for (var v = 0u; v < RUN / 16u; v = v + 1u) {
+        var words: vec4<u32>;
+        for (var q = 0u; q < 4u; q = q + 1u) {
+            let k = 16u * v + 4u * q;
+            words[q] = labels[k] | (labels[k + 1u] << 8u) | (labels[k + 2u] << 16u) | (labels[k + 3u] << 24u);
+        }
+        out[w + RUN / 4u + v] = bitcast<vec4<f32>>(words);
+    }
 }

@@ -73,126 +73,94 @@ macro_rules! gpu_block {
     };
 }
 
-gpu_block! {
-    PARAMS_LAYOUT,
-    PARAMS_SIZE,
-    /// The shader's `Params` uniform, byte for byte. The swept parameters' fields are
-    /// named as in the registry ([`crate::model::PARAMS`]'s `field`); the order
-    /// is the shader's (eta came last, before the padding to 16 bytes).
-    #[repr(C)]
-    #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-    struct GpuParams {
-        alpha: f32,
-        j: f32,
-        mu: f32,
-        mu_lat: f32,
-        eps2: f32,
-        eps2g: f32,
-        g: f32,
-        kappa: f32,
-        v: f32,
-        rho_b0: f32,
-        rho_b1: f32,
-        n_groups: u32,
-        x_param: u32,
-        y_param: u32,
-        nx: u32,
-        ny: u32,
-        eta: f32,
-        pad0: f32,
-        pad1: f32,
-        pad2: f32,
-    }
-}
-
-impl From<&Setup<f32>> for GpuParams {
-    fn from(s: &Setup<f32>) -> Self {
-        let b = s.base;
-        GpuParams {
-            alpha: b.alpha,
-            j: b.j,
-            mu: b.mu,
-            mu_lat: b.mu_lat,
-            eps2: b.eps2,
-            eps2g: b.eps2g,
-            g: b.g,
-            kappa: b.kappa,
-            v: b.v,
-            rho_b0: s.rho_b[0],
-            rho_b1: s.rho_b[1],
-            n_groups: s.n_groups,
-            x_param: s.x_param,
-            y_param: s.y_param,
-            nx: s.nx,
-            ny: s.ny,
-            eta: b.eta,
-            pad0: 0.0,
-            pad1: 0.0,
-            pad2: 0.0,
+/// Declares both parameter blocks, [`GpuParams`] (f32) and [`GpuParams64`] (f64),
+/// and their `From<&Setup<_>>`, from one field list: `point` the fields of the
+/// base point before the group values, `rho_b` the two group slots' values
+/// (`Setup::rho_b`), `codes` the u32 fields of the set-up, `tail` the base point's
+/// fields after them, `pad` the zero padding. The f64 block holds `hole`, the 4
+/// bytes WGSL leaves after the codes to align the next f64 to 8.
+macro_rules! gpu_params {
+    (
+        point: [$($a:ident),*],
+        rho_b: [$rb0:ident, $rb1:ident],
+        codes: [$($c:ident),*],
+        tail: [$($t:ident),*],
+        pad: [$($pd:ident),*],
+    ) => {
+        gpu_block! {
+            PARAMS_LAYOUT,
+            PARAMS_SIZE,
+            /// The shader's `Params` uniform, byte for byte. The swept parameters' fields are
+            /// named as in the registry ([`crate::model::PARAMS`]'s `field`); the order
+            /// is the shader's (eta came last, before the padding to 16 bytes).
+            #[repr(C)]
+            #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+            struct GpuParams {
+                $($a: f32,)*
+                $rb0: f32,
+                $rb1: f32,
+                $($c: u32,)*
+                $($t: f32,)*
+                $($pd: f32,)*
+            }
         }
-    }
-}
 
-gpu_block! {
-    PARAMS64_LAYOUT,
-    PARAMS64_SIZE,
-    /// The f64 build's `Params` uniform ([`stability_shader`]`(true)`), byte for
-    /// byte: [`GpuParams`]'s fields in f64, the u32 codes as they are, and `hole`,
-    /// the 4 bytes WGSL leaves before `eta` to align it to 8 (not a shader field).
-    #[repr(C)]
-    #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-    struct GpuParams64 {
-        alpha: f64,
-        j: f64,
-        mu: f64,
-        mu_lat: f64,
-        eps2: f64,
-        eps2g: f64,
-        g: f64,
-        kappa: f64,
-        v: f64,
-        rho_b0: f64,
-        rho_b1: f64,
-        n_groups: u32,
-        x_param: u32,
-        y_param: u32,
-        nx: u32,
-        ny: u32,
-        hole: u32,
-        eta: f64,
-        pad0: f64,
-        pad1: f64,
-        pad2: f64,
-    }
-}
-
-impl From<&Setup<f64>> for GpuParams64 {
-    fn from(s: &Setup<f64>) -> Self {
-        let b = s.base;
-        GpuParams64 {
-            alpha: b.alpha,
-            j: b.j,
-            mu: b.mu,
-            mu_lat: b.mu_lat,
-            eps2: b.eps2,
-            eps2g: b.eps2g,
-            g: b.g,
-            kappa: b.kappa,
-            v: b.v,
-            rho_b0: s.rho_b[0],
-            rho_b1: s.rho_b[1],
-            n_groups: s.n_groups,
-            x_param: s.x_param,
-            y_param: s.y_param,
-            nx: s.nx,
-            ny: s.ny,
-            hole: 0,
-            eta: b.eta,
-            pad0: 0.0,
-            pad1: 0.0,
-            pad2: 0.0,
+        gpu_block! {
+            PARAMS64_LAYOUT,
+            PARAMS64_SIZE,
+            /// The f64 build's `Params` uniform ([`stability_shader`]`(true)`), byte for
+            /// byte: [`GpuParams`]'s fields in f64, the u32 codes as they are, and `hole`,
+            /// the 4 bytes WGSL leaves before `eta` to align it to 8 (not a shader field).
+            #[repr(C)]
+            #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+            struct GpuParams64 {
+                $($a: f64,)*
+                $rb0: f64,
+                $rb1: f64,
+                $($c: u32,)*
+                hole: u32,
+                $($t: f64,)*
+                $($pd: f64,)*
+            }
         }
-    }
+
+        impl From<&Setup<f32>> for GpuParams {
+            fn from(s: &Setup<f32>) -> Self {
+                let b = s.base;
+                GpuParams {
+                    $($a: b.$a,)*
+                    $rb0: s.rho_b[0],
+                    $rb1: s.rho_b[1],
+                    $($c: s.$c,)*
+                    $($t: b.$t,)*
+                    $($pd: 0.0,)*
+                }
+            }
+        }
+
+        impl From<&Setup<f64>> for GpuParams64 {
+            fn from(s: &Setup<f64>) -> Self {
+                let b = s.base;
+                GpuParams64 {
+                    $($a: b.$a,)*
+                    $rb0: s.rho_b[0],
+                    $rb1: s.rho_b[1],
+                    $($c: s.$c,)*
+                    hole: 0,
+                    $($t: b.$t,)*
+                    $($pd: 0.0,)*
+                }
+            }
+        }
+    };
+}
+
+gpu_params! {
+    point: [alpha, j, mu, mu_lat, eps2, eps2g, g, kappa, v],
+    rho_b: [rho_b0, rho_b1],
+    codes: [n_groups, x_param, y_param, nx, ny],
+    tail: [eta],
+    pad: [pad0, pad1, pad2],
 }
 
 /// The compute types of the shader's two builds: f32 (shaders/stability.wgsl as
