@@ -6,8 +6,9 @@
 // output is stored as f32, as the CPU twin's f64 path does). One
 // invocation handles one run of RUN consecutive points along x for one mode
 // group: Aberth-Ehrlich from the Newton polygon for the first point (cold),
-// Newton from the neighbour's roots for the others (warm), cold again when the
-// warm roots fail the Vieta checks. Output per point:
+// Newton from the neighbour's roots for the others (warm; predicted linearly
+// from the two previous points once two warm points follow each other, as the
+// twin's `stability_run`), cold again when the warm roots fail the Vieta checks. Output per point:
 // vec4(largest growth rate, its frequency, body growth rate, wheelset growth rate),
 // ABSENT for a missing constituent, FAILED where the roots failed their checks
 // (the host recomputes those points in f64). A second entry point, `main_compact`,
@@ -20,10 +21,11 @@ const COLD_ITER: u32 = 80u;
 const WARM_ITER: u32 = 12u;
 const NO_WARM: u32 = 1000u;
 // The warm Newton of degrees 6 and 4 written for ILP (`newton6`, `newton4`: the
-// roots' Horner chains interleaved and unrolled, as a GPU wants them) rather
-// than root after root (`newton`, as a CPU running invocations side by side in
-// SIMD lanes wants it: lavapipe maps 15 % faster so). The roots are the same,
-// bit for bit; src/gpu.rs sets it false on a software adapter.
+// roots' Horner chains interleaved and unrolled, for a GPU's latency) rather than
+// root after root (`newton`, for a CPU running invocations side by side in SIMD
+// lanes: lavapipe spends about 1/6 less CPU time so, 2026-12-17). The roots are
+// the same, bit for bit (tests/gpu_compact.rs, tests/gpu_f64.rs); src/gpu.rs sets
+// it false on a software adapter.
 override ILP: bool = true;
 // Parameter codes: the registry in src/model.rs (`registry!`) declares them and
 // the field each sets; tests/registry.rs checks these and `Params` against it.
