@@ -624,3 +624,41 @@ fn the_f64_build_params_match_gpu_params64_and_its_output_stays_f32() {
     assert_eq!(u32_at("nx"), 300);
     assert_eq!(u32_at("ny"), 7);
 }
+
+/// The shader's one pipeline-overridable constant, `ILP` (the warm Newton of
+/// degrees 6 and 4 with the roots' Horner chains interleaved), a bool true by
+/// default in both builds; src/gpu.rs sets it by that name.
+#[test]
+fn the_shader_overrides_are_ilp_alone_true_by_default() {
+    for (m, build) in [
+        (parse(SHADER, "stability.wgsl"), "f32"),
+        (parse_f64_build(), "f64"),
+    ] {
+        let overrides: Vec<_> = m.overrides.iter().map(|(_, o)| o).collect();
+        assert_eq!(overrides.len(), 1, "{build}: {overrides:?}");
+        let o = overrides[0];
+        assert_eq!(o.name.as_deref(), Some("ILP"), "{build}");
+        assert!(o.id.is_none(), "{build}: set by name");
+        assert!(
+            matches!(
+                m.types[o.ty].inner,
+                TypeInner::Scalar(naga::Scalar {
+                    kind: naga::ScalarKind::Bool,
+                    ..
+                })
+            ),
+            "{build}: {:?}",
+            m.types[o.ty].inner
+        );
+        let init = o.init.expect("a default");
+        assert!(
+            matches!(
+                m.global_expressions[init],
+                Expression::Literal(Literal::Bool(true))
+            ),
+            "{build}: default {:?}",
+            m.global_expressions[init]
+        );
+    }
+    assert!(include_str!("../src/gpu.rs").contains("(\"ILP\", ilp)"));
+}
