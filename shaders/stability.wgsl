@@ -6,8 +6,9 @@
 // output is stored as f32, as the CPU twin's f64 path does). One
 // invocation handles one run of RUN consecutive points along x for one mode
 // group: Aberth-Ehrlich from the Newton polygon for the first point (cold),
-// Newton from the neighbour's roots for the others (warm), cold again when the
-// warm roots fail the Vieta checks. Output per point:
+// Newton from the neighbour's roots for the others (warm; predicted linearly
+// from the two previous points once two warm points follow each other, as the
+// twin's `stability_run`), cold again when the warm roots fail the Vieta checks. Output per point:
 // vec4(largest growth rate, its frequency, body growth rate, wheelset growth rate),
 // ABSENT for a missing constituent, FAILED where the roots failed their checks
 // (the host recomputes those points in f64). A second entry point, `main_compact`,
@@ -19,6 +20,13 @@ const MAXD: u32 = 6u;
 const COLD_ITER: u32 = 80u;
 const WARM_ITER: u32 = 12u;
 const NO_WARM: u32 = 1000u;
+// The warm Newton of degrees 6 and 4 written for ILP (`newton6`, `newton4`: the
+// roots' Horner chains interleaved and unrolled, for a GPU's latency) rather than
+// root after root (`newton`, for a CPU running invocations side by side in SIMD
+// lanes: lavapipe spends about 1/6 less CPU time so, 2026-12-17). The roots are
+// the same, bit for bit (tests/gpu_compact.rs, tests/gpu_f64.rs); src/gpu.rs sets
+// it false on a software adapter.
+override ILP: bool = true;
 // Parameter codes: the registry in src/model.rs (`registry!`) declares them and
 // the field each sets; tests/registry.rs checks these and `Params` against it.
 const P_SPEED: u32 = 0u;
@@ -58,7 +66,7 @@ const LABEL_BODY: u32 = 16u;
 const LABEL_WHEEL: u32 = 32u;
 const LABEL_FAILED: u32 = 128u;
 // vec4 blocks per run in `main_compact`'s output: RUN growth rates, RUN label bytes
-const COMPACT_BLOCK: u32 = 5u;
+const COMPACT_BLOCK: u32 = RUN * 5u / 16u;
 
 struct Params {
     alpha: R,
@@ -313,11 +321,10 @@ fn aberth(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>, iters: u3
     return true;
 }
 
-// Newton on all roots in lockstep from the neighbour's values
+// Newton on all roots in lockstep from the neighbour's values, one root after the
+// other and of any degree: the general path (degrees other than 6 and 4)
 fn newton(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
     let n = (*d).n;
-    // once a step is below sqrt(eps) |z|, the next error is below eps |z|
-    let tol = SQRT_EPS;
     var done = array<bool, 6>(false, false, false, false, false, false);
     for (var it = 0u; it < WARM_ITER; it = it + 1u) {
         var all = true;
@@ -325,17 +332,12 @@ fn newton(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
             if (done[i]) {
                 continue;
             }
-            let hv = horner(d, (*z)[i]);
-            if (hv.p.x == 0.0 && hv.p.y == 0.0) {
-                done[i] = true;
-                continue;
-            }
-            let step = cdiv(hv.p, hv.dp);
-            if (!cfinite(step)) {
+            let u = newton_update(horner(d, (*z)[i]), (*z)[i]);
+            if (u.state == STEP_BAD) {
                 return false;
             }
-            (*z)[i] = (*z)[i] - step;
-            if (cnorm1(step) <= tol * cnorm1((*z)[i])) {
+            (*z)[i] = u.z;
+            if (u.state == STEP_DONE) {
                 done[i] = true;
             } else {
                 all = false;
@@ -343,6 +345,125 @@ fn newton(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
         }
         if (all) {
             return true;
+        }
+    }
+    return false;
+}
+
+// Newton's update of one root from P and P' there (the twin's per-root step of
+// `newton`): STEP_DONE where P is exactly 0 (z unchanged) or the step is below
+// sqrt(eps) |z| (once it is, the next error is below eps |z|), STEP_MORE, or
+// STEP_BAD for a step that is not finite.
+const STEP_DONE: u32 = 0u;
+const STEP_MORE: u32 = 1u;
+const STEP_BAD: u32 = 2u;
+
+struct Update {
+    z: vec2<R>,
+    state: u32,
+}
+
+fn newton_update(h: Horner, z: vec2<R>) -> Update {
+    if (h.p.x == 0.0 && h.p.y == 0.0) {
+        return Update(z, STEP_DONE);
+    }
+    let step = cdiv(h.p, h.dp);
+    if (!cfinite(step)) {
+        return Update(z, STEP_BAD);
+    }
+    let zn = z - step;
+    if (cnorm1(step) <= SQRT_EPS * cnorm1(zn)) {
+        return Update(zn, STEP_DONE);
+    }
+    return Update(zn, STEP_MORE);
+}
+
+// One step of a Horner chain at z: P and P' advanced by the next coefficient c
+// (the step of `horner`: dp = dp z + p, then p = p z + c).
+fn horner_step(h: Horner, z: vec2<R>, c: vec2<R>) -> Horner {
+    return Horner(cmul(h.p, z) + c, cmul(h.dp, z) + h.p);
+}
+
+// Newton's updates of the roots not yet done from their P and P' (`hs`), as
+// `newton`'s inner loop: STEP_BAD (a step not finite) if any, else STEP_DONE
+// when every root is done, else STEP_MORE.
+fn newton_updates(hs: array<Horner, 6>, z: ptr<function, array<vec2<R>, 6>>, done: ptr<function, array<bool, 6>>, n: u32) -> u32 {
+    var all = true;
+    for (var i = 0u; i < n; i = i + 1u) {
+        if ((*done)[i]) {
+            continue;
+        }
+        let u = newton_update(hs[i], (*z)[i]);
+        if (u.state == STEP_BAD) {
+            return STEP_BAD;
+        }
+        (*z)[i] = u.z;
+        if (u.state == STEP_DONE) {
+            (*done)[i] = true;
+        } else {
+            all = false;
+        }
+    }
+    return select(STEP_MORE, STEP_DONE, all);
+}
+
+// The Horner chains of six roots z advanced together by the next coefficient c:
+// six independent chains (ILP), each `horner_step`.
+fn chains6(h: array<Horner, 6>, z: array<vec2<R>, 6>, c: vec2<R>) -> array<Horner, 6> {
+    return array<Horner, 6>(horner_step(h[0], z[0], c), horner_step(h[1], z[1], c),
+                            horner_step(h[2], z[2], c), horner_step(h[3], z[3], c),
+                            horner_step(h[4], z[4], c), horner_step(h[5], z[5], c));
+}
+
+// `chains6` for the first four roots (the others' chains stay as they are).
+fn chains4(h: array<Horner, 6>, z: array<vec2<R>, 6>, c: vec2<R>) -> array<Horner, 6> {
+    return array<Horner, 6>(horner_step(h[0], z[0], c), horner_step(h[1], z[1], c),
+                            horner_step(h[2], z[2], c), horner_step(h[3], z[3], c),
+                            h[4], h[5]);
+}
+
+// `newton` for degree 6 (the usual case), written for ILP: per iteration the
+// Horner chains of the six roots advance together, coefficient after
+// coefficient (as `newton` in the twin interleaves them; unrolled, every index a
+// constant), then each root not yet done takes its update. Each root's
+// arithmetic is `horner`'s and `newton_update`'s, in the same order, so the
+// roots are `newton`'s, bit for bit.
+fn newton6(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
+    var done = array<bool, 6>(false, false, false, false, false, false);
+    let c = (*d).c;
+    let h6 = Horner(c[6], vec2<R>(0.0, 0.0));
+    for (var it = 0u; it < WARM_ITER; it = it + 1u) {
+        let zs = *z;
+        var h = array<Horner, 6>(h6, h6, h6, h6, h6, h6);
+        h = chains6(h, zs, c[5]);
+        h = chains6(h, zs, c[4]);
+        h = chains6(h, zs, c[3]);
+        h = chains6(h, zs, c[2]);
+        h = chains6(h, zs, c[1]);
+        h = chains6(h, zs, c[0]);
+        let state = newton_updates(h, z, &done, 6u);
+        if (state != STEP_MORE) {
+            return state == STEP_DONE;
+        }
+    }
+    return false;
+}
+
+// `newton6` for degree 4 (kappa = 0 with a damper): four chains.
+fn newton4(d: ptr<function, Poly>, z: ptr<function, array<vec2<R>, 6>>) -> bool {
+    var done = array<bool, 6>(false, false, false, false, false, false);
+    let c = (*d).c;
+    let h4 = Horner(c[4], vec2<R>(0.0, 0.0));
+    for (var it = 0u; it < WARM_ITER; it = it + 1u) {
+        let zs = *z;
+        var h = array<Horner, 6>(h4, h4, h4, h4, h4, h4);
+        h = chains4(h, zs, c[3]);
+        h = chains4(h, zs, c[2]);
+        h = chains4(h, zs, c[1]);
+        h = chains4(h, zs, c[0]);
+        let state = newton_updates(h, z, &done, 4u);
+        if (state != STEP_MORE) {
+            return state == STEP_DONE;
         }
     }
     return false;
@@ -383,6 +504,8 @@ struct PointRoots {
     m: u32,
     zeros: u32,
     ok: bool,
+    // whether the warm start held (the run's history of `march_point`)
+    held: bool,
 }
 
 fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> PointRoots {
@@ -393,7 +516,7 @@ fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> Poi
     }
     let m = n - zeros;
     if (m == 0u) {
-        return PointRoots(0u, zeros, true);
+        return PointRoots(0u, zeros, true, false);
     }
     var d: Poly;
     for (var k = 0u; k <= MAXD; k = k + 1u) {
@@ -405,16 +528,24 @@ fn point_roots(c: Poly, z: ptr<function, array<vec2<R>, 6>>, warm_m: u32) -> Poi
     d.n = m;
     if (warm_m == m) {
         var trial = *z;
-        if (newton(&d, &trial) && vieta_ok(&d, &trial)) {
+        var held = false;
+        if (ILP && m == 6u) {
+            held = newton6(&d, &trial);
+        } else if (ILP && m == 4u) {
+            held = newton4(&d, &trial);
+        } else {
+            held = newton(&d, &trial);
+        }
+        if (held && vieta_ok(&d, &trial)) {
             *z = trial;
             snap_real(z, m);
-            return PointRoots(m, zeros, true);
+            return PointRoots(m, zeros, true, true);
         }
     }
     newton_polygon_start(&d, z);
     let ok = aberth(&d, z, COLD_ITER) && vieta_ok(&d, z);
     snap_real(z, m);
-    return PointRoots(m, zeros, ok);
+    return PointRoots(m, zeros, ok, false);
 }
 
 // (Re s)^2 / |s|^2: only the order matters
@@ -643,6 +774,56 @@ fn run_point(run: Run) -> Point {
     return p;
 }
 
+// The state a run carries from point to point (twin: the locals of
+// `stability_run` in src/cpu/stability.rs): the roots, the previous point's roots,
+// how many roots z holds (NO_WARM: start cold) and `history`, the consecutive
+// points whose roots are in the same order (2: predict linearly).
+struct March {
+    z: array<vec2<R>, 6>,
+    z_prev: array<vec2<R>, 6>,
+    warm_m: u32,
+    history: u32,
+}
+
+fn march_start() -> March {
+    var st: March;
+    st.warm_m = NO_WARM;
+    st.history = 0u;
+    return st;
+}
+
+// One point of a run, x its x value: the roots, warm from the previous point's
+// (predicted linearly from the two previous points once two warm points are in
+// the same order, as the twin's `stability_run`), and the four outputs, or
+// FAILED where the roots failed their checks.
+fn march_point(p: ptr<function, Point>, st: ptr<function, March>, x: R) -> vec4<R> {
+    set_param(p, params.x_param, x);
+    var c = coefficients(*p);
+    let last = (*st).z;
+    if ((*st).history >= 2u) {
+        for (var i = 0u; i < MAXD; i = i + 1u) {
+            (*st).z[i] = (*st).z[i] + ((*st).z[i] - (*st).z_prev[i]);
+        }
+    }
+    var z = (*st).z;
+    let pr = point_roots(c, &z, (*st).warm_m);
+    (*st).z = z;
+    if (!pr.ok) {
+        (*st).warm_m = NO_WARM;
+        (*st).history = 0u;
+        return vec4<R>(FAILED, 0.0, ABSENT, ABSENT);
+    }
+    let o = classify(*p, &c, &z, pr.m, pr.zeros);
+    if (pr.held && (*st).warm_m == pr.m) {
+        (*st).history = min((*st).history + 1u, 2u);
+    } else {
+        (*st).history = 1u;
+    }
+    (*st).warm_m = pr.m;
+    (*st).z_prev = last;
+    return o;
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let r = gid.x + gid.y * nwg.x * WORKGROUP;
@@ -650,25 +831,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     let run = run_of(r);
-    let slot = run.slot;
-    let iy = run.iy;
-    let ix0 = run.ix0;
-    let end = run.end;
     var p = run_point(run);
-    var z: array<vec2<R>, 6>;
-    var warm_m = NO_WARM;
-    let base = (slot * params.ny + iy) * params.nx;
-    for (var ix = ix0; ix < end; ix = ix + 1u) {
-        set_param(&p, params.x_param, xs[ix]);
-        var c = coefficients(p);
-        let pr = point_roots(c, &z, warm_m);
-        if (pr.ok) {
-            out[base + ix] = vec4<f32>(classify(p, &c, &z, pr.m, pr.zeros));
-            warm_m = pr.m;
-        } else {
-            out[base + ix] = vec4<f32>(FAILED, 0.0, ABSENT, ABSENT);
-            warm_m = NO_WARM;
-        }
+    var st = march_start();
+    let base = (run.slot * params.ny + run.iy) * params.nx;
+    for (var ix = run.ix0; ix < run.end; ix = ix + 1u) {
+        out[base + ix] = vec4<f32>(march_point(&p, &st, xs[ix]));
     }
 }
 
@@ -702,9 +869,10 @@ fn label_byte(o: vec4<f32>) -> u32 {
 }
 
 // `main` with compact output: the same runs, the same points, and per run r the
-// COMPACT_BLOCK vec4 at 5 r: four of the RUN largest growth rates, then the RUN
-// label bytes (four per word, the first point in the lowest byte). The host
-// (`crate::gpu`) puts them back in point order.
+// COMPACT_BLOCK (RUN 5 / 16) vec4 at COMPACT_BLOCK r: the RUN largest growth
+// rates, four per vec4, then the RUN label bytes (four per word, sixteen per
+// vec4, the first point in the lowest byte). The host (`crate::gpu`) puts them
+// back in point order.
 @compute @workgroup_size(64)
 fn main_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let r = gid.x + gid.y * nwg.x * WORKGROUP;
@@ -712,36 +880,27 @@ fn main_compact(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         return;
     }
     let run = run_of(r);
-    let slot = run.slot;
-    let iy = run.iy;
-    let ix0 = run.ix0;
-    let end = run.end;
     var p = run_point(run);
-    var z: array<vec2<R>, 6>;
-    var warm_m = NO_WARM;
+    var st = march_start();
     var growth: array<f32, RUN>;
     var labels: array<u32, RUN>;
-    for (var ix = ix0; ix < end; ix = ix + 1u) {
-        set_param(&p, params.x_param, xs[ix]);
-        var c = coefficients(p);
-        let pr = point_roots(c, &z, warm_m);
-        var o = vec4<R>(FAILED, 0.0, ABSENT, ABSENT);
-        if (pr.ok) {
-            o = classify(p, &c, &z, pr.m, pr.zeros);
-            warm_m = pr.m;
-        } else {
-            warm_m = NO_WARM;
-        }
-        growth[ix - ix0] = f32(o.x);
-        labels[ix - ix0] = label_byte(vec4<f32>(o));
+    for (var ix = run.ix0; ix < run.end; ix = ix + 1u) {
+        let o = march_point(&p, &st, xs[ix]);
+        growth[ix - run.ix0] = f32(o.x);
+        labels[ix - run.ix0] = label_byte(vec4<f32>(o));
     }
     let w = r * COMPACT_BLOCK;
-    var words: vec4<u32>;
-    for (var q = 0u; q < 4u; q = q + 1u) {
+    for (var q = 0u; q < RUN / 4u; q = q + 1u) {
         let k = 4u * q;
         out[w + q] = vec4<f32>(growth[k], growth[k + 1u], growth[k + 2u], growth[k + 3u]);
-        words[q] = labels[k] | (labels[k + 1u] << 8u) | (labels[k + 2u] << 16u) | (labels[k + 3u] << 24u);
     }
     // label bytes are at most 0x80 or 0x3f: the words are never an f32 infinity or NaN
-    out[w + 4u] = bitcast<vec4<f32>>(words);
+    for (var v = 0u; v < RUN / 16u; v = v + 1u) {
+        var words: vec4<u32>;
+        for (var q = 0u; q < 4u; q = q + 1u) {
+            let k = 16u * v + 4u * q;
+            words[q] = labels[k] | (labels[k + 1u] << 8u) | (labels[k + 2u] << 16u) | (labels[k + 3u] << 24u);
+        }
+        out[w + RUN / 4u + v] = bitcast<vec4<f32>>(words);
+    }
 }
