@@ -225,7 +225,7 @@ fn block_f32(level: Level, s: &Setup<f32>, xs: &[f32], ys: &[f32], row0: usize, 
         return unsafe { block_avx2::<f32, 16>(s, xs, ys, row0, out) };
     }
     let _ = level;
-    block_impl::<f32, 8>(s, xs, ys, row0, out)
+    block_impl::<f32, 8, 3>(s, xs, ys, row0, out)
 }
 
 fn block_f64(level: Level, s: &Setup<f64>, xs: &[f64], ys: &[f64], row0: usize, out: &mut [f64]) {
@@ -245,26 +245,26 @@ fn block_f64(level: Level, s: &Setup<f64>, xs: &[f64], ys: &[f64], row0: usize, 
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn block_avx512<T: Real, const L: usize>(
+unsafe fn block_avx512<T: Lane, const L: usize>(
     s: &Setup<T>,
     xs: &[T],
     ys: &[T],
     row0: usize,
     out: &mut [T],
 ) {
-    block_impl::<T, L>(s, xs, ys, row0, out)
+    block_impl::<T, L, 3>(s, xs, ys, row0, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn block_avx2<T: Real, const L: usize>(
+unsafe fn block_avx2<T: Lane, const L: usize>(
     s: &Setup<T>,
     xs: &[T],
     ys: &[T],
     row0: usize,
     out: &mut [T],
 ) {
-    block_impl::<T, L>(s, xs, ys, row0, out)
+    block_impl::<T, L, 1>(s, xs, ys, row0, out)
 }
 
 /// `body` for each `i` in 0..n (n a constant expression up to 7), written out so
@@ -287,6 +287,74 @@ macro_rules! unroll {
 
 /// Lane vectors: one value per lane.
 type V<T, const L: usize> = [T; L];
+
+/// A value type of the lanes with its lane mask: an unsigned integer of the
+/// value's width, all ones (true) or zero (false), so that a mask is a vector of
+/// the values' shape (a comparison's result, a blend's selector) and never
+/// passes through bytes, as `[bool; L]` does.
+pub(super) trait Lane: Real {
+    type B: Copy
+        + PartialEq
+        + std::ops::BitAnd<Output = Self::B>
+        + std::ops::BitOr<Output = Self::B>
+        + std::ops::Not<Output = Self::B>;
+    const NO: Self::B;
+    const YES: Self::B;
+    /// Root index `i` as a lane integer.
+    fn idx(i: usize) -> Self::B;
+}
+
+impl Lane for f32 {
+    type B = u32;
+    const NO: u32 = 0;
+    const YES: u32 = u32::MAX;
+    #[inline(always)]
+    fn idx(i: usize) -> u32 {
+        i as u32
+    }
+}
+
+impl Lane for f64 {
+    type B = u64;
+    const NO: u64 = 0;
+    const YES: u64 = u64::MAX;
+    #[inline(always)]
+    fn idx(i: usize) -> u64 {
+        i as u64
+    }
+}
+
+/// The mask of `c`.
+#[inline(always)]
+fn mk<T: Lane>(c: bool) -> T::B {
+    if c {
+        T::YES
+    } else {
+        T::NO
+    }
+}
+
+/// Whether mask `m` is set.
+#[inline(always)]
+fn is<T: Lane>(m: T::B) -> bool {
+    m != T::NO
+}
+
+/// Lane integer `a` where mask `m` is set, else `b`.
+#[inline(always)]
+fn seli<T: Lane>(m: T::B, a: T::B, b: T::B) -> T::B {
+    (m & a) | (!m & b)
+}
+
+/// `a` where mask `m` is set, else `b`.
+#[inline(always)]
+fn sel<T: Lane>(m: T::B, a: T, b: T) -> T {
+    if is::<T>(m) {
+        a
+    } else {
+        b
+    }
+}
 
 mod arith;
 mod classify;

@@ -6,7 +6,7 @@ use super::*;
 /// Smith's division a / b per lane, the scalar [`Cx::div`]'s two branches as
 /// selects, each giving the scalar branch's bits.
 #[inline(always)]
-fn div_lanes<T: Real, const L: usize>(
+fn div_lanes<T: Lane, const L: usize>(
     ar: &V<T, L>,
     ai: &V<T, L>,
     br: &V<T, L>,
@@ -31,7 +31,7 @@ fn div_lanes<T: Real, const L: usize>(
 /// `newton`'s steps, per lane; the Horner chains of the roots interleaved as
 /// there): returns the lanes that converged.
 #[inline(always)]
-pub(super) fn newton_lanes<T: Real, const L: usize, const M: usize>(
+pub(super) fn newton_lanes<T: Lane, const L: usize, const M: usize, const P: usize>(
     dr: &[V<T, L>; MAXD + 1],
     di: &[V<T, L>; MAXD + 1],
     zr: &mut [V<T, L>; MAXD],
@@ -39,31 +39,33 @@ pub(super) fn newton_lanes<T: Real, const L: usize, const M: usize>(
     run: [bool; L],
 ) -> [bool; L] {
     let tol = T::EPSILON.sqrt();
-    let mut done = [[false; L]; M];
-    let mut live = run;
-    let mut ok = [false; L];
+    // masks of the lanes' values' width (see `Lane`): every update below is a
+    // vector operation, with no conversion to bytes
+    let mut done = [[T::NO; L]; M];
+    let mut live: [T::B; L] = std::array::from_fn(|l| mk::<T>(run[l]));
+    let mut ok = [T::NO; L];
     for _ in 0..WARM_ITER {
         let mut pr = [dr[M]; M];
         let mut pi = [di[M]; M];
         let mut qr = [[T::ZERO; L]; M];
         let mut qi = [[T::ZERO; L]; M];
-        // two passes of half the roots each: enough independent chains to hide
-        // the latency, few enough to stay in registers
-        for half in 0..2 {
-            let h = M / 2;
-            // a half whose roots are done (or not live) on every lane is left out:
+        // passes of h roots each (P, at most half the roots): enough independent
+        // chains to hide the latency, few enough to stay in registers
+        let h = if P >= M / 2 { M / 2 } else { P };
+        for half in 0..M / h {
+            // a pass whose roots are done (or not live) on every lane is left out:
             // its steps would all be masked
-            let mut need = false;
+            let mut need = T::NO;
             for ii in 0..h {
                 for l in 0..L {
-                    need |= live[l] & !done[half * h + ii][l];
+                    need = need | (live[l] & !done[half * h + ii][l]);
                 }
             }
-            if !need {
+            if !is::<T>(need) {
                 continue;
             }
             for k in (0..M).rev() {
-                unroll!(ii < { M / 2 } => {
+                unroll!(ii < h => {
                     let i = half * h + ii;
                     for l in 0..L {
                         let (a, b) = (zr[i][l], zi[i][l]);
@@ -79,45 +81,46 @@ pub(super) fn newton_lanes<T: Real, const L: usize, const M: usize>(
                 });
             }
         }
-        let mut all = [true; L];
+        let mut all = [T::YES; L];
         unroll!(i < M => {
             // a root done (or not live) on every lane is left out: its update
             // would be masked on every lane
-            let mut need = false;
+            let mut need = T::NO;
             for l in 0..L {
-                need |= live[l] & !done[i][l];
+                need = need | (live[l] & !done[i][l]);
             }
-            if need {
+            if is::<T>(need) {
                 let (sr, si) = div_lanes(&pr[i], &pi[i], &qr[i], &qi[i]);
                 for l in 0..L {
                     let upd = live[l] & !done[i][l];
-                    let zero = (pr[i][l] == T::ZERO) & (pi[i][l] == T::ZERO);
-                    let finite = sr[l].is_finite() & si[l].is_finite();
+                    let zero = mk::<T>((pr[i][l] == T::ZERO) & (pi[i][l] == T::ZERO));
+                    let finite = mk::<T>(sr[l].is_finite() & si[l].is_finite());
                     let nr = zr[i][l] - sr[l];
                     let ni = zi[i][l] - si[l];
-                    let small = sr[l].abs() + si[l].abs() <= tol * (nr.abs() + ni.abs());
+                    let small =
+                        mk::<T>(sr[l].abs() + si[l].abs() <= tol * (nr.abs() + ni.abs()));
                     let step = upd & !zero & finite;
-                    zr[i][l] = if step { nr } else { zr[i][l] };
-                    zi[i][l] = if step { ni } else { zi[i][l] };
+                    zr[i][l] = sel::<T>(step, nr, zr[i][l]);
+                    zi[i][l] = sel::<T>(step, ni, zi[i][l]);
                     let fin = zero | (finite & small);
-                    done[i][l] |= upd & fin;
-                    all[l] &= !upd | fin;
+                    done[i][l] = done[i][l] | (upd & fin);
+                    all[l] = all[l] & (!upd | fin);
                     // a step that is not finite fails the lane
-                    live[l] &= !(upd & !zero & !finite);
+                    live[l] = live[l] & !(upd & !zero & !finite);
                 }
             }
         });
-        let mut any = false;
+        let mut any = T::NO;
         for l in 0..L {
-            ok[l] |= live[l] & all[l];
-            live[l] &= !all[l];
-            any |= live[l];
+            ok[l] = ok[l] | (live[l] & all[l]);
+            live[l] = live[l] & !all[l];
+            any = any | live[l];
         }
-        if !any {
+        if !is::<T>(any) {
             break;
         }
     }
-    ok
+    std::array::from_fn(|l| is::<T>(ok[l]))
 }
 
 /// The scalar `vieta_ok` per lane: sum and product of the roots against the
@@ -125,7 +128,7 @@ pub(super) fn newton_lanes<T: Real, const L: usize, const M: usize>(
 #[inline(always)]
 // written as the scalar `vieta_ok` writes it (sum = sum + root), for a side-by-side read
 #[allow(clippy::assign_op_pattern)]
-pub(super) fn vieta_lanes<T: Real, const L: usize, const M: usize>(
+pub(super) fn vieta_lanes<T: Lane, const L: usize, const M: usize>(
     dr: &[V<T, L>; MAXD + 1],
     di: &[V<T, L>; MAXD + 1],
     zr: &[V<T, L>; MAXD],

@@ -20,7 +20,7 @@ const OFF_AXIS: f64 = 1e-3;
 // lane loops index several lane vectors by `l` (and `k`) in step: kept as index
 // loops, the form LLVM vectorises over the lanes
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-fn classify_lanes<T: Real, const L: usize, const M: usize>(
+fn classify_lanes<T: Lane, const L: usize, const M: usize>(
     pts: &Lanes<T, L>,
     zeros: &[usize; L],
     dr: &[V<T, L>; MAXD + 1],
@@ -30,7 +30,9 @@ fn classify_lanes<T: Real, const L: usize, const M: usize>(
     mask: [bool; L],
     out: &mut [[T; OUT_WIDTH]; L],
 ) -> [bool; L] {
-    const NONE: usize = usize::MAX;
+    // masks and root indices of the values' width (see `Lane`), every rule a
+    // vector operation: no branch per lane, no gather of a lane's root
+    let none = T::YES;
     let real_tol = if T::EPSILON.to_f64() > 1e-10 {
         T::from_f64(1e-4)
     } else {
@@ -39,104 +41,110 @@ fn classify_lanes<T: Real, const L: usize, const M: usize>(
     let off = T::from_f64(OFF_AXIS);
     let absent = T::from_f64(ABSENT);
     let half_c = T::from_f64(0.5);
-    let mut fast = mask;
-    let mut real_poly = [false; L];
+    let mut fast: [T::B; L] = std::array::from_fn(|l| mk::<T>(mask[l]));
+    let mut real_poly = [T::NO; L];
     for l in 0..L {
-        real_poly[l] = pts.g[l] == T::ZERO || pts.eps2[l] == T::ZERO;
+        real_poly[l] = mk::<T>((pts.g[l] == T::ZERO) | (pts.eps2[l] == T::ZERO));
     }
     // the roots as classify sees them (numerically real roots of a real
     // polynomial made real), which to keep, and the lanes with near-real roots
     let mut sr = [[T::ZERO; L]; M];
     let mut si = [[T::ZERO; L]; M];
-    let mut keep = [[false; L]; M];
+    let mut keep = [[T::NO; L]; M];
     unroll!(i < M => {
         for l in 0..L {
             let (a, b) = (zr[i][l], zi[i][l]);
             let n1 = a.abs() + b.abs();
-            let snap = real_poly[l] & (b.abs() <= real_tol * n1);
-            let bb = if snap { T::ZERO } else { b };
+            let rp = real_poly[l];
+            let snap = rp & mk::<T>(b.abs() <= real_tol * n1);
+            let bb = sel::<T>(snap, T::ZERO, b);
             sr[i][l] = a;
             si[i][l] = bb;
-            keep[i][l] = if real_poly[l] { bb >= T::ZERO } else { bb > T::ZERO };
-            let near = b.abs() <= off * n1;
-            fast[l] &= if real_poly[l] {
-                snap | !near
-            } else {
-                !near | (pts.alpha[l] > T::ZERO)
-            };
+            keep[i][l] = (rp & mk::<T>(bb >= T::ZERO)) | (!rp & mk::<T>(bb > T::ZERO));
+            let near = mk::<T>(b.abs() <= off * n1);
+            let alpha = mk::<T>(pts.alpha[l] > T::ZERO);
+            fast[l] = fast[l] & ((rp & (snap | !near)) | (!rp & (!near | alpha)));
         }
     });
     // the zero-frequency rule (`classify`, `static_divergence`): a complex
     // polynomial whose real parts (P0's coefficients) change sign may have a
     // static divergence, found by a cold Aberth on P0: those lanes go to the
     // scalar `classify` (alpha < 0; alpha >= 0 has no sign change and stays here)
-    for l in 0..L {
-        let (mut neg, mut pos) = (false, false);
-        for k in 0..=M {
-            neg |= dr[k][l] < T::ZERO;
-            pos |= dr[k][l] > T::ZERO;
+    let mut neg = [T::NO; L];
+    let mut pos = [T::NO; L];
+    for k in 0..=M {
+        for l in 0..L {
+            neg[l] = neg[l] | mk::<T>(dr[k][l] < T::ZERO);
+            pos[l] = pos[l] | mk::<T>(dr[k][l] > T::ZERO);
         }
-        fast[l] &= real_poly[l] | !(neg & pos);
+    }
+    for l in 0..L {
+        fast[l] = fast[l] & (real_poly[l] | !(neg[l] & pos[l]));
     }
     let mut max_g = [absent; L];
     let mut max_f = [T::ZERO; L];
-    let mut top = [NONE; L];
-    let mut best = [[NONE; L]; 2];
+    let mut top = [none; L];
+    // the best two constituents: index, obliquity and root
+    let mut best = [[none; L]; 2];
     let mut best_o = [[T::ONE; L]; 2];
+    let mut best_r = [[T::ONE; L]; 2];
+    let mut best_i = [[T::ZERO; L]; 2];
     for l in 0..L {
         // an exact zero root: a static mode of growth 0 for any g, as in `classify`
-        if zeros[l] > 0 {
-            max_g[l] = T::ZERO;
-        }
+        max_g[l] = if zeros[l] > 0 { T::ZERO } else { absent };
     }
     unroll!(i < M => {
+        let ii = T::idx(i);
         for l in 0..L {
             let (a, b) = (sr[i][l], si[i][l]);
             let k = keep[i][l];
-            let up = k & (a > max_g[l]);
-            max_g[l] = if up { a } else { max_g[l] };
-            max_f[l] = if up { b } else { max_f[l] };
-            top[l] = if up { i } else { top[l] };
-            let cand = k & (b != T::ZERO);
+            let up = k & mk::<T>(a > max_g[l]);
+            max_g[l] = sel::<T>(up, a, max_g[l]);
+            max_f[l] = sel::<T>(up, b, max_f[l]);
+            top[l] = seli::<T>(up, ii, top[l]);
+            let cand = k & mk::<T>(b != T::ZERO);
             let r2 = a * a + b * b;
             let o = if r2 == T::ZERO { T::ONE } else { a * a / r2 };
-            let first = cand & ((best[0][l] == NONE) | (o < best_o[0][l]));
-            let second = cand & !first & ((best[1][l] == NONE) | (o < best_o[1][l]));
-            best[1][l] = if first {
-                best[0][l]
-            } else if second {
-                i
-            } else {
-                best[1][l]
-            };
-            best_o[1][l] = if first {
-                best_o[0][l]
-            } else if second {
-                o
-            } else {
-                best_o[1][l]
-            };
-            best[0][l] = if first { i } else { best[0][l] };
-            best_o[0][l] = if first { o } else { best_o[0][l] };
+            let first = cand & (mk::<T>(best[0][l] == none) | mk::<T>(o < best_o[0][l]));
+            let second =
+                cand & !first & (mk::<T>(best[1][l] == none) | mk::<T>(o < best_o[1][l]));
+            best[1][l] = seli::<T>(first, best[0][l], seli::<T>(second, ii, best[1][l]));
+            best_o[1][l] = sel::<T>(first, best_o[0][l], sel::<T>(second, o, best_o[1][l]));
+            best_r[1][l] = sel::<T>(first, best_r[0][l], sel::<T>(second, a, best_r[1][l]));
+            best_i[1][l] = sel::<T>(first, best_i[0][l], sel::<T>(second, b, best_i[1][l]));
+            best[0][l] = seli::<T>(first, ii, best[0][l]);
+            best_o[0][l] = sel::<T>(first, o, best_o[0][l]);
+            best_r[0][l] = sel::<T>(first, a, best_r[0][l]);
+            best_i[0][l] = sel::<T>(first, b, best_i[0][l]);
         }
     });
     let mut body = [absent; L];
     let mut wheel = [absent; L];
-    let mut settled = [true; L];
+    let mut settled = [T::YES; L];
     let gamma = T::from_f64(16.0 * M as f64) * T::EPSILON;
-    // the roots whose signs are reported: the two constituents and the top
+    // the roots whose signs are reported: the two constituents and the top (its
+    // root is (max_g, max_f), the values taken with its index)
     for q in 0..3 {
         let mut cr = [T::ONE; L];
         let mut ci = [T::ZERO; L];
-        let mut valid = [false; L];
+        let mut valid = [T::NO; L];
         for l in 0..L {
             let i = if q < 2 { best[q][l] } else { top[l] };
-            let dup = q == 2 && (i == best[0][l] || i == best[1][l]);
-            valid[l] = i != NONE && !dup;
-            let j = if i == NONE { 0 } else { i };
-            cr[l] = if i == NONE { T::ONE } else { sr[j][l] };
-            ci[l] = if i == NONE { T::ZERO } else { si[j][l] };
-            if q < 2 && i != NONE {
+            let some = mk::<T>(i != none);
+            let dup = if q == 2 {
+                mk::<T>(i == best[0][l]) | mk::<T>(i == best[1][l])
+            } else {
+                T::NO
+            };
+            valid[l] = some & !dup;
+            let (vr, vi) = if q < 2 {
+                (best_r[q][l], best_i[q][l])
+            } else {
+                (max_g[l], max_f[l])
+            };
+            cr[l] = sel::<T>(some, vr, T::ONE);
+            ci[l] = sel::<T>(some, vi, T::ZERO);
+            if q < 2 {
                 // K(s) = eps2 (1 + i g) + eta s at this root
                 let half = pts.rho_b[l] * half_c;
                 let (eps2, eta) = (pts.eps2[l], pts.eta[l]);
@@ -146,11 +154,9 @@ fn classify_lanes<T: Real, const L: usize, const M: usize>(
                 let s2i = cr[l] * ci[l] + ci[l] * cr[l];
                 let ckr = s2r * half + kr;
                 let cki = s2i * half + ki;
-                if kr * kr + ki * ki >= ckr * ckr + cki * cki {
-                    body[l] = body[l].max(cr[l]);
-                } else {
-                    wheel[l] = wheel[l].max(cr[l]);
-                }
+                let is_body = mk::<T>(kr * kr + ki * ki >= ckr * ckr + cki * cki);
+                body[l] = sel::<T>(some & is_body, body[l].max(cr[l]), body[l]);
+                wheel[l] = sel::<T>(some & !is_body, wheel[l].max(cr[l]), wheel[l]);
             }
         }
         // the scalar sign_settled: |Re s| against gamma sum |c_k| |s|^k / |P'(s)|
@@ -179,18 +185,16 @@ fn classify_lanes<T: Real, const L: usize, const M: usize>(
             }
         }
         for l in 0..L {
-            let ok = cr[l].abs() * (qr[l].abs() + qi[l].abs()) > gamma * size[l];
-            settled[l] &= !valid[l] | ok;
+            let ok = mk::<T>(cr[l].abs() * (qr[l].abs() + qi[l].abs()) > gamma * size[l]);
+            settled[l] = settled[l] & (!valid[l] | ok);
         }
     }
+    let failed = T::from_f64(FAILED);
     for l in 0..L {
-        let mut g = max_g[l];
-        if g == absent || !settled[l] {
-            g = T::from_f64(FAILED);
-        }
-        out[l] = [g, max_f[l], body[l], wheel[l]];
+        let bad = mk::<T>(max_g[l] == absent) | !settled[l];
+        out[l] = [sel::<T>(bad, failed, max_g[l]), max_f[l], body[l], wheel[l]];
     }
-    fast
+    std::array::from_fn(|l| is::<T>(fast[l]))
 }
 
 /// The warm step of the lanes in `run` with `M` roots each: Newton, the Vieta
@@ -198,7 +202,7 @@ fn classify_lanes<T: Real, const L: usize, const M: usize>(
 /// accepted, left in tr/ti) and returns the lanes classified into `outs`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn warm<T: Real, const L: usize, const M: usize>(
+pub(super) fn warm<T: Lane, const L: usize, const M: usize, const P: usize>(
     pts: &Lanes<T, L>,
     zeros: &[usize; L],
     dr: &[V<T, L>; MAXD + 1],
@@ -209,7 +213,7 @@ pub(super) fn warm<T: Real, const L: usize, const M: usize>(
     held: &mut [bool; L],
     outs: &mut [[T; OUT_WIDTH]; L],
 ) -> [bool; L] {
-    let conv = newton_lanes::<T, L, M>(dr, di, tr, ti, run);
+    let conv = newton_lanes::<T, L, M, P>(dr, di, tr, ti, run);
     let vieta = vieta_lanes::<T, L, M>(dr, di, tr, ti);
     let tiny = T::EPSILON * T::EPSILON;
     for l in 0..L {

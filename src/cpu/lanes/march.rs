@@ -108,7 +108,7 @@ fn coefficients_lanes<T: Real, const L: usize>(
 /// One block: rows row0 .. row0 + L of the tile (clipped; missing lanes repeat
 /// the last row and are not written), every column.
 #[inline(always)]
-pub(super) fn block_impl<T: Real, const L: usize>(
+pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
     s: &Setup<T>,
     xs: &[T],
     ys: &[T],
@@ -238,7 +238,7 @@ pub(super) fn block_impl<T: Real, const L: usize>(
             }
             macro_rules! go {
                 ($m:literal) => {
-                    warm::<T, L, $m>(
+                    warm::<T, L, $m, P>(
                         &pl, &zeros, &dr, &di, &mut tr, &mut ti, run, &mut held, &mut outs,
                     )
                 };
