@@ -28,7 +28,7 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
     zr: &[V<T, L>; MAXD],
     zi: &[V<T, L>; MAXD],
     mask: [bool; L],
-    out: &mut [[T; OUT_WIDTH]; L],
+    out: &mut [V<T, L>; OUT_WIDTH],
 ) -> [bool; L] {
     // masks and root indices of the values' width (see `Lane`), every rule a
     // vector operation: no branch per lane, no gather of a lane's root
@@ -192,7 +192,12 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
     let failed = T::from_f64(FAILED);
     for l in 0..L {
         let bad = mk::<T>(max_g[l] == absent) | !settled[l];
-        out[l] = [sel::<T>(bad, failed, max_g[l]), max_f[l], body[l], wheel[l]];
+        // structure of arrays: the march reads each lane's values back one by
+        // one (no wide load of narrow stores)
+        out[0][l] = sel::<T>(bad, failed, max_g[l]);
+        out[1][l] = max_f[l];
+        out[2][l] = body[l];
+        out[3][l] = wheel[l];
     }
     std::array::from_fn(|l| is::<T>(fast[l]))
 }
@@ -211,7 +216,7 @@ pub(super) fn warm<T: Lane, const L: usize, const M: usize, const P: usize>(
     ti: &mut [V<T, L>; MAXD],
     run: [bool; L],
     held: &mut [bool; L],
-    outs: &mut [[T; OUT_WIDTH]; L],
+    outs: &mut [V<T, L>; OUT_WIDTH],
 ) -> [bool; L] {
     let conv = newton_lanes::<T, L, M, P>(dr, di, tr, ti, run);
     let vieta = vieta_lanes::<T, L, M>(dr, di, tr, ti);

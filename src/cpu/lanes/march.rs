@@ -137,7 +137,8 @@ pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
     let mut pzr = [[T::ZERO; L]; MAXD];
     let mut pzi = [[T::ZERO; L]; MAXD];
     let mut warm_m = [NO_WARM; L];
-    let mut history = [0u8; L];
+    let mut h1 = [T::NO; L];
+    let mut h2 = [T::NO; L];
     let mut cr = [[T::ZERO; L]; MAXD + 1];
     let mut ci = [[T::ZERO; L]; MAXD + 1];
     let mut ns = [0usize; L];
@@ -176,14 +177,17 @@ pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
             zeros[l] = z0;
             shifted |= z0 > 0;
         }
-        let last = (zr, zi);
+        // the starting roots: the previous point's, predicted linearly where the
+        // two points before held (the scalar twin's `history >= 2`); zr, zi keep
+        // the previous point's roots for pzr, pzi
+        let mut tr = [[T::ZERO; L]; MAXD];
+        let mut ti = [[T::ZERO; L]; MAXD];
         unroll!(i < MAXD => {
             for l in 0..L {
                 let pr = zr[i][l] + (zr[i][l] - pzr[i][l]);
                 let pi = zi[i][l] + (zi[i][l] - pzi[i][l]);
-                let go = history[l] >= 2;
-                zr[i][l] = if go { pr } else { zr[i][l] };
-                zi[i][l] = if go { pi } else { zi[i][l] };
+                tr[i][l] = sel::<T>(h2[l], pr, zr[i][l]);
+                ti[i][l] = sel::<T>(h2[l], pi, zi[i][l]);
             }
         });
         // the lanes that run warm together: as many roots as their previous point
@@ -205,77 +209,90 @@ pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
         }
         let mut held = [false; L];
         let mut fast = [false; L];
-        let mut outs = [[T::ZERO; OUT_WIDTH]; L];
+        let mut outs = [[T::ZERO; L]; OUT_WIDTH];
         if m_block > 0 {
             let m = m_block;
-            // the reduced polynomials (exact zero roots divided out)
-            let (mut dr, mut di) = (cr, ci);
-            if shifted {
-                unroll!(k < { MAXD + 1 } => {
-                    for l in 0..L {
-                        let src = (zeros[l] + k).min(MAXD);
-                        dr[k][l] = cr[src][l];
-                        di[k][l] = ci[src][l];
-                    }
-                });
-            }
-            let (mut tr, mut ti) = (zr, zi);
-            if run.iter().any(|&r| !r) {
-                // lanes that do not run carry a running lane's values, masked
-                let first = run.iter().position(|&r| r).unwrap_or(0);
-                for l in 0..L {
-                    if !run[l] {
-                        for k in 0..=MAXD {
-                            dr[k][l] = dr[k][first];
-                            di[k][l] = di[k][first];
+            let carry = run.iter().any(|&r| !r);
+            // the reduced polynomials (exact zero roots divided out), copied only
+            // where they differ from the coefficients
+            let mut dbuf;
+            let (dr, di) = if shifted || carry {
+                dbuf = (cr, ci);
+                if shifted {
+                    unroll!(k < { MAXD + 1 } => {
+                        for l in 0..L {
+                            let src = (zeros[l] + k).min(MAXD);
+                            dbuf.0[k][l] = cr[src][l];
+                            dbuf.1[k][l] = ci[src][l];
                         }
-                        for i in 0..MAXD {
-                            tr[i][l] = zr[i][first];
-                            ti[i][l] = zi[i][first];
+                    });
+                }
+                if carry {
+                    // lanes that do not run carry a running lane's values, masked
+                    // (their own starting roots are predicted again below)
+                    let first = run.iter().position(|&r| r).unwrap_or(0);
+                    for l in 0..L {
+                        if !run[l] {
+                            for k in 0..=MAXD {
+                                dbuf.0[k][l] = dbuf.0[k][first];
+                                dbuf.1[k][l] = dbuf.1[k][first];
+                            }
+                            for i in 0..MAXD {
+                                tr[i][l] = tr[i][first];
+                                ti[i][l] = ti[i][first];
+                            }
                         }
                     }
                 }
-            }
+                (&dbuf.0, &dbuf.1)
+            } else {
+                (&cr, &ci)
+            };
             macro_rules! go {
                 ($m:literal) => {
                     warm::<T, L, $m, P>(
-                        &pl, &zeros, &dr, &di, &mut tr, &mut ti, run, &mut held, &mut outs,
+                        &pl, &zeros, dr, di, &mut tr, &mut ti, run, &mut held, &mut outs,
                     )
                 };
             }
             fast = if m == 4 { go!(4) } else { go!(6) };
-            unroll!(i < MAXD => {
-                for l in 0..L {
-                    zr[i][l] = if held[l] { tr[i][l] } else { zr[i][l] };
-                    zi[i][l] = if held[l] { ti[i][l] } else { zi[i][l] };
-                }
-            });
         }
         let mut okv = [false; L];
         let mut mv = [0usize; L];
         for l in 0..rows.min(L) {
             let o = &mut out[(l * nx + ix) * OUT_WIDTH..(l * nx + ix + 1) * OUT_WIDTH];
             if fast[l] {
-                o.copy_from_slice(&outs[l]);
+                for (w, v) in o.iter_mut().enumerate() {
+                    *v = outs[w][l];
+                }
                 okv[l] = true;
                 mv[l] = m_block;
                 continue;
             }
             let c: [Cx<T>; MAXD + 1] = std::array::from_fn(|k| Cx::new(cr[k][l], ci[k][l]));
-            let mut z: [Cx<T>; MAXD] = std::array::from_fn(|i| Cx::new(zr[i][l], zi[i][l]));
-            let (m, ok) = if held[l] {
-                (ns[l] - zeros[l], true)
+            let (m, ok, z) = if held[l] {
+                let z: [Cx<T>; MAXD] = std::array::from_fn(|i| Cx::new(tr[i][l], ti[i][l]));
+                (ns[l] - zeros[l], true, z)
             } else {
                 // the scalar twin's path: warm alone (another number of roots
-                // than the block), else cold
+                // than the block), else cold, from this lane's starting roots
+                let go = is::<T>(h2[l]);
+                let mut z: [Cx<T>; MAXD] = std::array::from_fn(|i| {
+                    let (a, b) = (zr[i][l], zi[i][l]);
+                    if go {
+                        Cx::new(a + (a - pzr[i][l]), b + (b - pzi[i][l]))
+                    } else {
+                        Cx::new(a, b)
+                    }
+                });
                 let w = if run[l] { NO_WARM } else { warm_m[l] };
                 let (m, _, ok, h) = point_roots(&c, ns[l], &mut z, w);
                 held[l] = h;
                 for i in 0..MAXD {
-                    zr[i][l] = z[i].re;
-                    zi[i][l] = z[i].im;
+                    tr[i][l] = z[i].re;
+                    ti[i][l] = z[i].im;
                 }
-                (m, ok)
+                (m, ok, z)
             };
             okv[l] = ok;
             mv[l] = m;
@@ -285,22 +302,22 @@ pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
                 o.copy_from_slice(&failed);
             }
         }
-        // the run state, as the scalar twin keeps it
+        // the run state, as the scalar twin keeps it: history >= 1 (h1) and
+        // >= 2 (h2), the roots of the last two points that succeeded
+        let mut okm = [T::NO; L];
         for l in 0..L {
-            history[l] = if !okv[l] {
-                0
-            } else if held[l] {
-                (history[l] + 1).min(2)
-            } else {
-                1
-            };
+            okm[l] = mk::<T>(okv[l]);
+            h2[l] = okm[l] & mk::<T>(held[l]) & h1[l];
+            h1[l] = okm[l];
             warm_m[l] = if okv[l] { mv[l] } else { NO_WARM };
         }
         unroll!(i < MAXD => {
             for l in 0..L {
-                pzr[i][l] = if okv[l] { last.0[i][l] } else { pzr[i][l] };
-                pzi[i][l] = if okv[l] { last.1[i][l] } else { pzi[i][l] };
+                pzr[i][l] = sel::<T>(okm[l], zr[i][l], pzr[i][l]);
+                pzi[i][l] = sel::<T>(okm[l], zi[i][l], pzi[i][l]);
             }
         });
+        zr = tr;
+        zi = ti;
     }
 }
