@@ -302,6 +302,8 @@ pub(super) trait Lane: Real {
     const YES: Self::B;
     /// Root index `i` as a lane integer.
     fn idx(i: usize) -> Self::B;
+    fn to_b(self) -> Self::B;
+    fn from_b(b: Self::B) -> Self;
 }
 
 impl Lane for f32 {
@@ -312,6 +314,14 @@ impl Lane for f32 {
     fn idx(i: usize) -> u32 {
         i as u32
     }
+    #[inline(always)]
+    fn to_b(self) -> u32 {
+        self.to_bits()
+    }
+    #[inline(always)]
+    fn from_b(b: u32) -> f32 {
+        f32::from_bits(b)
+    }
 }
 
 impl Lane for f64 {
@@ -321,6 +331,14 @@ impl Lane for f64 {
     #[inline(always)]
     fn idx(i: usize) -> u64 {
         i as u64
+    }
+    #[inline(always)]
+    fn to_b(self) -> u64 {
+        self.to_bits()
+    }
+    #[inline(always)]
+    fn from_b(b: u64) -> f64 {
+        f64::from_bits(b)
     }
 }
 
@@ -346,14 +364,12 @@ fn seli<T: Lane>(m: T::B, a: T::B, b: T::B) -> T::B {
     (m & a) | (!m & b)
 }
 
-/// `a` where mask `m` is set, else `b`.
+/// `a` where mask `m` is set, else `b`: bits, never a branch, so that an
+/// update `x = sel(m, a, x)` stays a store of a blend (a branch would let the
+/// compiler drop the self-assignment and store under a mask, vmaskmovpd, slow).
 #[inline(always)]
 fn sel<T: Lane>(m: T::B, a: T, b: T) -> T {
-    if is::<T>(m) {
-        a
-    } else {
-        b
-    }
+    T::from_b((m & a.to_b()) | (!m & b.to_b()))
 }
 
 mod arith;

@@ -221,14 +221,16 @@ pub(super) fn warm<T: Lane, const L: usize, const M: usize, const P: usize>(
     let conv = newton_lanes::<T, L, M, P>(dr, di, tr, ti, run);
     let vieta = vieta_lanes::<T, L, M>(dr, di, tr, ti);
     let tiny = T::EPSILON * T::EPSILON;
+    let mut hm = [T::NO; L];
     for l in 0..L {
         held[l] = run[l] & conv[l] & vieta[l];
+        hm[l] = mk::<T>(held[l]);
     }
     unroll!(i < M => {
         for l in 0..L {
             // numerically real roots snapped to the real axis
-            let snap = held[l] & (ti[i][l].abs() <= tiny * tr[i][l].abs());
-            ti[i][l] = if snap { T::ZERO } else { ti[i][l] };
+            let snap = hm[l] & mk::<T>(ti[i][l].abs() <= tiny * tr[i][l].abs());
+            ti[i][l] = sel::<T>(snap, T::ZERO, ti[i][l]);
         }
     });
     classify_lanes::<T, L, M>(pts, zeros, dr, di, tr, ti, *held, outs)
