@@ -202,6 +202,60 @@ fn lanes_equal_the_scalar_twin_on_the_mapper_planes_f32() {
     }
 }
 
+/// Lanes that leave the block's warm step and come back: a kappa axis from 0
+/// (the first row of the first block has 4 roots, the block's other rows 6, so
+/// they run warm alone on the scalar path, from their own linear prediction),
+/// an alpha axis through 0 along x (at alpha = 0 every lane has an exact zero
+/// root and 5 others: the whole block goes cold, and warms up again after), and
+/// eps2g = 0 with alpha = 0 (two exact zero roots, the 4 others warm in the block
+/// with the coefficients shifted down), each in f64 and f32, row counts no
+/// multiple of the lanes.
+#[test]
+fn lanes_leaving_and_rejoining_the_block_equal_the_scalar_twin() {
+    let sv = |n| axis(Quantity::Speed, 5.0, 250.0, n, false);
+    let g = |f: Vec<(Quantity, f64)>, a: Vec<Axis>| Grid::new(a, f, Units::Imperial).unwrap();
+    let v = builtin();
+    let mut w = builtin();
+    w.nd.eps2g = 0.0;
+    let planes = [
+        (
+            "speed x kappa from 0, g = 0.5",
+            &v,
+            g(
+                vec![(Quantity::G, 0.5)],
+                vec![sv(57), axis(Quantity::Kappa, 0.0, 3.0, 19, false)],
+            ),
+        ),
+        (
+            "alpha through 0 x eps2, g = 0.5, kappa = 1",
+            &v,
+            g(
+                vec![
+                    (Quantity::G, 0.5),
+                    (Quantity::Kappa, 1.0),
+                    (Quantity::Speed, 60.0),
+                ],
+                vec![
+                    axis(Quantity::Alpha, -1.0, 1.0, 41, false),
+                    axis(Quantity::Eps2, 0.01, 100.0, 21, true),
+                ],
+            ),
+        ),
+        (
+            "speed x alpha through 0, eps2g = 0, g = 0.5, kappa = 1",
+            &w,
+            g(
+                vec![(Quantity::G, 0.5), (Quantity::Kappa, 1.0)],
+                vec![sv(49), axis(Quantity::Alpha, -1.0, 1.0, 21, false)],
+            ),
+        ),
+    ];
+    for (name, veh, grid) in planes {
+        check::<f64>(veh, &grid, &format!("{name}, f64"));
+        check::<f32>(veh, &grid, &format!("{name}, f32"));
+    }
+}
+
 #[test]
 fn lanes_equal_the_scalar_twin_on_random_vehicles() {
     let mut rng = Rng::new(2026);
