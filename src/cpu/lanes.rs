@@ -26,11 +26,24 @@
 //! precision (4 and 6 roots) in build time, so only copies that pay are built:
 //! 10 of the 12 (in f64 the baseline runs the scalar twin itself: its lanes
 //! measured x1.05, no gain over two SSE2 f64 per register). AVX2 holds each
-//! value in two 256-bit registers (8 f64, 16 f32 rows per block): on this
-//! project's AMD EPYC (Zen 3) that measured x1.43 f64 and x1.69 f32 per
-//! CPU-second over the scalar twin, against x1.07 and x1.40 with one register
-//! (4 f64, 8 f32 rows), and x1.32 with 16 f64 rows; README, "Performance", has
-//! the measurements and the build times.
+//! value in two 256-bit registers (8 f64, 16 f32 rows per block).
+//!
+//! What the speed takes (measured with `perf` on this project's AMD EPYC, Zen 3,
+//! 2026-12-17): masks of the values' width (`Lane`: u64 for f64, u32 for
+//! f32), never `[bool; L]`, whose bytes cost a conversion at every use; selects
+//! as bit blends (`sel`), since a branchy `x = if m { a } else { x }` loses its
+//! else branch and becomes a masked store; no copies of whole `[[T; L]; MAXD]`
+//! arrays per point and no value stored lane by lane and read back as a vector
+//! (a store-forwarding stall); the Newton's Horner passes of one root at AVX2
+//! and at the baseline (`P`: two registers per value, so 3 roots spill; 2 roots
+//! measured -10 % in f64), 3 at AVX-512. With these the AVX2 lanes give x2.1
+//! (f64) and x3.0 (f32) the scalar twin's points per CPU-second (before: x1.43
+//! and x1.97), the f32 baseline x1.8 (before x1.21); 4 f64 rows (one register,
+//! 3 roots per pass) gave x1.84. The rest of the time is the arithmetic the
+//! scalar twin does: in f64 a block's point takes ~2.5 lockstep Newton
+//! iterations, and the divisions of Smith's quotients (3 per root and
+//! iteration, which bit identity keeps) alone take ~11 % of it. README,
+//! "Performance", has the measurements and the build times.
 
 use super::real::{Cx, Real};
 use super::stability::{classify, point_roots, stability_run, Setup, FAILED, OUT_WIDTH};
@@ -222,10 +235,10 @@ fn block_f32(level: Level, s: &Setup<f32>, xs: &[f32], ys: &[f32], row0: usize, 
     #[cfg(target_arch = "x86_64")]
     if level == Level::Avx2 {
         // SAFETY: the level is available (checked by run_tile_values)
-        return unsafe { block_avx2::<f32, 16>(s, xs, ys, row0, out) };
+        return unsafe { block_avx2::<f32, 16, 1>(s, xs, ys, row0, out) };
     }
     let _ = level;
-    block_impl::<f32, 8, 3>(s, xs, ys, row0, out)
+    block_impl::<f32, 8, 1>(s, xs, ys, row0, out)
 }
 
 fn block_f64(level: Level, s: &Setup<f64>, xs: &[f64], ys: &[f64], row0: usize, out: &mut [f64]) {
@@ -237,7 +250,7 @@ fn block_f64(level: Level, s: &Setup<f64>, xs: &[f64], ys: &[f64], row0: usize, 
     #[cfg(target_arch = "x86_64")]
     if level == Level::Avx2 {
         // SAFETY: the level is available (checked by run_tile_values)
-        return unsafe { block_avx2::<f64, 8>(s, xs, ys, row0, out) };
+        return unsafe { block_avx2::<f64, 8, 1>(s, xs, ys, row0, out) };
     }
     let _ = (level, s, xs, ys, row0, out);
     unreachable!("f64 at the baseline runs the scalar twin (run_tile_values)")
@@ -257,14 +270,14 @@ unsafe fn block_avx512<T: Lane, const L: usize>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn block_avx2<T: Lane, const L: usize>(
+unsafe fn block_avx2<T: Lane, const L: usize, const P: usize>(
     s: &Setup<T>,
     xs: &[T],
     ys: &[T],
     row0: usize,
     out: &mut [T],
 ) {
-    block_impl::<T, L, 1>(s, xs, ys, row0, out)
+    block_impl::<T, L, P>(s, xs, ys, row0, out)
 }
 
 /// `body` for each `i` in 0..n (n a constant expression up to 7), written out so
