@@ -416,7 +416,7 @@ pub fn sign_line(
     g: f64,
     repeats: usize,
 ) -> Result<([f64; 4], usize, [f64; 4])> {
-    use crate::cpu::sign::{sign_points, Sign};
+    use crate::cpu::sign::{sign_row, Sign};
     let (s, xs, ys) = kernel_setup_g::<f64>(vehicle, size, g)?;
     let mut undecided = 0;
     let samples = repeat(repeats, || {
@@ -425,15 +425,8 @@ pub fn sign_line(
             .map(|&y| {
                 let mut p = s.base;
                 p.set(s.y_param, y);
-                let row: Vec<_> = xs
-                    .iter()
-                    .map(|&x| {
-                        p.set(s.x_param, x);
-                        p
-                    })
-                    .collect();
-                let mut out = vec![Sign::Undecided; row.len()];
-                sign_points(&row, &mut out);
+                let mut out = vec![Sign::Undecided; xs.len()];
+                sign_row(&p, s.x_param, &xs, &mut out);
                 out.iter().filter(|&&s| s == Sign::Undecided).count()
             })
             .sum();
@@ -453,7 +446,7 @@ pub fn sign_line(
 /// Prints the sign-only lines of `huntmap bench`.
 pub fn print_sign(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<()> {
     println!(
-        "sign only (Sturm chains, no roots; src/cpu/sign.rs): {size} x {size}, same plane, kappa = 1, best / median of {repeats}:"
+        "sign only (Sturm chains, no roots; src/cpu/sign.rs, `sign_row`): {size} x {size}, same plane, kappa = 1, best / median of {repeats}:"
     );
     for g in [0.0, 0.5] {
         let (r, undecided, sc) = sign_line(vehicle, size, g, repeats)?;

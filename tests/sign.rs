@@ -3,7 +3,7 @@
 //! upper half-plane) and real (g = 0, viscous dampers: every root physical), with
 //! zero and negative conicity and kappa = 0.
 
-use huntmap::cpu::sign::{sign, sign_or_roots, sign_points, Sign};
+use huntmap::cpu::sign::{sign, sign_or_roots, sign_points, sign_points_baseline, sign_row, Sign};
 use huntmap::cpu::stability::Point;
 use huntmap::fuzz::Rng;
 use huntmap::model::{Group, Params};
@@ -117,10 +117,12 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
     let mut static_cases = 0;
     let mut mismatches = vec![];
     let mut all = Vec::with_capacity(n);
+    let mut refs = Vec::with_capacity(n);
     for _ in 0..n {
         let p = random_params(&mut rng);
         all.push(p);
-        let Some((want, statics)) = reference_with_statics(&p) else {
+        refs.push(reference_with_statics(&p));
+        let Some((want, statics)) = refs[refs.len() - 1] else {
             unsettled += 1;
             continue;
         };
@@ -150,29 +152,35 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
             assert_eq!(sign_or_roots(&p).unwrap(), want, "{p:?}");
         }
     }
-    // the batch form (blocks of 8, fixed chains, the rest by sign_point): every
-    // decided point equals the roots too
+    // the batch form (blocks of LANES, fixed chains, the rest by sign_point),
+    // in the AVX2 + FMA copy where the CPU has it and in the baseline copy:
+    // every decided point equals the roots too
     let pts: Vec<Point<f64>> = all.iter().map(huntmap::map::to_point).collect();
-    let mut batch = vec![Sign::Undecided; pts.len()];
-    sign_points(&pts, &mut batch);
-    let (mut batch_decided, mut batch_mismatches) = (0, 0);
-    for (p, &got) in all.iter().zip(&batch) {
-        if got == Sign::Undecided {
-            continue;
+    for (name, run) in [
+        ("batch", sign_points as fn(&[Point<f64>], &mut [Sign])),
+        ("baseline batch", sign_points_baseline),
+    ] {
+        let mut batch = vec![Sign::Undecided; pts.len()];
+        run(&pts, &mut batch);
+        let (mut batch_decided, mut batch_mismatches) = (0, 0);
+        for (r, &got) in refs.iter().zip(&batch) {
+            if got == Sign::Undecided {
+                continue;
+            }
+            if let Some((want, _)) = r {
+                batch_decided += 1;
+                batch_mismatches += ((got == Sign::Unstable) != *want) as usize;
+            }
         }
-        if let Some((want, _)) = reference_with_statics(p) {
-            batch_decided += 1;
-            batch_mismatches += ((got == Sign::Unstable) != want) as usize;
-        }
+        assert_eq!(
+            batch_mismatches, 0,
+            "{name}: {batch_mismatches} mismatches of {batch_decided}"
+        );
+        assert!(
+            batch_decided >= compared,
+            "{name} decided {batch_decided} < {compared}"
+        );
     }
-    assert_eq!(
-        batch_mismatches, 0,
-        "batch: {batch_mismatches} mismatches of {batch_decided}"
-    );
-    assert!(
-        batch_decided >= compared,
-        "batch decided {batch_decided} < {compared}"
-    );
     assert!(
         mismatches.is_empty(),
         "{} mismatches of {compared}, e.g. {:?}",
@@ -242,6 +250,14 @@ fn sign_decides_the_hysteretic_benchmark_plane() {
     }
     let mut batch = vec![Sign::Undecided; pts.len()];
     sign_points(&pts, &mut batch);
+    // row by row from the parameter columns: the same verdicts, bit for bit
+    for (r, &y) in ys.iter().enumerate() {
+        let mut base = s.base;
+        base.set(s.y_param, y);
+        let mut row = vec![Sign::Undecided; xs.len()];
+        sign_row(&base, s.x_param, &xs, &mut row);
+        assert_eq!(row, batch[r * xs.len()..(r + 1) * xs.len()], "row {r}");
+    }
     let (mut undecided, mut unstable, mut compared) = (0, 0, 0);
     for (p, &b) in pts.iter().zip(&batch) {
         let got = huntmap::cpu::sign::sign_point(p);
@@ -283,4 +299,67 @@ fn sign_decides_the_hysteretic_benchmark_plane() {
         unstable > compared / 10 && unstable < compared * 9 / 10,
         "{unstable} of {compared}"
     );
+}
+
+/// `sign_row` (a base point and one parameter column) on random vehicles: for
+/// every swept parameter, rows of 13 values (not a whole number of blocks) about
+/// a random base, g rows mixing g = 0 and g > 0 in one block: the same verdicts
+/// as `sign_points` of the points themselves, and every decided one equals the
+/// roots.
+#[test]
+fn sign_row_equals_the_points_and_the_roots_on_random_rows() {
+    use huntmap::model::Param;
+    let mut rng = Rng::new(1414);
+    let (mut decided, mut compared, mut total) = (0, 0, 0);
+    for _ in 0..400 {
+        let base = random_params(&mut rng);
+        let bp = huntmap::map::to_point(&base);
+        for param in [
+            Param::Speed,
+            Param::Eps2,
+            Param::G,
+            Param::Kappa,
+            Param::Eps2g,
+            Param::Alpha,
+            Param::Eta,
+        ] {
+            let x0 = base.get(param);
+            let xs: Vec<f64> = (0..13)
+                .map(|i| match param {
+                    Param::G => [0.0, 0.0, 0.0, 0.0, 0.1, 0.0, 0.5, 0.0, 1.0, 2.0, 3.0, 0.0, 0.0][i],
+                    Param::Eta => [0.0, 1e-3, 0.0, 0.1][i % 4] * rng.log_uniform(0.1, 10.0),
+                    Param::Alpha if i % 5 == 4 => -x0.abs(),
+                    _ if x0 == 0.0 => rng.log_uniform(0.01, 10.0),
+                    _ => x0 * rng.log_uniform(0.1, 10.0),
+                })
+                .collect();
+            let code = param as u32;
+            let mut row = vec![Sign::Undecided; xs.len()];
+            sign_row(&bp, code, &xs, &mut row);
+            let pts: Vec<Point<f64>> = xs
+                .iter()
+                .map(|&x| {
+                    let mut p = bp;
+                    p.set(code, x);
+                    p
+                })
+                .collect();
+            let mut each = vec![Sign::Undecided; xs.len()];
+            sign_points(&pts, &mut each);
+            assert_eq!(row, each, "{param:?} row about {base:?}");
+            for (&x, &got) in xs.iter().zip(&row) {
+                total += 1;
+                if got == Sign::Undecided {
+                    continue;
+                }
+                decided += 1;
+                if let Some((want, _)) = reference_with_statics(&base.with(param, x)) {
+                    compared += 1;
+                    assert_eq!(got == Sign::Unstable, want, "{param:?} = {x} about {base:?}");
+                }
+            }
+        }
+    }
+    eprintln!("{decided} of {total} decided, {compared} compared with the roots");
+    assert!(compared > total / 2, "{compared} of {total} compared");
 }

@@ -77,7 +77,7 @@ use super::stability::{coefficients, Point};
 
 mod batch;
 use crate::model::Params;
-pub use batch::{sign_points, LANES};
+pub use batch::{sign_points, sign_points_baseline, sign_row, LANES};
 
 /// The stability of one point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,161 +1,576 @@
 //! The structured path of [`super`] over many points at once: [`LANES`] points
-//! side by side (structure of arrays), every step the same for each, so LLVM
-//! vectorises it; compiled twice, for the baseline and (where the CPU has them)
-//! AVX2 + FMA, chosen at run time. The AVX2 copy fuses multiply-adds, the
-//! baseline's does not, so their bits differ; the error bounds hold for both, so
-//! wherever both decide a point they agree (and agree with the roots).
+//! side by side (structure of arrays, one AVX2 register per value), every step
+//! the same for each, so LLVM vectorises it; compiled twice, for the baseline and
+//! (where the CPU has them) AVX2 + FMA, chosen at run time. The AVX2 copy fuses
+//! multiply-adds, the baseline's does not, so their bits differ; the error bounds
+//! hold for both, so wherever both decide a point they agree (and agree with the
+//! roots).
 //!
 //! The chain has fixed degrees here: C (6), D (5), then remainders of degrees
-//! 4, 3, 2, 1, 0, each leading coefficient settled (above [`SAFE`] times its
-//! first-order error bound, as in [`super`]), and each constant coefficient too
-//! (for a real polynomial the odd members' constant is an exact zero and the
-//! linear coefficient gives the sign at 0+). A point outside the structured case,
+//! 4, 3, 2, 1, 0, fully unrolled with every member's coefficients and bounds in
+//! registers (no arrays moved between steps), the coefficients of C and D built
+//! inside the kernel from the point's parameters. Each member's leading
+//! coefficient must be settled (above [`SAFE`] times its first-order error bound,
+//! as in [`super`]), and its value at 0+ too (for a real polynomial the odd
+//! members' constant is an exact zero and the linear coefficient gives the sign
+//! at 0+). A block whose points are all real polynomials (g = 0) runs the chain
+//! with its parity (C even, D odd: only every other coefficient is nonzero, the
+//! Routh array), the others the full chain. A point outside the structured case,
 //! or one this fixed chain leaves unsettled, goes to [`super::sign_point`].
+//!
+//! **Bounds** (the module doc of [`super`] has the derivation): the chain is
+//! computed as plain remainders g_(k+1) = rem(g_(k-1), g_k), the Sturm chain's
+//! members being f_k = s_k g_k with the fixed signs s = +, +, -, -, +, +, -
+//! (f_(k+1) = -rem(f_(k-1), f_k) = -s_(k-1) g_(k+1)), so no negation is
+//! computed. Each coefficient x carries a first-order bound e on its absolute
+//! error and is used through its padded bound e^ = e + 3 U |x|, which covers the
+//! roundings of every later update that reads x (module doc of [`super`]).
 
-use super::{sign_point, structured_ok, Sign, COEF_ERR, SAFE, U};
+use super::{sign_point, Sign, SAFE, U};
 use crate::cpu::stability::Point;
 
-/// Points per block.
-pub const LANES: usize = 8;
+/// Error bound on a coefficient of C and D as built here, in units of U times
+/// its size: each is a sum of positive terms, a product of at most five
+/// parameters and 1/V, and counting the roundings along the longest chain (C4,
+/// D3: at most 9 without fused multiply-adds, 8 with) gives 9 to first order.
+const COEF_ERR_B: f64 = 10.0;
 
-type V = [f64; LANES];
+/// Points per block.
+pub const LANES: usize = 4;
+
+
+/// One value per lane: the operations the chain needs, implemented with AVX2 +
+/// FMA intrinsics (`Avx`, fused multiply-adds) and as plain arrays for the
+/// baseline ([`Plain`], a multiply and an add).
+pub(super) trait Vf: Copy {
+    fn splat(x: f64) -> Self;
+    fn load(x: &[f64; LANES]) -> Self;
+    fn lanes(self) -> [f64; LANES];
+    fn add(self, b: Self) -> Self;
+    fn sub(self, b: Self) -> Self;
+    fn mul(self, b: Self) -> Self;
+    fn div(self, b: Self) -> Self;
+    /// self b + c
+    fn fma(self, b: Self, c: Self) -> Self;
+    fn abs(self) -> Self;
+    fn neg(self) -> Self;
+    /// +1 or -1 with the sign of self (copysign)
+    fn sgn(self) -> Self;
+    /// 0 where self > b, else 1 (also for NaN)
+    fn not_gt(self, b: Self) -> Self;
+    /// 0 where self >= b, else 1 (also for NaN)
+    fn not_ge(self, b: Self) -> Self;
+    /// 1 where self == 0, else 0
+    fn is_zero(self) -> Self;
+    /// where self == 0 and e == 0: (x1, e1), else (self, e)
+    fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self);
+}
+
+/// The baseline's lanes: plain arrays (a multiply and an add for `fma`).
+#[derive(Clone, Copy)]
+pub(super) struct Plain([f64; LANES]);
+
+impl Plain {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Plain {
+        Plain(self.0.map(f))
+    }
+    #[inline(always)]
+    fn zip(self, b: Plain, f: impl Fn(f64, f64) -> f64) -> Plain {
+        let mut o = self.0;
+        for l in 0..LANES {
+            o[l] = f(self.0[l], b.0[l]);
+        }
+        Plain(o)
+    }
+}
+
+impl Vf for Plain {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Plain([x; LANES])
+    }
+    #[inline(always)]
+    fn load(x: &[f64; LANES]) -> Self {
+        Plain(*x)
+    }
+    #[inline(always)]
+    fn lanes(self) -> [f64; LANES] {
+        self.0
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        self.zip(b, |x, y| x + y)
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        self.zip(b, |x, y| x - y)
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        self.zip(b, |x, y| x * y)
+    }
+    #[inline(always)]
+    fn div(self, b: Self) -> Self {
+        self.zip(b, |x, y| x / y)
+    }
+    #[inline(always)]
+    fn fma(self, b: Self, c: Self) -> Self {
+        self.mul(b).add(c)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|x| -x)
+    }
+    #[inline(always)]
+    fn sgn(self) -> Self {
+        self.map(|x| 1.0f64.copysign(x))
+    }
+    #[inline(always)]
+    fn not_gt(self, b: Self) -> Self {
+        self.zip(b, |x, y| if x > y { 0.0 } else { 1.0 })
+    }
+    #[inline(always)]
+    fn not_ge(self, b: Self) -> Self {
+        self.zip(b, |x, y| if x >= y { 0.0 } else { 1.0 })
+    }
+    #[inline(always)]
+    fn is_zero(self) -> Self {
+        self.map(|x| if x == 0.0 { 1.0 } else { 0.0 })
+    }
+    #[inline(always)]
+    fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self) {
+        let (mut x, mut ex) = (self, e);
+        for l in 0..LANES {
+            if x.0[l] == 0.0 && ex.0[l] == 0.0 {
+                x.0[l] = x1.0[l];
+                ex.0[l] = e1.0[l];
+            }
+        }
+        (x, ex)
+    }
+}
+
+/// The AVX2 + FMA copy's lanes: one 256-bit register, fused multiply-adds.
+/// Only built into functions compiled with AVX2 and FMA enabled, called where
+/// the CPU has them.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Avx(std::arch::x86_64::__m256d);
+
+#[cfg(target_arch = "x86_64")]
+impl Vf for Avx {
+    // SAFETY (every method): only inlined into `run_avx2` and `run_row_avx2`,
+    // which are compiled with AVX2 and FMA and called where the CPU has them.
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_set1_pd(x)) }
+    }
+    #[inline(always)]
+    fn load(x: &[f64; LANES]) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_loadu_pd(x.as_ptr())) }
+    }
+    #[inline(always)]
+    fn lanes(self) -> [f64; LANES] {
+        let mut o = [0.0; LANES];
+        unsafe { std::arch::x86_64::_mm256_storeu_pd(o.as_mut_ptr(), self.0) };
+        o
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_add_pd(self.0, b.0)) }
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_sub_pd(self.0, b.0)) }
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_mul_pd(self.0, b.0)) }
+    }
+    #[inline(always)]
+    fn div(self, b: Self) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_div_pd(self.0, b.0)) }
+    }
+    #[inline(always)]
+    fn fma(self, b: Self, c: Self) -> Self {
+        unsafe { Avx(std::arch::x86_64::_mm256_fmadd_pd(self.0, b.0, c.0)) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        use std::arch::x86_64::*;
+        unsafe { Avx(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        use std::arch::x86_64::*;
+        unsafe { Avx(_mm256_xor_pd(_mm256_set1_pd(-0.0), self.0)) }
+    }
+    #[inline(always)]
+    fn sgn(self) -> Self {
+        use std::arch::x86_64::*;
+        unsafe {
+            let s = _mm256_and_pd(_mm256_set1_pd(-0.0), self.0);
+            Avx(_mm256_or_pd(s, _mm256_set1_pd(1.0)))
+        }
+    }
+    #[inline(always)]
+    fn not_gt(self, b: Self) -> Self {
+        use std::arch::x86_64::*;
+        unsafe {
+            let m = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, b.0);
+            Avx(_mm256_andnot_pd(m, _mm256_set1_pd(1.0)))
+        }
+    }
+    #[inline(always)]
+    fn not_ge(self, b: Self) -> Self {
+        use std::arch::x86_64::*;
+        unsafe {
+            let m = _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, b.0);
+            Avx(_mm256_andnot_pd(m, _mm256_set1_pd(1.0)))
+        }
+    }
+    #[inline(always)]
+    fn is_zero(self) -> Self {
+        use std::arch::x86_64::*;
+        unsafe {
+            let m = _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, _mm256_setzero_pd());
+            Avx(_mm256_and_pd(m, _mm256_set1_pd(1.0)))
+        }
+    }
+    #[inline(always)]
+    fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self) {
+        use std::arch::x86_64::*;
+        unsafe {
+            let z = _mm256_setzero_pd();
+            let m = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, z),
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(e.0, z),
+            );
+            (
+                Avx(_mm256_blendv_pd(self.0, x1.0, m)),
+                Avx(_mm256_blendv_pd(e.0, e1.0, m)),
+            )
+        }
+    }
+}
+
+/// 1 where the Sturm chain's members s_a a and s_b b differ in sign, from their
+/// signs `sa`, `sb` (+-1; `flip` = s_a s_b < 0), else 0 (exact arithmetic).
+#[inline(always)]
+fn varies<V: Vf>(sa: V, sb: V, flip: bool) -> V {
+    let h = V::splat(if flip { 0.5 } else { -0.5 });
+    h.mul(sa).fma(sb, V::splat(0.5))
+}
+
+/// A member of the chain: coefficients (ascending; those above its degree, and
+/// for a real chain those of the wrong parity, are never read), their error
+/// bounds e, and the padded bounds e^ = e + 3 U |x| its uses read.
+#[derive(Clone, Copy)]
+struct Member<V> {
+    c: [V; 7],
+    e: [V; 7],
+    h: [V; 7],
+}
+
+/// The padded bounds of a member's coefficients 0..n (`only` = a parity, or 2
+/// for every coefficient).
+#[inline(always)]
+fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
+    for i in 0..n {
+        if only == 2 || i % 2 == only {
+            m.h[i] = V::splat(3.0 * U).fma(m.c[i].abs(), m.e[i]);
+        }
+    }
+}
+
+/// rem(a, b) with first-order error bounds, deg a = N + 1, deg b = N (the
+/// divisor's leading coefficient nonzero; where it is unsettled the caller has
+/// marked the lane). `REAL`: a and b of opposite parity (a real chain), so the
+/// quotient is q1 t alone and only the coefficients of a's parity are updated.
+///
+/// The quotient's coefficient q = x / b_N (computed as x fl(1/b_N), two
+/// roundings) errs by (e^(x) + |q| e^(b_N)) / |b_N| + 2 U |q|; an update
+/// x' = x - q b_i errs by the old error, |q| e(b_i) + err(q) |b_i|, and its
+/// rounding, U (|x| + |q b_i|) fused or U |x| + 2 U |q b_i| not, which (two
+/// updates of one coefficient, |x'| <= |x| + |q b_i| to first order) the padded
+/// bounds e^ = e + 3 U |.| of the dividend's and the divisor's coefficients
+/// cover.
+#[inline(always)]
+fn step<V: Vf, const N: usize, const REAL: bool>(a: &Member<V>, b: &Member<V>) -> Member<V> {
+    let two_u = V::splat(2.0 * U);
+    let inv = V::splat(1.0).div(b.c[N]);
+    let ainv = inv.abs();
+    let mut babs = [V::splat(0.0); 7];
+    for i in 0..N {
+        if !REAL || i % 2 == N % 2 {
+            babs[i] = b.c[i].abs();
+        }
+    }
+    let q1 = a.c[N + 1].mul(inv);
+    let q1a = q1.abs();
+    let eq1 = q1a.fma(b.h[N], a.h[N + 1]).fma(ainv, two_u.mul(q1a));
+    // x = a - q1 t b, bounds running from the dividend's padded ones
+    let nq1 = q1.neg();
+    let mut x = a.c;
+    let mut ex = a.h;
+    for i in 0..N {
+        if !REAL || i % 2 == N % 2 {
+            x[i + 1] = nq1.fma(b.c[i], x[i + 1]);
+            ex[i + 1] = q1a.fma(b.h[i], eq1.fma(babs[i], ex[i + 1]));
+        }
+    }
+    if !REAL {
+        // x = x - q0 b, q0 = x_N / b_N
+        let q0 = x[N].mul(inv);
+        let q0a = q0.abs();
+        let eq0 = q0a.fma(b.h[N], ex[N]).fma(ainv, two_u.mul(q0a));
+        let nq0 = q0.neg();
+        for i in 0..N {
+            x[i] = nq0.fma(b.c[i], x[i]);
+            ex[i] = q0a.fma(b.h[i], eq0.fma(babs[i], ex[i]));
+        }
+    }
+    let mut r = Member {
+        c: x,
+        e: ex,
+        h: ex,
+    };
+    // REAL: the remainder has a's parity, (N + 1) % 2
+    pad(&mut r, N, if REAL { (N + 1) % 2 } else { 2 });
+    r
+}
+
+/// The running count over the chain: where a sign is unsettled, and the sign
+/// variations at 0+ and inf with the signs of the last member there.
+struct Count<V> {
+    bad: V,
+    v0: V,
+    vinf: V,
+    s0: V,
+    sinf: V,
+}
+
+impl<V: Vf> Count<V> {
+    /// Counts member k (g_k, degree 6 - k) into the signs at 0+ and inf.
+    #[inline(always)]
+    fn member<const REAL: bool>(&mut self, m: &Member<V>, k: usize) {
+        let n = 6 - k;
+        let lead = m.c[n];
+        // at 0+: the constant, or for an odd member of a real polynomial (exact
+        // zero constant, zero bound) the linear coefficient
+        let (z, ez) = if n % 2 == 1 {
+            if REAL {
+                (m.c[1], m.e[1])
+            } else {
+                m.c[0].zero_then(m.e[0], m.c[1], m.e[1])
+            }
+        } else {
+            (m.c[0], m.e[0])
+        };
+        let safe = V::splat(SAFE);
+        self.bad = self
+            .bad
+            .add(lead.abs().not_gt(safe.mul(m.e[n])))
+            .add(z.abs().not_gt(safe.mul(ez)));
+        // s_(k-1) s_k < 0 for even k
+        let flip = k % 2 == 0;
+        let (s0, sinf) = (z.sgn(), lead.sgn());
+        self.v0 = self.v0.add(varies(self.s0, s0, flip));
+        self.vinf = self.vinf.add(varies(self.sinf, sinf, flip));
+        self.s0 = s0;
+        self.sinf = sinf;
+    }
+}
+
+/// The parameters of one block, one column per field.
+type Cols<V> = Point<V>;
 
 /// One block: the number of roots counted (3 + Ind for a real polynomial,
-/// (3 + Ind) / 2 for a complex one), as f64, or -1 where not settled.
+/// (3 + Ind) / 2 for a complex one), or -1 where not settled or the point is
+/// not in the structured case. `REAL`: every point has g = 0.
 #[inline(always)]
-fn block<O: Ops>(p: &[Point<f64>; LANES], scratch: &mut Scratch) -> V {
-    macro_rules! field {
-        ($f:ident) => {{
-            let mut v = [0.0; LANES];
-            for l in 0..LANES {
-                v[l] = p[l].$f;
-            }
-            v
-        }};
+fn block<V: Vf, const REAL: bool>(p: &Cols<V>) -> [f64; LANES] {
+    let one = V::splat(1.0);
+    let zero = V::splat(0.0);
+    // the structured case (`super::structured_ok`): every parameter positive and
+    // finite, eta and g >= 0 (NaN fails every comparison)
+    let inf = V::splat(f64::INFINITY);
+    let mut bad = zero;
+    for x in [
+        p.alpha, p.rho_b, p.j, p.mu, p.mu_lat, p.eps2, p.eps2g, p.kappa, p.v,
+    ] {
+        bad = bad.add(x.not_gt(zero)).add(inf.not_gt(x));
     }
-    let (alpha, rho_b, j, mu, mu_lat) = (
-        field!(alpha),
-        field!(rho_b),
-        field!(j),
-        field!(mu),
-        field!(mu_lat),
-    );
-    let (eps2, eps2g, g, kappa, eta, v) = (
-        field!(eps2),
-        field!(eps2g),
-        field!(g),
-        field!(kappa),
-        field!(eta),
-        field!(v),
-    );
-    // C(t) + i D(t) = P(i t), ascending; C5 = D6 = 0
-    let mut c = [[0.0; LANES]; 7];
-    let mut d = [[0.0; LANES]; 6];
-    let mut real = [0.0; LANES];
-    for l in 0..LANES {
-        let w = 1.0 / v[l];
-        let z0 = mu[l] * mu_lat[l] * alpha[l];
-        let z1 = eps2g[l] * mu[l] * w;
-        let z2 = eps2g[l] * kappa[l] * j[l] + mu[l] * mu_lat[l] * w * w;
-        let z3 = kappa[l] * (mu_lat[l] * j[l] + mu[l]) * w;
-        let z4 = kappa[l] * kappa[l] * j[l];
-        let h = rho_b[l] * 0.5;
-        let q = [z0, z1, z2, z3 + h * mu[l] * w, z4 + h * kappa[l] * j[l]];
-        let r = [h * z0, h * z1, h * z2, h * z3, h * z4]; // r_2 .. r_6
-        let (e, kg, et) = (eps2[l], eps2[l] * g[l], eta[l]);
-        let re0 = e * q[0];
-        let re1 = e * q[1] + et * q[0];
-        let re2 = r[0] + e * q[2] + et * q[1];
-        let re3 = r[1] + e * q[3] + et * q[2];
-        let re4 = r[2] + e * q[4] + et * q[3];
-        let re5 = r[3] + et * q[4];
-        let re6 = r[4];
-        c[0][l] = re0;
-        d[0][l] = kg * q[0];
-        c[1][l] = -(kg * q[1]);
-        d[1][l] = re1;
-        c[2][l] = -re2;
-        d[2][l] = -(kg * q[2]);
-        c[3][l] = kg * q[3];
-        d[3][l] = -re3;
-        c[4][l] = re4;
-        d[4][l] = kg * q[4];
-        d[5][l] = re5;
-        c[6][l] = -re6;
-        real[l] = if g[l] == 0.0 { 1.0 } else { 0.0 };
+    for x in [p.eta, p.g] {
+        bad = bad.add(x.not_ge(zero)).add(inf.not_gt(x));
     }
-    let rel = |x: &V| {
-        let mut e = [0.0; LANES];
-        for l in 0..LANES {
-            e[l] = COEF_ERR * U * x[l].abs();
+    // C(t) + i D(t) = P(i t), ascending; C5 = D6 = 0 (`super::structured`)
+    let w = one.div(p.v);
+    let mm = p.mu.mul(p.mu_lat);
+    let z0 = mm.mul(p.alpha);
+    let z1 = p.eps2g.mul(p.mu).mul(w);
+    let kj = p.kappa.mul(p.j);
+    let z2 = p.eps2g.fma(kj, mm.mul(w).mul(w));
+    let z3 = p.kappa.mul(p.mu_lat.fma(p.j, p.mu)).mul(w);
+    let z4 = p.kappa.mul(kj);
+    let h = p.rho_b.mul(V::splat(0.5));
+    let q3 = h.mul(p.mu).fma(w, z3);
+    let q4 = h.fma(kj, z4);
+    let (e, et) = (p.eps2, p.eta);
+    let re0 = e.mul(z0);
+    let re1 = e.fma(z1, et.mul(z0));
+    let re2 = h.fma(z0, e.fma(z2, et.mul(z1)));
+    let re3 = h.fma(z1, e.fma(q3, et.mul(z2)));
+    let re4 = h.fma(z2, e.fma(q4, et.mul(q3)));
+    let re5 = h.fma(z3, et.mul(q4));
+    let re6 = h.mul(z4);
+    let rel = V::splat(COEF_ERR_B * U);
+    let mut mc = Member {
+        c: [zero; 7],
+        e: [zero; 7],
+        h: [zero; 7],
+    };
+    let mut md = mc;
+    let (mut real, mut halve) = (one, zero);
+    if REAL {
+        mc.c[0] = re0;
+        mc.c[2] = re2.neg();
+        mc.c[4] = re4;
+        mc.c[6] = re6.neg();
+        md.c[1] = re1;
+        md.c[3] = re3.neg();
+        md.c[5] = re5;
+        for i in [0, 2, 4, 6] {
+            mc.e[i] = rel.mul(mc.c[i].abs());
         }
-        e
+        for i in [1, 3, 5] {
+            md.e[i] = rel.mul(md.c[i].abs());
+        }
+        pad(&mut mc, 7, 0);
+        pad(&mut md, 6, 1);
+    } else {
+        let kg = e.mul(p.g);
+        mc.c = [
+            re0,
+            kg.mul(z1).neg(),
+            re2.neg(),
+            kg.mul(q3),
+            re4,
+            zero,
+            re6.neg(),
+        ];
+        md.c = [
+            kg.mul(z0),
+            re1,
+            kg.mul(z2).neg(),
+            re3.neg(),
+            kg.mul(q4),
+            re5,
+            zero,
+        ];
+        for i in 0..7 {
+            mc.e[i] = rel.mul(mc.c[i].abs());
+            md.e[i] = rel.mul(md.c[i].abs());
+        }
+        pad(&mut mc, 7, 2);
+        pad(&mut md, 6, 2);
+        real = p.g.is_zero();
+        halve = one.sub(real).mul(V::splat(0.5));
+    }
+    // the Sturm chain's variations at 0+ and at inf; the first member C has
+    // C0 = eps2 z0 > 0 and C6 = -h z4 < 0, settled (a positive product)
+    let mut n = Count {
+        bad,
+        v0: zero,
+        vinf: zero,
+        s0: one,
+        sinf: one.neg(),
     };
-    // the chain: member k (degree 6 - k) in slot k, with its error bounds
-    // (stale coefficients above a member's degree are never read)
-    let Scratch { m, em } = scratch;
-    for k in 0..7 {
-        m[0][k] = c[k];
-        em[0][k] = rel(&c[k]);
-    }
-    for k in 0..6 {
-        m[1][k] = d[k];
-        em[1][k] = rel(&d[k]);
-    }
-    let mut st = State {
-        bad: [0.0; LANES],
-        v0: [0.0; LANES],
-        vinf: [0.0; LANES],
-        // the first member C: C0 = eps2 z0 > 0 and C6 = -h z4 < 0 (settled)
-        s0: c[0],
-        sinf: c[6],
-    };
-    st.count(&m[1], &em[1], 5);
-    for k in 1..6 {
-        step::<O>(m, em, k);
-        st.count(&m[k + 1], &em[k + 1], 5 - k);
-    }
-    let State { bad, v0, vinf, .. } = st;
+    n.member::<REAL>(&md, 1);
+    let m2 = step::<V, 5, REAL>(&mc, &md);
+    n.member::<REAL>(&m2, 2);
+    let m3 = step::<V, 4, REAL>(&md, &m2);
+    n.member::<REAL>(&m3, 3);
+    let m4 = step::<V, 3, REAL>(&m2, &m3);
+    n.member::<REAL>(&m4, 4);
+    let m5 = step::<V, 2, REAL>(&m3, &m4);
+    n.member::<REAL>(&m5, 5);
+    let m6 = step::<V, 1, REAL>(&m4, &m5);
+    n.member::<REAL>(&m6, 6);
+    let Count { bad, v0, vinf, .. } = n;
+    // real: 3 + ind; complex: (3 + ind) / 2
+    let three = V::splat(3.0).add(v0).sub(vinf);
+    let count = real.add(halve).mul(three).lanes();
+    let bad = bad.lanes();
     let mut out = [0.0; LANES];
     for l in 0..LANES {
-        let ind = v0[l] - vinf[l];
-        let n: f64 = if real[l] != 0.0 {
-            3.0 + ind
-        } else {
-            (3.0 + ind) * 0.5
-        };
+        let n = count[l];
         let whole = n == n.floor() && (0.0..=6.0).contains(&n);
         out[l] = if bad[l] == 0.0 && whole { n } else { -1.0 };
     }
     out
 }
 
+/// The verdicts of one block (`n` from [`block`]), the unsettled ones by
+/// [`sign_point`] of `point(l)`.
 #[inline(always)]
-fn run<O: Ops>(points: &[Point<f64>], out: &mut [Sign]) {
+fn verdicts(n: [f64; LANES], out: &mut [Sign], point: impl Fn(usize) -> Point<f64>) {
+    for l in 0..LANES {
+        out[l] = if n[l] < 0.0 {
+            sign_point(&point(l))
+        } else if n[l] > 0.0 {
+            Sign::Unstable
+        } else {
+            Sign::Stable
+        };
+    }
+}
+
+#[inline(always)]
+fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES]) -> [f64; LANES] {
+    if g.iter().all(|&g| g == 0.0) {
+        block::<V, true>(c)
+    } else {
+        block::<V, false>(c)
+    }
+}
+
+#[inline(always)]
+fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
     assert_eq!(points.len(), out.len());
     let mut i = 0;
-    let mut scratch = Scratch {
-        m: [[[0.0; LANES]; 7]; 7],
-        em: [[[0.0; LANES]; 7]; 7],
-    };
     while i + LANES <= points.len() {
         let blk: &[Point<f64>; LANES] = points[i..i + LANES].try_into().unwrap();
-        if blk.iter().all(structured_ok) {
-            let n = block::<O>(blk, &mut scratch);
-            for l in 0..LANES {
-                out[i + l] = if n[l] < 0.0 {
-                    sign_point(&blk[l])
-                } else if n[l] > 0.0 {
-                    Sign::Unstable
-                } else {
-                    Sign::Stable
-                };
-            }
-        } else {
-            for l in 0..LANES {
-                out[i + l] = sign_point(&blk[l]);
-            }
+        macro_rules! col {
+            ($f:ident) => {{
+                let mut v = [0.0; LANES];
+                for l in 0..LANES {
+                    v[l] = blk[l].$f;
+                }
+                v
+            }};
         }
+        let g = col!(g);
+        let c = Cols {
+            alpha: V::load(&col!(alpha)),
+            rho_b: V::load(&col!(rho_b)),
+            j: V::load(&col!(j)),
+            mu: V::load(&col!(mu)),
+            mu_lat: V::load(&col!(mu_lat)),
+            eps2: V::load(&col!(eps2)),
+            eps2g: V::load(&col!(eps2g)),
+            g: V::load(&g),
+            kappa: V::load(&col!(kappa)),
+            eta: V::load(&col!(eta)),
+            v: V::load(&col!(v)),
+        };
+        let n = block_any(&c, &g);
+        verdicts(n, &mut out[i..i + LANES], |l| blk[l]);
         i += LANES;
     }
     for k in i..points.len() {
@@ -163,10 +578,69 @@ fn run<O: Ops>(points: &[Point<f64>], out: &mut [Sign]) {
     }
 }
 
+#[inline(always)]
+fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
+    assert_eq!(xs.len(), out.len());
+    let at = |x: f64| {
+        let mut p = *base;
+        if let Some(f) = p.field_mut(x_param) {
+            *f = x;
+        }
+        p
+    };
+    let s = V::splat;
+    let mut c = Cols {
+        alpha: s(base.alpha),
+        rho_b: s(base.rho_b),
+        j: s(base.j),
+        mu: s(base.mu),
+        mu_lat: s(base.mu_lat),
+        eps2: s(base.eps2),
+        eps2g: s(base.eps2g),
+        g: s(base.g),
+        kappa: s(base.kappa),
+        eta: s(base.eta),
+        v: s(base.v),
+    };
+    let x_is_g = {
+        let mut probe = Point {
+            g: 0.0,
+            ..*base
+        };
+        probe.set(x_param, 1.0);
+        probe.g == 1.0
+    };
+    let mut i = 0;
+    while i + LANES <= xs.len() {
+        let x: &[f64; LANES] = xs[i..i + LANES].try_into().unwrap();
+        if let Some(f) = c.field_mut(x_param) {
+            *f = V::load(x);
+        }
+        let g = if x_is_g { *x } else { [base.g; LANES] };
+        let n = block_any(&c, &g);
+        verdicts(n, &mut out[i..i + LANES], |l| at(x[l]));
+        i += LANES;
+    }
+    for k in i..xs.len() {
+        out[k] = sign_point(&at(xs[k]));
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign]) {
-    run::<Fused>(points, out)
+    run::<Avx>(points, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_row_avx2(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
+    run_row::<Avx>(base, x_param, xs, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// [`super::sign_point`] of every point (`out[i]` for `points[i]`); the same
@@ -174,7 +648,7 @@ unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign]) {
 /// [`LANES`].
 pub fn sign_points(points: &[Point<f64>], out: &mut [Sign]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked just above)
         unsafe { run_avx2(points, out) };
         return;
@@ -182,145 +656,26 @@ pub fn sign_points(points: &[Point<f64>], out: &mut [Sign]) {
     run::<Plain>(points, out)
 }
 
-/// The chain's members (member k, degree 6 - k, in slot k) and their error
-/// bounds, kept across blocks (no clearing per block).
-struct Scratch {
-    m: [[V; 7]; 7],
-    em: [[V; 7]; 7],
+/// [`sign_points`] of a row of points: `base` with the field that kernel
+/// parameter `x_param` names (`Point::set`; none for an unknown code) set to
+/// each of `xs` in turn (`out[i]` for `xs[i]`). The same verdicts as
+/// [`sign_points`] of those points, without building them: the block's
+/// parameters are `base`'s, broadcast, and one column of `xs`.
+///
+/// # Panics
+/// Where `out` and `xs` differ in length.
+pub fn sign_row(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above)
+        unsafe { run_row_avx2(base, x_param, xs, out) };
+        return;
+    }
+    run_row::<Plain>(base, x_param, xs, out)
 }
 
-/// Sign variations of the chain so far, and whether a sign was not settled.
-struct State {
-    /// > 0 where some sign is not settled
-    bad: V,
-    v0: V,
-    vinf: V,
-    /// the signs at 0+ and inf of the last member
-    s0: V,
-    sinf: V,
-}
-
-impl State {
-    /// Counts member b (degree n) into the variations at 0+ and inf.
-    #[inline(always)]
-    fn count(&mut self, b: &[V; 7], eb: &[V; 7], n: usize) {
-        let zero_n = if n > 0 { 1 } else { 0 };
-        for l in 0..LANES {
-            let lead = b[n][l];
-            self.bad[l] += if lead.abs() > SAFE * eb[n][l] {
-                0.0
-            } else {
-                1.0
-            };
-            // at 0+: the constant, or the linear coefficient where the constant
-            // is an exact zero (the odd members of a real chain)
-            let zero = b[0][l] == 0.0 && eb[0][l] == 0.0 && n > 0;
-            let s0 = if zero { b[zero_n][l] } else { b[0][l] };
-            let e0 = if zero { eb[zero_n][l] } else { eb[0][l] };
-            self.bad[l] += if s0.abs() > SAFE * e0 { 0.0 } else { 1.0 };
-            self.v0[l] += if s0 * self.s0[l] < 0.0 { 1.0 } else { 0.0 };
-            self.vinf[l] += if lead * self.sinf[l] < 0.0 { 1.0 } else { 0.0 };
-            self.s0[l] = s0;
-            self.sinf[l] = lead;
-        }
-    }
-}
-
-/// Multiply-add: fused in the AVX2 + FMA copy, a multiply and an add in the
-/// baseline's (where `mul_add` would be a library call). Either rounding is
-/// within the bounds.
-pub(super) trait Ops {
-    fn fma(a: f64, b: f64, c: f64) -> f64;
-}
-pub(super) struct Plain;
-impl Ops for Plain {
-    #[inline(always)]
-    fn fma(a: f64, b: f64, c: f64) -> f64 {
-        a * b + c
-    }
-}
-#[cfg(target_arch = "x86_64")]
-pub(super) struct Fused;
-#[cfg(target_arch = "x86_64")]
-impl Ops for Fused {
-    #[inline(always)]
-    fn fma(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
-    }
-}
-
-/// One step of the chain: (a, b) <- (b, -(a mod b)), deg a = n + 1, deg b = n,
-/// with first-order error bounds as `Poly::neg_rem`'s, arranged to cost three
-/// multiply-adds per update: an update x' = x - q b (one or two roundings) errs
-/// by at most U (|q b| + |x'|), and |x'| <= |x''| + |q' b'| for the next update
-/// x'' of the same coefficient, so 2 U |q b| per update and 2 U |x| on the final
-/// value bound the roundings of both; the quotient's two coefficients come from
-/// one reciprocal (2 U more on their bound).
-#[inline(always)]
-fn step<O: Ops>(m: &mut [[V; 7]; 7], em: &mut [[V; 7]; 7], k: usize) {
-    // a = member k - 1 (degree n + 1), reduced in place; b = member k (degree n)
-    let n = 6 - k;
-    let (lo, hi) = m.split_at_mut(k);
-    let (elo, ehi) = em.split_at_mut(k);
-    let x = &mut lo[k - 1];
-    let ex = &mut elo[k - 1];
-    let (b, rest) = hi.split_at_mut(1);
-    let (eb, erest) = ehi.split_at_mut(1);
-    let (b, eb) = (&b[0], &eb[0]);
-    let mut inv = [0.0; LANES];
-    let mut ainv = [0.0; LANES];
-    let mut babs = [[0.0; LANES]; 6];
-    let mut ebb = [[0.0; LANES]; 6];
-    for l in 0..LANES {
-        inv[l] = 1.0 / b[n][l];
-        // 1 / |lead| rounded once more: 2 U on the quotient's bound covers it
-        ainv[l] = inv[l].abs() * (1.0 + 2.0 * U);
-    }
-    for i in 0..n {
-        for l in 0..LANES {
-            babs[i][l] = b[i][l].abs();
-            ebb[i][l] = O::fma(2.0 * U, babs[i][l], eb[i][l]);
-        }
-    }
-    // q1 = a[n+1] / lead: x[i + 1] -= q1 b[i]; then q0 = x[n] / lead: x[i] -= q0 b[i]
-    for pass in 0..2 {
-        let (top, shift) = if pass == 0 { (n + 1, 1) } else { (n, 0) };
-        let mut q = [0.0; LANES];
-        let mut qa = [0.0; LANES];
-        let mut eq = [0.0; LANES];
-        for l in 0..LANES {
-            q[l] = x[top][l] * inv[l];
-            qa[l] = q[l].abs();
-            // x[n]'s rounding in the first pass is not yet in its bound
-            let round = if shift == 0 {
-                2.0 * U * x[top][l].abs()
-            } else {
-                0.0
-            };
-            eq[l] = O::fma(
-                ex[top][l] + round + qa[l] * eb[n][l],
-                ainv[l],
-                2.0 * U * qa[l],
-            );
-        }
-        for i in 0..n {
-            for l in 0..LANES {
-                x[i + shift][l] = O::fma(-q[l], b[i][l], x[i + shift][l]);
-                ex[i + shift][l] = O::fma(
-                    qa[l],
-                    ebb[i][l],
-                    O::fma(eq[l], babs[i][l], ex[i + shift][l]),
-                );
-            }
-        }
-    }
-    // member k + 1 = -(a mod b)
-    let r = &mut rest[0];
-    let er = &mut erest[0];
-    for i in 0..n {
-        for l in 0..LANES {
-            r[i][l] = -x[i][l];
-            er[i][l] = O::fma(2.0 * U, x[i][l].abs(), ex[i][l]);
-        }
-    }
+/// The baseline copy of [`sign_points`] (plain arrays, no fused multiply-adds),
+/// whatever the CPU: for tests comparing the two copies.
+pub fn sign_points_baseline(points: &[Point<f64>], out: &mut [Sign]) {
+    run::<Plain>(points, out)
 }
