@@ -259,14 +259,6 @@ impl Vf for Avx {
     }
 }
 
-/// 1 where the Sturm chain's members s_a a and s_b b differ in sign, from their
-/// signs `sa`, `sb` (+-1; `flip` = s_a s_b < 0), else 0 (exact arithmetic).
-#[inline(always)]
-fn varies<V: Vf>(sa: V, sb: V, flip: bool) -> V {
-    let h = V::splat(if flip { 0.5 } else { -0.5 });
-    h.mul(sa).fma(sb, V::splat(0.5))
-}
-
 /// A member of the chain: coefficients (ascending; those above its degree, and
 /// for a real chain those of the wrong parity, are never read), their error
 /// bounds e, and the padded bounds e^ = e + 3 U |x| its uses read.
@@ -283,7 +275,7 @@ struct Member<V> {
 fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
     for i in 0..n {
         if only == 2 || i % 2 == only {
-            m.h[i] = V::splat(3.0 * U).fma(m.c[i].abs(), m.e[i]);
+            m.h[i] = V::splat(SAFE * 3.0 * U).fma(m.c[i].abs(), m.e[i]);
         }
     }
 }
@@ -302,7 +294,7 @@ fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
 /// cover.
 #[inline(always)]
 fn step<V: Vf, const N: usize, const REAL: bool>(a: &Member<V>, b: &Member<V>) -> Member<V> {
-    let two_u = V::splat(2.0 * U);
+    let two_u = V::splat(SAFE * 2.0 * U);
     let inv = V::splat(1.0).div(b.c[N]);
     let ainv = inv.abs();
     let mut babs = [V::splat(0.0); 7];
@@ -349,8 +341,8 @@ fn step<V: Vf, const N: usize, const REAL: bool>(a: &Member<V>, b: &Member<V>) -
 /// variations at 0+ and inf with the signs of the last member there.
 struct Count<V> {
     bad: V,
-    v0: V,
-    vinf: V,
+    /// V(0+) - V(inf) so far
+    ind: V,
     s0: V,
     sinf: V,
 }
@@ -372,16 +364,17 @@ impl<V: Vf> Count<V> {
         } else {
             (m.c[0], m.e[0])
         };
-        let safe = V::splat(SAFE);
+        // (the bounds are SAFE times the first-order ones)
         self.bad = self
             .bad
-            .add(lead.abs().not_gt(safe.mul(m.e[n])))
-            .add(z.abs().not_gt(safe.mul(ez)));
-        // s_(k-1) s_k < 0 for even k
-        let flip = k % 2 == 0;
+            .add(lead.abs().not_gt(m.e[n]))
+            .add(z.abs().not_gt(ez));
+        // a variation between s_(k-1) g_(k-1) and s_k g_k where their signs
+        // differ: (1 - s s' t t') / 2 with t, t' the g's signs and s s' < 0 for
+        // even k; Ind = V(0+) - V(inf) takes (tinf tinf' - t0 t0') / 2 s s'
         let (s0, sinf) = (z.sgn(), lead.sgn());
-        self.v0 = self.v0.add(varies(self.s0, s0, flip));
-        self.vinf = self.vinf.add(varies(self.sinf, sinf, flip));
+        let d = self.sinf.mul(sinf).sub(self.s0.mul(s0));
+        self.ind = V::splat(if k % 2 == 0 { -0.5 } else { 0.5 }).fma(d, self.ind);
         self.s0 = s0;
         self.sinf = sinf;
     }
@@ -390,25 +383,35 @@ impl<V: Vf> Count<V> {
 /// The parameters of one block, one column per field.
 type Cols<V> = Point<V>;
 
+/// > 0 where a column's value is outside the structured case
+/// (`super::structured_ok`): `ge` false: positive and finite; true (eta, g):
+/// >= 0 and finite (NaN fails every comparison).
+#[inline(always)]
+fn outside<V: Vf>(x: V, ge: bool) -> V {
+    let zero = V::splat(0.0);
+    let low = if ge { x.not_ge(zero) } else { x.not_gt(zero) };
+    low.add(V::splat(f64::INFINITY).not_gt(x))
+}
+
+/// > 0 where a point is outside the structured case.
+#[inline(always)]
+fn structured_bad<V: Vf>(p: &Cols<V>) -> V {
+    let mut bad = V::splat(0.0);
+    for x in [
+        p.alpha, p.rho_b, p.j, p.mu, p.mu_lat, p.eps2, p.eps2g, p.kappa, p.v,
+    ] {
+        bad = bad.add(outside(x, false));
+    }
+    bad.add(outside(p.eta, true)).add(outside(p.g, true))
+}
+
 /// One block: the number of roots counted (3 + Ind for a real polynomial,
 /// (3 + Ind) / 2 for a complex one), or -1 where not settled or the point is
 /// not in the structured case. `REAL`: every point has g = 0.
 #[inline(always)]
-fn block<V: Vf, const REAL: bool>(p: &Cols<V>) -> [f64; LANES] {
+fn block<V: Vf, const REAL: bool>(p: &Cols<V>, bad: V) -> [f64; LANES] {
     let one = V::splat(1.0);
     let zero = V::splat(0.0);
-    // the structured case (`super::structured_ok`): every parameter positive and
-    // finite, eta and g >= 0 (NaN fails every comparison)
-    let inf = V::splat(f64::INFINITY);
-    let mut bad = zero;
-    for x in [
-        p.alpha, p.rho_b, p.j, p.mu, p.mu_lat, p.eps2, p.eps2g, p.kappa, p.v,
-    ] {
-        bad = bad.add(x.not_gt(zero)).add(inf.not_gt(x));
-    }
-    for x in [p.eta, p.g] {
-        bad = bad.add(x.not_ge(zero)).add(inf.not_gt(x));
-    }
     // C(t) + i D(t) = P(i t), ascending; C5 = D6 = 0 (`super::structured`)
     let w = one.div(p.v);
     let mm = p.mu.mul(p.mu_lat);
@@ -429,7 +432,7 @@ fn block<V: Vf, const REAL: bool>(p: &Cols<V>) -> [f64; LANES] {
     let re4 = h.fma(z2, e.fma(q4, et.mul(q3)));
     let re5 = h.fma(z3, et.mul(q4));
     let re6 = h.mul(z4);
-    let rel = V::splat(COEF_ERR_B * U);
+    let rel = V::splat(SAFE * COEF_ERR_B * U);
     let mut mc = Member {
         c: [zero; 7],
         e: [zero; 7],
@@ -486,8 +489,7 @@ fn block<V: Vf, const REAL: bool>(p: &Cols<V>) -> [f64; LANES] {
     // C0 = eps2 z0 > 0 and C6 = -h z4 < 0, settled (a positive product)
     let mut n = Count {
         bad,
-        v0: zero,
-        vinf: zero,
+        ind: zero,
         s0: one,
         sinf: one.neg(),
     };
@@ -502,9 +504,9 @@ fn block<V: Vf, const REAL: bool>(p: &Cols<V>) -> [f64; LANES] {
     n.member::<REAL>(&m5, 5);
     let m6 = step::<V, 1, REAL>(&m4, &m5);
     n.member::<REAL>(&m6, 6);
-    let Count { bad, v0, vinf, .. } = n;
+    let Count { bad, ind, .. } = n;
     // real: 3 + ind; complex: (3 + ind) / 2
-    let three = V::splat(3.0).add(v0).sub(vinf);
+    let three = V::splat(3.0).add(ind);
     let count = real.add(halve).mul(three).lanes();
     let bad = bad.lanes();
     let mut out = [0.0; LANES];
@@ -532,11 +534,11 @@ fn verdicts(n: [f64; LANES], out: &mut [Sign], point: impl Fn(usize) -> Point<f6
 }
 
 #[inline(always)]
-fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES]) -> [f64; LANES] {
+fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES], bad: V) -> [f64; LANES] {
     if g.iter().all(|&g| g == 0.0) {
-        block::<V, true>(c)
+        block::<V, true>(c, bad)
     } else {
-        block::<V, false>(c)
+        block::<V, false>(c, bad)
     }
 }
 
@@ -569,7 +571,7 @@ fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
             eta: V::load(&col!(eta)),
             v: V::load(&col!(v)),
         };
-        let n = block_any(&c, &g);
+        let n = block_any(&c, &g, structured_bad(&c));
         verdicts(n, &mut out[i..i + LANES], |l| blk[l]);
         i += LANES;
     }
@@ -602,14 +604,18 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
         eta: s(base.eta),
         v: s(base.v),
     };
-    let x_is_g = {
-        let mut probe = Point {
-            g: 0.0,
-            ..*base
-        };
+    // which field the column sets, and whether the rest are in the structured
+    // case (the column's own values are checked block by block)
+    let (x_is_g, x_ge, base_bad) = {
+        let mut probe = Point { g: 0.0, eta: 0.0, ..*base };
         probe.set(x_param, 1.0);
-        probe.g == 1.0
+        let (is_g, is_eta) = (probe.g == 1.0, probe.eta == 1.0);
+        let mut rest = *base;
+        rest.set(x_param, 1.0);
+        (is_g, is_g || is_eta, !super::structured_ok(&rest))
     };
+    let known = c.field_mut(x_param).is_some();
+    let base_bad = V::splat(if base_bad { 1.0 } else { 0.0 });
     let mut i = 0;
     while i + LANES <= xs.len() {
         let x: &[f64; LANES] = xs[i..i + LANES].try_into().unwrap();
@@ -617,7 +623,12 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
             *f = V::load(x);
         }
         let g = if x_is_g { *x } else { [base.g; LANES] };
-        let n = block_any(&c, &g);
+        let bad = if known {
+            base_bad.add(outside(V::load(x), x_ge))
+        } else {
+            base_bad
+        };
+        let n = block_any(&c, &g, bad);
         verdicts(n, &mut out[i..i + LANES], |l| at(x[l]));
         i += LANES;
     }
