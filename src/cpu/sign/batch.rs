@@ -62,6 +62,8 @@ pub(super) trait Vf: Copy {
     fn not_ge(self, b: Self) -> Self;
     /// 1 where self == 0, else 0
     fn is_zero(self) -> Self;
+    /// 1 where self is a whole number, else 0
+    fn is_whole(self) -> Self;
     /// where self == 0 and e == 0: (x1, e1), else (self, e)
     fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self);
 }
@@ -143,6 +145,10 @@ impl Vf for Plain {
         self.map(|x| if x == 0.0 { 1.0 } else { 0.0 })
     }
     #[inline(always)]
+    fn is_whole(self) -> Self {
+        self.map(|x| if x == x.floor() { 1.0 } else { 0.0 })
+    }
+    #[inline(always)]
     fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self) {
         let (mut x, mut ex) = (self, e);
         for l in 0..LANES {
@@ -155,116 +161,154 @@ impl Vf for Plain {
     }
 }
 
-/// The AVX2 + FMA copy's lanes: one 256-bit register, fused multiply-adds.
-/// Only built into functions compiled with AVX2 and FMA enabled, called where
-/// the CPU has them.
+/// The AVX2 + FMA copy's lanes: [`LANES`] / 4 256-bit registers, fused
+/// multiply-adds. Only built into functions compiled with AVX2 and FMA enabled,
+/// called where the CPU has them.
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
-struct Avx(std::arch::x86_64::__m256d);
+struct Avx([std::arch::x86_64::__m256d; HALVES]);
+
+/// 256-bit registers per value.
+#[cfg(target_arch = "x86_64")]
+const HALVES: usize = LANES / 4;
+
+#[cfg(target_arch = "x86_64")]
+macro_rules! avx_map {
+    (|$($a:ident),*| $e:expr) => {{
+        #[allow(unused_unsafe)]
+        // SAFETY: only inlined into `run_avx2` and `run_row_avx2`, which are
+        // compiled with AVX2 and FMA and called where the CPU has them
+        unsafe {
+            use std::arch::x86_64::*;
+            let mut o = [_mm256_setzero_pd(); HALVES];
+            for k in 0..HALVES {
+                $(let $a = $a.0[k];)*
+                o[k] = $e;
+            }
+            Avx(o)
+        }
+    }};
+}
 
 #[cfg(target_arch = "x86_64")]
 impl Vf for Avx {
-    // SAFETY (every method): only inlined into `run_avx2` and `run_row_avx2`,
-    // which are compiled with AVX2 and FMA and called where the CPU has them.
     #[inline(always)]
     fn splat(x: f64) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_set1_pd(x)) }
+        unsafe { Avx([std::arch::x86_64::_mm256_set1_pd(x); HALVES]) }
     }
     #[inline(always)]
     fn load(x: &[f64; LANES]) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_loadu_pd(x.as_ptr())) }
+        let mut o = Avx::splat(0.0);
+        for k in 0..HALVES {
+            o.0[k] = unsafe { std::arch::x86_64::_mm256_loadu_pd(x[4 * k..].as_ptr()) };
+        }
+        o
     }
     #[inline(always)]
     fn lanes(self) -> [f64; LANES] {
         let mut o = [0.0; LANES];
-        unsafe { std::arch::x86_64::_mm256_storeu_pd(o.as_mut_ptr(), self.0) };
+        for k in 0..HALVES {
+            unsafe { std::arch::x86_64::_mm256_storeu_pd(o[4 * k..].as_mut_ptr(), self.0[k]) };
+        }
         o
     }
     #[inline(always)]
     fn add(self, b: Self) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_add_pd(self.0, b.0)) }
+        let a = self;
+        avx_map!(|a, b| _mm256_add_pd(a, b))
     }
     #[inline(always)]
     fn sub(self, b: Self) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_sub_pd(self.0, b.0)) }
+        let a = self;
+        avx_map!(|a, b| _mm256_sub_pd(a, b))
     }
     #[inline(always)]
     fn mul(self, b: Self) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_mul_pd(self.0, b.0)) }
+        let a = self;
+        avx_map!(|a, b| _mm256_mul_pd(a, b))
     }
     #[inline(always)]
     fn div(self, b: Self) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_div_pd(self.0, b.0)) }
+        let a = self;
+        avx_map!(|a, b| _mm256_div_pd(a, b))
     }
     #[inline(always)]
     fn fma(self, b: Self, c: Self) -> Self {
-        unsafe { Avx(std::arch::x86_64::_mm256_fmadd_pd(self.0, b.0, c.0)) }
+        let a = self;
+        avx_map!(|a, b, c| _mm256_fmadd_pd(a, b, c))
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        use std::arch::x86_64::*;
-        unsafe { Avx(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+        let a = self;
+        avx_map!(|a| _mm256_andnot_pd(_mm256_set1_pd(-0.0), a))
     }
     #[inline(always)]
     fn neg(self) -> Self {
-        use std::arch::x86_64::*;
-        unsafe { Avx(_mm256_xor_pd(_mm256_set1_pd(-0.0), self.0)) }
+        let a = self;
+        avx_map!(|a| _mm256_xor_pd(_mm256_set1_pd(-0.0), a))
     }
     #[inline(always)]
     fn sgn(self) -> Self {
-        use std::arch::x86_64::*;
-        unsafe {
-            let s = _mm256_and_pd(_mm256_set1_pd(-0.0), self.0);
-            Avx(_mm256_or_pd(s, _mm256_set1_pd(1.0)))
-        }
+        let a = self;
+        avx_map!(|a| _mm256_or_pd(
+            _mm256_and_pd(_mm256_set1_pd(-0.0), a),
+            _mm256_set1_pd(1.0)
+        ))
     }
     #[inline(always)]
     fn not_gt(self, b: Self) -> Self {
-        use std::arch::x86_64::*;
-        unsafe {
-            let m = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, b.0);
-            Avx(_mm256_andnot_pd(m, _mm256_set1_pd(1.0)))
-        }
+        let a = self;
+        avx_map!(|a, b| _mm256_andnot_pd(
+            _mm256_cmp_pd::<_CMP_GT_OQ>(a, b),
+            _mm256_set1_pd(1.0)
+        ))
     }
     #[inline(always)]
     fn not_ge(self, b: Self) -> Self {
-        use std::arch::x86_64::*;
-        unsafe {
-            let m = _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, b.0);
-            Avx(_mm256_andnot_pd(m, _mm256_set1_pd(1.0)))
-        }
+        let a = self;
+        avx_map!(|a, b| _mm256_andnot_pd(
+            _mm256_cmp_pd::<_CMP_GE_OQ>(a, b),
+            _mm256_set1_pd(1.0)
+        ))
     }
     #[inline(always)]
     fn is_zero(self) -> Self {
-        use std::arch::x86_64::*;
-        unsafe {
-            let m = _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, _mm256_setzero_pd());
-            Avx(_mm256_and_pd(m, _mm256_set1_pd(1.0)))
-        }
+        let a = self;
+        avx_map!(|a| _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(a, _mm256_setzero_pd()),
+            _mm256_set1_pd(1.0)
+        ))
+    }
+    #[inline(always)]
+    fn is_whole(self) -> Self {
+        let a = self;
+        avx_map!(|a| _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(a, _mm256_floor_pd(a)),
+            _mm256_set1_pd(1.0)
+        ))
     }
     #[inline(always)]
     fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self) {
-        use std::arch::x86_64::*;
-        unsafe {
-            let z = _mm256_setzero_pd();
-            let m = _mm256_and_pd(
-                _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, z),
-                _mm256_cmp_pd::<_CMP_EQ_OQ>(e.0, z),
-            );
-            (
-                Avx(_mm256_blendv_pd(self.0, x1.0, m)),
-                Avx(_mm256_blendv_pd(e.0, e1.0, m)),
-            )
-        }
+        let a = self;
+        let m = avx_map!(|a, e| _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(a, _mm256_setzero_pd()),
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(e, _mm256_setzero_pd())
+        ));
+        (
+            avx_map!(|a, x1, m| _mm256_blendv_pd(a, x1, m)),
+            avx_map!(|e, e1, m| _mm256_blendv_pd(e, e1, m)),
+        )
     }
 }
 
 /// A member of the chain: coefficients (ascending; those above its degree, and
-/// for a real chain those of the wrong parity, are never read), their error
-/// bounds e, and the padded bounds e^ = e + 3 U |x| its uses read.
+/// for a real chain those of the wrong parity, are never read), their sizes,
+/// their error bounds e, and the padded bounds e^ = e + 3 U |x| its uses read
+/// (the bounds SAFE times the first-order ones).
 #[derive(Clone, Copy)]
 struct Member<V> {
     c: [V; 7],
+    a: [V; 7],
     e: [V; 7],
     h: [V; 7],
 }
@@ -275,7 +319,8 @@ struct Member<V> {
 fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
     for i in 0..n {
         if only == 2 || i % 2 == only {
-            m.h[i] = V::splat(SAFE * 3.0 * U).fma(m.c[i].abs(), m.e[i]);
+            m.a[i] = m.c[i].abs();
+            m.h[i] = V::splat(SAFE * 3.0 * U).fma(m.a[i], m.e[i]);
         }
     }
 }
@@ -297,38 +342,40 @@ fn step<V: Vf, const N: usize, const REAL: bool>(a: &Member<V>, b: &Member<V>) -
     let two_u = V::splat(SAFE * 2.0 * U);
     let inv = V::splat(1.0).div(b.c[N]);
     let ainv = inv.abs();
-    let mut babs = [V::splat(0.0); 7];
-    for i in 0..N {
-        if !REAL || i % 2 == N % 2 {
-            babs[i] = b.c[i].abs();
-        }
-    }
+    let babs = b.a;
     let q1 = a.c[N + 1].mul(inv);
     let q1a = q1.abs();
     let eq1 = q1a.fma(b.h[N], a.h[N + 1]).fma(ainv, two_u.mul(q1a));
-    // x = a - q1 t b, bounds running from the dividend's padded ones
+    // x = a - q1 t b - q0 b, q0 = (a_N - q1 b_(N-1)) / b_N, the bounds running
+    // from the dividend's padded ones; coefficient by coefficient from the top
+    // (the next step's divisor's lead first)
     let nq1 = q1.neg();
     let mut x = a.c;
     let mut ex = a.h;
-    for i in 0..N {
-        if !REAL || i % 2 == N % 2 {
+    if REAL {
+        for i in (N % 2..N).step_by(2) {
             x[i + 1] = nq1.fma(b.c[i], x[i + 1]);
             ex[i + 1] = q1a.fma(b.h[i], eq1.fma(babs[i], ex[i + 1]));
         }
-    }
-    if !REAL {
-        // x = x - q0 b, q0 = x_N / b_N
+    } else {
+        x[N] = nq1.fma(b.c[N - 1], x[N]);
+        ex[N] = q1a.fma(b.h[N - 1], eq1.fma(babs[N - 1], ex[N]));
         let q0 = x[N].mul(inv);
         let q0a = q0.abs();
         let eq0 = q0a.fma(b.h[N], ex[N]).fma(ainv, two_u.mul(q0a));
         let nq0 = q0.neg();
-        for i in 0..N {
+        for i in (0..N).rev() {
+            if i > 0 {
+                x[i] = nq1.fma(b.c[i - 1], x[i]);
+                ex[i] = q1a.fma(b.h[i - 1], eq1.fma(babs[i - 1], ex[i]));
+            }
             x[i] = nq0.fma(b.c[i], x[i]);
             ex[i] = q0a.fma(b.h[i], eq0.fma(babs[i], ex[i]));
         }
     }
     let mut r = Member {
         c: x,
+        a: x,
         e: ex,
         h: ex,
     };
@@ -350,7 +397,7 @@ struct Count<V> {
 impl<V: Vf> Count<V> {
     /// Counts member k (g_k, degree 6 - k) into the signs at 0+ and inf.
     #[inline(always)]
-    fn member<const REAL: bool>(&mut self, m: &Member<V>, k: usize) {
+    fn member<const REAL: bool, const MIXED: bool>(&mut self, m: &Member<V>, k: usize) {
         let n = 6 - k;
         let lead = m.c[n];
         // at 0+: the constant, or for an odd member of a real polynomial (exact
@@ -358,6 +405,8 @@ impl<V: Vf> Count<V> {
         let (z, ez) = if n % 2 == 1 {
             if REAL {
                 (m.c[1], m.e[1])
+            } else if !MIXED {
+                (m.c[0], m.e[0])
             } else {
                 m.c[0].zero_then(m.e[0], m.c[1], m.e[1])
             }
@@ -407,9 +456,10 @@ fn structured_bad<V: Vf>(p: &Cols<V>) -> V {
 
 /// One block: the number of roots counted (3 + Ind for a real polynomial,
 /// (3 + Ind) / 2 for a complex one), or -1 where not settled or the point is
-/// not in the structured case. `REAL`: every point has g = 0.
+/// not in the structured case. `REAL`: every point has g = 0; else `MIXED`:
+/// some may.
 #[inline(always)]
-fn block<V: Vf, const REAL: bool>(p: &Cols<V>, bad: V) -> [f64; LANES] {
+fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f64; LANES] {
     let one = V::splat(1.0);
     let zero = V::splat(0.0);
     // C(t) + i D(t) = P(i t), ascending; C5 = D6 = 0 (`super::structured`)
@@ -432,58 +482,45 @@ fn block<V: Vf, const REAL: bool>(p: &Cols<V>, bad: V) -> [f64; LANES] {
     let re4 = h.fma(z2, e.fma(q4, et.mul(q3)));
     let re5 = h.fma(z3, et.mul(q4));
     let re6 = h.mul(z4);
-    let rel = V::splat(SAFE * COEF_ERR_B * U);
+    // every coefficient of C and D is +- a sum of positive terms p: its size
+    // is p, its bound COEF_ERR_B U p (SAFE times), padded by 3 U p (SAFE times)
     let mut mc = Member {
         c: [zero; 7],
+        a: [zero; 7],
         e: [zero; 7],
         h: [zero; 7],
     };
     let mut md = mc;
+    #[inline(always)]
+    fn set<V: Vf>(m: &mut Member<V>, i: usize, p: V, negative: bool) {
+        m.c[i] = if negative { p.neg() } else { p };
+        m.a[i] = p;
+        m.e[i] = V::splat(SAFE * COEF_ERR_B * U).mul(p);
+        m.h[i] = V::splat(SAFE * (COEF_ERR_B + 3.0) * U).mul(p);
+    }
     let (mut real, mut halve) = (one, zero);
-    if REAL {
-        mc.c[0] = re0;
-        mc.c[2] = re2.neg();
-        mc.c[4] = re4;
-        mc.c[6] = re6.neg();
-        md.c[1] = re1;
-        md.c[3] = re3.neg();
-        md.c[5] = re5;
-        for i in [0, 2, 4, 6] {
-            mc.e[i] = rel.mul(mc.c[i].abs());
-        }
-        for i in [1, 3, 5] {
-            md.e[i] = rel.mul(md.c[i].abs());
-        }
-        pad(&mut mc, 7, 0);
-        pad(&mut md, 6, 1);
-    } else {
+    // C = re0 - im1 t - re2 t^2 + im3 t^3 + re4 t^4 - re6 t^6,
+    // D = im0 + re1 t - im2 t^2 - re3 t^3 + im4 t^4 + re5 t^5
+    for (i, p, neg) in [(0, re0, false), (2, re2, true), (4, re4, false), (6, re6, true)] {
+        set(&mut mc, i, p, neg);
+    }
+    for (i, p, neg) in [(1, re1, false), (3, re3, true), (5, re5, false)] {
+        set(&mut md, i, p, neg);
+    }
+    if !REAL {
         let kg = e.mul(p.g);
-        mc.c = [
-            re0,
-            kg.mul(z1).neg(),
-            re2.neg(),
-            kg.mul(q3),
-            re4,
-            zero,
-            re6.neg(),
-        ];
-        md.c = [
-            kg.mul(z0),
-            re1,
-            kg.mul(z2).neg(),
-            re3.neg(),
-            kg.mul(q4),
-            re5,
-            zero,
-        ];
-        for i in 0..7 {
-            mc.e[i] = rel.mul(mc.c[i].abs());
-            md.e[i] = rel.mul(md.c[i].abs());
+        for (i, p, neg) in [(1, kg.mul(z1), true), (3, kg.mul(q3), false)] {
+            set(&mut mc, i, p, neg);
         }
-        pad(&mut mc, 7, 2);
-        pad(&mut md, 6, 2);
-        real = p.g.is_zero();
-        halve = one.sub(real).mul(V::splat(0.5));
+        for (i, p, neg) in [(0, kg.mul(z0), false), (2, kg.mul(z2), true), (4, kg.mul(q4), false)] {
+            set(&mut md, i, p, neg);
+        }
+        if MIXED {
+            real = p.g.is_zero();
+            halve = one.sub(real).mul(V::splat(0.5));
+        } else {
+            (real, halve) = (zero, V::splat(0.5));
+        }
     }
     // the Sturm chain's variations at 0+ and at inf; the first member C has
     // C0 = eps2 z0 > 0 and C6 = -h z4 < 0, settled (a positive product)
@@ -493,29 +530,28 @@ fn block<V: Vf, const REAL: bool>(p: &Cols<V>, bad: V) -> [f64; LANES] {
         s0: one,
         sinf: one.neg(),
     };
-    n.member::<REAL>(&md, 1);
+    n.member::<REAL, MIXED>(&md, 1);
     let m2 = step::<V, 5, REAL>(&mc, &md);
-    n.member::<REAL>(&m2, 2);
+    n.member::<REAL, MIXED>(&m2, 2);
     let m3 = step::<V, 4, REAL>(&md, &m2);
-    n.member::<REAL>(&m3, 3);
+    n.member::<REAL, MIXED>(&m3, 3);
     let m4 = step::<V, 3, REAL>(&m2, &m3);
-    n.member::<REAL>(&m4, 4);
+    n.member::<REAL, MIXED>(&m4, 4);
     let m5 = step::<V, 2, REAL>(&m3, &m4);
-    n.member::<REAL>(&m5, 5);
+    n.member::<REAL, MIXED>(&m5, 5);
     let m6 = step::<V, 1, REAL>(&m4, &m5);
-    n.member::<REAL>(&m6, 6);
+    n.member::<REAL, MIXED>(&m6, 6);
     let Count { bad, ind, .. } = n;
     // real: 3 + ind; complex: (3 + ind) / 2
     let three = V::splat(3.0).add(ind);
-    let count = real.add(halve).mul(three).lanes();
-    let bad = bad.lanes();
-    let mut out = [0.0; LANES];
-    for l in 0..LANES {
-        let n = count[l];
-        let whole = n == n.floor() && (0.0..=6.0).contains(&n);
-        out[l] = if bad[l] == 0.0 && whole { n } else { -1.0 };
-    }
-    out
+    let n = real.add(halve).mul(three);
+    // settled, whole and in 0..=6; else -1
+    let ok = bad
+        .is_zero()
+        .mul(n.is_whole())
+        .mul(zero.not_gt(n))
+        .mul(n.not_gt(V::splat(6.0)));
+    ok.fma(n.add(one), one.neg()).lanes()
 }
 
 /// The verdicts of one block (`n` from [`block`]), the unsettled ones by
@@ -536,9 +572,11 @@ fn verdicts(n: [f64; LANES], out: &mut [Sign], point: impl Fn(usize) -> Point<f6
 #[inline(always)]
 fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES], bad: V) -> [f64; LANES] {
     if g.iter().all(|&g| g == 0.0) {
-        block::<V, true>(c, bad)
+        block::<V, true, false>(c, bad)
+    } else if g.iter().all(|&g| g != 0.0) {
+        block::<V, false, false>(c, bad)
     } else {
-        block::<V, false>(c, bad)
+        block::<V, false, true>(c, bad)
     }
 }
 
