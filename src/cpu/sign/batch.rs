@@ -62,6 +62,9 @@ pub(super) trait Vf: Copy {
     fn not_ge(self, b: Self) -> Self;
     /// 1 where self == 0, else 0
     fn is_zero(self) -> Self;
+    /// self, marked (nonzero, never -0.0) where x is not settled: !(|x| > e);
+    /// self is 0 or marked
+    fn or_unsettled(self, x: Self, e: Self) -> Self;
     /// 1 where self is a whole number, else 0
     fn is_whole(self) -> Self;
     /// where self == 0 and e == 0: (x1, e1), else (self, e)
@@ -147,6 +150,10 @@ impl Vf for Plain {
     #[inline(always)]
     fn is_whole(self) -> Self {
         self.map(|x| if x == x.floor() { 1.0 } else { 0.0 })
+    }
+    #[inline(always)]
+    fn or_unsettled(self, x: Self, e: Self) -> Self {
+        self.add(x.abs().not_gt(e))
     }
     #[inline(always)]
     fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self) {
@@ -278,6 +285,13 @@ impl Vf for Avx {
             _mm256_cmp_pd::<_CMP_EQ_OQ>(a, _mm256_setzero_pd()),
             _mm256_set1_pd(1.0)
         ))
+    }
+    #[inline(always)]
+    fn or_unsettled(self, x: Self, e: Self) -> Self {
+        // all ones (a NaN) where unsettled: OR keeps any nonzero pattern nonzero
+        let a = self;
+        let x = x.abs();
+        avx_map!(|a, x, e| _mm256_or_pd(a, _mm256_cmp_pd::<_CMP_NGT_UQ>(x, e)))
     }
     #[inline(always)]
     fn is_whole(self) -> Self {
@@ -414,10 +428,7 @@ impl<V: Vf> Count<V> {
             (m.c[0], m.e[0])
         };
         // (the bounds are SAFE times the first-order ones)
-        self.bad = self
-            .bad
-            .add(lead.abs().not_gt(m.e[n]))
-            .add(z.abs().not_gt(ez));
+        self.bad = self.bad.or_unsettled(lead, m.e[n]).or_unsettled(z, ez);
         // a variation between s_(k-1) g_(k-1) and s_k g_k where their signs
         // differ: (1 - s s' t t') / 2 with t, t' the g's signs and s s' < 0 for
         // even k; Ind = V(0+) - V(inf) takes (tinf tinf' - t0 t0') / 2 s s'
@@ -618,6 +629,19 @@ fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
     }
 }
 
+/// [`run_row`], with a copy for speed rows (the commonest axis) where the other
+/// parameters' share of the chain's first members is computed once per row
+/// (the code a constant there, so LLVM hoists what does not depend on it).
+#[inline(always)]
+fn run_row_any<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
+    const SPEED: u32 = crate::model::Param::Speed as u32;
+    if x_param == SPEED {
+        run_row::<V>(base, SPEED, xs, out)
+    } else {
+        run_row::<V>(base, x_param, xs, out)
+    }
+}
+
 #[inline(always)]
 fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
     assert_eq!(xs.len(), out.len());
@@ -684,7 +708,7 @@ unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_row_avx2(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
-    run_row::<Avx>(base, x_param, xs, out)
+    run_row_any::<Avx>(base, x_param, xs, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -720,7 +744,7 @@ pub fn sign_row(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
         unsafe { run_row_avx2(base, x_param, xs, out) };
         return;
     }
-    run_row::<Plain>(base, x_param, xs, out)
+    run_row_any::<Plain>(base, x_param, xs, out)
 }
 
 /// The baseline copy of [`sign_points`] (plain arrays, no fused multiply-adds),
