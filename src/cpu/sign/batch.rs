@@ -54,14 +54,14 @@ pub(super) trait Vf: Copy {
     fn fma(self, b: Self, c: Self) -> Self;
     fn abs(self) -> Self;
     fn neg(self) -> Self;
-    /// +1 or -1 with the sign of self (copysign)
-    fn sgn(self) -> Self;
     /// 0 where self > b, else 1 (also for NaN)
     fn not_gt(self, b: Self) -> Self;
     /// 0 where self >= b, else 1 (also for NaN)
     fn not_ge(self, b: Self) -> Self;
     /// 1 where self == 0, else 0
     fn is_zero(self) -> Self;
+    /// v where the sign bits of self and b differ, else 0
+    fn if_differ(self, b: Self, v: Self) -> Self;
     /// self, marked (nonzero, never -0.0) where x is not settled: !(|x| > e);
     /// self is 0 or marked
     fn or_unsettled(self, x: Self, e: Self) -> Self;
@@ -132,10 +132,6 @@ impl Vf for Plain {
         self.map(|x| -x)
     }
     #[inline(always)]
-    fn sgn(self) -> Self {
-        self.map(|x| 1.0f64.copysign(x))
-    }
-    #[inline(always)]
     fn not_gt(self, b: Self) -> Self {
         self.zip(b, |x, y| if x > y { 0.0 } else { 1.0 })
     }
@@ -154,6 +150,16 @@ impl Vf for Plain {
     #[inline(always)]
     fn or_unsettled(self, x: Self, e: Self) -> Self {
         self.add(x.abs().not_gt(e))
+    }
+    #[inline(always)]
+    fn if_differ(self, b: Self, v: Self) -> Self {
+        let mut o = v;
+        for l in 0..LANES {
+            if self.0[l].is_sign_negative() == b.0[l].is_sign_negative() {
+                o.0[l] = 0.0;
+            }
+        }
+        o
     }
     #[inline(always)]
     fn zero_then(self, e: Self, x1: Self, e1: Self) -> (Self, Self) {
@@ -255,14 +261,6 @@ impl Vf for Avx {
         avx_map!(|a| _mm256_xor_pd(_mm256_set1_pd(-0.0), a))
     }
     #[inline(always)]
-    fn sgn(self) -> Self {
-        let a = self;
-        avx_map!(|a| _mm256_or_pd(
-            _mm256_and_pd(_mm256_set1_pd(-0.0), a),
-            _mm256_set1_pd(1.0)
-        ))
-    }
-    #[inline(always)]
     fn not_gt(self, b: Self) -> Self {
         let a = self;
         avx_map!(|a, b| _mm256_andnot_pd(
@@ -285,6 +283,11 @@ impl Vf for Avx {
             _mm256_cmp_pd::<_CMP_EQ_OQ>(a, _mm256_setzero_pd()),
             _mm256_set1_pd(1.0)
         ))
+    }
+    #[inline(always)]
+    fn if_differ(self, b: Self, v: Self) -> Self {
+        let a = self;
+        avx_map!(|a, b, v| _mm256_blendv_pd(_mm256_setzero_pd(), v, _mm256_xor_pd(a, b)))
     }
     #[inline(always)]
     fn or_unsettled(self, x: Self, e: Self) -> Self {
@@ -430,11 +433,16 @@ impl<V: Vf> Count<V> {
         // (the bounds are SAFE times the first-order ones)
         self.bad = self.bad.or_unsettled(lead, m.e[n]).or_unsettled(z, ez);
         // a variation between s_(k-1) g_(k-1) and s_k g_k where their signs
-        // differ: (1 - s s' t t') / 2 with t, t' the g's signs and s s' < 0 for
-        // even k; Ind = V(0+) - V(inf) takes (tinf tinf' - t0 t0') / 2 s s'
-        let (s0, sinf) = (z.sgn(), lead.sgn());
-        let d = self.sinf.mul(sinf).sub(self.s0.mul(s0));
-        self.ind = V::splat(if k % 2 == 0 { -0.5 } else { 0.5 }).fma(d, self.ind);
+        // differ: for odd k (s_(k-1) s_k > 0) where the g's differ, for even k
+        // where they agree, so Ind = V(0+) - V(inf) gains +-(differ(0+) -
+        // differ(inf)), + for odd k (the signs compared by their sign bits:
+        // settled values are nonzero)
+        let (s0, sinf) = (z, lead);
+        let up = V::splat(if k % 2 == 0 { -1.0 } else { 1.0 });
+        self.ind = self
+            .ind
+            .add(self.s0.if_differ(s0, up))
+            .sub(self.sinf.if_differ(sinf, up));
         self.s0 = s0;
         self.sinf = sinf;
     }
