@@ -326,7 +326,9 @@ fn sign_row_equals_the_points_and_the_roots_on_random_rows() {
             let x0 = base.get(param);
             let xs: Vec<f64> = (0..13)
                 .map(|i| match param {
-                    Param::G => [0.0, 0.0, 0.0, 0.0, 0.1, 0.0, 0.5, 0.0, 1.0, 2.0, 3.0, 0.0, 0.0][i],
+                    Param::G => [
+                        0.0, 0.0, 0.0, 0.0, 0.1, 0.0, 0.5, 0.0, 1.0, 2.0, 3.0, 0.0, 0.0,
+                    ][i],
                     Param::Eta => [0.0, 1e-3, 0.0, 0.1][i % 4] * rng.log_uniform(0.1, 10.0),
                     Param::Alpha if i % 5 == 4 => -x0.abs(),
                     _ if x0 == 0.0 => rng.log_uniform(0.01, 10.0),
@@ -355,7 +357,11 @@ fn sign_row_equals_the_points_and_the_roots_on_random_rows() {
                 decided += 1;
                 if let Some((want, _)) = reference_with_statics(&base.with(param, x)) {
                     compared += 1;
-                    assert_eq!(got == Sign::Unstable, want, "{param:?} = {x} about {base:?}");
+                    assert_eq!(
+                        got == Sign::Unstable,
+                        want,
+                        "{param:?} = {x} about {base:?}"
+                    );
                 }
             }
         }

@@ -61,17 +61,70 @@
 //! version carried term-size majorants multiplied through the steps, which grow
 //! quadratically and left every hysteretic benchmark point undecided.)
 //!
+//! **The batch kernel's bounds** ([`sign_points`], [`sign_row`]; the same
+//! first-order running analysis, arranged to cost three multiply-adds an
+//! update and no negations):
+//! - Plain remainders. With g_0 = C, g_1 = D, g_(k+1) = rem(g_(k-1), g_k), the
+//!   Sturm chain f_(k+1) = -rem(f_(k-1), f_k) is f_k = s_k g_k with s_0 = s_1 =
+//!   +1 and s_(k+1) = -s_(k-1) (rem is linear in the dividend and the same for
+//!   a divisor of either sign): s = +, +, -, -, +, +, -. f_(k-1), f_k vary in
+//!   sign where s_(k-1) s_k g_(k-1) g_k < 0: for odd k where the g's differ in
+//!   sign, for even k where they agree. So Ind = V(0+) - V(inf) is the sum over
+//!   k of +-(d_k(0+) - d_k(inf)), + for odd k, d = 1 where the g's differ (read
+//!   from the sign bits: only settled, so nonzero, values count).
+//! - Inputs. Every coefficient of C and D is +-p, p a sum of positive terms
+//!   (every parameter positive), so its size is p; counting the roundings along
+//!   the longest chain (C4 and D3, without fused multiply-adds) its relative
+//!   error is at most 9 U to first order; the kernel takes 10 U p.
+//! - A step, deg a = N + 1, deg b = N: q1 = a_(N+1) fl(1/b_N),
+//!   x_N = a_N - q1 b_(N-1), q0 = x_N fl(1/b_N),
+//!   r_i = (a_i - q1 b_(i-1)) - q0 b_i. Write e(y) for y's carried bound and
+//!   e^(y) = e(y) + 3 U |y| for its padded one. A quotient errs by at most
+//!   (e(x) + |q| e(b_N)) / |b_N| + 2 U |q| (the numerator's and the divisor's
+//!   errors to first order, and two roundings: the reciprocal, the product); the
+//!   kernel puts e^ for e (larger) and |fl(1/b_N)| for 1/|b_N| (equal to first
+//!   order). An update y = fl(x - q b_j) errs by e(x) + |q| e(b_j) +
+//!   err(q) |b_j| plus its rounding, at most U (|x| + |q b_j|) fused and
+//!   U |x| + 2 U |q b_j| not. Over r_i's two updates (the second's
+//!   |x| <= |a_i| + |q1 b_(i-1)| to first order) the roundings come to at most
+//!   2 U |a_i| + 3 U |q1| |b_(i-1)| + 2 U |q0| |b_i|, which reading every input
+//!   coefficient through e^ covers. So
+//!   e(r_i) = e^(a_i) + |q1| e^(b_(i-1)) + err(q1) |b_(i-1)| + |q0| e^(b_i) +
+//!   err(q0) |b_i| (four multiply-adds) and e^(r_i) = e(r_i) + 3 U |r_i| (one);
+//!   x_N's bound, for q0, by the same rule.
+//! - A real chain (g = 0): a and b have opposite parities, so x_N = 0 exactly
+//!   (a_N and b_(N-1) are exact zeros), q0 = 0 and only the coefficients of a's
+//!   parity are updated; the others are exact zeros and never read.
+//! - The recurrences are linear in the bounds, so the kernel carries SAFE times
+//!   them (every U term and the inputs' bounds scaled) and settles a sign where
+//!   |x| > that. As in the scalar path, the margin covers the second-order terms
+//!   (products of two errors, and the roundings of the bound arithmetic, a
+//!   relative U or so each).
+//!
 //! The generic path (any other parameters: alpha <= 0, kappa = 0, zero roots,
 //! negative values) is the argument principle as above with both rays' chains.
 //!
 //! **Status** (tests/sign.rs, 2026-12-17): 0 mismatches against the f64
-//! reference roots on 200 000 random parameter sets (scalar and batch forms);
+//! reference roots on 200 000 random parameter sets (scalar `sign`, the batch
+//! `sign_points` in its AVX2 + FMA and baseline copies, and `sign_row` on
+//! random rows of every swept parameter);
 //! undecided: none of the 50 199 real-polynomial points the roots settle, 17 121
 //! of the 142 861 complex ones (12 %: those include alpha < 0, alpha = 0 and
 //! kappa = 0, on the generic path; the old chains left about seven in eight); on
 //! the g = 0.5 benchmark plane 2 of 16 384 points undecided at 128 x 128 (11 of
 //! 65 536 at 256 x 256, all at the two lowest speeds, where Q's roots span
 //! four decades and the chain is ill-conditioned), none at g = 0.
+//!
+//! **Speed** (`huntmap bench`'s sign lines, `sign_row` on the 512 x 512
+//! benchmark plane, 2 threads, AMD EPYC Zen 3 with AVX2 + FMA, 2026-12-17):
+//! about 100 M points per CPU-second at g = 0 (about x40 the scalar twin of
+//! the field kernel) and 50 M at g = 0.5 (x19.7-x20.9 over runs), against
+//! 14 M and 13.5 M for the batch kernel before (8 lanes of arrays, which LLVM
+//! left mostly scalar, the chain's members moved through memory every step).
+//! Per point of a complex block: 5 divisions, 30 updates of three
+//! multiply-adds, 15 paddings of two operations, and the coefficients' build
+//! and checks, about 330 vector operations per block of 4, some 85 per point;
+//! a real block's Routh chain is six updates.
 //!
 use super::stability::{coefficients, Point};
 

@@ -1,30 +1,32 @@
 //! The structured path of [`super`] over many points at once: [`LANES`] points
-//! side by side (structure of arrays, one AVX2 register per value), every step
-//! the same for each, so LLVM vectorises it; compiled twice, for the baseline and
-//! (where the CPU has them) AVX2 + FMA, chosen at run time. The AVX2 copy fuses
-//! multiply-adds, the baseline's does not, so their bits differ; the error bounds
-//! hold for both, so wherever both decide a point they agree (and agree with the
-//! roots).
+//! side by side (structure of arrays, one 256-bit register per value), every
+//! step the same for each; compiled twice, with AVX2 + FMA intrinsics (`Avx`,
+//! chosen at run time where the CPU has them; LLVM left the earlier array form
+//! scalar) and for the baseline (`Plain`, arrays). The AVX2 copy fuses
+//! multiply-adds, the baseline's does not, so their bits differ; the error
+//! bounds hold for both, so wherever both decide a point they agree (and agree
+//! with the roots).
 //!
 //! The chain has fixed degrees here: C (6), D (5), then remainders of degrees
 //! 4, 3, 2, 1, 0, fully unrolled with every member's coefficients and bounds in
-//! registers (no arrays moved between steps), the coefficients of C and D built
-//! inside the kernel from the point's parameters. Each member's leading
-//! coefficient must be settled (above [`SAFE`] times its first-order error bound,
-//! as in [`super`]), and its value at 0+ too (for a real polynomial the odd
-//! members' constant is an exact zero and the linear coefficient gives the sign
-//! at 0+). A block whose points are all real polynomials (g = 0) runs the chain
-//! with its parity (C even, D odd: only every other coefficient is nonzero, the
-//! Routh array), the others the full chain. A point outside the structured case,
-//! or one this fixed chain leaves unsettled, goes to [`super::sign_point`].
+//! registers (no arrays moved between steps; what the registers do not hold
+//! spills to the stack), the coefficients of C and D built inside the kernel
+//! from the point's parameters. Each member's leading coefficient must be
+//! settled (above its bound, kept as [`SAFE`] times the first-order one, as in
+//! [`super`]), and its value at 0+ too (for a real polynomial the odd members'
+//! constant is an exact zero and the linear coefficient gives the sign at 0+).
+//! A block whose points are all real polynomials (g = 0) runs the chain with its
+//! parity (C even, D odd: the Routh array, six updates in all), a block of
+//! complex ones the full chain (30 updates), a mixed block the full chain with
+//! the real lanes' zero constants seen through. A point outside the structured
+//! case, or one this fixed chain leaves unsettled, goes to
+//! [`super::sign_point`]. [`sign_row`] takes a base point and one parameter
+//! column (no points built, the base's check done once per row; speed rows
+//! have their own copy, where the terms that do not depend on the speed are
+//! hoisted out of the row).
 //!
-//! **Bounds** (the module doc of [`super`] has the derivation): the chain is
-//! computed as plain remainders g_(k+1) = rem(g_(k-1), g_k), the Sturm chain's
-//! members being f_k = s_k g_k with the fixed signs s = +, +, -, -, +, +, -
-//! (f_(k+1) = -rem(f_(k-1), f_k) = -s_(k-1) g_(k+1)), so no negation is
-//! computed. Each coefficient x carries a first-order bound e on its absolute
-//! error and is used through its padded bound e^ = e + 3 U |x|, which covers the
-//! roundings of every later update that reads x (module doc of [`super`]).
+//! **Bounds**: the padded first-order running bounds of the module doc of
+//! [`super`] ("The batch kernel's bounds").
 
 use super::{sign_point, Sign, SAFE, U};
 use crate::cpu::stability::Point;
@@ -37,7 +39,6 @@ const COEF_ERR_B: f64 = 10.0;
 
 /// Points per block.
 pub const LANES: usize = 4;
-
 
 /// One value per lane: the operations the chain needs, implemented with AVX2 +
 /// FMA intrinsics (`Avx`, fused multiply-adds) and as plain arrays for the
@@ -263,18 +264,12 @@ impl Vf for Avx {
     #[inline(always)]
     fn not_gt(self, b: Self) -> Self {
         let a = self;
-        avx_map!(|a, b| _mm256_andnot_pd(
-            _mm256_cmp_pd::<_CMP_GT_OQ>(a, b),
-            _mm256_set1_pd(1.0)
-        ))
+        avx_map!(|a, b| _mm256_andnot_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(a, b), _mm256_set1_pd(1.0)))
     }
     #[inline(always)]
     fn not_ge(self, b: Self) -> Self {
         let a = self;
-        avx_map!(|a, b| _mm256_andnot_pd(
-            _mm256_cmp_pd::<_CMP_GE_OQ>(a, b),
-            _mm256_set1_pd(1.0)
-        ))
+        avx_map!(|a, b| _mm256_andnot_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(a, b), _mm256_set1_pd(1.0)))
     }
     #[inline(always)]
     fn is_zero(self) -> Self {
@@ -438,7 +433,7 @@ impl<V: Vf> Count<V> {
         // differ(inf)), + for odd k (the signs compared by their sign bits:
         // settled values are nonzero)
         let (s0, sinf) = (z, lead);
-        let up = V::splat(if k % 2 == 0 { -1.0 } else { 1.0 });
+        let up = V::splat(if k.is_multiple_of(2) { -1.0 } else { 1.0 });
         self.ind = self
             .ind
             .add(self.s0.if_differ(s0, up))
@@ -451,9 +446,9 @@ impl<V: Vf> Count<V> {
 /// The parameters of one block, one column per field.
 type Cols<V> = Point<V>;
 
-/// > 0 where a column's value is outside the structured case
-/// (`super::structured_ok`): `ge` false: positive and finite; true (eta, g):
-/// >= 0 and finite (NaN fails every comparison).
+/// Positive where a column's value is outside the structured case
+/// (`super::structured_ok`), else 0: `ge` false: positive and finite; true
+/// (eta, g): at least 0 and finite (NaN fails every comparison).
 #[inline(always)]
 fn outside<V: Vf>(x: V, ge: bool) -> V {
     let zero = V::splat(0.0);
@@ -461,7 +456,7 @@ fn outside<V: Vf>(x: V, ge: bool) -> V {
     low.add(V::splat(f64::INFINITY).not_gt(x))
 }
 
-/// > 0 where a point is outside the structured case.
+/// Positive where a point is outside the structured case, else 0.
 #[inline(always)]
 fn structured_bad<V: Vf>(p: &Cols<V>) -> V {
     let mut bad = V::splat(0.0);
@@ -520,7 +515,12 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
     let (mut real, mut halve) = (one, zero);
     // C = re0 - im1 t - re2 t^2 + im3 t^3 + re4 t^4 - re6 t^6,
     // D = im0 + re1 t - im2 t^2 - re3 t^3 + im4 t^4 + re5 t^5
-    for (i, p, neg) in [(0, re0, false), (2, re2, true), (4, re4, false), (6, re6, true)] {
+    for (i, p, neg) in [
+        (0, re0, false),
+        (2, re2, true),
+        (4, re4, false),
+        (6, re6, true),
+    ] {
         set(&mut mc, i, p, neg);
     }
     for (i, p, neg) in [(1, re1, false), (3, re3, true), (5, re5, false)] {
@@ -531,7 +531,11 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
         for (i, p, neg) in [(1, kg.mul(z1), true), (3, kg.mul(q3), false)] {
             set(&mut mc, i, p, neg);
         }
-        for (i, p, neg) in [(0, kg.mul(z0), false), (2, kg.mul(z2), true), (4, kg.mul(q4), false)] {
+        for (i, p, neg) in [
+            (0, kg.mul(z0), false),
+            (2, kg.mul(z2), true),
+            (4, kg.mul(q4), false),
+        ] {
             set(&mut md, i, p, neg);
         }
         if MIXED {
@@ -677,7 +681,11 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
     // which field the column sets, and whether the rest are in the structured
     // case (the column's own values are checked block by block)
     let (x_is_g, x_ge, base_bad) = {
-        let mut probe = Point { g: 0.0, eta: 0.0, ..*base };
+        let mut probe = Point {
+            g: 0.0,
+            eta: 0.0,
+            ..*base
+        };
         probe.set(x_param, 1.0);
         let (is_g, is_eta) = (probe.g == 1.0, probe.eta == 1.0);
         let mut rest = *base;
