@@ -74,8 +74,9 @@
 //!   from the sign bits: only settled, so nonzero, values count).
 //! - Inputs. Every coefficient of C and D is +-p, p a sum of positive terms
 //!   (every parameter positive), so its size is p; counting the roundings along
-//!   the longest chain (C4 and D3, without fused multiply-adds) its relative
-//!   error is at most 9 U to first order; the kernel takes 10 U p.
+//!   the longest chains (C2, D3 and C4, without fused multiply-adds; 1/V one of
+//!   them) its relative error is at most 9 U to first order; the kernel takes
+//!   10 U p.
 //! - A step, deg a = N + 1, deg b = N: q1 = a_(N+1) fl(1/b_N),
 //!   x_N = a_N - q1 b_(N-1), q0 = x_N fl(1/b_N),
 //!   r_i = (a_i - q1 b_(i-1)) - q0 b_i. Write e(y) for y's carried bound and

@@ -33,8 +33,8 @@ use crate::cpu::stability::Point;
 
 /// Error bound on a coefficient of C and D as built here, in units of U times
 /// its size: each is a sum of positive terms, a product of at most five
-/// parameters and 1/V, and counting the roundings along the longest chain (C4,
-/// D3: at most 9 without fused multiply-adds, 8 with) gives 9 to first order.
+/// parameters and 1/V, and counting the roundings along the longest chains
+/// (C2, D3, C4: 9 without fused multiply-adds) gives 9 to first order.
 const COEF_ERR_B: f64 = 10.0;
 
 /// Points per block.
