@@ -366,6 +366,11 @@ fn sign_row_equals_the_points_and_the_roots_on_random_rows() {
             }
         }
     }
+    // a code that names no field (an absent axis): every value is the base point
+    let base = huntmap::map::to_point(&builtin().params(Group::Lateral, 0.3));
+    let mut row = vec![Sign::Undecided; 9];
+    sign_row(&base, huntmap::model::codes::P_NONE, &[7.0; 9], &mut row);
+    assert_eq!(row, vec![huntmap::cpu::sign::sign_point(&base); 9]);
     eprintln!("{decided} of {total} decided, {compared} compared with the roots");
     assert!(compared > total / 2, "{compared} of {total} compared");
 }
