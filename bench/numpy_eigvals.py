@@ -2,7 +2,7 @@
 """A whole `huntmap map` of N x N x both groups against a batched
 numpy.linalg.eigvals sweep of the same characteristic polynomials, in one script.
 
-    python3 bench/numpy_eigvals.py [--size 2048] [--sample 131072] [--huntmap PATH]
+    python3 bench/numpy_eigvals.py [--size 2048] [--sample 131072] [--precision f64|f32] [--huntmap PATH]
 
 Needs numpy (optional for the rest of huntmap: `pip install numpy`) and a release
 build (`cargo build --release`). The grid is `huntmap bench`'s: speed 5-250 ft/s x
@@ -87,6 +87,9 @@ def main():
     ap.add_argument("--size", type=int, default=2048, help="grid points along each axis")
     ap.add_argument("--sample", type=int, default=131072, help="polynomials numpy solves")
     ap.add_argument("--huntmap", default="target/release/huntmap", help="the huntmap binary")
+    ap.add_argument("--precision", choices=["f64", "f32"], default="f64",
+                    help="huntmap's kernel precision (f32: the f32 lanes, points whose roots fail "
+                         "their checks recomputed in f64; numpy is f64 either way)")
     a = ap.parse_args()
     try:
         import numpy as np
@@ -112,12 +115,12 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         cmd = [a.huntmap, "map", "--x", f"speed:5:250:{a.size}", "--y", f"eps2:0.01:100:{a.size}:log",
                "--fixed", "g=0.5", "--fixed", "kappa=1", "--group", "both", "--backend", "cpu",
-               "--field", os.path.join(d, "f.npy"), "--quiet"]
+               "--precision", a.precision, "--field", os.path.join(d, "f.npy"), "--quiet"]
         c0, w0 = cpu_children(), time.perf_counter()
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         hm_wall = time.perf_counter() - w0
         hm_cpu = cpu_children() - c0
-    print(f"huntmap map {a.size} x {a.size} x both groups (CPU backend, field written): {total} "
+    print(f"huntmap map {a.size} x {a.size} x both groups (CPU backend, {a.precision}, field written): {total} "
           f"polynomials in {hm_wall:.2f} s ({total / hm_wall:,.0f} /s, {total / hm_cpu:,.0f} per CPU-second)")
     print(f"ratio huntmap / numpy: x{(total / hm_wall) / (n / np_wall):.1f} per wall second, "
           f"x{(total / hm_cpu) / (n / max(np_cpu, 1e-9)):.1f} per CPU-second")
