@@ -1,5 +1,7 @@
 //! The structured path of [`super`] over many points at once: [`LANES`] points
-//! side by side (structure of arrays, one 256-bit register per value), every
+//! side by side (structure of arrays, two 256-bit registers per value, so two
+//! blocks of 4 run interleaved: the chain is a sequence of dependent divisions
+//! and multiply-adds, latency-bound with one register), every
 //! step the same for each; compiled twice, with AVX2 + FMA intrinsics (`Avx`,
 //! chosen at run time where the CPU has them; LLVM left the earlier array form
 //! scalar) and for the baseline (`Plain`, arrays). The AVX2 copy fuses
@@ -37,8 +39,10 @@ use crate::cpu::stability::Point;
 /// (C2, D3, C4: 9 without fused multiply-adds) gives 9 to first order.
 const COEF_ERR_B: f64 = 10.0;
 
-/// Points per block.
-pub const LANES: usize = 4;
+/// Points per block (two 256-bit registers per value in the AVX2 copy: 4 points
+/// a register gave 50 M points per CPU-second at g = 0.5 on the benchmark
+/// plane, 8 gave 63 M, the chain's latency hidden by the second register).
+pub const LANES: usize = 8;
 
 /// One value per lane: the operations the chain needs, implemented with AVX2 +
 /// FMA intrinsics (`Avx`, fused multiply-adds) and as plain arrays for the
