@@ -152,7 +152,7 @@ fn sign_equals_the_roots_off_the_boundary_on_random_vehicles() {
             assert_eq!(sign_or_roots(&p).unwrap(), want, "{p:?}");
         }
     }
-    // the batch form (blocks of LANES, fixed chains, the rest by sign_point),
+    // the batch form (blocks of LANES, fixed chains, the unsettled by sign_point),
     // in the AVX2 + FMA copy where the CPU has it and in the baseline copy:
     // every decided point equals the roots too
     let pts: Vec<Point<f64>> = all.iter().map(huntmap::map::to_point).collect();

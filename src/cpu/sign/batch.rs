@@ -22,7 +22,8 @@
 //! complex ones the full chain (30 updates), a mixed block the full chain with
 //! the real lanes' zero constants seen through. A point outside the structured
 //! case, or one this fixed chain leaves unsettled, goes to
-//! [`super::sign_point`]. [`sign_row`] takes a base point and one parameter
+//! [`super::sign_point`] (a short last block is filled up with copies of its
+//! last point). [`sign_row`] takes a base point and one parameter
 //! column (no points built, the base's check done once per row; speed rows
 //! have their own copy, where the terms that do not depend on the speed are
 //! hoisted out of the row).
@@ -585,8 +586,8 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
 /// [`sign_point`] of `point(l)`.
 #[inline(always)]
 fn verdicts(n: [f64; LANES], out: &mut [Sign], point: impl Fn(usize) -> Point<f64>) {
-    for l in 0..LANES {
-        out[l] = if n[l] < 0.0 {
+    for (l, out) in out.iter_mut().enumerate() {
+        *out = if n[l] < 0.0 {
             sign_point(&point(l))
         } else if n[l] > 0.0 {
             Sign::Unstable
@@ -611,8 +612,17 @@ fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES], bad: V) -> [f64; LANES] {
 fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
     assert_eq!(points.len(), out.len());
     let mut i = 0;
-    while i + LANES <= points.len() {
-        let blk: &[Point<f64>; LANES] = points[i..i + LANES].try_into().unwrap();
+    while i < points.len() {
+        // a short last block is filled up with copies of the last point (their
+        // verdicts not written)
+        let k = (points.len() - i).min(LANES);
+        let mut tail = [points[points.len() - 1]; LANES];
+        let blk: &[Point<f64>; LANES] = if k == LANES {
+            points[i..i + LANES].try_into().unwrap()
+        } else {
+            tail[..k].copy_from_slice(&points[i..]);
+            &tail
+        };
         macro_rules! col {
             ($f:ident) => {{
                 let mut v = [0.0; LANES];
@@ -637,11 +647,8 @@ fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
             v: V::load(&col!(v)),
         };
         let n = block_any(&c, &g, structured_bad(&c));
-        verdicts(n, &mut out[i..i + LANES], |l| blk[l]);
+        verdicts(n, &mut out[i..i + k], |l| blk[l]);
         i += LANES;
-    }
-    for k in i..points.len() {
-        out[k] = sign_point(&points[k]);
     }
 }
 
@@ -699,8 +706,13 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
     let known = c.field_mut(x_param).is_some();
     let base_bad = V::splat(if base_bad { 1.0 } else { 0.0 });
     let mut i = 0;
-    while i + LANES <= xs.len() {
-        let x: &[f64; LANES] = xs[i..i + LANES].try_into().unwrap();
+    while i < xs.len() {
+        // a short last block is filled up with copies of the last value (their
+        // verdicts not written)
+        let k = (xs.len() - i).min(LANES);
+        let mut tail = [xs[xs.len() - 1]; LANES];
+        tail[..k].copy_from_slice(&xs[i..i + k]);
+        let x = &tail;
         if let Some(f) = c.field_mut(x_param) {
             *f = V::load(x);
         }
@@ -711,11 +723,8 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
             base_bad
         };
         let n = block_any(&c, &g, bad);
-        verdicts(n, &mut out[i..i + LANES], |l| at(x[l]));
+        verdicts(n, &mut out[i..i + k], |l| at(x[l]));
         i += LANES;
-    }
-    for k in i..xs.len() {
-        out[k] = sign_point(&at(xs[k]));
     }
 }
 
