@@ -711,8 +711,12 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
         // verdicts not written)
         let k = (xs.len() - i).min(LANES);
         let mut tail = [xs[xs.len() - 1]; LANES];
-        tail[..k].copy_from_slice(&xs[i..i + k]);
-        let x = &tail;
+        let x: &[f64; LANES] = if k == LANES {
+            xs[i..i + LANES].try_into().unwrap()
+        } else {
+            tail[..k].copy_from_slice(&xs[i..]);
+            &tail
+        };
         if let Some(f) = c.field_mut(x_param) {
             *f = V::load(x);
         }
