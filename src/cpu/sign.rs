@@ -50,7 +50,8 @@
 //!
 //! So one Sturm chain, C, D and five remainders of degrees 4 ... 0, decides the
 //! point. [`sign_points`] runs it on blocks of [`LANES`] points side by side
-//! (src/cpu/sign/batch.rs, AVX2 + FMA where the CPU has it).
+//! (src/cpu/sign/batch.rs, AVX2 + FMA where the CPU has it, two registers a
+//! value).
 //!
 //! **Error bounds.** Each chain coefficient carries a first-order bound on its
 //! absolute error (a running error analysis of the division steps: the inputs'
@@ -117,15 +118,19 @@
 //! four decades and the chain is ill-conditioned), none at g = 0.
 //!
 //! **Speed** (`huntmap bench`'s sign lines, `sign_row` on the 512 x 512
-//! benchmark plane, 2 threads, AMD EPYC Zen 3 with AVX2 + FMA, 2026-12-17):
-//! about 100 M points per CPU-second at g = 0 (about x40 the scalar twin of
-//! the field kernel) and 50 M at g = 0.5 (x19.7-x20.9 over runs), against
-//! 14 M and 13.5 M for the batch kernel before (8 lanes of arrays, which LLVM
-//! left mostly scalar, the chain's members moved through memory every step).
+//! benchmark plane, 2 threads, AMD EPYC Zen 3 with AVX2 + FMA, 2026-12-18):
+//! about 110 M points per CPU-second at g = 0 (x44-x49 the scalar twin of the
+//! field kernel) and 65 M at g = 0.5 (x24.5-x26.3 over runs) with 8 points per
+//! block (two registers a value, two blocks of 4 interleaved), against 100 M
+//! and 50 M (x40, x19.6-x20.2) with 4 (the chain is one dependent sequence,
+//! each step's reciprocal waiting on the last step's leading coefficient: the
+//! second block fills the latencies), and 14 M and 13.5 M for the batch kernel
+//! before (8 lanes of arrays, which LLVM left mostly scalar, the chain's
+//! members moved through memory every step).
 //! Per point of a complex block: 5 divisions, 30 updates of three
 //! multiply-adds, 15 paddings of two operations, and the coefficients' build
-//! and checks, about 330 vector operations per block of 4, some 85 per point;
-//! a real block's Routh chain is six updates.
+//! and checks, about 330 vector operations per register of 4 points, some 85
+//! per point; a real block's Routh chain is six updates.
 //!
 use super::stability::{coefficients, Point};
 

@@ -42,7 +42,7 @@ const COEF_ERR_B: f64 = 10.0;
 
 /// Points per block (two 256-bit registers per value in the AVX2 copy: 4 points
 /// a register gave 50 M points per CPU-second at g = 0.5 on the benchmark
-/// plane, 8 gave 63 M, the chain's latency hidden by the second register).
+/// plane, 8 gave 63-65 M, the chain's latency hidden by the second register).
 pub const LANES: usize = 8;
 
 /// One value per lane: the operations the chain needs, implemented with AVX2 +
