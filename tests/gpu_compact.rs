@@ -359,11 +359,10 @@ fn the_f32_shader_follows_the_f32_twin_run_for_run() {
         far, 0,
         "values off by more than 1e-5 |s| (at most {worst:e})"
     );
-    // lavapipe, with prediction: 56 % (67 % without)
-    assert!(
-        differing * 5 <= values * 3,
-        "{differing} of {values} values differ"
-    );
+    // the share of values differing in some bit depends on the driver's
+    // rounding (lavapipe: 56 % with prediction, 67 % without), so it is printed,
+    // not asserted; without prediction one value was 1.2e-5 |s| off, which the
+    // bound above refuses
 }
 
 /// The shader's two warm Newtons, the ILP one (`newton6`, `newton4`: the roots'
