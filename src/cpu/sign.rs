@@ -209,21 +209,32 @@ impl Poly {
         let mut r = self.c;
         let mut e = self.err;
         let dg = g.deg as usize;
+        if !g.settled(dg) {
+            return None;
+        }
         let lead = g.lead();
         let el = g.err[dg];
+        // |lead| - el > (1 - 1 / SAFE) |lead| > 0 (settled): a lower bound on
+        // the exact divisor's size
+        let low = lead.abs() - el;
         let mut k = self.deg;
         while k >= dg as i32 {
             let ku = k as usize;
             let q = r[ku] / lead;
             let qa = q.abs();
-            // error of q: of the numerator, of the divisor, and its rounding
-            let eq = (e[ku] + qa * el) / lead.abs() + U * qa;
+            // error of q: of the numerator, of the divisor (over the exact
+            // divisor's size, at least |lead| - el), and its rounding
+            let eq = (e[ku] + qa * el) / low + U * qa;
             for j in 0..dg {
                 let i = ku - dg + j;
                 let t = q * g.c[j];
                 let old = r[i];
                 r[i] = old - t;
-                e[i] += qa * g.err[j] + eq * g.c[j].abs() + U * (old.abs() + 2.0 * t.abs());
+                // q b - q' b' = q (b - b') + (q - q') b': err(q) times the exact
+                // b's size, at most |b'| + e(b)
+                e[i] += qa * g.err[j]
+                    + eq * (g.c[j].abs() + g.err[j])
+                    + U * (old.abs() + 2.0 * t.abs());
             }
             r[ku] = 0.0;
             e[ku] = 0.0;

@@ -319,9 +319,9 @@ impl Vf for Avx {
 }
 
 /// A member of the chain: coefficients (ascending; those above its degree, and
-/// for a real chain those of the wrong parity, are never read), their sizes,
-/// their error bounds e, and the padded bounds e^ = e + 3 U |x| its uses read
-/// (the bounds SAFE times the first-order ones).
+/// for a real chain those of the wrong parity, are never read), bounds on the
+/// exact values' sizes |x| + e(x), their error bounds e, and the padded bounds
+/// e^ = e + 3 U |x| its uses read (the bounds SAFE times the first-order ones).
 #[derive(Clone, Copy)]
 struct Member<V> {
     c: [V; 7],
@@ -336,8 +336,10 @@ struct Member<V> {
 fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
     for i in 0..n {
         if only == 2 || i % 2 == only {
-            m.a[i] = m.c[i].abs();
-            m.h[i] = V::splat(SAFE * 3.0 * U).fma(m.a[i], m.e[i]);
+            let abs = m.c[i].abs();
+            m.h[i] = V::splat(SAFE * 3.0 * U).fma(abs, m.e[i]);
+            // |x| + e(x) (e = E / SAFE), a bound on the exact value's size
+            m.a[i] = V::splat(1.0 / SAFE).fma(m.e[i], abs);
         }
     }
 }
@@ -348,8 +350,10 @@ fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
 /// quotient is q1 t alone and only the coefficients of a's parity are updated.
 ///
 /// The quotient's coefficient q = x / b_N (computed as x fl(1/b_N), two
-/// roundings) errs by (e^(x) + |q| e^(b_N)) / |b_N| + 2 U |q|; an update
-/// x' = x - q b_i errs by the old error, |q| e(b_i) + err(q) |b_i|, and its
+/// roundings) errs by (e^(x) + |q| e^(b_N)) / (|b_N| - e(b_N)) + 2 U |q|, the
+/// divisor taken as SAFE / (SAFE - 1) / |b_N| (its lead settled); an update
+/// x' = x - q b_i errs by the old error, |q| e(b_i) + err(q) (|b_i| + e(b_i))
+/// (q b_i - q' b_i' = q (b_i - b_i') + (q - q') b_i' exactly), and its
 /// rounding, U (|x| + |q b_i|) fused or U |x| + 2 U |q b_i| not, which (two
 /// updates of one coefficient, |x'| <= |x| + |q b_i| to first order) the padded
 /// bounds e^ = e + 3 U |.| of the dividend's and the divisor's coefficients
@@ -358,7 +362,9 @@ fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
 fn step<V: Vf, const N: usize, const REAL: bool>(a: &Member<V>, b: &Member<V>) -> Member<V> {
     let two_u = V::splat(SAFE * 2.0 * U);
     let inv = V::splat(1.0).div(b.c[N]);
-    let ainv = inv.abs();
+    // 1 / (|b_N| - e(b_N)) <= SAFE / (SAFE - 1) / |b_N| (settled: e(b_N) <
+    // |b_N| / SAFE; an unsettled lane is marked by the caller)
+    let ainv = inv.abs().mul(V::splat(SAFE / (SAFE - 1.0)));
     let babs = b.a;
     let q1 = a.c[N + 1].mul(inv);
     let q1a = q1.abs();
@@ -513,7 +519,7 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
     #[inline(always)]
     fn set<V: Vf>(m: &mut Member<V>, i: usize, p: V, negative: bool) {
         m.c[i] = if negative { p.neg() } else { p };
-        m.a[i] = p;
+        m.a[i] = V::splat(1.0 + COEF_ERR_B * U).mul(p);
         m.e[i] = V::splat(SAFE * COEF_ERR_B * U).mul(p);
         m.h[i] = V::splat(SAFE * (COEF_ERR_B + 3.0) * U).mul(p);
     }
