@@ -158,8 +158,10 @@ const U: f64 = f64::EPSILON / 2.0;
 /// bound (the bounds are first-order: the margin covers the second-order terms).
 const SAFE: f64 = 4.0;
 /// Error bound on a coefficient of P, in units of U times the sum of the sizes
-/// of the terms it is computed from (a few roundings each).
-const COEF_ERR: f64 = 8.0;
+/// of the terms it is computed from: the longest chains (C2, D3, C4, without
+/// fused multiply-adds, 1/V one of them) take 9 roundings, so 9 U to first
+/// order; 10 (as the batch kernel's `COEF_ERR_B`).
+const COEF_ERR: f64 = 10.0;
 
 /// A real polynomial, ascending, with a bound on the absolute error of each
 /// coefficient (first-order running error analysis).
