@@ -374,3 +374,35 @@ fn sign_row_equals_the_points_and_the_roots_on_random_rows() {
     eprintln!("{decided} of {total} decided, {compared} compared with the roots");
     assert!(compared > total / 2, "{compared} of {total} compared");
 }
+
+/// Underflow: a coefficient of C or D below f64::MIN_POSITIVE / U (about
+/// 2e-292) is not an exact zero the bounds know about, so the point is left to
+/// the exact path (Undecided from the sign path), in the scalar and both batch
+/// copies; g = 0 exactly (structural zeros) is still decided.
+#[test]
+fn sign_leaves_underflowing_coefficients_undecided() {
+    let v = builtin();
+    let mut p = v.params(Group::Lateral, v.v_from_ft_s(100.0));
+    p.kappa = 1.0;
+    p.g = 0.0;
+    assert_ne!(sign(&p), Sign::Undecided, "the real point is decided");
+    // eps2 g q_k ~ 1e-300: nonzero, below the threshold
+    p.g = 1e-300;
+    assert_eq!(sign(&p), Sign::Undecided);
+    let pt = huntmap::map::to_point(&p);
+    // a mixed block (g = 0 lanes and the tiny one) and a complex one
+    let mut real = pt;
+    real.g = 0.0;
+    let want_real = huntmap::cpu::sign::sign_point(&real);
+    assert_ne!(want_real, Sign::Undecided);
+    for pts in [vec![pt; 8], vec![real, pt, real, real, pt, real, real, real]] {
+        for f in [sign_points, sign_points_baseline] {
+            let mut out = vec![Sign::Stable; pts.len()];
+            f(&pts, &mut out);
+            for (q, o) in pts.iter().zip(&out) {
+                let want = if q.g == 0.0 { want_real } else { Sign::Undecided };
+                assert_eq!(*o, want, "{q:?}");
+            }
+        }
+    }
+}

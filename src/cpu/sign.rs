@@ -163,6 +163,11 @@ const SAFE: f64 = 4.0;
 /// order; 10 (as the batch kernel's `COEF_ERR_B`).
 const COEF_ERR: f64 = 10.0;
 
+/// Below this size a coefficient of P is taken as unsettled (not an exact
+/// structural zero): the relative bounds assume no underflow, and an absolute
+/// error of MIN_POSITIVE or so is below U times a value above this.
+const TINY: f64 = f64::MIN_POSITIVE / U;
+
 /// A real polynomial, ascending, with a bound on the absolute error of each
 /// coefficient (first-order running error analysis).
 #[derive(Clone, Copy)]
@@ -408,6 +413,13 @@ fn general(p: &Point<f64>) -> Sign {
     if m == 0 {
         return Sign::Undecided;
     }
+    // underflow: a nonzero coefficient or term size below TINY is unsettled
+    let small = |x: f64| x != 0.0 && !(x.abs() >= TINY);
+    if (zeros..=n).any(|k| {
+        small(c[k].re) || small(c[k].im) || small(size[k].re) || small(size[k].im)
+    }) {
+        return Sign::Undecided;
+    }
     let mut re = [0.0; MAXD + 1];
     let mut im = [0.0; MAXD + 1];
     let mut ere = [0.0; MAXD + 1];
@@ -534,6 +546,12 @@ fn structured(p: &Point<f64>) -> Option<Sign> {
         let d = if k > 0 { eta * q[k - 1] } else { 0.0 };
         re[k] = r[k] + e * q[k] + d;
         im[k] = kg * q[k];
+    }
+    // underflow (every re[k] is a positive sum, im[k] = 0 exactly for k > 4 or
+    // g = 0): unsettled
+    let small = |x: f64| !(x >= TINY);
+    if re.iter().any(|&x| small(x)) || (p.g != 0.0 && im[..5].iter().any(|&x| small(x))) {
+        return Some(Sign::Undecided);
     }
     let (cc, dd) = rotate(&re, &im, MAXD);
     let rel = |c: [f64; MAXD + 1]| c.map(|x| COEF_ERR * U * x.abs());

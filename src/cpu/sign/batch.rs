@@ -31,7 +31,7 @@
 //! **Bounds**: the padded first-order running bounds of the module doc of
 //! [`super`] ("The batch kernel's bounds").
 
-use super::{sign_point, Sign, SAFE, U};
+use super::{sign_point, Sign, SAFE, TINY, U};
 use crate::cpu::stability::Point;
 
 /// Error bound on a coefficient of C and D as built here, in units of U times
@@ -516,6 +516,11 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
         h: [zero; 7],
     };
     let mut md = mc;
+    // a coefficient below TINY (not an exact structural zero: `nz` = 1 where
+    // it is not one) leaves the lane unsettled (underflow: the relative bounds
+    // would not hold)
+    let tiny = V::splat(TINY);
+    let mut small = zero;
     #[inline(always)]
     fn set<V: Vf>(m: &mut Member<V>, i: usize, p: V, negative: bool) {
         m.c[i] = if negative { p.neg() } else { p };
@@ -533,14 +538,19 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
         (6, re6, true),
     ] {
         set(&mut mc, i, p, neg);
+        small = small.add(p.not_ge(tiny));
     }
     for (i, p, neg) in [(1, re1, false), (3, re3, true), (5, re5, false)] {
         set(&mut md, i, p, neg);
+        small = small.add(p.not_ge(tiny));
     }
     if !REAL {
         let kg = e.mul(p.g);
+        // g = 0 lanes of a mixed block: exact zeros
+        let nz = if MIXED { one.sub(p.g.is_zero()) } else { one };
         for (i, p, neg) in [(1, kg.mul(z1), true), (3, kg.mul(q3), false)] {
             set(&mut mc, i, p, neg);
+            small = small.add(nz.mul(p.not_ge(tiny)));
         }
         for (i, p, neg) in [
             (0, kg.mul(z0), false),
@@ -548,6 +558,7 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
             (4, kg.mul(q4), false),
         ] {
             set(&mut md, i, p, neg);
+            small = small.add(nz.mul(p.not_ge(tiny)));
         }
         if MIXED {
             real = p.g.is_zero();
@@ -559,7 +570,7 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
     // the Sturm chain's variations at 0+ and at inf; the first member C has
     // C0 = eps2 z0 > 0 and C6 = -h z4 < 0, settled (a positive product)
     let mut n = Count {
-        bad,
+        bad: bad.add(small),
         ind: zero,
         s0: one,
         sinf: one.neg(),
