@@ -489,6 +489,10 @@ fn general(p: &Point<f64>) -> Sign {
 }
 
 fn verdict(count: f64, m: usize) -> Sign {
+    // a NaN or infinite count (every comparison below false) is not Stable
+    if !count.is_finite() {
+        return Sign::Undecided;
+    }
     let k = count.round();
     if (count - k).abs() > 1e-6 || k < 0.0 || k > m as f64 {
         return Sign::Undecided;

@@ -604,7 +604,8 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
 #[inline(always)]
 fn verdicts(n: [f64; LANES], out: &mut [Sign], point: impl Fn(usize) -> Point<f64>) {
     for (l, out) in out.iter_mut().enumerate() {
-        *out = if n[l] < 0.0 {
+        // not a count (-1, or NaN, which every comparison fails): the exact path
+        *out = if !(n[l] >= 0.0) {
             sign_point(&point(l))
         } else if n[l] > 0.0 {
             Sign::Unstable
