@@ -258,6 +258,18 @@ fn sign_decides_the_hysteretic_benchmark_plane() {
         sign_row(&base, s.x_param, &xs, &mut row);
         assert_eq!(row, batch[r * xs.len()..(r + 1) * xs.len()], "row {r}");
     }
+    // the fast kernel decides the points itself (not through the fallback to
+    // `sign_point`): measured 16 382 of 16 384 (99.99 %); required 99 %
+    let raw = huntmap::cpu::sign::sign_points_raw(&pts);
+    let mut own = 0;
+    for (&n, &b) in raw.iter().zip(&batch) {
+        if n >= 0.0 {
+            own += 1;
+            assert_eq!(b, if n > 0.0 { Sign::Unstable } else { Sign::Stable });
+        }
+    }
+    eprintln!("the kernel decided {own} of {} itself", pts.len());
+    assert!(own * 100 >= pts.len() * 99, "{own} of {}", pts.len());
     let (mut undecided, mut unstable, mut compared) = (0, 0, 0);
     for (p, &b) in pts.iter().zip(&batch) {
         let got = huntmap::cpu::sign::sign_point(p);

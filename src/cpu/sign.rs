@@ -136,6 +136,8 @@ use super::stability::{coefficients, Point};
 
 mod batch;
 use crate::model::Params;
+#[doc(hidden)]
+pub use batch::sign_points_raw;
 pub use batch::{sign_points, sign_points_baseline, sign_row, LANES};
 
 /// The stability of one point.

@@ -627,7 +627,7 @@ fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES], bad: V) -> [f64; LANES] {
 }
 
 #[inline(always)]
-fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
+fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign], mut raw: Option<&mut [f64]>) {
     assert_eq!(points.len(), out.len());
     let mut i = 0;
     while i < points.len() {
@@ -665,7 +665,11 @@ fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
             v: V::load(&col!(v)),
         };
         let n = block_any(&c, &g, structured_bad(&c));
-        verdicts(n, &mut out[i..i + k], |l| blk[l]);
+        match raw.as_deref_mut() {
+            // the kernel's own counts, no fallback (`sign_points_raw`)
+            Some(r) => r[i..i + k].copy_from_slice(&n[..k]),
+            None => verdicts(n, &mut out[i..i + k], |l| blk[l]),
+        }
         i += LANES;
     }
 }
@@ -752,8 +756,8 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign]) {
-    run::<Avx>(points, out)
+unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign], raw: Option<&mut [f64]>) {
+    run::<Avx>(points, out, raw)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -774,10 +778,28 @@ pub fn sign_points(points: &[Point<f64>], out: &mut [Sign]) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked just above)
-        unsafe { run_avx2(points, out) };
+        unsafe { run_avx2(points, out, None) };
         return;
     }
-    run::<Plain>(points, out)
+    run::<Plain>(points, out, None)
+}
+
+/// The fast kernel's own counts for [`sign_points`]' points (the copy it
+/// picks), without the fallback to [`super::sign_point`]: the number of roots
+/// counted (0 = stable), or -1 (or NaN) where the kernel left the point to the
+/// exact path. For tests measuring how much the kernel decides itself.
+#[doc(hidden)]
+pub fn sign_points_raw(points: &[Point<f64>]) -> Vec<f64> {
+    let mut out = vec![Sign::Undecided; points.len()];
+    let mut raw = vec![-1.0; points.len()];
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above)
+        unsafe { run_avx2(points, &mut out, Some(&mut raw)) };
+        return raw;
+    }
+    run::<Plain>(points, &mut out, Some(&mut raw));
+    raw
 }
 
 /// [`sign_points`] of a row of points: `base` with the field that kernel
@@ -801,5 +823,5 @@ pub fn sign_row(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
 /// The baseline copy of [`sign_points`] (plain arrays, no fused multiply-adds),
 /// whatever the CPU: for tests comparing the two copies.
 pub fn sign_points_baseline(points: &[Point<f64>], out: &mut [Sign]) {
-    run::<Plain>(points, out)
+    run::<Plain>(points, out, None)
 }
