@@ -265,7 +265,14 @@ fn sign_decides_the_hysteretic_benchmark_plane() {
     for (&n, &b) in raw.iter().zip(&batch) {
         if n >= 0.0 {
             own += 1;
-            assert_eq!(b, if n > 0.0 { Sign::Unstable } else { Sign::Stable });
+            assert_eq!(
+                b,
+                if n > 0.0 {
+                    Sign::Unstable
+                } else {
+                    Sign::Stable
+                }
+            );
         }
     }
     eprintln!("the kernel decided {own} of {} itself", pts.len());
@@ -407,12 +414,19 @@ fn sign_leaves_underflowing_coefficients_undecided() {
     real.g = 0.0;
     let want_real = huntmap::cpu::sign::sign_point(&real);
     assert_ne!(want_real, Sign::Undecided);
-    for pts in [vec![pt; 8], vec![real, pt, real, real, pt, real, real, real]] {
+    for pts in [
+        vec![pt; 8],
+        vec![real, pt, real, real, pt, real, real, real],
+    ] {
         for f in [sign_points, sign_points_baseline] {
             let mut out = vec![Sign::Stable; pts.len()];
             f(&pts, &mut out);
             for (q, o) in pts.iter().zip(&out) {
-                let want = if q.g == 0.0 { want_real } else { Sign::Undecided };
+                let want = if q.g == 0.0 {
+                    want_real
+                } else {
+                    Sign::Undecided
+                };
                 assert_eq!(*o, want, "{q:?}");
             }
         }

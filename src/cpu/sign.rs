@@ -53,12 +53,25 @@
 //! (src/cpu/sign/batch.rs, AVX2 + FMA where the CPU has it, two registers a
 //! value).
 //!
-//! **Error bounds.** Each chain coefficient carries a first-order bound on its
-//! absolute error (a running error analysis of the division steps: the inputs'
-//! errors times the quotients, the quotients' errors times the divisor, plus a
-//! unit roundoff of every product and sum); P's coefficients start with
-//! [`COEF_ERR`] unit roundoffs of the sum of their terms' sizes. A sign is
-//! settled where the coefficient exceeds [`SAFE`] times its bound. (The first
+//! **Error bounds.** Each chain coefficient carries a bound on its absolute
+//! error (a running error analysis of the division steps: the inputs' errors
+//! times the quotients, the quotients' errors times the divisor, plus a unit
+//! roundoff of every product and sum); P's coefficients start with
+//! [`COEF_ERR`] unit roundoffs of the sum of their terms' sizes (the longest
+//! chains take 9 roundings). A sign is settled where the coefficient exceeds
+//! [`SAFE`] times its bound, and a divisor must be settled before it is used.
+//! The products of two errors are bounded, not dropped: a quotient q = x / b
+//! errs by at most (e(x) + |q| e(b)) / (|b| - e(b)) plus its rounding (exactly
+//! x'/b' - x/b = ((x' - x) + q' (b - b')) / b, and |b| >= |b'| - e(b) > 0 once
+//! settled), and an update's q b_j by |q| e(b_j) + err(q) (|b_j| + e(b_j))
+//! (q' b_j' - q b_j = q' (b_j' - b_j) + (q' - q) b_j exactly). What the margin
+//! SAFE still covers is the bound arithmetic's own roundings (a relative U or
+//! so each, with every term positive) and the products of U with an error in
+//! the rounding terms. Underflow: a coefficient of C or D below [`TINY`] =
+//! MIN_POSITIVE / U, other than an exact structural zero, leaves the point
+//! unsettled (the relative bounds assume none); the chain's later members are
+//! not checked for underflow. A count that is not a finite number (NaN) is
+//! never read as a verdict. (The first
 //! version carried term-size majorants multiplied through the steps, which grow
 //! quadratically and left every hysteretic benchmark point undecided.)
 //!
@@ -82,40 +95,51 @@
 //!   x_N = a_N - q1 b_(N-1), q0 = x_N fl(1/b_N),
 //!   r_i = (a_i - q1 b_(i-1)) - q0 b_i. Write e(y) for y's carried bound and
 //!   e^(y) = e(y) + 3 U |y| for its padded one. A quotient errs by at most
-//!   (e(x) + |q| e(b_N)) / |b_N| + 2 U |q| (the numerator's and the divisor's
-//!   errors to first order, and two roundings: the reciprocal, the product); the
-//!   kernel puts e^ for e (larger) and |fl(1/b_N)| for 1/|b_N| (equal to first
-//!   order). An update y = fl(x - q b_j) errs by e(x) + |q| e(b_j) +
-//!   err(q) |b_j| plus its rounding, at most U (|x| + |q b_j|) fused and
+//!   (e(x) + |q| e(b_N)) / (|b_N| - e(b_N)) + 2 U |q| (the numerator's and the
+//!   divisor's errors, and two roundings: the reciprocal, the product); the
+//!   kernel puts e^ for e (larger) and SAFE / (SAFE - 1) |fl(1/b_N)| for
+//!   1 / (|b_N| - e(b_N)) (b_N settled: e(b_N) < |b_N| / SAFE; an unsettled
+//!   divisor's lane is discarded). An update y = fl(x - q b_j) errs by
+//!   e(x) + |q| e(b_j) + err(q) (|b_j| + e(b_j)) (each member carries
+//!   |b_j| + e(b_j), so no extra operation in the update) plus its rounding,
+//!   at most U (|x| + |q b_j|) fused and
 //!   U |x| + 2 U |q b_j| not. Over r_i's two updates (the second's
 //!   |x| <= |a_i| + |q1 b_(i-1)| to first order) the roundings come to at most
 //!   2 U |a_i| + 3 U |q1| |b_(i-1)| + 2 U |q0| |b_i|, which reading every input
 //!   coefficient through e^ covers. So
-//!   e(r_i) = e^(a_i) + |q1| e^(b_(i-1)) + err(q1) |b_(i-1)| + |q0| e^(b_i) +
-//!   err(q0) |b_i| (four multiply-adds) and e^(r_i) = e(r_i) + 3 U |r_i| (one);
-//!   x_N's bound, for q0, by the same rule.
+//!   e(r_i) = e^(a_i) + |q1| e^(b_(i-1)) + err(q1) (|b_(i-1)| + e(b_(i-1))) +
+//!   |q0| e^(b_i) + err(q0) (|b_i| + e(b_i)) (four multiply-adds),
+//!   e^(r_i) = e(r_i) + 3 U |r_i| and |r_i| + e(r_i) (one each); x_N's bound,
+//!   for q0, by the same rule.
 //! - A real chain (g = 0): a and b have opposite parities, so x_N = 0 exactly
 //!   (a_N and b_(N-1) are exact zeros), q0 = 0 and only the coefficients of a's
 //!   parity are updated; the others are exact zeros and never read.
-//! - The recurrences are linear in the bounds, so the kernel carries SAFE times
-//!   them (every U term and the inputs' bounds scaled) and settles a sign where
-//!   |x| > that. As in the scalar path, the margin covers the second-order terms
-//!   (products of two errors, and the roundings of the bound arithmetic, a
-//!   relative U or so each).
+//! - The recurrences are linear in the bounds (the two places where a bound
+//!   meets a value, |b| + e(b) and SAFE / (SAFE - 1), are written with
+//!   e = E / SAFE), so the kernel carries E = SAFE times them (every U term and
+//!   the inputs' bounds scaled) and settles a sign where |x| > E. As in the
+//!   scalar path, the margin covers only the roundings of the bound arithmetic
+//!   (a relative U or so each) and U times an error; the products of two
+//!   errors are in the bounds. A coefficient of C or D below [`TINY`] (not an
+//!   exact zero of a g = 0 lane) leaves the lane unsettled, and a lane whose
+//!   count is not a number goes to the exact path.
 //!
 //! The generic path (any other parameters: alpha <= 0, kappa = 0, zero roots,
 //! negative values) is the argument principle as above with both rays' chains.
 //!
-//! **Status** (tests/sign.rs, 2026-12-17): 0 mismatches against the f64
+//! **Status** (tests/sign.rs, 2026-12-18, after the bounds above): 0 mismatches against the f64
 //! reference roots on 200 000 random parameter sets (scalar `sign`, the batch
 //! `sign_points` in its AVX2 + FMA and baseline copies, and `sign_row` on
 //! random rows of every swept parameter);
-//! undecided: none of the 50 199 real-polynomial points the roots settle, 17 121
-//! of the 142 861 complex ones (12 %: those include alpha < 0, alpha = 0 and
+//! undecided: none of the 50 199 real-polynomial points the roots settle, 17 413
+//! of the 142 861 complex ones (12 %, 17 121 with the first-order bounds
+//! before: those include alpha < 0, alpha = 0 and
 //! kappa = 0, on the generic path; the old chains left about seven in eight); on
 //! the g = 0.5 benchmark plane 2 of 16 384 points undecided at 128 x 128 (11 of
 //! 65 536 at 256 x 256, all at the two lowest speeds, where Q's roots span
-//! four decades and the chain is ill-conditioned), none at g = 0.
+//! four decades and the chain is ill-conditioned), none at g = 0; the fast
+//! kernel itself (`sign_points_raw`, no fallback) decides 16 382 of the
+//! 16 384.
 //!
 //! **Speed** (`huntmap bench`'s sign lines, `sign_row` on the 512 x 512
 //! benchmark plane, 2 threads, AMD EPYC Zen 3 with AVX2 + FMA, 2026-12-18):
@@ -127,6 +151,10 @@
 //! second block fills the latencies), and 14 M and 13.5 M for the batch kernel
 //! before (8 lanes of arrays, which LLVM left mostly scalar, the chain's
 //! members moved through memory every step).
+//! The second-order bounds (2026-12-18: one multiply a step, one multiply-add
+//! a padded coefficient) measured within the run-to-run noise of that bench on
+//! the shared machine: g = 0.5 x20.7-x22.6 against x19.9-x24.0 for the build
+//! before, run alternately; g = 0 x39.4-x39.9 against x39.8-x41.8.
 //! Per point of a complex block: 5 divisions, 30 updates of three
 //! multiply-adds, 15 paddings of two operations, and the coefficients' build
 //! and checks, about 330 vector operations per register of 4 points, some 85
@@ -417,9 +445,9 @@ fn general(p: &Point<f64>) -> Sign {
     }
     // underflow: a nonzero coefficient or term size below TINY is unsettled
     let small = |x: f64| x != 0.0 && !(x.abs() >= TINY);
-    if (zeros..=n).any(|k| {
-        small(c[k].re) || small(c[k].im) || small(size[k].re) || small(size[k].im)
-    }) {
+    if (zeros..=n)
+        .any(|k| small(c[k].re) || small(c[k].im) || small(size[k].re) || small(size[k].im))
+    {
         return Sign::Undecided;
     }
     let mut re = [0.0; MAXD + 1];
