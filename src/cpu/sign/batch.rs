@@ -31,7 +31,7 @@
 //! **Bounds**: the padded first-order running bounds of the module doc of
 //! [`super`] ("The batch kernel's bounds").
 
-use super::{sign_point, Sign, SAFE, U};
+use super::{sign_point, Sign, SAFE, TINY, U};
 use crate::cpu::stability::Point;
 
 /// Error bound on a coefficient of C and D as built here, in units of U times
@@ -319,9 +319,9 @@ impl Vf for Avx {
 }
 
 /// A member of the chain: coefficients (ascending; those above its degree, and
-/// for a real chain those of the wrong parity, are never read), their sizes,
-/// their error bounds e, and the padded bounds e^ = e + 3 U |x| its uses read
-/// (the bounds SAFE times the first-order ones).
+/// for a real chain those of the wrong parity, are never read), bounds on the
+/// exact values' sizes |x| + e(x), their error bounds e, and the padded bounds
+/// e^ = e + 3 U |x| its uses read (the bounds SAFE times the first-order ones).
 #[derive(Clone, Copy)]
 struct Member<V> {
     c: [V; 7],
@@ -336,8 +336,10 @@ struct Member<V> {
 fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
     for i in 0..n {
         if only == 2 || i % 2 == only {
-            m.a[i] = m.c[i].abs();
-            m.h[i] = V::splat(SAFE * 3.0 * U).fma(m.a[i], m.e[i]);
+            let abs = m.c[i].abs();
+            m.h[i] = V::splat(SAFE * 3.0 * U).fma(abs, m.e[i]);
+            // |x| + e(x) (e = E / SAFE), a bound on the exact value's size
+            m.a[i] = V::splat(1.0 / SAFE).fma(m.e[i], abs);
         }
     }
 }
@@ -348,8 +350,10 @@ fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
 /// quotient is q1 t alone and only the coefficients of a's parity are updated.
 ///
 /// The quotient's coefficient q = x / b_N (computed as x fl(1/b_N), two
-/// roundings) errs by (e^(x) + |q| e^(b_N)) / |b_N| + 2 U |q|; an update
-/// x' = x - q b_i errs by the old error, |q| e(b_i) + err(q) |b_i|, and its
+/// roundings) errs by (e^(x) + |q| e^(b_N)) / (|b_N| - e(b_N)) + 2 U |q|, the
+/// divisor taken as SAFE / (SAFE - 1) / |b_N| (its lead settled); an update
+/// x' = x - q b_i errs by the old error, |q| e(b_i) + err(q) (|b_i| + e(b_i))
+/// (q b_i - q' b_i' = q (b_i - b_i') + (q - q') b_i' exactly), and its
 /// rounding, U (|x| + |q b_i|) fused or U |x| + 2 U |q b_i| not, which (two
 /// updates of one coefficient, |x'| <= |x| + |q b_i| to first order) the padded
 /// bounds e^ = e + 3 U |.| of the dividend's and the divisor's coefficients
@@ -358,7 +362,9 @@ fn pad<V: Vf>(m: &mut Member<V>, n: usize, only: usize) {
 fn step<V: Vf, const N: usize, const REAL: bool>(a: &Member<V>, b: &Member<V>) -> Member<V> {
     let two_u = V::splat(SAFE * 2.0 * U);
     let inv = V::splat(1.0).div(b.c[N]);
-    let ainv = inv.abs();
+    // 1 / (|b_N| - e(b_N)) <= SAFE / (SAFE - 1) / |b_N| (settled: e(b_N) <
+    // |b_N| / SAFE; an unsettled lane is marked by the caller)
+    let ainv = inv.abs().mul(V::splat(SAFE / (SAFE - 1.0)));
     let babs = b.a;
     let q1 = a.c[N + 1].mul(inv);
     let q1a = q1.abs();
@@ -510,10 +516,15 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
         h: [zero; 7],
     };
     let mut md = mc;
+    // a coefficient below TINY (not an exact structural zero: `nz` = 1 where
+    // it is not one) leaves the lane unsettled (underflow: the relative bounds
+    // would not hold)
+    let tiny = V::splat(TINY);
+    let mut small = zero;
     #[inline(always)]
     fn set<V: Vf>(m: &mut Member<V>, i: usize, p: V, negative: bool) {
         m.c[i] = if negative { p.neg() } else { p };
-        m.a[i] = p;
+        m.a[i] = V::splat(1.0 + COEF_ERR_B * U).mul(p);
         m.e[i] = V::splat(SAFE * COEF_ERR_B * U).mul(p);
         m.h[i] = V::splat(SAFE * (COEF_ERR_B + 3.0) * U).mul(p);
     }
@@ -527,14 +538,19 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
         (6, re6, true),
     ] {
         set(&mut mc, i, p, neg);
+        small = small.add(p.not_ge(tiny));
     }
     for (i, p, neg) in [(1, re1, false), (3, re3, true), (5, re5, false)] {
         set(&mut md, i, p, neg);
+        small = small.add(p.not_ge(tiny));
     }
     if !REAL {
         let kg = e.mul(p.g);
+        // g = 0 lanes of a mixed block: exact zeros
+        let nz = if MIXED { one.sub(p.g.is_zero()) } else { one };
         for (i, p, neg) in [(1, kg.mul(z1), true), (3, kg.mul(q3), false)] {
             set(&mut mc, i, p, neg);
+            small = small.add(nz.mul(p.not_ge(tiny)));
         }
         for (i, p, neg) in [
             (0, kg.mul(z0), false),
@@ -542,6 +558,7 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
             (4, kg.mul(q4), false),
         ] {
             set(&mut md, i, p, neg);
+            small = small.add(nz.mul(p.not_ge(tiny)));
         }
         if MIXED {
             real = p.g.is_zero();
@@ -553,7 +570,7 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
     // the Sturm chain's variations at 0+ and at inf; the first member C has
     // C0 = eps2 z0 > 0 and C6 = -h z4 < 0, settled (a positive product)
     let mut n = Count {
-        bad,
+        bad: bad.add(small),
         ind: zero,
         s0: one,
         sinf: one.neg(),
@@ -587,7 +604,8 @@ fn block<V: Vf, const REAL: bool, const MIXED: bool>(p: &Cols<V>, bad: V) -> [f6
 #[inline(always)]
 fn verdicts(n: [f64; LANES], out: &mut [Sign], point: impl Fn(usize) -> Point<f64>) {
     for (l, out) in out.iter_mut().enumerate() {
-        *out = if n[l] < 0.0 {
+        // not a count (-1, or NaN, which every comparison fails): the exact path
+        *out = if !(n[l] >= 0.0) {
             sign_point(&point(l))
         } else if n[l] > 0.0 {
             Sign::Unstable
@@ -609,7 +627,7 @@ fn block_any<V: Vf>(c: &Cols<V>, g: &[f64; LANES], bad: V) -> [f64; LANES] {
 }
 
 #[inline(always)]
-fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
+fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign], mut raw: Option<&mut [f64]>) {
     assert_eq!(points.len(), out.len());
     let mut i = 0;
     while i < points.len() {
@@ -647,7 +665,11 @@ fn run<V: Vf>(points: &[Point<f64>], out: &mut [Sign]) {
             v: V::load(&col!(v)),
         };
         let n = block_any(&c, &g, structured_bad(&c));
-        verdicts(n, &mut out[i..i + k], |l| blk[l]);
+        match raw.as_deref_mut() {
+            // the kernel's own counts, no fallback (`sign_points_raw`)
+            Some(r) => r[i..i + k].copy_from_slice(&n[..k]),
+            None => verdicts(n, &mut out[i..i + k], |l| blk[l]),
+        }
         i += LANES;
     }
 }
@@ -734,8 +756,8 @@ fn run_row<V: Vf>(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign])
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign]) {
-    run::<Avx>(points, out)
+unsafe fn run_avx2(points: &[Point<f64>], out: &mut [Sign], raw: Option<&mut [f64]>) {
+    run::<Avx>(points, out, raw)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -756,10 +778,28 @@ pub fn sign_points(points: &[Point<f64>], out: &mut [Sign]) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2() {
         // SAFETY: the CPU has AVX2 and FMA (checked just above)
-        unsafe { run_avx2(points, out) };
+        unsafe { run_avx2(points, out, None) };
         return;
     }
-    run::<Plain>(points, out)
+    run::<Plain>(points, out, None)
+}
+
+/// The fast kernel's own counts for [`sign_points`]' points (the copy it
+/// picks), without the fallback to [`super::sign_point`]: the number of roots
+/// counted (0 = stable), or -1 (or NaN) where the kernel left the point to the
+/// exact path. For tests measuring how much the kernel decides itself.
+#[doc(hidden)]
+pub fn sign_points_raw(points: &[Point<f64>]) -> Vec<f64> {
+    let mut out = vec![Sign::Undecided; points.len()];
+    let mut raw = vec![-1.0; points.len()];
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above)
+        unsafe { run_avx2(points, &mut out, Some(&mut raw)) };
+        return raw;
+    }
+    run::<Plain>(points, &mut out, Some(&mut raw));
+    raw
 }
 
 /// [`sign_points`] of a row of points: `base` with the field that kernel
@@ -783,5 +823,5 @@ pub fn sign_row(base: &Point<f64>, x_param: u32, xs: &[f64], out: &mut [Sign]) {
 /// The baseline copy of [`sign_points`] (plain arrays, no fused multiply-adds),
 /// whatever the CPU: for tests comparing the two copies.
 pub fn sign_points_baseline(points: &[Point<f64>], out: &mut [Sign]) {
-    run::<Plain>(points, out)
+    run::<Plain>(points, out, None)
 }
