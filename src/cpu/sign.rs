@@ -143,8 +143,11 @@
 //!
 //! **Speed** (`huntmap bench`'s sign lines, `sign_row` on the 512 x 512
 //! benchmark plane, 2 threads, AMD EPYC Zen 3 with AVX2 + FMA, 2026-12-18):
-//! about 110 M points per CPU-second at g = 0 (x44-x49 the scalar twin of the
-//! field kernel) and 65 M at g = 0.5 (x24.5-x26.3 over runs) with 8 points per
+//! about 106 M points per CPU-second at g = 0 (x38.9 the scalar twin of the
+//! field kernel; 1024 x 1024) and 59 M at g = 0.5 (x22.3) with the bounds of this
+//! documentation; before they were made rigorous (the divisor's own error in
+//! the quotient's, |b_j| + e(b_j)), 110 M and 65 M (x44-x49, x24.5-x26.3 over
+//! runs) with 8 points per
 //! block (two registers a value, two blocks of 4 interleaved), against 100 M
 //! and 50 M (x40, x19.6-x20.2) with 4 (the chain is one dependent sequence,
 //! each step's reciprocal waiting on the last step's leading coefficient: the
