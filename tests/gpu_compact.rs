@@ -397,7 +397,11 @@ fn the_ilp_newton_gives_the_same_field_bit_for_bit() {
         let (g0, l0) = &fields[0].1;
         let (g1, l1) = &fields[1].1;
         assert_eq!(g0.len(), g1.len(), "{name}: compact lengths");
-        assert_eq!(g0.len(), fields[0].0.len() / 4, "{name}: one growth per point");
+        assert_eq!(
+            g0.len(),
+            fields[0].0.len() / 4,
+            "{name}: one growth per point"
+        );
         assert!(
             g0.iter().zip(g1).all(|(a, b)| a.to_bits() == b.to_bits()),
             "{name}: the compact growth differs"
