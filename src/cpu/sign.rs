@@ -557,33 +557,12 @@ fn structured(p: &Point<f64>) -> Option<Sign> {
     if !structured_ok(p) {
         return None;
     }
-    let w = 1.0 / p.v;
-    let z0 = p.mu * p.mu_lat * p.alpha;
-    let z1 = p.eps2g * p.mu * w;
-    let z2 = p.eps2g * p.kappa * p.j + p.mu * p.mu_lat * w * w;
-    let z3 = p.kappa * (p.mu_lat * p.j + p.mu) * w;
-    let z4 = p.kappa * p.kappa * p.j;
-    let h = p.rho_b * 0.5;
-    let q = [
-        z0,
-        z1,
-        z2,
-        z3 + h * p.mu * w,
-        z4 + h * p.kappa * p.j,
-        0.0,
-        0.0,
-    ];
-    let r = [0.0, 0.0, h * z0, h * z1, h * z2, h * z3, h * z4];
-    // P(i t) = C(t) + i D(t), c_k = r_k + eps2 q_k + eta q_(k-1) + i eps2 g q_k:
-    // every part a sum of positive terms, so relative error bounds
-    let (e, kg, eta) = (p.eps2, p.eps2 * p.g, p.eta);
-    let mut re = [0.0; MAXD + 1];
-    let mut im = [0.0; MAXD + 1];
-    for k in 0..=MAXD {
-        let d = if k > 0 { eta * q[k - 1] } else { 0.0 };
-        re[k] = r[k] + e * q[k] + d;
-        im[k] = kg * q[k];
-    }
+    // P(i t) = C(t) + i D(t), c_k = r_k + eps2 q_k + eta q_(k-1) + i eps2 g q_k
+    // ([`coefficients`]): every part a sum of positive terms, so relative error
+    // bounds
+    let (c, _) = coefficients(p);
+    let re = c.map(|x| x.re);
+    let im = c.map(|x| x.im);
     // underflow (every re[k] is a positive sum, im[k] = 0 exactly for k > 4 or
     // g = 0): unsettled
     let small = |x: f64| !(x >= TINY);
