@@ -190,9 +190,25 @@ enum Engine {
 /// Picks the engine; every fallback is one notice line. On the GPU, f64
 /// precision runs the shader's f64 build where the adapter has it.
 fn open_engine(opts: &MapOptions, notices: &mut Vec<String>) -> Engine {
-    let cpu = Engine::Cpu(opts.cpu_precision);
+    let Some(ctx) = gpu_to_use(opts, notices) else {
+        return Engine::Cpu(opts.cpu_precision);
+    };
+    let mut ctx = Box::new(ctx);
+    ctx.inject_failure_at = opts.inject_gpu_failure_at;
+    match ctx.prepare(opts.compact) {
+        Ok(()) => Engine::Gpu(ctx),
+        Err(e) => {
+            notices.push(format!("GPU unusable ({e}); using the CPU backend"));
+            Engine::Cpu(opts.cpu_precision)
+        }
+    }
+}
+
+/// The GPU the options select, not yet prepared; None (with the notice why)
+/// where they select the CPU.
+fn gpu_to_use(opts: &MapOptions, notices: &mut Vec<String>) -> Option<GpuContext> {
     if opts.backend == Backend::Cpu {
-        return cpu;
+        return None;
     }
     match GpuContext::open_with(opts.cpu_precision == Precision::F64) {
         Ok(Some(ctx)) => {
@@ -201,28 +217,38 @@ fn open_engine(opts: &MapOptions, notices: &mut Vec<String>) -> Engine {
                     "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
                     ctx.info.name
                 ));
-                cpu
+                None
             } else {
-                let mut ctx = Box::new(ctx);
-                ctx.inject_failure_at = opts.inject_gpu_failure_at;
-                match ctx.prepare(opts.compact) {
-                    Ok(()) => Engine::Gpu(ctx),
-                    Err(e) => {
-                        notices.push(format!("GPU unusable ({e}); using the CPU backend"));
-                        cpu
-                    }
-                }
+                Some(ctx)
             }
         }
         Ok(None) => {
             notices.push("no GPU adapter found; using the CPU backend".into());
-            cpu
+            None
         }
         Err(e) => {
             notices.push(format!("GPU unusable ({e}); using the CPU backend"));
-            cpu
+            None
         }
     }
+}
+
+/// Prints each notice the first time this process gives it.
+fn announce(notices: &[String]) {
+    for n in notices.iter().filter(|n| crate::gpu::first_notice(n)) {
+        crate::output::note(&format!("huntmap: {n}"));
+    }
+}
+
+/// Whether [`map_tiles`] would evaluate on the CPU with these options (the
+/// notice why, no adapter or only a software one, is printed as the mapper
+/// prints it). A GPU it would use answers false: the mapper prepares it, and
+/// falls back to the CPU itself where that fails.
+pub fn runs_on_cpu(opts: &MapOptions) -> bool {
+    let mut notices = Vec::new();
+    let cpu = gpu_to_use(opts, &mut notices).is_none();
+    announce(&notices);
+    cpu
 }
 
 fn precision_name(p: Precision) -> &'static str {
@@ -277,6 +303,77 @@ fn cpu_tile<T: Real>(s: &Setup<T>, xs: &[f64], ys: &[f64]) -> Vec<OutPoint> {
     let xs: Vec<T> = xs.iter().map(|&x| T::from_f64(x)).collect();
     let ys: Vec<T> = ys.iter().map(|&y| T::from_f64(y)).collect();
     run_tile_points(s, &xs, &ys)
+}
+
+/// Where a tile's points are: `base` with `x_param` set to each of `xs` along x
+/// and `y_param` to `ys[r]` on row r (no y axis: one row, `ys` empty); `rho_b`
+/// of each group slot.
+#[derive(Debug, Clone, Copy)]
+pub struct TileAt<'a> {
+    pub base: &'a Params,
+    pub rho_b: [f64; 2],
+    pub x_param: Param,
+    pub y_param: Option<Param>,
+    pub xs: &'a [f64],
+    pub ys: &'a [f64],
+}
+
+/// Recomputes with the f64 reference every point of a tile of `rows` rows
+/// (layout [slot][row][x]) whose kernel roots failed their checks, and returns
+/// how many. `compact`: keep the reference's growth rate only (the GPU's
+/// compact tiles).
+fn fix_failed(data: &mut [OutPoint], at: &TileAt, rows: usize, compact: bool) -> Result<u64> {
+    let nx = at.xs.len();
+    let failed: Vec<usize> = data
+        .par_iter()
+        .enumerate()
+        .filter(|(_, o)| o.is_failed())
+        .map(|(k, _)| k)
+        .collect();
+    let fixed: Vec<Result<OutPoint>> = failed
+        .par_iter()
+        .map(|&k| {
+            let (slot, r, ix) = (k / (rows * nx), k / nx % rows, k % nx);
+            let mut p = at.base.with(at.x_param, at.xs[ix]);
+            p.rho_b = at.rho_b[slot];
+            if let Some(yp) = at.y_param {
+                p = p.with(yp, at.ys[r]);
+            }
+            reference_point(&p)
+        })
+        .collect();
+    for (&k, o) in failed.iter().zip(fixed) {
+        let o = o?;
+        data[k] = if compact {
+            OutPoint::growth_only(o.growth)
+        } else {
+            o
+        };
+    }
+    Ok(failed.len() as u64)
+}
+
+/// One tile on the CPU twin in precision T, every group slot (`slots` of
+/// `at.rho_b`), with the points whose roots failed their checks recomputed by
+/// the f64 reference, exactly as [`map_tiles`] evaluates its CPU tiles: the
+/// same values at the same points (each row is marched along x from its first
+/// point, so a tile holding a row's first n points gives them the values of
+/// the whole row's). Returns the points, [slot][row][x], and how many were
+/// recomputed.
+pub fn cpu_tile_checked<T: Real>(at: &TileAt, slots: usize) -> Result<(Vec<OutPoint>, u64)> {
+    let rows = at.ys.len().max(1);
+    let s = setup::<T>(
+        at.base,
+        at.rho_b,
+        slots,
+        at.x_param,
+        at.y_param,
+        at.xs.len(),
+        rows,
+    );
+    let mut data = cpu_tile(&s, at.xs, at.ys);
+    let fixed = fix_failed(&mut data, at, rows, false)?;
+    Ok((data, fixed))
 }
 
 /// The f64 reference's answer at one point, as the kernel writes it.
@@ -346,13 +443,7 @@ pub fn map_tiles(
     base.with(x_param, xs[0]).validate()?;
 
     let mut engine = open_engine(opts, &mut summary.notices);
-    for n in summary
-        .notices
-        .iter()
-        .filter(|n| crate::gpu::first_notice(n))
-    {
-        crate::output::note(&format!("huntmap: {n}"));
-    }
+    announce(&summary.notices);
     let mut tile_points = opts.tile_points.unwrap_or(TILE_POINTS).max(1);
     summary.backend = match &engine {
         Engine::Cpu(p) => precision_name(*p).to_string(),
@@ -480,33 +571,15 @@ pub fn map_tiles(
         };
         // points whose roots failed their checks: the f64 reference decides
         let th = std::time::Instant::now();
-        let failed: Vec<usize> = data
-            .par_iter()
-            .enumerate()
-            .filter(|(_, o)| o.is_failed())
-            .map(|(k, _)| k)
-            .collect();
-        let fixed: Vec<Result<OutPoint>> = failed
-            .par_iter()
-            .map(|&k| {
-                let (slot, r, ix) = (k / (rows * nx), k / nx % rows, k % nx);
-                let mut p = zbase.with(x_param, xs[ix]);
-                p.rho_b = rho_b[slot];
-                if let Some(yp) = y_param {
-                    p = p.with(yp, ys_tile[r]);
-                }
-                reference_point(&p)
-            })
-            .collect();
-        for (&k, o) in failed.iter().zip(fixed) {
-            let o = o?;
-            data[k] = if compact_tile {
-                OutPoint::growth_only(o.growth)
-            } else {
-                o
-            };
-            summary.recomputed_points += 1;
-        }
+        let at = TileAt {
+            base: &zbase,
+            rho_b,
+            x_param,
+            y_param,
+            xs: &xs,
+            ys: ys_tile,
+        };
+        summary.recomputed_points += fix_failed(&mut data, &at, rows, compact_tile)?;
         host += th.elapsed().as_secs_f64();
         summary.host_seconds += host;
         summary.compute_seconds += t0.elapsed().as_secs_f64();

@@ -678,3 +678,154 @@ fn bad_margins_and_tolerances_are_refused_in_one_line() {
         assert!(err.contains(want) && err.lines().count() == 1, "{args:?}: {err}");
     }
 }
+
+/// `scan_group` samples the criterion only up to its first failing speed: the
+/// scan must be the one of the fully sampled criterion, and samples after the
+/// first failing one must not matter (they are poisoned here with values of
+/// both signs).
+#[test]
+fn the_speed_scan_reads_no_sample_after_the_first_failure() {
+    use huntmap::design::scan::{indicator, scan_group, scan_sampled, Criterion};
+    let v = builtin();
+    let xs: Vec<f64> = (0..120)
+        .map(|i| v.v_from_ft_s(1.0 + 249.0 * i as f64 / 119.0))
+        .collect();
+    let mut failing = 0;
+    for min_damping in [0.0, 0.02] {
+        let c = Criterion { min_damping };
+        for group in [Group::Lateral, Group::Yaw] {
+            for (eps2, g) in [(0.01, 0.0), (0.3, 0.5), (1.0, 2.0), (30.0, 0.1)] {
+                let mut p = v.params(group, 1.0).with(Param::G, g);
+                (p.eps2, p.kappa) = (eps2, 1.0);
+                let full: Vec<f64> = xs
+                    .iter()
+                    .map(|&x| indicator(&p.with(Param::Speed, x), c).map_or(f64::NAN, |t| t.0))
+                    .collect();
+                let lazy = scan_group(&p, group, c, &xs).unwrap();
+                assert_eq!(lazy, scan_sampled(&p, group, c, &xs, &full).unwrap());
+                if let Some(i) = full.iter().position(|&u| u >= 0.0) {
+                    failing += 1;
+                    let mut poisoned = full.clone();
+                    for (k, u) in poisoned.iter_mut().enumerate().skip(i + 1) {
+                        *u = if k % 2 == 0 { -1e9 } else { 1e9 };
+                    }
+                    assert_eq!(lazy, scan_sampled(&p, group, c, &xs, &poisoned).unwrap());
+                }
+            }
+        }
+    }
+    assert!(failing >= 8, "{failing}");
+}
+
+/// The CPU's reduction along speed (the sign-only path for each cell's first
+/// unstable speed, then the field kernel marched along speed up to it) against
+/// the mapper's tiles of the whole volume: the same first unstable speed and
+/// the same windows in every cell, for hysteretic and viscous damping, kappa 1
+/// and 0, f64 and f32, and a volume starting below every critical speed and one
+/// failing at its lowest speed.
+#[test]
+fn the_sign_first_reduction_equals_the_mapped_volume() {
+    use huntmap::design::reduce::{mapped, sign_first};
+    use huntmap::map::Precision;
+    let mut cases = Vec::new();
+    let base = request(250.0);
+    cases.push(base.clone());
+    let mut viscous = base.clone();
+    viscous.damping = Axis {
+        quantity: Quantity::Eta,
+        start: 0.0,
+        end: 2.0,
+        count: 9,
+        log: false,
+    };
+    cases.push(viscous);
+    let mut k0 = base.clone();
+    k0.kappa = 0.0;
+    cases.push(k0);
+    let mut f32s = base.clone();
+    f32s.options.cpu_precision = Precision::F32;
+    cases.push(f32s);
+    let mut fast = base.clone();
+    fast.speed.start = 60.0;
+    cases.push(fast);
+    let mut one = base.clone();
+    one.groups = vec![Group::Yaw];
+    cases.push(one);
+    for (i, req) in cases.iter().enumerate() {
+        let grid = huntmap::grid::Grid::new(
+            vec![req.stiffness, req.damping, req.speed],
+            vec![(Quantity::Kappa, req.kappa)],
+            req.units,
+        )
+        .unwrap();
+        let a = mapped(req, &grid).unwrap();
+        let b = sign_first(req, &grid).unwrap();
+        assert_eq!(a.columns.len(), b.columns.len());
+        let volume = (grid.nx() * grid.ny() * grid.nz()) as u64;
+        assert_eq!(a.points, volume, "case {i}");
+        assert!(b.points < volume, "case {i}: {} of {volume}", b.points);
+        let mut unstable = 0;
+        for (k, (x, y)) in a.columns.iter().zip(&b.columns).enumerate() {
+            assert_eq!(x.first, y.first, "case {i}, cell {k}");
+            assert_eq!(x.windows, y.windows, "case {i}, cell {k}");
+            unstable += x.first.is_some() as usize;
+        }
+        assert!(unstable > a.columns.len() / 2, "case {i}: {unstable}");
+        if i == 4 {
+            assert!(a.columns.iter().any(|c| c.first == Some(0)));
+        }
+    }
+}
+
+/// Any plan of how far to march gives the mapped reduction: plans that say
+/// every cell fails at the lowest speed (the field then marches on over the
+/// whole axis wherever it is not yet positive there), that no cell fails, and
+/// one off by a few speeds either way.
+#[test]
+fn a_wrong_plan_still_gives_the_mapped_reduction() {
+    use huntmap::design::reduce::{mapped, march_to_plan, plan};
+    let req = request(250.0);
+    let grid = huntmap::grid::Grid::new(
+        vec![req.stiffness, req.damping, req.speed],
+        vec![(Quantity::Kappa, req.kappa)],
+        req.units,
+    )
+    .unwrap();
+    let want = mapped(&req, &grid).unwrap();
+    let good = plan(&req, &grid).unwrap();
+    let n = good.len();
+    let nz = grid.nz();
+    let shifted: Vec<Option<usize>> = good
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            f.map(|i| {
+                if k % 2 == 0 {
+                    i.saturating_sub(5)
+                } else {
+                    (i + 5).min(nz - 1)
+                }
+            })
+        })
+        .collect();
+    for (name, p) in [
+        ("sign", good.clone()),
+        ("all at the lowest speed", vec![Some(0); n]),
+        ("none", vec![None; n]),
+        ("shifted", shifted),
+    ] {
+        let got = march_to_plan::<f64>(&req, &grid, &p).unwrap();
+        assert_eq!(got.columns, want.columns, "plan {name}");
+        if name == "none" {
+            assert_eq!(got.points, want.points);
+        }
+    }
+    // the sign's plan is each cell's first unstable speed where the field has one
+    let agree = good
+        .iter()
+        .zip(&want.columns)
+        .filter(|(p, c)| **p == c.first)
+        .count();
+    assert_eq!(agree, n);
+    assert!(march_to_plan::<f64>(&req, &grid, &good[1..]).is_err());
+}

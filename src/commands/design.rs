@@ -22,6 +22,8 @@ pub struct DesignOutcome {
     /// Cells where the criterion holds over the whole speed range.
     pub stable: usize,
     pub seconds_map: f64,
+    /// Points of the volume the field kernel evaluated.
+    pub points_mapped: u64,
     pub seconds_refine: f64,
     pub seconds_optima: f64,
     pub seconds: f64,
@@ -155,6 +157,7 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
         unrefined: d.unrefined,
         stable,
         seconds_map: d.seconds_map,
+        points_mapped: d.points_mapped,
         seconds_refine: d.seconds_refine,
         seconds_optima,
         seconds: start.elapsed().as_secs_f64(),
@@ -166,9 +169,18 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
 impl fmt::Display for DesignOutcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let [nx, ny, nz] = self.shape;
+        let volume = (nx * ny * nz) as u64;
+        let share = if self.points_mapped > 0 && self.points_mapped < volume {
+            format!(
+                " ({:.1} % of its points: each cell's up to its first unstable speed, found by the sign alone)",
+                100.0 * self.points_mapped as f64 / volume as f64
+            )
+        } else {
+            String::new()
+        };
         writeln!(
             f,
-            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed): mapped in {:.1} s, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
+            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed): mapped in {:.1} s{share}, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
             self.seconds_map,
             self.cells,
             self.seconds_refine,

@@ -11,6 +11,7 @@
 pub mod chart;
 pub mod files;
 pub mod optimum;
+pub mod reduce;
 pub mod scan;
 
 pub use chart::{analyse, chart, paper_routes, summary, to_csv, Analysis};
@@ -26,7 +27,6 @@ use crate::error::{Error, Result};
 use crate::grid::{Axis, Grid, Quantity};
 use crate::model::{Group, Param, Params, Units, Vehicle};
 use crate::modes::{Label, ModeSel};
-use crate::run::map_grid;
 use crate::tiles::MapOptions;
 use rayon::prelude::*;
 
@@ -246,6 +246,10 @@ pub struct Design {
     /// Cells whose bracket held no crossing (kept at the grid estimate).
     pub unrefined: usize,
     pub seconds_map: f64,
+    /// Points of the volume the field kernel evaluated (each once for all
+    /// groups): all of them where the mapper ran, on the CPU each cell's up to
+    /// its first unstable speed ([`reduce`]), none for the damping margin.
+    pub points_mapped: u64,
     pub seconds_refine: f64,
 }
 
@@ -300,34 +304,15 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
     let v = &req.vehicle;
     let (nx, ny) = (grid.nx(), grid.ny());
     let speeds = grid.model_values(2, v)?;
-    // per column: the first unstable speed index, and the negative local maxima of
+    // per cell: the first unstable speed index, and the negative local maxima of
     // each group's growth rate before it (a narrow window of instability between
     // two grid speeds shows as one)
-    let slots = req.groups.len();
-    let mut first: Vec<Option<usize>> = vec![None; nx * ny];
-    let mut last2 = vec![[[f32::NEG_INFINITY; 2]; 2]; nx * ny];
-    let mut windows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nx * ny];
     let t0 = std::time::Instant::now();
-    map_grid(v, &grid, &req.groups, &req.options, |t| {
-        for i in 0..t.len() {
-            let k = t.row0 * nx + i;
-            if first[k].is_some() {
-                continue;
-            }
-            for s in 0..slots {
-                let gval = t.at(s, i).growth;
-                let [a, b] = last2[k][s];
-                if t.iz >= 2 && b < 0.0 && b >= a && b >= gval && windows[k].len() < 8 {
-                    windows[k].push((t.iz - 1, s));
-                }
-                last2[k][s] = [b, gval];
-            }
-            if t.groups_at(i).any(|o| o.unstable()) {
-                first[k] = Some(t.iz);
-            }
-        }
-        Ok(())
-    })?;
+    let reduction = if crate::tiles::runs_on_cpu(&req.options) {
+        reduce::sign_first(req, &grid)?
+    } else {
+        reduce::mapped(req, &grid)?
+    };
     let seconds_map = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let xs = grid.model_values(0, v)?;
@@ -344,8 +329,9 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
             .iter()
             .map(|b| b.with(Param::Eps2, xs[ix]).with(damping, ys[iy]))
             .collect();
+        let column = &reduction.columns[k];
         // narrow windows before the first unstable grid speed: the earliest wins
-        for &(iw, s) in &windows[k] {
+        for &(iw, s) in &column.windows {
             let (lo, hi) = (speeds[iw - 1], speeds[iw + 1]);
             if let Some((vc, nu, gov)) =
                 lowest_onset(&at[s..s + 1], &req.groups[s..s + 1], lo, hi, 3)?
@@ -358,7 +344,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
                 });
             }
         }
-        let Some(iz) = first[k] else {
+        let Some(iz) = column.first else {
             return Ok(Cell {
                 speed_ft_s: None,
                 frequency_hz: 0.0,
@@ -395,6 +381,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         ny,
         unrefined,
         seconds_map,
+        points_mapped: reduction.points,
         seconds_refine: t1.elapsed().as_secs_f64(),
     })
 }
@@ -445,6 +432,7 @@ fn design_margin(req: &DesignRequest, grid: Grid) -> Result<Design> {
         ny,
         unrefined,
         seconds_map: 0.0,
+        points_mapped: 0,
         seconds_refine: t0.elapsed().as_secs_f64(),
     })
 }

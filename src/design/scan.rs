@@ -139,15 +139,24 @@ fn maximise(p: &Params, c: Criterion, a: f64, b: f64) -> (f64, f64) {
 }
 
 /// Scans one group over the speeds `xs` (increasing, > 0).
+///
+/// The indicator is sampled in order of speed up to its first sample >= 0 and no
+/// further: [`scan_sampled`] reads no sample after that one (the onset is
+/// bracketed below it and the local maxima searched before it), so the samples
+/// left as NaN change nothing.
 pub fn scan_group(p: &Params, group: Group, c: Criterion, xs: &[f64]) -> Result<Scan> {
-    let us: Vec<f64> = xs
-        .iter()
-        .map(|&x| indicator(&p.with(Param::Speed, x), c).map_or(f64::NAN, |t| t.0))
-        .collect();
+    let mut us = vec![f64::NAN; xs.len()];
+    for (u, &x) in us.iter_mut().zip(xs) {
+        *u = indicator(&p.with(Param::Speed, x), c).map_or(f64::NAN, |t| t.0);
+        if *u >= 0.0 {
+            break;
+        }
+    }
     scan_sampled(p, group, c, xs, &us)
 }
 
 /// The scan with the indicator already sampled at `xs` (NaN where unknown).
+/// Samples after the first one >= 0 are never read.
 pub fn scan_sampled(
     p: &Params,
     group: Group,

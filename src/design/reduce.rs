@@ -1,0 +1,328 @@
+//! The critical-speed chart's reduction along speed: for each (stiffness,
+//! damping) cell, the first grid speed at which a group's largest growth rate is
+//! positive, and the narrow windows before it (a negative local maximum of a
+//! group's growth rate, where an instability may open and close between two
+//! grid speeds). `design` refines both in f64.
+//!
+//! Two ways to the same reduction:
+//! - [`mapped`]: the mapper's tiles of the whole volume (z slices of stiffness x
+//!   damping, on any backend; the GPU writes its compact output). Every point of
+//!   the volume is evaluated, though a cell's points above its first unstable
+//!   speed are never read.
+//! - [`sign_first`] (the CPU): each cell's first unstable speed from the
+//!   sign-only path ([`crate::cpu::sign::sign_row`], no roots; the f64 roots
+//!   where it is undecided), then the field kernel marching each cell along
+//!   speed, from the lowest speed up to that one only. Where the field and the
+//!   sign disagree (a growth rate within rounding of zero) the field decides, as
+//!   in [`mapped`]: a cell whose field is not yet positive there is marched on
+//!   over the whole speed axis. The growth rates differ from [`mapped`]'s only
+//!   in rounding (the kernel's warm starts follow speed instead of stiffness);
+//!   the first unstable speeds and the windows are the field's in both.
+
+use super::{chunked, DesignRequest};
+use crate::cpu::real::Real;
+use crate::cpu::sign::{sign_row, Sign};
+use crate::cpu::stability::P_SPEED;
+use crate::error::Result;
+use crate::grid::Grid;
+use crate::model::{Param, Params};
+use crate::run::map_grid;
+use crate::tiles::{cpu_tile_checked, to_point, Precision, TileAt};
+
+/// Windows kept per cell (the earliest ones).
+const MAX_WINDOWS: usize = 8;
+
+/// One cell's reduction along speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// The first speed index where a group's growth rate is positive.
+    pub first: Option<usize>,
+    /// (speed index of a negative local maximum of the growth rate, group slot),
+    /// before `first`.
+    pub windows: Vec<(usize, usize)>,
+    /// The growth rates of the last two speeds, per slot.
+    last2: [[f32; 2]; 2],
+}
+
+impl Default for Column {
+    fn default() -> Self {
+        Column {
+            first: None,
+            windows: Vec::new(),
+            last2: [[f32::NEG_INFINITY; 2]; 2],
+        }
+    }
+}
+
+impl Column {
+    /// Takes the largest growth rate of each group slot at speed index `iz`
+    /// (called for iz = 0, 1, ... until `first` is set).
+    fn step(&mut self, iz: usize, growth: &[f32]) {
+        for (s, &g) in growth.iter().enumerate() {
+            let [a, b] = self.last2[s];
+            if iz >= 2 && b < 0.0 && b >= a && b >= g && self.windows.len() < MAX_WINDOWS {
+                self.windows.push((iz - 1, s));
+            }
+            self.last2[s] = [b, g];
+        }
+        if growth.iter().any(|&g| g > 0.0) {
+            self.first = Some(iz);
+        }
+    }
+}
+
+/// The reduction of every cell (k = iy * nx + ix), and how many points of the
+/// volume the field kernel evaluated (each point once for all groups).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reduction {
+    pub columns: Vec<Column>,
+    pub points: u64,
+}
+
+/// The reduction from the mapper's tiles of the whole volume.
+pub fn mapped(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
+    let nx = grid.nx();
+    let slots = req.groups.len();
+    let mut columns = vec![Column::default(); nx * grid.ny()];
+    let mut growth = [0.0f32; 2];
+    let summary = map_grid(&req.vehicle, grid, &req.groups, &req.options, |t| {
+        for i in 0..t.len() {
+            let c = &mut columns[t.row0 * nx + i];
+            if c.first.is_some() {
+                continue;
+            }
+            for (s, g) in growth.iter_mut().enumerate().take(slots) {
+                *g = t.at(s, i).growth;
+            }
+            c.step(t.iz, &growth[..slots]);
+        }
+        Ok(())
+    })?;
+    Ok(Reduction {
+        columns,
+        points: summary.points_computed,
+    })
+}
+
+/// The first index of `speeds` at which `p` is unstable: the sign-only path,
+/// the f64 roots where it is undecided (a point whose roots fail counts as
+/// stable here; this only plans how far the field is marched).
+fn first_unstable(p: &Params, speeds: &[f64]) -> Option<usize> {
+    const CHUNK: usize = 64;
+    let point = to_point::<f64>(p);
+    let mut signs = [Sign::Undecided; CHUNK];
+    for (c, xs) in speeds.chunks(CHUNK).enumerate() {
+        let out = &mut signs[..xs.len()];
+        sign_row(&point, P_SPEED, xs, out);
+        for (i, (sign, &x)) in out.iter().zip(xs).enumerate() {
+            let unstable = match sign {
+                Sign::Stable => false,
+                Sign::Unstable => true,
+                Sign::Undecided => p
+                    .with(Param::Speed, x)
+                    .modes()
+                    .is_ok_and(|m| m.least_stable().is_some_and(|m| m.s.re > 0.0)),
+            };
+            if unstable {
+                return Some(c * CHUNK + i);
+            }
+        }
+    }
+    None
+}
+
+/// One field tile of the march along speed: the cells (ix, iy) for each iy of
+/// `iys` at one stiffness ix, the speeds `0..len`.
+struct Span {
+    ix: usize,
+    iys: Vec<usize>,
+    len: usize,
+}
+
+/// The reduction with the sign-only path first (see the module doc), on the
+/// CPU in the request's precision.
+pub fn sign_first(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
+    match req.options.cpu_precision {
+        Precision::F64 => sign_first_in::<f64>(req, grid),
+        Precision::F32 => sign_first_in::<f32>(req, grid),
+    }
+}
+
+/// The axes' model values and each group's base parameters.
+struct Volume {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    speeds: Vec<f64>,
+    bases: Vec<Params>,
+    damping: Param,
+}
+
+impl Volume {
+    fn new(req: &DesignRequest, grid: &Grid) -> Result<Volume> {
+        let v = &req.vehicle;
+        Ok(Volume {
+            xs: grid.model_values(0, v)?,
+            ys: grid.model_values(1, v)?,
+            speeds: grid.model_values(2, v)?,
+            bases: req
+                .groups
+                .iter()
+                .map(|g| grid.base_params(v, *g))
+                .collect::<Result<_>>()?,
+            damping: req.damping.quantity.param(),
+        })
+    }
+}
+
+/// Each cell's first unstable speed index over the groups (k = iy * nx + ix),
+/// by the sign alone (the f64 roots where it is undecided).
+pub fn plan(req: &DesignRequest, grid: &Grid) -> Result<Vec<Option<usize>>> {
+    let vol = Volume::new(req, grid)?;
+    let (nx, ny, nz) = (grid.nx(), grid.ny(), grid.nz());
+    chunked(nx * ny, req.options.quiet, "cells signed", |k| {
+        let (ix, iy) = (k % nx, k / nx);
+        let mut first: Option<usize> = None;
+        for b in &vol.bases {
+            let p = b
+                .with(Param::Eps2, vol.xs[ix])
+                .with(vol.damping, vol.ys[iy]);
+            // a later group matters only below an earlier group's first
+            if let Some(i) = first_unstable(&p, &vol.speeds[..first.unwrap_or(nz)]) {
+                first = Some(i);
+            }
+        }
+        Ok(first)
+    })
+}
+
+fn sign_first_in<T: Real>(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
+    let planned = plan(req, grid)?;
+    march_to_plan::<T>(req, grid, &planned)
+}
+
+/// The reduction from the field marched along speed in each cell up to
+/// `planned[k]` (None: the whole axis) and on over the whole axis where the
+/// field is not yet positive there. Any plan gives the same reduction; a good
+/// one (the sign's) marches least. Public for tests of the fallback.
+#[doc(hidden)]
+pub fn march_to_plan<T: Real>(
+    req: &DesignRequest,
+    grid: &Grid,
+    planned: &[Option<usize>],
+) -> Result<Reduction> {
+    let v = &req.vehicle;
+    let (nx, ny, nz) = (grid.nx(), grid.ny(), grid.nz());
+    let Volume {
+        xs,
+        ys,
+        speeds,
+        bases,
+        damping,
+    } = Volume::new(req, grid)?;
+    if planned.len() != nx * ny {
+        return Err(crate::error::Error::Request(format!(
+            "a plan of {} cells for a chart of {nx} x {ny}",
+            planned.len()
+        )));
+    }
+    let quiet = req.options.quiet;
+    let mut rho_b = [0.0; 2];
+    for (r, g) in rho_b.iter_mut().zip(&req.groups) {
+        *r = v.rho_b(*g);
+    }
+    let block =
+        crate::cpu::lanes::lanes(crate::cpu::lanes::detected(), std::mem::size_of::<T>()).max(8);
+    let spans = |cells: Vec<(usize, usize)>| -> Vec<Span> {
+        // per stiffness, the cells sorted by how far they are marched, in blocks
+        // of the kernel's rows so that a block's rows end close together
+        let mut by_ix: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nx];
+        for (k, len) in cells {
+            by_ix[k % nx].push((len, k / nx));
+        }
+        let mut out = Vec::new();
+        for (ix, mut cells) in by_ix.into_iter().enumerate() {
+            cells.sort_unstable_by(|a, b| b.cmp(a));
+            for chunk in cells.chunks(block) {
+                out.push(Span {
+                    ix,
+                    iys: chunk.iter().map(|c| c.1).collect(),
+                    len: chunk[0].0,
+                });
+            }
+        }
+        out
+    };
+    // each cell's reduction, and how far its field was marched
+    let march = |spans: &[Span], what: &str| -> Result<Vec<Vec<(usize, Column, usize)>>> {
+        let slots = req.groups.len();
+        chunked(spans.len(), quiet, what, |t| {
+            let span = &spans[t];
+            let base = bases[0].with(Param::Eps2, xs[span.ix]);
+            let ys_t: Vec<f64> = span.iys.iter().map(|&iy| ys[iy]).collect();
+            let at = TileAt {
+                base: &base,
+                rho_b,
+                x_param: Param::Speed,
+                y_param: Some(damping),
+                xs: &speeds[..span.len],
+                ys: &ys_t,
+            };
+            let (data, _) = cpu_tile_checked::<T>(&at, slots)?;
+            let rows = span.iys.len();
+            let mut growth = [0.0f32; 2];
+            Ok(span
+                .iys
+                .iter()
+                .enumerate()
+                .map(|(r, &iy)| {
+                    let mut c = Column::default();
+                    for iz in 0..span.len {
+                        for (s, g) in growth.iter_mut().enumerate().take(slots) {
+                            *g = data[(s * rows + r) * span.len + iz].growth;
+                        }
+                        c.step(iz, &growth[..slots]);
+                        if c.first.is_some() {
+                            break;
+                        }
+                    }
+                    (iy * nx + span.ix, c, span.len)
+                })
+                .collect())
+        })
+    };
+    let first_spans = spans(
+        planned
+            .iter()
+            .enumerate()
+            .map(|(k, f)| (k, f.map_or(nz, |i| (i + 1).min(nz))))
+            .collect(),
+    );
+    let mut points: u64 = first_spans
+        .iter()
+        .map(|s| (s.iys.len() * s.len) as u64)
+        .sum();
+    let mut columns = vec![Column::default(); nx * ny];
+    let mut again = Vec::new();
+    for (k, c, len) in march(&first_spans, "cells mapped along speed")?
+        .into_iter()
+        .flatten()
+    {
+        if c.first.is_none() && len < nz {
+            // the field is not positive where the sign said unstable (within
+            // rounding of zero): the field decides, over the whole axis
+            again.push(k);
+        }
+        columns[k] = c;
+    }
+    if !again.is_empty() {
+        let spans = spans(again.iter().map(|&k| (k, nz)).collect());
+        points += spans
+            .iter()
+            .map(|s| (s.iys.len() * s.len) as u64)
+            .sum::<u64>();
+        for (k, c, _) in march(&spans, "cells mapped on")?.into_iter().flatten() {
+            columns[k] = c;
+        }
+    }
+    Ok(Reduction { columns, points })
+}
