@@ -169,13 +169,10 @@ pub fn boundary_time(
     Ok((seconds, b.stats))
 }
 
-/// End-to-end time of the default design chart (1024 x 64 x 512 stiffness x damping
-/// x speed, both groups, kappa = 1, CPU): map, reduce, refine, optimum, render (to
-/// memory). Returns (seconds, worst case in the robust optimum's box, ft/s).
-pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
-    use crate::design::{analyse, chart, design, DesignRequest};
-    let start = Instant::now();
-    let req = DesignRequest {
+/// The default design chart's request (1024 x 64 x 512 stiffness x damping x
+/// speed, both groups, kappa = 1, CPU f64).
+fn design_request(vehicle: &Vehicle) -> crate::design::DesignRequest {
+    crate::design::DesignRequest {
         vehicle: vehicle.clone(),
         stiffness: Axis {
             quantity: Quantity::Eps2,
@@ -208,12 +205,80 @@ pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
         },
         min_damping: 0.0,
         tolerance: [0.05, 0.05],
-    };
+    }
+}
+
+/// End-to-end time of the default design chart (1024 x 64 x 512 stiffness x damping
+/// x speed, both groups, kappa = 1, CPU): map, reduce, refine, optimum, render (to
+/// memory). Returns (seconds, worst case in the robust optimum's box, ft/s).
+pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
+    use crate::design::{analyse, chart, design};
+    let start = Instant::now();
+    let req = design_request(vehicle);
     let d = design(&req)?;
     let a = analyse(&req, &d)?;
     let png = crate::render::render(&chart(&req, &d, &a)?)?;
     std::hint::black_box(png);
     Ok((start.elapsed().as_secs_f64(), a.robust_worst.speed_ft_s))
+}
+
+/// One way of the design chart's reduction along speed, timed.
+#[derive(Debug, Clone)]
+pub struct ReductionLine {
+    pub name: &'static str,
+    /// Wall seconds and CPU seconds of each repeat.
+    pub wall: Vec<f64>,
+    pub cpu: Vec<f64>,
+    /// Points of the volume the field kernel evaluated.
+    pub points: u64,
+}
+
+/// The default design chart's reduction along speed (CPU f64) both ways,
+/// interleaved, `repeats` times each: the whole volume's tiles
+/// (`design::reduce::mapped`) and the sign-only path's plan with the field
+/// marched up to it (`design::reduce::sign_first`). Errors if the two differ
+/// in any cell.
+pub fn design_reductions(vehicle: &Vehicle, repeats: usize) -> Result<[ReductionLine; 2]> {
+    use crate::design::reduce::{mapped, sign_first};
+    let req = design_request(vehicle);
+    let grid = Grid::new(
+        vec![req.stiffness, req.damping, req.speed],
+        vec![(Quantity::Kappa, req.kappa)],
+        req.units,
+    )?;
+    let mut lines = [
+        ReductionLine {
+            name: "whole volume mapped",
+            wall: vec![],
+            cpu: vec![],
+            points: 0,
+        },
+        ReductionLine {
+            name: "sign first, field up to it",
+            wall: vec![],
+            cpu: vec![],
+            points: 0,
+        },
+    ];
+    for _ in 0..repeats.max(1) {
+        let mut got = Vec::new();
+        for (i, line) in lines.iter_mut().enumerate() {
+            let (t0, c0) = (Instant::now(), cpu_seconds());
+            let r = if i == 0 {
+                mapped(&req, &grid)?
+            } else {
+                sign_first(&req, &grid)?
+            };
+            line.wall.push(t0.elapsed().as_secs_f64());
+            line.cpu.push(cpu_seconds() - c0);
+            line.points = r.points;
+            got.push(r.columns);
+        }
+        if got[0] != got[1] {
+            return Err(Error::Numerical("the two design reductions differ".into()));
+        }
+    }
+    Ok(lines)
 }
 
 /// Process CPU time (user + system, all threads) in seconds, from getrusage; the

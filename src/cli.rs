@@ -306,7 +306,7 @@ pub struct BenchArgs {
     /// Grid points along each axis of the mapping benchmark.
     #[arg(long, default_value_t = 2048, value_name = "N")]
     pub size: usize,
-    /// Also time the default design chart end to end (about 20 s).
+    /// Also time the default design chart: its reduction along speed both ways (the whole volume mapped, the sign first), then end to end.
     #[arg(long)]
     pub design: bool,
     /// Also measure the general kernel (f64 reference, CPU f64 and f32, GPU) on

@@ -85,6 +85,31 @@ pub fn run(args: BenchArgs) -> Result<BenchOutcome> {
         secs, st.vertices, st.newton, st.fallback, st.dropped
     );
     if args.design {
+        let lines = crate::bench::design_reductions(&v, args.repeats)?;
+        let volume = 1024u64 * 64 * 512;
+        println!(
+            "design reduction along speed: 1024 x 64 x 512, both groups, kappa = 1, CPU f64, {} thread(s), min / median of {} (the same cells both ways; checked):",
+            rayon::current_num_threads(),
+            args.repeats.max(1)
+        );
+        for l in &lines {
+            let (w, c) = (
+                crate::bench::min_median(&l.wall),
+                crate::bench::min_median(&l.cpu),
+            );
+            println!(
+                "  {:<27} {:6.2} / {:6.2} s wall, {:6.2} / {:6.2} CPU s ({:.1} % of the points)",
+                l.name,
+                w.0,
+                w.1,
+                c.0,
+                c.1,
+                100.0 * l.points as f64 / volume as f64
+            );
+        }
+        let ratio =
+            crate::bench::min_median(&lines[0].cpu).0 / crate::bench::min_median(&lines[1].cpu).0;
+        println!("  sign first: x{ratio:.2} per CPU-second (min against min)");
         let (secs, best) = crate::bench::design_time(&v)?;
         println!(
             "design chart: 1024 x 64 x 512 (eps2 log x g x speed 1-250 ft/s), both groups, kappa = 1, CPU: map, reduce, refine, nominal and robust optima and render in {secs:.1} s (robust optimum, worst case in its box {} ft/s)",

@@ -27,46 +27,52 @@ use crate::error::Result;
 use crate::grid::Grid;
 use crate::model::{Param, Params};
 use crate::run::map_grid;
-use crate::tiles::{cpu_tile_checked, to_point, Precision, TileAt};
+use crate::tiles::{cpu_tile_checked, to_point, MapOptions, Precision, TileAt};
 
 /// Windows kept per cell (the earliest ones).
 const MAX_WINDOWS: usize = 8;
 
 /// One cell's reduction along speed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Column {
     /// The first speed index where a group's growth rate is positive.
     pub first: Option<usize>,
     /// (speed index of a negative local maximum of the growth rate, group slot),
     /// before `first`.
     pub windows: Vec<(usize, usize)>,
+}
+
+/// A cell's reduction while it is marched along speed.
+#[derive(Debug, Clone)]
+struct State {
+    column: Column,
     /// The growth rates of the last two speeds, per slot.
     last2: [[f32; 2]; 2],
 }
 
-impl Default for Column {
+impl Default for State {
     fn default() -> Self {
-        Column {
-            first: None,
-            windows: Vec::new(),
+        State {
+            column: Column::default(),
             last2: [[f32::NEG_INFINITY; 2]; 2],
         }
     }
 }
 
-impl Column {
+impl State {
     /// Takes the largest growth rate of each group slot at speed index `iz`
     /// (called for iz = 0, 1, ... until `first` is set).
     fn step(&mut self, iz: usize, growth: &[f32]) {
+        let c = &mut self.column;
         for (s, &g) in growth.iter().enumerate() {
             let [a, b] = self.last2[s];
-            if iz >= 2 && b < 0.0 && b >= a && b >= g && self.windows.len() < MAX_WINDOWS {
-                self.windows.push((iz - 1, s));
+            if iz >= 2 && b < 0.0 && b >= a && b >= g && c.windows.len() < MAX_WINDOWS {
+                c.windows.push((iz - 1, s));
             }
             self.last2[s] = [b, g];
         }
         if growth.iter().any(|&g| g > 0.0) {
-            self.first = Some(iz);
+            c.first = Some(iz);
         }
     }
 }
@@ -83,12 +89,17 @@ pub struct Reduction {
 pub fn mapped(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
     let nx = grid.nx();
     let slots = req.groups.len();
-    let mut columns = vec![Column::default(); nx * grid.ny()];
+    let mut states = vec![State::default(); nx * grid.ny()];
     let mut growth = [0.0f32; 2];
-    let summary = map_grid(&req.vehicle, grid, &req.groups, &req.options, |t| {
+    // only the largest growth rates are read: a GPU writes its compact output
+    let options = MapOptions {
+        compact: true,
+        ..req.options.clone()
+    };
+    let summary = map_grid(&req.vehicle, grid, &req.groups, &options, |t| {
         for i in 0..t.len() {
-            let c = &mut columns[t.row0 * nx + i];
-            if c.first.is_some() {
+            let c = &mut states[t.row0 * nx + i];
+            if c.column.first.is_some() {
                 continue;
             }
             for (s, g) in growth.iter_mut().enumerate().take(slots) {
@@ -99,7 +110,7 @@ pub fn mapped(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
         Ok(())
     })?;
     Ok(Reduction {
-        columns,
+        columns: states.into_iter().map(|s| s.column).collect(),
         points: summary.points_computed,
     })
 }
@@ -275,17 +286,17 @@ pub fn march_to_plan<T: Real>(
                 .iter()
                 .enumerate()
                 .map(|(r, &iy)| {
-                    let mut c = Column::default();
+                    let mut c = State::default();
                     for iz in 0..span.len {
                         for (s, g) in growth.iter_mut().enumerate().take(slots) {
                             *g = data[(s * rows + r) * span.len + iz].growth;
                         }
                         c.step(iz, &growth[..slots]);
-                        if c.first.is_some() {
+                        if c.column.first.is_some() {
                             break;
                         }
                     }
-                    (iy * nx + span.ix, c, span.len)
+                    (iy * nx + span.ix, c.column, span.len)
                 })
                 .collect())
         })
