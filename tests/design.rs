@@ -829,3 +829,32 @@ fn a_wrong_plan_still_gives_the_mapped_reduction() {
     assert_eq!(agree, n);
     assert!(march_to_plan::<f64>(&req, &grid, &good[1..]).is_err());
 }
+
+/// On a GPU the whole volume is mapped, in the compact output: with the f64
+/// shader (bit for bit the CPU twin's) the reduction is the CPU's, cell for cell.
+#[test]
+fn the_gpu_reduction_of_the_whole_volume_equals_the_cpu_one() {
+    use huntmap::design::reduce::{mapped, sign_first};
+    let mut req = request(250.0);
+    req.options.backend = Backend::Gpu;
+    let grid = huntmap::grid::Grid::new(
+        vec![req.stiffness, req.damping, req.speed],
+        vec![(Quantity::Kappa, req.kappa)],
+        req.units,
+    )
+    .unwrap();
+    let gpu = mapped(&req, &grid).unwrap();
+    if !common::got_gpu(&gpu.backend, "design: the GPU reduction") {
+        return;
+    }
+    if !gpu.backend.starts_with("gpu-f64") {
+        eprintln!("skipped: the adapter has no SHADER_F64 ({}); the f32 shader's field differs in rounding", gpu.backend);
+        return;
+    }
+    req.options.backend = Backend::Cpu;
+    let cpu = sign_first(&req, &grid).unwrap();
+    assert_eq!(cpu.backend, "cpu-f64 along speed");
+    assert_eq!(gpu.columns, cpu.columns);
+    let unstable = gpu.columns.iter().filter(|c| c.first.is_some()).count();
+    assert!(unstable > gpu.columns.len() / 2, "{unstable}");
+}

@@ -83,6 +83,9 @@ impl State {
 pub struct Reduction {
     pub columns: Vec<Column>,
     pub points: u64,
+    /// What evaluated the field: the mapper's backend ("cpu-f64", "gpu-f64
+    /// (...)", ...), or "cpu-f64 along speed" / "cpu-f32 along speed".
+    pub backend: String,
 }
 
 /// The reduction from the mapper's tiles of the whole volume.
@@ -112,6 +115,7 @@ pub fn mapped(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
     Ok(Reduction {
         columns: states.into_iter().map(|s| s.column).collect(),
         points: summary.points_computed,
+        backend: summary.backend,
     })
 }
 
@@ -335,5 +339,10 @@ pub fn march_to_plan<T: Real>(
             columns[k] = c;
         }
     }
-    Ok(Reduction { columns, points })
+    let bits = 8 * std::mem::size_of::<T>();
+    Ok(Reduction {
+        columns,
+        points,
+        backend: format!("cpu-f{bits} along speed"),
+    })
 }
