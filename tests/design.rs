@@ -54,6 +54,16 @@ fn request(speed_hi: f64) -> DesignRequest {
     }
 }
 
+/// The request's stiffness x damping x speed grid.
+fn volume(req: &DesignRequest) -> huntmap::grid::Grid {
+    huntmap::grid::Grid::new(
+        vec![req.stiffness, req.damping, req.speed],
+        vec![(Quantity::Kappa, req.kappa)],
+        req.units,
+    )
+    .unwrap()
+}
+
 /// Lowest onset by a fine, independent speed sweep of each group (1-hi ft/s).
 fn independent(eps2: f64, g: f64, hi: f64) -> Option<f64> {
     independent_with(eps2, Param::G, g, hi)
@@ -752,12 +762,7 @@ fn the_sign_first_reduction_equals_the_mapped_volume() {
     one.groups = vec![Group::Yaw];
     cases.push(one);
     for (i, req) in cases.iter().enumerate() {
-        let grid = huntmap::grid::Grid::new(
-            vec![req.stiffness, req.damping, req.speed],
-            vec![(Quantity::Kappa, req.kappa)],
-            req.units,
-        )
-        .unwrap();
+        let grid = volume(req);
         let a = mapped(req, &grid).unwrap();
         let b = sign_first(req, &grid).unwrap();
         assert_eq!(a.columns.len(), b.columns.len());
@@ -785,12 +790,7 @@ fn the_sign_first_reduction_equals_the_mapped_volume() {
 fn a_wrong_plan_still_gives_the_mapped_reduction() {
     use huntmap::design::reduce::{mapped, march_to_plan, plan};
     let req = request(250.0);
-    let grid = huntmap::grid::Grid::new(
-        vec![req.stiffness, req.damping, req.speed],
-        vec![(Quantity::Kappa, req.kappa)],
-        req.units,
-    )
-    .unwrap();
+    let grid = volume(&req);
     let want = mapped(&req, &grid).unwrap();
     let good = plan(&req, &grid).unwrap();
     let n = good.len();
@@ -837,12 +837,7 @@ fn the_gpu_reduction_of_the_whole_volume_equals_the_cpu_one() {
     use huntmap::design::reduce::{mapped, sign_first};
     let mut req = request(250.0);
     req.options.backend = Backend::Gpu;
-    let grid = huntmap::grid::Grid::new(
-        vec![req.stiffness, req.damping, req.speed],
-        vec![(Quantity::Kappa, req.kappa)],
-        req.units,
-    )
-    .unwrap();
+    let grid = volume(&req);
     let gpu = mapped(&req, &grid).unwrap();
     if !common::got_gpu(&gpu.backend, "design: the GPU reduction") {
         return;
