@@ -83,6 +83,9 @@ impl State {
 pub struct Reduction {
     pub columns: Vec<Column>,
     pub points: u64,
+    /// Points whose kernel roots failed their checks and were recomputed by
+    /// the f64 reference (per point and group).
+    pub recomputed: u64,
     /// What evaluated the field: the mapper's backend ("cpu-f64", "gpu-f64
     /// (...)", ...), or "cpu-f64 along speed" / "cpu-f32 along speed".
     pub backend: String,
@@ -115,6 +118,7 @@ pub fn mapped(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
     Ok(Reduction {
         columns: states.into_iter().map(|s| s.column).collect(),
         points: summary.points_computed,
+        recomputed: summary.recomputed_points,
         backend: summary.backend,
     })
 }
@@ -267,8 +271,10 @@ pub fn march_to_plan<T: Real>(
         }
         out
     };
-    // each cell's reduction, and how far its field was marched
-    let march = |spans: &[Span], what: &str| -> Result<Vec<Vec<(usize, Column, usize)>>> {
+    // per span: each cell's reduction and how far its field was marched, and
+    // the points recomputed by the f64 reference
+    type Marched = (Vec<(usize, Column, usize)>, u64);
+    let march = |spans: &[Span], what: &str| -> Result<Vec<Marched>> {
         let slots = req.groups.len();
         chunked(spans.len(), quiet, what, |t| {
             let span = &spans[t];
@@ -282,10 +288,10 @@ pub fn march_to_plan<T: Real>(
                 xs: &speeds[..span.len],
                 ys: &ys_t,
             };
-            let (data, _) = cpu_tile_checked::<T>(&at, slots)?;
+            let (data, fixed) = cpu_tile_checked::<T>(&at, slots)?;
             let rows = span.iys.len();
             let mut growth = [0.0f32; 2];
-            Ok(span
+            let cells = span
                 .iys
                 .iter()
                 .enumerate()
@@ -302,7 +308,8 @@ pub fn march_to_plan<T: Real>(
                     }
                     (iy * nx + span.ix, c.column, span.len)
                 })
-                .collect())
+                .collect();
+            Ok((cells, fixed))
         })
     };
     let first_spans = spans(
@@ -318,16 +325,17 @@ pub fn march_to_plan<T: Real>(
         .sum();
     let mut columns = vec![Column::default(); nx * ny];
     let mut again = Vec::new();
-    for (k, c, len) in march(&first_spans, "cells mapped along speed")?
-        .into_iter()
-        .flatten()
-    {
-        if c.first.is_none() && len < nz {
-            // the field is not positive where the sign said unstable (within
-            // rounding of zero): the field decides, over the whole axis
-            again.push(k);
+    let mut recomputed = 0;
+    for (cells, fixed) in march(&first_spans, "cells mapped along speed")? {
+        recomputed += fixed;
+        for (k, c, len) in cells {
+            if c.first.is_none() && len < nz {
+                // the field is not positive where the sign said unstable
+                // (within rounding of zero): the field decides, over the whole axis
+                again.push(k);
+            }
+            columns[k] = c;
         }
-        columns[k] = c;
     }
     if !again.is_empty() {
         let spans = spans(again.iter().map(|&k| (k, nz)).collect());
@@ -335,14 +343,18 @@ pub fn march_to_plan<T: Real>(
             .iter()
             .map(|s| (s.iys.len() * s.len) as u64)
             .sum::<u64>();
-        for (k, c, _) in march(&spans, "cells mapped on")?.into_iter().flatten() {
-            columns[k] = c;
+        for (cells, fixed) in march(&spans, "cells mapped on")? {
+            recomputed += fixed;
+            for (k, c, _) in cells {
+                columns[k] = c;
+            }
         }
     }
     let bits = 8 * std::mem::size_of::<T>();
     Ok(Reduction {
         columns,
         points,
+        recomputed,
         backend: format!("cpu-f{bits} along speed"),
     })
 }
