@@ -355,12 +355,21 @@ fn fix_failed(data: &mut [OutPoint], at: &TileAt, rows: usize, compact: bool) ->
 
 /// One tile on the CPU twin in precision T, every group slot (`slots` of
 /// `at.rho_b`), with the points whose roots failed their checks recomputed by
-/// the f64 reference, exactly as [`map_tiles`] evaluates its CPU tiles: the
-/// same values at the same points (each row is marched along x from its first
-/// point, so a tile holding a row's first n points gives them the values of
-/// the whole row's). Returns the points, [slot][row][x], and how many were
-/// recomputed.
+/// the f64 reference, as [`map_tiles`] evaluates its CPU tiles. Each row is
+/// marched along x from its first point on its own, so a tile holding a row's
+/// first n points gives them the values the whole row gives them (the same
+/// bits), whatever the other rows; a different x axis through the same point
+/// gives values that differ in rounding. Returns the points, [slot][row][x],
+/// and how many were recomputed. `at.y_param` must be None exactly where
+/// `at.ys` is empty.
 pub fn cpu_tile_checked<T: Real>(at: &TileAt, slots: usize) -> Result<(Vec<OutPoint>, u64)> {
+    if at.y_param.is_some() == at.ys.is_empty() || !(1..=2).contains(&slots) {
+        return Err(Error::Request(format!(
+            "a CPU tile of {} rows for {} y axis and {slots} group slots",
+            at.ys.len(),
+            if at.y_param.is_some() { "a" } else { "no" }
+        )));
+    }
     let rows = at.ys.len().max(1);
     let s = setup::<T>(
         at.base,
@@ -389,6 +398,24 @@ pub fn reference_point(p: &Params) -> Result<OutPoint> {
         g(m.body()),
         g(m.wheelset()),
     ))
+}
+
+/// Refuses a grid with an empty axis, or whose axes give `base` an invalid
+/// parameter set at either end (the error names the field).
+pub fn check_axis_ends(vehicle: &Vehicle, grid: &Grid, base: &Params) -> Result<()> {
+    for (i, axis) in grid.axes.iter().enumerate() {
+        let values = grid.model_values(i, vehicle)?;
+        let (Some(first), Some(last)) = (values.first(), values.last()) else {
+            return Err(Error::Request(format!(
+                "the {} axis has no points",
+                axis.quantity.name()
+            )));
+        };
+        let param = axis.quantity.param();
+        base.with(param, *first).validate()?;
+        base.with(param, *last).validate()?;
+    }
+    Ok(())
 }
 
 /// Evaluates the request's grid for its groups, handing each tile to `sink` in
@@ -433,14 +460,7 @@ pub fn map_tiles(
     let x_param = grid.axes[0].quantity.param();
     let y_param = grid.axes.get(1).map(|a| a.quantity.param());
     let z_param = grid.axes.get(2).map(|a| a.quantity.param());
-    // both ends of every axis must give a valid parameter set
-    for (values, param) in [(&xs, Some(x_param)), (&ys, y_param), (&zs, z_param)] {
-        if let (Some(param), Some(first), Some(last)) = (param, values.first(), values.last()) {
-            base.with(param, *first).validate()?;
-            base.with(param, *last).validate()?;
-        }
-    }
-    base.with(x_param, xs[0]).validate()?;
+    check_axis_ends(vehicle, grid, &base)?;
 
     let mut engine = open_engine(opts, &mut summary.notices);
     announce(&summary.notices);

@@ -715,9 +715,11 @@ fn the_speed_scan_reads_no_sample_after_the_first_failure() {
                 assert_eq!(lazy, scan_sampled(&p, group, c, &xs, &full).unwrap());
                 if let Some(i) = full.iter().position(|&u| u >= 0.0) {
                     failing += 1;
+                    // negative local maxima after the first failure: a scan
+                    // reading them would find windows (and a near miss) there
                     let mut poisoned = full.clone();
                     for (k, u) in poisoned.iter_mut().enumerate().skip(i + 1) {
-                        *u = if k % 2 == 0 { -1e9 } else { 1e9 };
+                        *u = if k % 2 == 0 { -2.0 } else { -1.0 };
                     }
                     assert_eq!(lazy, scan_sampled(&p, group, c, &xs, &poisoned).unwrap());
                 }
@@ -729,10 +731,13 @@ fn the_speed_scan_reads_no_sample_after_the_first_failure() {
 
 /// The CPU's reduction along speed (the sign-only path for each cell's first
 /// unstable speed, then the field kernel marched along speed up to it) against
-/// the mapper's tiles of the whole volume: the same first unstable speed and
-/// the same windows in every cell, for hysteretic and viscous damping, kappa 1
-/// and 0, f64 and f32, and a volume starting below every critical speed and one
-/// failing at its lowest speed.
+/// the mapper's tiles of the whole volume: the same first unstable speed in
+/// every cell, and in f64 the same windows, for hysteretic and viscous
+/// damping, kappa 1 and 0, one group, a volume failing at its lowest speed, and
+/// the first unstable speeds in f32 (whose windows, at the growth rate's
+/// rounding level, may differ with the march's order). With the sign's plan no
+/// cell is marched on over the whole axis, and the march covers less than the
+/// volume.
 #[test]
 fn the_sign_first_reduction_equals_the_mapped_volume() {
     use huntmap::design::reduce::{mapped, sign_first};
@@ -769,10 +774,16 @@ fn the_sign_first_reduction_equals_the_mapped_volume() {
         let volume = (grid.nx() * grid.ny() * grid.nz()) as u64;
         assert_eq!(a.points, volume, "case {i}");
         assert!(b.points < volume, "case {i}: {} of {volume}", b.points);
+        let f64s = req.options.cpu_precision == Precision::F64;
+        if f64s {
+            assert_eq!(b.remarched, 0, "case {i}");
+        }
         let mut unstable = 0;
         for (k, (x, y)) in a.columns.iter().zip(&b.columns).enumerate() {
             assert_eq!(x.first, y.first, "case {i}, cell {k}");
-            assert_eq!(x.windows, y.windows, "case {i}, cell {k}");
+            if f64s {
+                assert_eq!(x.windows, y.windows, "case {i}, cell {k}");
+            }
             unstable += x.first.is_some() as usize;
         }
         assert!(unstable > a.columns.len() / 2, "case {i}: {unstable}");
@@ -816,8 +827,15 @@ fn a_wrong_plan_still_gives_the_mapped_reduction() {
     ] {
         let got = march_to_plan::<f64>(&req, &grid, &p).unwrap();
         assert_eq!(got.columns, want.columns, "plan {name}");
-        if name == "none" {
-            assert_eq!(got.points, want.points);
+        match name {
+            "none" => assert_eq!((got.points, got.remarched), (want.points, 0)),
+            "sign" => assert_eq!(got.remarched, 0),
+            // every cell not failing at the lowest speed is marched on
+            "all at the lowest speed" => assert_eq!(
+                got.remarched,
+                want.columns.iter().filter(|c| c.first != Some(0)).count()
+            ),
+            _ => assert!(got.remarched > 0),
         }
     }
     // the sign's plan is each cell's first unstable speed where the field has one
@@ -852,4 +870,42 @@ fn the_gpu_reduction_of_the_whole_volume_equals_the_cpu_one() {
     assert_eq!(gpu.columns, cpu.columns);
     let unstable = gpu.columns.iter().filter(|c| c.first.is_some()).count();
     assert!(unstable > gpu.columns.len() / 2, "{unstable}");
+}
+
+/// Requests the CLI cannot make, through the library: no group, three groups,
+/// an empty or one-point speed axis, a negative speed. Each is refused with a
+/// message naming what is wrong, before any work, and never panics.
+#[test]
+fn bad_library_requests_are_refused_by_name() {
+    let mut cases: Vec<(DesignRequest, &str)> = Vec::new();
+    let mut r = request(250.0);
+    r.groups = vec![];
+    cases.push((r, "one or two mode groups"));
+    let mut r = request(250.0);
+    r.groups = vec![Group::Lateral, Group::Yaw, Group::Lateral];
+    cases.push((r, "one or two mode groups"));
+    let mut r = request(250.0);
+    r.speed.count = 0;
+    cases.push((r, "--speed: COUNT must be >= 2, got 0"));
+    let mut r = request(250.0);
+    r.speed.count = 1;
+    cases.push((r, "--speed: COUNT must be >= 2, got 1"));
+    let mut r = request(250.0);
+    r.speed.start = -5.0;
+    cases.push((r, "--speed"));
+    let mut r = request(250.0);
+    r.damping.start = -1.0;
+    cases.push((r, "--damping"));
+    for (req, want) in cases {
+        for backend in [Backend::Cpu, Backend::Auto] {
+            let mut req = req.clone();
+            req.options.backend = backend;
+            let got = std::panic::catch_unwind(|| design(&req).err().map(|e| e.to_string()));
+            let msg = got
+                .unwrap_or_else(|_| panic!("panicked ({want})"))
+                .unwrap_or_else(|| panic!("accepted ({want})"));
+            assert!(msg.contains(want), "{msg:?} lacks {want:?}");
+            assert_eq!(msg.lines().count(), 1, "{msg:?}");
+        }
+    }
 }

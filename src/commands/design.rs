@@ -172,7 +172,7 @@ impl fmt::Display for DesignOutcome {
         let volume = (nx * ny * nz) as u64;
         let share = if self.points_mapped > 0 && self.points_mapped < volume {
             format!(
-                " ({:.1} % of its points: each cell's up to its first unstable speed, found by the sign alone)",
+                " ({:.1} % of its points: each cell's up to its first unstable speed, found by the sign-only path)",
                 100.0 * self.points_mapped as f64 / volume as f64
             )
         } else {

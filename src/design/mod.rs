@@ -278,6 +278,23 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
                 .into(),
         ));
     }
+    if req.groups.is_empty() || req.groups.len() > 2 {
+        return Err(Error::Request("one or two mode groups".into()));
+    }
+    for (axis, flag) in [
+        (&req.stiffness, "--stiffness"),
+        (&req.damping, "--damping"),
+        (&req.speed, "--speed"),
+    ] {
+        axis.validate(flag).map_err(|e| {
+            let e = e.to_string();
+            Error::Request(if e.starts_with(flag) {
+                e
+            } else {
+                format!("{flag}: {e}")
+            })
+        })?;
+    }
     if !(req.min_damping.is_finite() && (0.0..1.0).contains(&req.min_damping)) {
         return Err(Error::Request(format!(
             "--min-damping: must be a damping ratio in per cent, 0 <= PCT < 100, got {}",

@@ -16,18 +16,24 @@
 //!   sign disagree (a growth rate within rounding of zero) the field decides, as
 //!   in [`mapped`]: a cell whose field is not yet positive there is marched on
 //!   over the whole speed axis. The growth rates differ from [`mapped`]'s only
-//!   in rounding (the kernel's warm starts follow speed instead of stiffness);
-//!   the first unstable speeds and the windows are the field's in both.
+//!   in rounding (the kernel's warm starts follow speed instead of stiffness):
+//!   in f64 that has given the same first unstable speed and the same windows
+//!   in every cell tested (tests/design.rs, and 65 536 of 65 536 in the
+//!   default chart, `huntmap bench --design`). In f32 the first unstable
+//!   speeds agree too, but the growth rate has local maxima at the level of
+//!   its rounding, and which of those show as windows depends on the march's
+//!   order (a review found 48 of the default chart's 65 536 cells); the windows only
+//!   bracket the f64 refinement, which found the same chart both ways.
 
 use super::{chunked, DesignRequest};
 use crate::cpu::real::Real;
 use crate::cpu::sign::{sign_row, Sign};
 use crate::cpu::stability::P_SPEED;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::grid::Grid;
 use crate::model::{Param, Params};
 use crate::run::map_grid;
-use crate::tiles::{cpu_tile_checked, to_point, MapOptions, Precision, TileAt};
+use crate::tiles::{check_axis_ends, cpu_tile_checked, to_point, MapOptions, Precision, TileAt};
 
 /// Windows kept per cell (the earliest ones).
 const MAX_WINDOWS: usize = 8;
@@ -83,6 +89,9 @@ impl State {
 pub struct Reduction {
     pub columns: Vec<Column>,
     pub points: u64,
+    /// Cells marched on over the whole speed axis because the field was not
+    /// yet positive where the plan said (0 for the mapped path).
+    pub remarched: usize,
     /// Points whose kernel roots failed their checks and were recomputed by
     /// the f64 reference (per point and group).
     pub recomputed: u64,
@@ -118,6 +127,7 @@ pub fn mapped(req: &DesignRequest, grid: &Grid) -> Result<Reduction> {
     Ok(Reduction {
         columns: states.into_iter().map(|s| s.column).collect(),
         points: summary.points_computed,
+        remarched: 0,
         recomputed: summary.recomputed_points,
         backend: summary.backend,
     })
@@ -177,17 +187,28 @@ struct Volume {
 }
 
 impl Volume {
+    /// The volume, refused as the mapper refuses a grid: one or two groups, no
+    /// empty axis, every axis's ends valid parameter sets.
     fn new(req: &DesignRequest, grid: &Grid) -> Result<Volume> {
         let v = &req.vehicle;
+        if req.groups.is_empty() || req.groups.len() > 2 || grid.axes.len() != 3 {
+            return Err(Error::Request(
+                "a design volume: three axes, one or two mode groups".into(),
+            ));
+        }
+        let bases: Vec<Params> = req
+            .groups
+            .iter()
+            .map(|g| grid.base_params(v, *g))
+            .collect::<Result<_>>()?;
+        for b in &bases {
+            check_axis_ends(v, grid, b)?;
+        }
         Ok(Volume {
             xs: grid.model_values(0, v)?,
             ys: grid.model_values(1, v)?,
             speeds: grid.model_values(2, v)?,
-            bases: req
-                .groups
-                .iter()
-                .map(|g| grid.base_params(v, *g))
-                .collect::<Result<_>>()?,
+            bases,
             damping: req.damping.quantity.param(),
         })
     }
@@ -239,7 +260,7 @@ pub fn march_to_plan<T: Real>(
         damping,
     } = Volume::new(req, grid)?;
     if planned.len() != nx * ny {
-        return Err(crate::error::Error::Request(format!(
+        return Err(Error::Request(format!(
             "a plan of {} cells for a chart of {nx} x {ny}",
             planned.len()
         )));
@@ -326,7 +347,7 @@ pub fn march_to_plan<T: Real>(
     let mut columns = vec![Column::default(); nx * ny];
     let mut again = Vec::new();
     let mut recomputed = 0;
-    for (cells, fixed) in march(&first_spans, "cells mapped along speed")? {
+    for (cells, fixed) in march(&first_spans, "blocks of cells mapped along speed")? {
         recomputed += fixed;
         for (k, c, len) in cells {
             if c.first.is_none() && len < nz {
@@ -343,7 +364,7 @@ pub fn march_to_plan<T: Real>(
             .iter()
             .map(|s| (s.iys.len() * s.len) as u64)
             .sum::<u64>();
-        for (cells, fixed) in march(&spans, "cells mapped on")? {
+        for (cells, fixed) in march(&spans, "blocks of cells mapped on over the whole axis")? {
             recomputed += fixed;
             for (k, c, _) in cells {
                 columns[k] = c;
@@ -352,6 +373,7 @@ pub fn march_to_plan<T: Real>(
     }
     let bits = 8 * std::mem::size_of::<T>();
     Ok(Reduction {
+        remarched: again.len(),
         columns,
         points,
         recomputed,
