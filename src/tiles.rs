@@ -207,23 +207,13 @@ fn open_engine(opts: &MapOptions, notices: &mut Vec<String>) -> Engine {
 /// The GPU the options select, not yet prepared; None (with the notice why)
 /// where they select the CPU.
 fn gpu_to_use(opts: &MapOptions, notices: &mut Vec<String>) -> Option<GpuContext> {
-    if opts.backend == Backend::Cpu {
+    if !gpu_wanted(opts, notices) {
         return None;
     }
     match GpuContext::open_with(opts.cpu_precision == Precision::F64) {
-        Ok(Some(ctx)) => {
-            if opts.backend == Backend::Auto && ctx.is_software() {
-                notices.push(format!(
-                    "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
-                    ctx.info.name
-                ));
-                None
-            } else {
-                Some(ctx)
-            }
-        }
+        Ok(Some(ctx)) => Some(ctx),
         Ok(None) => {
-            notices.push("no GPU adapter found; using the CPU backend".into());
+            notices.push(NO_ADAPTER.into());
             None
         }
         Err(e) => {
@@ -231,6 +221,31 @@ fn gpu_to_use(opts: &MapOptions, notices: &mut Vec<String>) -> Option<GpuContext
             None
         }
     }
+}
+
+const NO_ADAPTER: &str = "no GPU adapter found; using the CPU backend";
+
+/// Whether the options send the work to the GPU, from the adapter's
+/// description alone (probed once per process; no device is opened): not for
+/// `Backend::Cpu`, where there is no adapter, or where `Backend::Auto` finds
+/// only a software one (each with its notice).
+fn gpu_wanted(opts: &MapOptions, notices: &mut Vec<String>) -> bool {
+    if opts.backend == Backend::Cpu {
+        return false;
+    }
+    let Some(adapter) = crate::gpu::probe() else {
+        notices.push(NO_ADAPTER.into());
+        return false;
+    };
+    let info = adapter.get_info();
+    if opts.backend == Backend::Auto && info.device_type == wgpu::DeviceType::Cpu {
+        notices.push(format!(
+            "only a software GPU adapter ({}) found; using the CPU backend, which is faster (--backend gpu forces the adapter)",
+            info.name
+        ));
+        return false;
+    }
+    true
 }
 
 /// Prints each notice the first time this process gives it.
@@ -242,11 +257,12 @@ fn announce(notices: &[String]) {
 
 /// Whether [`map_tiles`] would evaluate on the CPU with these options (the
 /// notice why, no adapter or only a software one, is printed as the mapper
-/// prints it). A GPU it would use answers false: the mapper prepares it, and
-/// falls back to the CPU itself where that fails.
+/// prints it), without opening a device. A GPU it would use answers false:
+/// the mapper opens and prepares it, and falls back to the CPU itself where
+/// that fails.
 pub fn runs_on_cpu(opts: &MapOptions) -> bool {
     let mut notices = Vec::new();
-    let cpu = gpu_to_use(opts, &mut notices).is_none();
+    let cpu = !gpu_wanted(opts, &mut notices);
     announce(&notices);
     cpu
 }
