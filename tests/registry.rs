@@ -17,16 +17,18 @@ use std::collections::HashSet;
 
 const SHADER: &str = include_str!("../shaders/stability.wgsl");
 
-fn parse(src: &str, name: &str) -> Module {
+/// `src` parsed and validated with naga's `capabilities`.
+fn parse_with(src: &str, name: &str, capabilities: naga::valid::Capabilities) -> Module {
     let module = naga::front::wgsl::parse_str(src)
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
-    )
-    .validate(&module)
-    .unwrap_or_else(|e| panic!("{name} does not validate: {e:?}"));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name} does not validate: {e:?}"));
     module
+}
+
+fn parse(src: &str, name: &str) -> Module {
+    parse_with(src, name, naga::valid::Capabilities::default())
 }
 
 /// The shader's `const NAME: u32` values.
@@ -40,13 +42,27 @@ fn u32_constants(m: &Module) -> Vec<(String, u32)> {
         .collect()
 }
 
-/// (name, offset, size) of each member of the named struct.
-fn struct_layout(m: &Module, name: &str) -> Vec<(String, usize, usize)> {
-    let (_, ty) = m
-        .types
+/// The shader's type of that name.
+fn named_type<'a>(m: &'a Module, name: &str) -> &'a naga::Type {
+    m.types
         .iter()
         .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("the shader has no struct {name}"));
+        .unwrap_or_else(|| panic!("the shader has no type {name}"))
+        .1
+}
+
+/// The shader's global variable of that name.
+fn global<'a>(m: &'a Module, name: &str) -> &'a naga::GlobalVariable {
+    m.global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("the shader has no global `{name}`"))
+        .1
+}
+
+/// (name, offset, size) of each member of the named struct.
+fn struct_layout(m: &Module, name: &str) -> Vec<(String, usize, usize)> {
+    let ty = named_type(m, name);
     let TypeInner::Struct { members, .. } = &ty.inner else {
         panic!("{name} is not a struct");
     };
@@ -63,12 +79,17 @@ fn struct_layout(m: &Module, name: &str) -> Vec<(String, usize, usize)> {
 }
 
 fn struct_size(m: &Module, name: &str) -> usize {
-    let (_, ty) = m
-        .types
+    named_type(m, name).inner.size(m.to_ctx()) as usize
+}
+
+/// A host layout table (`PARAMS_LAYOUT`, `PARAMS64_LAYOUT`) as [`struct_layout`]
+/// gives the shader's, leaving out the entries named in `skip`.
+fn host_layout(layout: &[(&str, usize, usize)], skip: &[&str]) -> Vec<(String, usize, usize)> {
+    layout
         .iter()
-        .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap();
-    ty.inner.size(m.to_ctx()) as usize
+        .filter(|l| !skip.contains(&l.0))
+        .map(|&(n, o, s)| (n.to_string(), o, s))
+        .collect()
 }
 
 /// Field names of a struct in declaration order, from its `Debug` output
@@ -82,21 +103,58 @@ fn debug_fields(debug: &str) -> Vec<String> {
         .collect()
 }
 
+/// A `$ty` (`Params` or the kernel's `Point`) whose fields all differ: field k
+/// holds 1 + k.
+macro_rules! distinct {
+    ($ty:ident) => {
+        $ty {
+            alpha: 1.0,
+            rho_b: 2.0,
+            j: 3.0,
+            mu: 4.0,
+            mu_lat: 5.0,
+            eps2: 6.0,
+            eps2g: 7.0,
+            g: 8.0,
+            kappa: 9.0,
+            eta: 10.0,
+            v: 11.0,
+        }
+    };
+}
+
 /// A point whose fields all differ: field k holds 1 + k.
 fn distinct_point() -> Point<f32> {
-    Point {
-        alpha: 1.0,
-        rho_b: 2.0,
-        j: 3.0,
-        mu: 4.0,
-        mu_lat: 5.0,
-        eps2: 6.0,
-        eps2g: 7.0,
-        g: 8.0,
-        kappa: 9.0,
-        eta: 10.0,
-        v: 11.0,
+    distinct!(Point)
+}
+
+/// The setup both upload tests write: two groups with rho_b 20 and 21, eps2 on a
+/// 300-point x axis, no y parameter, ny 7.
+fn upload_setup<T>(base: Point<T>, rho_b: [T; 2]) -> Setup<T> {
+    Setup {
+        base,
+        rho_b,
+        n_groups: 2,
+        x_param: stability::P_EPS2,
+        y_param: stability::P_NONE,
+        nx: 300,
+        ny: 7,
     }
+}
+
+/// The words of [`upload_setup`] other than its point, read back from an upload by
+/// field name: `float_at` in the block's precision, `u32_at` for the counts.
+fn assert_setup_words<T: PartialEq + std::fmt::Debug + From<f32>>(
+    float_at: impl Fn(&str) -> T,
+    u32_at: impl Fn(&str) -> u32,
+) {
+    assert_eq!(float_at("rho_b0"), T::from(20.0));
+    assert_eq!(float_at("rho_b1"), T::from(21.0));
+    assert_eq!(u32_at("n_groups"), 2);
+    assert_eq!(u32_at("x_param"), 1);
+    assert_eq!(u32_at("y_param"), 255);
+    assert_eq!(u32_at("nx"), 300);
+    assert_eq!(u32_at("ny"), 7);
 }
 
 /// Value of a named field in a `Debug` print.
@@ -153,19 +211,7 @@ fn registry_codes_are_the_enum_discriminants_and_the_kernel_constants() {
 
 #[test]
 fn params_get_with_and_point_set_touch_the_registry_field() {
-    let base = Params {
-        alpha: 1.0,
-        rho_b: 2.0,
-        j: 3.0,
-        mu: 4.0,
-        mu_lat: 5.0,
-        eps2: 6.0,
-        eps2g: 7.0,
-        g: 8.0,
-        kappa: 9.0,
-        eta: 10.0,
-        v: 11.0,
-    };
+    let base = distinct!(Params);
     // Params and the kernel's Point have the same fields in the same order
     assert_eq!(
         debug_fields(&format!("{base:?}")),
@@ -296,15 +342,7 @@ fn gpu_parameter_block_layout_and_upload() {
     assert_eq!(offset_of("eta"), 64);
     assert_eq!(offset_of("v"), 32);
 
-    let setup = Setup {
-        base: distinct_point(),
-        rho_b: [20.0, 21.0],
-        n_groups: 2,
-        x_param: stability::P_EPS2,
-        y_param: stability::P_NONE,
-        nx: 300,
-        ny: 7,
-    };
+    let setup = upload_setup(distinct_point(), [20.0, 21.0]);
     let bytes = params_bytes(&setup);
     assert_eq!(bytes.len(), PARAMS_SIZE);
     let word = |f: &str| {
@@ -327,13 +365,7 @@ fn gpu_parameter_block_layout_and_upload() {
     assert_eq!(f32_at("j"), 3.0);
     assert_eq!(f32_at("mu"), 4.0);
     assert_eq!(f32_at("mu_lat"), 5.0);
-    assert_eq!(f32_at("rho_b0"), 20.0);
-    assert_eq!(f32_at("rho_b1"), 21.0);
-    assert_eq!(u32_at("n_groups"), 2);
-    assert_eq!(u32_at("x_param"), 1);
-    assert_eq!(u32_at("y_param"), 255);
-    assert_eq!(u32_at("nx"), 300);
-    assert_eq!(u32_at("ny"), 7);
+    assert_setup_words(f32_at, u32_at);
     for pad in ["pad0", "pad1", "pad2"] {
         assert_eq!(u32_at(pad), 0);
     }
@@ -358,18 +390,11 @@ fn every_shader_parses_and_validates() {
 fn shader_params_struct_matches_gpu_params() {
     let m = parse(SHADER, "stability.wgsl");
     let wgsl = struct_layout(&m, "Params");
-    let rust: Vec<(String, usize, usize)> = PARAMS_LAYOUT
-        .iter()
-        .map(|&(n, o, s)| (n.to_string(), o, s))
-        .collect();
+    let rust = host_layout(PARAMS_LAYOUT, &[]);
     assert_eq!(wgsl, rust, "WGSL Params vs GpuParams (name, offset, size)");
     assert_eq!(struct_size(&m, "Params"), PARAMS_SIZE);
     // the uniform the kernel reads is that struct
-    let (_, params) = m
-        .global_variables
-        .iter()
-        .find(|(_, g)| g.name.as_deref() == Some("params"))
-        .expect("a global `params`");
+    let params = global(&m, "params");
     assert_eq!(params.space, AddressSpace::Uniform);
     assert_eq!(m.types[params.ty].name.as_deref(), Some("Params"));
     // every swept parameter has a f32 field there
@@ -476,11 +501,7 @@ fn shader_set_param_sets_the_registry_field() {
 #[test]
 fn shader_output_element_matches_the_rust_width() {
     let m = parse(SHADER, "stability.wgsl");
-    let (_, out) = m
-        .global_variables
-        .iter()
-        .find(|(_, g)| g.name.as_deref() == Some("out"))
-        .expect("a global `out`");
+    let out = global(&m, "out");
     assert!(matches!(out.space, AddressSpace::Storage { .. }));
     let TypeInner::Array { base, stride, .. } = m.types[out.ty].inner else {
         panic!("out is not an array");
@@ -495,16 +516,11 @@ fn shader_output_element_matches_the_rust_width() {
 /// The shader's f64 build (`huntmap::gpu::stability_shader(true)`), parsed and
 /// validated with naga's f64 capability (the device requires SHADER_F64).
 fn parse_f64_build() -> Module {
-    let src = stability_shader(true);
-    let module = naga::front::wgsl::parse_str(&src)
-        .unwrap_or_else(|e| panic!("f64 build: {}", e.emit_to_string(&src)));
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
+    parse_with(
+        &stability_shader(true),
+        "the f64 build",
         naga::valid::Capabilities::FLOAT64,
     )
-    .validate(&module)
-    .unwrap_or_else(|e| panic!("the f64 build does not validate: {e:?}"));
-    module
 }
 
 /// The shader's `const NAME` float values (f32 or f64), as f64.
@@ -551,11 +567,7 @@ fn the_f64_build_params_match_gpu_params64_and_its_output_stays_f32() {
     let m = parse_f64_build();
     let wgsl = struct_layout(&m, "Params");
     // the host's `hole` is the 4 bytes WGSL leaves before eta (8-byte aligned)
-    let rust: Vec<(String, usize, usize)> = PARAMS64_LAYOUT
-        .iter()
-        .filter(|l| l.0 != "hole")
-        .map(|&(n, o, s)| (n.to_string(), o, s))
-        .collect();
+    let rust = host_layout(PARAMS64_LAYOUT, &["hole"]);
     assert_eq!(wgsl, rust, "f64 WGSL Params vs GpuParams64");
     // independent expectation: 11 f64 (88 bytes), 5 u32 (20), 4 bytes of
     // alignment, eta and 3 pads in f64: 144 bytes
@@ -572,41 +584,19 @@ fn the_f64_build_params_match_gpu_params64_and_its_output_stays_f32() {
     assert_eq!(rust.iter().find(|l| l.0 == "eta").unwrap().1, 112);
     // axis values in f64, the output vec4<f32> as in the f32 shader
     for (name, stride) in [("xs", 8), ("ys", 8), ("out", 16)] {
-        let (_, g) = m
-            .global_variables
-            .iter()
-            .find(|(_, g)| g.name.as_deref() == Some(name))
-            .unwrap();
-        let TypeInner::Array { stride: s, .. } = m.types[g.ty].inner else {
+        let TypeInner::Array { stride: s, .. } = m.types[global(&m, name).ty].inner else {
             panic!("{name} is not an array");
         };
         assert_eq!(s, stride, "{name}");
     }
 
     // the upload: f64 values at the f64 offsets
-    let p32 = distinct_point();
-    let base = Point {
-        alpha: p32.alpha as f64 + 0.1,
-        rho_b: p32.rho_b as f64,
-        j: p32.j as f64 + 0.1,
-        mu: p32.mu as f64,
-        mu_lat: p32.mu_lat as f64,
-        eps2: p32.eps2 as f64,
-        eps2g: p32.eps2g as f64,
-        g: p32.g as f64,
-        kappa: p32.kappa as f64,
-        eta: p32.eta as f64 + 0.1,
-        v: p32.v as f64,
-    };
-    let setup = Setup {
-        base,
-        rho_b: [20.0, 21.0],
-        n_groups: 2,
-        x_param: stability::P_EPS2,
-        y_param: stability::P_NONE,
-        nx: 300,
-        ny: 7,
-    };
+    // the distinct point in f64, alpha, j and eta 0.1 off it (no f32 holds those)
+    let mut base: Point<f64> = distinct!(Point);
+    base.alpha += 0.1;
+    base.j += 0.1;
+    base.eta += 0.1;
+    let setup = upload_setup(base, [20.0, 21.0]);
     let bytes = params64_bytes(&setup);
     assert_eq!(bytes.len(), PARAMS64_SIZE);
     let at = |f: &str| PARAMS64_LAYOUT.iter().find(|l| l.0 == f).unwrap().1;
@@ -616,13 +606,7 @@ fn the_f64_build_params_match_gpu_params64_and_its_output_stays_f32() {
     assert_eq!(f64_at("j"), base.j);
     assert_eq!(f64_at("eta"), base.eta);
     assert_eq!(f64_at("v"), base.v);
-    assert_eq!(f64_at("rho_b0"), 20.0);
-    assert_eq!(f64_at("rho_b1"), 21.0);
-    assert_eq!(u32_at("n_groups"), 2);
-    assert_eq!(u32_at("x_param"), 1);
-    assert_eq!(u32_at("y_param"), 255);
-    assert_eq!(u32_at("nx"), 300);
-    assert_eq!(u32_at("ny"), 7);
+    assert_setup_words(f64_at, u32_at);
 }
 
 /// The shader's one pipeline-overridable constant, `ILP` (the warm Newton of
