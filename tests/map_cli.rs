@@ -63,43 +63,24 @@ fn field_sidecar_and_png_are_written() {
 fn one_axis_field_has_shape_nx_and_si_speeds_match_imperial() {
     let d = tmpdir("si");
     let (a, b) = (d.join("a.npy"), d.join("b.npy"));
+    // the same lateral map, g = 0.3, with the speed axis and units given
+    let run = |x_and_units: &[&str], field: &std::path::Path| {
+        let rest = [
+            "--fixed",
+            "g=0.3",
+            "--backend",
+            "cpu",
+            "--group",
+            "lateral",
+            "--field",
+            field.to_str().unwrap(),
+            "--quiet",
+        ];
+        huntmap(&[&["map", "--x"], x_and_units, &rest].concat(), &[])
+    };
     // 10-100 ft/s is 3.048-30.48 m/s
-    let o1 = huntmap(
-        &[
-            "map",
-            "--x",
-            "speed:10:100:50",
-            "--fixed",
-            "g=0.3",
-            "--backend",
-            "cpu",
-            "--group",
-            "lateral",
-            "--field",
-            a.to_str().unwrap(),
-            "--quiet",
-        ],
-        &[],
-    );
-    let o2 = huntmap(
-        &[
-            "map",
-            "--x",
-            "speed:3.048:30.48:50",
-            "--units",
-            "si",
-            "--fixed",
-            "g=0.3",
-            "--backend",
-            "cpu",
-            "--group",
-            "lateral",
-            "--field",
-            b.to_str().unwrap(),
-            "--quiet",
-        ],
-        &[],
-    );
+    let o1 = run(&["speed:10:100:50"], &a);
+    let o2 = run(&["speed:3.048:30.48:50", "--units", "si"], &b);
     assert!(o1.status.success() && o2.status.success());
     let ((sa, va), (sb, vb)) = (read_npy(&a), read_npy(&b));
     assert_eq!(sa, vec![50]);
@@ -227,69 +208,23 @@ fn bad_axes_and_values_fail_before_any_work() {
         let a = with(x);
         fails_with(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), want);
     }
-    fails_with(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--x",
-            "speed:10:100:8",
-            "--y",
-            "eps2:0:1:8:log",
-        ],
-        "a log axis cannot reach or cross zero",
-    );
-    fails_with(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--x",
-            "speed:10:100:8",
-            "--y",
-            "g:-1:1:8",
-        ],
-        "must be >= 0",
-    );
+    // a good speed axis and one bad thing after it
+    let speed_x = ["map", "--backend", "cpu", "--x", "speed:10:100:8"];
+    for (rest, want) in [
+        (
+            &["--y", "eps2:0:1:8:log"][..],
+            "a log axis cannot reach or cross zero",
+        ),
+        (&["--y", "g:-1:1:8"], "must be >= 0"),
+        (&["--fixed", "speed=5"], "already an axis"),
+        (&["--fixed", "g=-0.5"], "--fixed g: must be >= 0"),
+        (&["--fixed", "g"], "expected NAME=VALUE"),
+    ] {
+        fails_with(&[&speed_x[..], rest].concat(), want);
+    }
     fails_with(
         &["map", "--backend", "cpu", "--x", "eps2:0.1:1:8"],
         "speed is neither an axis nor fixed",
-    );
-    fails_with(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--x",
-            "speed:10:100:8",
-            "--fixed",
-            "speed=5",
-        ],
-        "already an axis",
-    );
-    fails_with(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--x",
-            "speed:10:100:8",
-            "--fixed",
-            "g=-0.5",
-        ],
-        "--fixed g: must be >= 0",
-    );
-    fails_with(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--x",
-            "speed:10:100:8",
-            "--fixed",
-            "g",
-        ],
-        "expected NAME=VALUE",
     );
     fails_with(
         &["map", "--backend", "tpu", "--x", "speed:10:100:8"],
@@ -398,27 +333,29 @@ fn a_killed_run_leaves_no_half_written_field() {
 fn boundary_csv_and_json_with_and_without_z() {
     let d = tmpdir("boundary");
     let (csv, json, csv3) = (d.join("b.csv"), d.join("b.json"), d.join("b3.csv"));
+    // kappa = 0, the lateral group, on the CPU, quietly, to boundary files
+    let boundary = [
+        "--fixed",
+        "kappa=0",
+        "--group",
+        "lateral",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--boundary",
+    ];
+    let grid = [
+        "map",
+        "--x",
+        "speed:5:250:60",
+        "--y",
+        "eps2:0.01:100:60:log",
+        "--fixed",
+        "g=0.5",
+    ];
+    let (csv_s, json_s) = (csv.to_str().unwrap(), json.to_str().unwrap());
     let o = huntmap(
-        &[
-            "map",
-            "--x",
-            "speed:5:250:60",
-            "--y",
-            "eps2:0.01:100:60:log",
-            "--fixed",
-            "g=0.5",
-            "--fixed",
-            "kappa=0",
-            "--group",
-            "lateral",
-            "--backend",
-            "cpu",
-            "--quiet",
-            "--boundary",
-            csv.to_str().unwrap(),
-            "--boundary",
-            json.to_str().unwrap(),
-        ],
+        &[&grid[..], &boundary, &[csv_s, "--boundary", json_s]].concat(),
         &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -461,25 +398,17 @@ fn boundary_csv_and_json_with_and_without_z() {
     assert_eq!(j["refinement"]["relative_residual_tolerance"], 1e-10);
     assert_eq!(j["axes"][0]["unit"], "ft/s");
     // three axes: a z column, one set of curves per slice
+    let grid = [
+        "map",
+        "--x",
+        "speed:5:250:40",
+        "--y",
+        "eps2:0.01:100:40:log",
+        "--z",
+        "g:0.2:0.6:3",
+    ];
     let o = huntmap(
-        &[
-            "map",
-            "--x",
-            "speed:5:250:40",
-            "--y",
-            "eps2:0.01:100:40:log",
-            "--z",
-            "g:0.2:0.6:3",
-            "--fixed",
-            "kappa=0",
-            "--group",
-            "lateral",
-            "--backend",
-            "cpu",
-            "--quiet",
-            "--boundary",
-            csv3.to_str().unwrap(),
-        ],
+        &[&grid[..], &boundary, &[csv3.to_str().unwrap()]].concat(),
         &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));
