@@ -30,6 +30,31 @@ fn names(d: &Path) -> Vec<String> {
     v
 }
 
+/// Mounts a 256 KiB tmpfs on `d`, or says why `what` is not exercised and gives
+/// false where this machine cannot.
+fn mounted_tmpfs(d: &Path, what: &str) -> bool {
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=256k", "tmpfs"])
+        .arg(d)
+        .output();
+    if !mounted.map(|o| o.status.success()).unwrap_or(false) {
+        eprintln!("notice: cannot mount a tmpfs here; {what}");
+        return false;
+    }
+    true
+}
+
+/// `map --x speed:5:250:NX --y eps2:0.01:100:NY:log`, the grid most maps here run.
+fn speed_eps2(nx: usize, ny: usize) -> [String; 5] {
+    [
+        "map".into(),
+        "--x".into(),
+        format!("speed:5:250:{nx}"),
+        "--y".into(),
+        format!("eps2:0.01:100:{ny}:log"),
+    ]
+}
+
 fn big_map(field: &Path) -> Command {
     let mut c = common::command();
     c.args([
@@ -66,17 +91,8 @@ fn sigint_and_sigterm_mid_write_leave_no_file_and_a_rerun_completes() {
         assert_eq!(names(&d), Vec::<String>::new(), "signal {sig} left files");
         // a rerun writes complete files
         let o = common::command()
-            .args([
-                "map",
-                "--x",
-                "speed:5:250:64",
-                "--y",
-                "eps2:0.01:100:32:log",
-                "--backend",
-                "cpu",
-                "--quiet",
-                "--field",
-            ])
+            .args(speed_eps2(64, 32))
+            .args(["--backend", "cpu", "--quiet", "--field"])
             .arg(&f)
             .output()
             .unwrap();
@@ -119,12 +135,10 @@ fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
 #[test]
 fn a_real_full_file_system_is_refused_before_work_where_tmpfs_can_be_mounted() {
     let d = tmpdir("tmpfs");
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=256k", "tmpfs"])
-        .arg(&d)
-        .output();
-    if !mounted.map(|o| o.status.success()).unwrap_or(false) {
-        eprintln!("notice: cannot mount a tmpfs here; real ENOSPC not exercised (the RLIMIT_FSIZE test covers failing writes)");
+    if !mounted_tmpfs(
+        &d,
+        "real ENOSPC not exercised (the RLIMIT_FSIZE test covers failing writes)",
+    ) {
         return;
     }
     let f = d.join("f.npy");
@@ -225,16 +239,18 @@ fn hm() -> Command {
 }
 
 fn small_map(c: &mut Command) -> &mut Command {
-    c.args([
-        "map",
-        "--x",
-        "speed:5:250:64",
-        "--y",
-        "eps2:0.01:100:48:log",
-        "--backend",
-        "cpu",
-        "--quiet",
-    ])
+    c.args(speed_eps2(64, 48))
+        .args(["--backend", "cpu", "--quiet"])
+}
+
+/// [`small_map`] with each flag and its path after it.
+fn small_map_with(flags: &[(&str, &std::path::PathBuf)]) -> Command {
+    let mut c = hm();
+    small_map(&mut c);
+    for (flag, path) in flags {
+        c.arg(flag).arg(path);
+    }
+    c
 }
 
 #[test]
@@ -289,26 +305,19 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
     .unwrap();
     let before = std::fs::read(&veh).unwrap();
     let p = |n: &str| d.join(n);
-    refused(
-        small_map(&mut hm())
-            .arg("--png")
-            .arg(p("b.csv"))
-            .arg("--boundary")
-            .arg(p("b.csv")),
-        &["--png", "--boundary", "are the same file"],
-        &d,
-        &["veh.toml"],
-    );
-    refused(
-        small_map(&mut hm())
-            .arg("--field")
-            .arg(p("c.npy"))
-            .arg("--boundary")
-            .arg(p("c.json")),
-        &["--field's sidecar", "--boundary", "are the same file"],
-        &d,
-        &["veh.toml"],
-    );
+    let (b_csv, c_npy, c_json) = (p("b.csv"), p("c.npy"), p("c.json"));
+    for (flags, want) in [
+        (
+            &[("--png", &b_csv), ("--boundary", &b_csv)][..],
+            &["--png", "--boundary", "are the same file"][..],
+        ),
+        (
+            &[("--field", &c_npy), ("--boundary", &c_json)],
+            &["--field's sidecar", "--boundary", "are the same file"],
+        ),
+    ] {
+        refused(&mut small_map_with(flags), want, &d, &["veh.toml"]);
+    }
     // ./x and x
     refused(
         small_map(&mut hm())
@@ -322,40 +331,27 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
     std::fs::hard_link(&veh, p("hard.npy")).unwrap();
     std::os::unix::fs::symlink(&veh, p("soft.csv")).unwrap();
     let keep = ["hard.npy", "soft.csv", "veh.toml"];
-    refused(
-        small_map(&mut hm())
-            .arg("--vehicle")
-            .arg(&veh)
-            .arg("--field")
-            .arg(&veh),
-        &[
-            "--field",
-            "is the input --vehicle",
-            "refusing to overwrite an input",
-        ],
-        &d,
-        &keep,
-    );
-    refused(
-        small_map(&mut hm())
-            .arg("--vehicle")
-            .arg(&veh)
-            .arg("--field")
-            .arg(p("hard.npy")),
-        &["--field", "--vehicle"],
-        &d,
-        &keep,
-    );
-    refused(
-        small_map(&mut hm())
-            .arg("--vehicle")
-            .arg(&veh)
-            .arg("--boundary")
-            .arg(p("soft.csv")),
-        &["--boundary", "--vehicle"],
-        &d,
-        &keep,
-    );
+    let (hard, soft) = (p("hard.npy"), p("soft.csv"));
+    for (flags, want) in [
+        (
+            &[("--vehicle", &veh), ("--field", &veh)][..],
+            &[
+                "--field",
+                "is the input --vehicle",
+                "refusing to overwrite an input",
+            ][..],
+        ),
+        (
+            &[("--vehicle", &veh), ("--field", &hard)],
+            &["--field", "--vehicle"],
+        ),
+        (
+            &[("--vehicle", &veh), ("--boundary", &soft)],
+            &["--boundary", "--vehicle"],
+        ),
+    ] {
+        refused(&mut small_map_with(flags), want, &d, &keep);
+    }
     refused(
         hm().args([
             "design",
@@ -378,14 +374,10 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
         &keep,
     );
     // a part file that is the input vehicle
-    std::fs::copy(&veh, p("f.npy.part-1-of-2")).unwrap();
+    let part = p("f.npy.part-1-of-2");
+    std::fs::copy(&veh, &part).unwrap();
     refused(
-        small_map(&mut hm())
-            .arg("--vehicle")
-            .arg(p("f.npy.part-1-of-2"))
-            .arg("--field")
-            .arg(p("f.npy"))
-            .args(["--tile", "1/2"]),
+        small_map_with(&[("--vehicle", &part), ("--field", &p("f.npy"))]).args(["--tile", "1/2"]),
         &["--tile's part file", "is the input --vehicle"],
         &d,
         &["f.npy.part-1-of-2", "hard.npy", "soft.csv", "veh.toml"],
@@ -426,17 +418,8 @@ fn a_failure_at_commit_leaves_no_output_of_the_run() {
     let f = d.join("f.npy");
     let png = d.join("m.png");
     let child = hm()
-        .args([
-            "map",
-            "--x",
-            "speed:5:250:1400",
-            "--y",
-            "eps2:0.01:100:1400:log",
-            "--backend",
-            "cpu",
-            "--quiet",
-            "--field",
-        ])
+        .args(speed_eps2(1400, 1400))
+        .args(["--backend", "cpu", "--quiet", "--field"])
         .arg(&f)
         .arg("--png")
         .arg(&png)
@@ -511,21 +494,9 @@ fn merge_and_its_boundary_refinement_stop_on_sigterm() {
     let d = tmpdir("mergesig");
     let f = d.join("f.npy");
     let o = hm()
-        .args([
-            "map",
-            "--x",
-            "speed:5:250:1024",
-            "--y",
-            "eps2:0.01:100:1024:log",
-            "--fixed",
-            "g=0.5",
-            "--group",
-            "both",
-            "--backend",
-            "cpu",
-            "--quiet",
-            "--field",
-        ])
+        .args(speed_eps2(1024, 1024))
+        .args(["--fixed", "g=0.5", "--group", "both"])
+        .args(["--backend", "cpu", "--quiet", "--field"])
         .arg(&f)
         .arg("--boundary")
         .arg(d.join("b.json"))
@@ -594,15 +565,9 @@ fn two_concurrent_runs_on_one_field_leave_a_field_and_sidecar_of_one_run() {
     let f = d.join("f.npy");
     let run = |n: usize| {
         let mut c = hm();
-        c.args([
-            "map",
-            "--x",
-            &format!("speed:5:250:{n}"),
-            "--y",
-            "eps2:0.01:100:8:log",
-        ])
-        .args(["--backend", "cpu", "--quiet", "--field"])
-        .arg(&f);
+        c.args(speed_eps2(n, 8))
+            .args(["--backend", "cpu", "--quiet", "--field"])
+            .arg(&f);
         c.spawn().unwrap()
     };
     for _ in 0..30 {
@@ -633,18 +598,11 @@ fn a_closed_stderr_does_not_kill_a_run_holding_temporaries() {
     // the default backend writes a notice on stderr after the field's temporary
     // was made; the reader of stderr is gone by then
     let mut c = common::command();
-    c.args([
-        "map",
-        "--x",
-        "speed:5:250:256",
-        "--y",
-        "eps2:0.01:100:256:log",
-        "--quiet",
-        "--field",
-    ])
-    .arg(&f)
-    .stdout(Stdio::null())
-    .stderr(Stdio::piped());
+    c.args(speed_eps2(256, 256))
+        .args(["--quiet", "--field"])
+        .arg(&f)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
     let mut child = c.spawn().unwrap();
     drop(child.stderr.take());
     let status = child.wait().unwrap();
@@ -659,28 +617,12 @@ fn a_tile_run_counts_its_part_file_against_the_free_space() {
     // 256 KiB tmpfs a 100 x 100 two-group part (320 kB) does not fit, its field
     // (40 kB) would
     let d = tmpdir("tmpfs-part");
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=256k", "tmpfs"])
-        .arg(&d)
-        .output();
-    if !mounted.map(|o| o.status.success()).unwrap_or(false) {
-        eprintln!("notice: cannot mount a tmpfs here; the part's space check is not exercised");
+    if !mounted_tmpfs(&d, "the part's space check is not exercised") {
         return;
     }
     let out = hm()
-        .args([
-            "map",
-            "--x",
-            "speed:5:250:100",
-            "--y",
-            "eps2:0.01:100:100:log",
-            "--group",
-            "both",
-            "--backend",
-            "cpu",
-            "--quiet",
-            "--field",
-        ])
+        .args(speed_eps2(100, 100))
+        .args(["--group", "both", "--backend", "cpu", "--quiet", "--field"])
         .arg(d.join("f.npy"))
         .args(["--tile", "1/1"])
         .output()
