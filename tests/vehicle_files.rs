@@ -84,11 +84,11 @@ fn builtin_is_the_canonical_nondimensional_set() {
     assert_eq!(load("wickens1965").unwrap(), v);
 }
 
-/// The imperial file with one line replaced.
-fn with_line(key: &str, line: &str) -> String {
+/// `text` with its first line setting `key` replaced by `line`.
+fn replace_line(text: &str, key: &str, line: &str) -> String {
     let mut out = String::new();
     let mut replaced = false;
-    for l in IMPERIAL.lines() {
+    for l in text.lines() {
         let t = l.trim_start();
         if !replaced && t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
             out.push_str(line);
@@ -100,6 +100,11 @@ fn with_line(key: &str, line: &str) -> String {
     }
     assert!(replaced, "no line for {key}");
     out
+}
+
+/// The imperial file with one line replaced.
+fn with_line(key: &str, line: &str) -> String {
+    replace_line(IMPERIAL, key, line)
 }
 
 fn err(text: &str) -> String {
@@ -279,21 +284,9 @@ fn groups_outside_the_computable_range_are_refused() {
 
 const WAGON: &str = include_str!("data/wagon.toml");
 
+/// The wagon's file with one line replaced.
 fn wagon_with(key: &str, line: &str) -> String {
-    let mut out = String::new();
-    let mut replaced = false;
-    for l in WAGON.lines() {
-        let t = l.trim_start();
-        if !replaced && t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
-            out.push_str(line);
-            replaced = true;
-        } else {
-            out.push_str(l);
-        }
-        out.push('\n');
-    }
-    assert!(replaced, "no line for {key}");
-    out
+    replace_line(WAGON, key, line)
 }
 
 fn warnings(text: &str) -> Vec<String> {
@@ -551,6 +544,19 @@ fn k_star(
     -body * z / (body * by + z)
 }
 
+/// [`k_star`] at a critical point of the wagon's report, its speed and frequency
+/// made non-dimensional with the wagon's V0 = 30 m/s and l = 0.75 m.
+fn k_star_at(
+    v: &huntmap::model::Vehicle,
+    group: huntmap::model::Group,
+    kappa: f64,
+    c: &huntmap::report::CriticalSpeed,
+) -> (nalgebra::Complex<f64>, f64) {
+    let speed = c.speed_m_s / 30.0;
+    let nu = c.frequency_hz * 2.0 * std::f64::consts::PI * 0.75 / 30.0;
+    (k_star(v, group, kappa, speed, nu), nu)
+}
+
 #[test]
 fn report_uses_the_files_damping() {
     use huntmap::model::Units;
@@ -587,9 +593,7 @@ fn report_uses_the_files_damping() {
         assert!(gu.exact[1].body[0].speed_m_s < exact[0].speed_m_s - 0.1);
         // kappa = 1: every critical point has K* = eps2 (1 + i g)
         for c in gr.exact[0].body.iter().chain(&gr.exact[0].wheelset) {
-            let speed = c.speed_m_s / 30.0;
-            let nu = c.frequency_hz * 2.0 * std::f64::consts::PI * 0.75 / 30.0;
-            let k = k_star(&v, gr.group, 1.0, speed, nu);
+            let (k, _) = k_star_at(&v, gr.group, 1.0, c);
             assert!(
                 rel(k.re, v.nd.eps2) < 1e-7 && (k.im / k.re - 0.3).abs() < 1e-7,
                 "{k}"
@@ -617,9 +621,7 @@ fn report_uses_the_files_damping() {
     for gr in &r.groups {
         for (e, kappa) in gr.exact.iter().zip([1.0, 0.0]) {
             for c in e.body.iter().chain(&e.wheelset) {
-                let speed = c.speed_m_s / 30.0;
-                let nu = c.frequency_hz * 2.0 * std::f64::consts::PI * 0.75 / 30.0;
-                let k = k_star(&v, gr.group, kappa, speed, nu);
+                let (k, nu) = k_star_at(&v, gr.group, kappa, c);
                 assert!(rel(k.re, v.nd.eps2) < 1e-7, "{k} vs {}", v.nd.eps2);
                 assert!(rel(k.im, eta * nu) < 1e-7, "{k} vs eta nu {}", eta * nu);
                 compared += 1;
