@@ -909,3 +909,59 @@ fn bad_library_requests_are_refused_by_name() {
         }
     }
 }
+
+/// The two reductions on random physically valid vehicles (each
+/// non-dimensional group spread over two decades around the built-in
+/// vehicle's), random speed ranges, hysteretic or viscous damping and kappa 0,
+/// 0.5 or 1, in f64: the same first unstable speed and the same windows in
+/// every cell.
+#[test]
+fn the_sign_first_reduction_equals_the_mapped_volume_on_random_vehicles() {
+    use huntmap::design::reduce::{mapped, sign_first};
+    use huntmap::fuzz::Rng;
+    let mut rng = Rng::new(20261218);
+    let (mut cells, mut unstable, mut windows, mut remarched) = (0, 0, 0, 0);
+    for case in 0..40 {
+        let mut req = request(250.0);
+        let v = &mut req.vehicle;
+        let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
+        v.nd.alpha = spread(v.nd.alpha);
+        v.nd.rho = spread(v.nd.rho);
+        v.nd.sigma = spread(v.nd.sigma);
+        v.nd.h = spread(v.nd.h);
+        v.nd.j = spread(v.nd.j);
+        v.nd.mu = spread(v.nd.mu);
+        v.nd.mu_lat = spread(v.nd.mu_lat);
+        req.stiffness.count = 16;
+        req.damping = Axis {
+            quantity: if rng.below(2) == 0 {
+                Quantity::G
+            } else {
+                Quantity::Eta
+            },
+            start: 0.0,
+            end: rng.uniform(0.5, 3.0),
+            count: 6,
+            log: false,
+        };
+        req.speed.start = rng.uniform(1.0, 20.0);
+        req.speed.end = rng.uniform(150.0, 400.0);
+        req.speed.count = 48;
+        req.kappa = [0.0, 0.5, 1.0][rng.below(3)];
+        let grid = volume(&req);
+        let a = mapped(&req, &grid).unwrap();
+        let b = sign_first(&req, &grid).unwrap();
+        for (k, (x, y)) in a.columns.iter().zip(&b.columns).enumerate() {
+            assert_eq!(x, y, "case {case}, cell {k}, {:?}", req.vehicle.nd);
+            unstable += x.first.is_some() as usize;
+            windows += x.windows.len();
+        }
+        cells += a.columns.len();
+        remarched += b.remarched;
+    }
+    eprintln!("random vehicles: {unstable} of {cells} cells unstable in range, {windows} windows, {remarched} marched on");
+    assert!(
+        unstable > cells / 4 && unstable < cells,
+        "{unstable} of {cells}"
+    );
+}
