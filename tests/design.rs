@@ -912,7 +912,7 @@ fn bad_library_requests_are_refused_by_name() {
 
 /// The two reductions on random physically valid vehicles (each
 /// non-dimensional group spread over two decades around the built-in
-/// vehicle's), random speed ranges, hysteretic or viscous damping and kappa 0,
+/// vehicle's, eps2g included), random speed ranges, hysteretic or viscous damping and kappa 0,
 /// 0.5 or 1, in f64: the same first unstable speed and the same windows in
 /// every cell.
 #[test]
@@ -923,15 +923,8 @@ fn the_sign_first_reduction_equals_the_mapped_volume_on_random_vehicles() {
     let (mut cells, mut unstable, mut windows, mut remarched) = (0, 0, 0, 0);
     for case in 0..40 {
         let mut req = request(250.0);
-        let v = &mut req.vehicle;
-        let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
-        v.nd.alpha = spread(v.nd.alpha);
-        v.nd.rho = spread(v.nd.rho);
-        v.nd.sigma = spread(v.nd.sigma);
-        v.nd.h = spread(v.nd.h);
-        v.nd.j = spread(v.nd.j);
-        v.nd.mu = spread(v.nd.mu);
-        v.nd.mu_lat = spread(v.nd.mu_lat);
+        // eps2 is the chart's axis, so its spread value is not used
+        req.vehicle = common::spread_vehicle(&mut rng);
         req.stiffness.count = 16;
         req.damping = Axis {
             quantity: if rng.below(2) == 0 {

@@ -13,21 +13,11 @@ use huntmap::fuzz::Rng;
 use huntmap::grid::{Axis, Grid, Quantity};
 use huntmap::map::{map_grid, Backend, MapOptions, Precision};
 use huntmap::model::{Group, Params, Units, Vehicle};
-use huntmap::vehicle::builtin;
 use nalgebra::DMatrix;
 
 fn random_negative_cone(rng: &mut Rng) -> Vehicle {
-    let mut v = builtin();
-    let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
-    v.nd.alpha = -spread(v.nd.alpha);
-    v.nd.rho = spread(v.nd.rho);
-    v.nd.sigma = spread(v.nd.sigma);
-    v.nd.h = spread(v.nd.h);
-    v.nd.j = spread(v.nd.j);
-    v.nd.mu = spread(v.nd.mu);
-    v.nd.mu_lat = spread(v.nd.mu_lat);
-    v.nd.eps2 = spread(v.nd.eps2);
-    v.nd.eps2g = spread(v.nd.eps2g);
+    let mut v = common::spread_vehicle(rng);
+    v.nd.alpha = -v.nd.alpha;
     if rng.chance(0.2) {
         // down to the edge of the range: alpha = -1e-6 (the case)
         v.nd.alpha = -rng.log_uniform(1e-6, 1e-3);

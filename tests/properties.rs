@@ -10,21 +10,10 @@ use huntmap::map::{map_grid, Backend, MapOptions, Precision};
 use huntmap::model::{Dimensional, Group, Units, Vehicle};
 use huntmap::modes::ModeSel;
 use huntmap::report::exact_speeds;
-use huntmap::vehicle::{builtin, from_dimensional, load};
+use huntmap::vehicle::{from_dimensional, load};
 
 fn random_vehicle(rng: &mut Rng) -> Vehicle {
-    let mut v = builtin();
-    let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
-    v.nd.alpha = spread(v.nd.alpha);
-    v.nd.rho = spread(v.nd.rho);
-    v.nd.sigma = spread(v.nd.sigma);
-    v.nd.h = spread(v.nd.h);
-    v.nd.j = spread(v.nd.j);
-    v.nd.mu = spread(v.nd.mu);
-    v.nd.mu_lat = spread(v.nd.mu_lat);
-    v.nd.eps2 = spread(v.nd.eps2);
-    v.nd.eps2g = spread(v.nd.eps2g);
-    v
+    common::spread_vehicle(rng)
 }
 
 fn random_plane(rng: &mut Rng) -> Grid {

@@ -356,3 +356,21 @@ pub fn random_vehicle(
     v.name = format!("random {name}");
     v
 }
+
+/// The built-in vehicle with each non-dimensional group (alpha, rho, sigma, h,
+/// j, mu, mu_lat, eps2, eps2g) multiplied by its own log-uniform factor in
+/// [0.1, 10], drawn in that order: a random physically valid vehicle.
+pub fn spread_vehicle(rng: &mut huntmap::fuzz::Rng) -> huntmap::model::Vehicle {
+    let mut v = vehicle::builtin();
+    let mut spread = |x: f64| x * rng.log_uniform(0.1, 10.0);
+    v.nd.alpha = spread(v.nd.alpha);
+    v.nd.rho = spread(v.nd.rho);
+    v.nd.sigma = spread(v.nd.sigma);
+    v.nd.h = spread(v.nd.h);
+    v.nd.j = spread(v.nd.j);
+    v.nd.mu = spread(v.nd.mu);
+    v.nd.mu_lat = spread(v.nd.mu_lat);
+    v.nd.eps2 = spread(v.nd.eps2);
+    v.nd.eps2g = spread(v.nd.eps2g);
+    v
+}
