@@ -340,10 +340,10 @@ pub fn march_to_plan<T: Real>(
             .map(|(k, f)| (k, f.map_or(nz, |i| (i + 1).min(nz))))
             .collect(),
     );
-    let mut points: u64 = first_spans
-        .iter()
-        .map(|s| (s.iys.len() * s.len) as u64)
-        .sum();
+    // points of the volume the spans march (each once for all groups)
+    let marched =
+        |spans: &[Span]| -> u64 { spans.iter().map(|s| (s.iys.len() * s.len) as u64).sum() };
+    let mut points = marched(&first_spans);
     let mut columns = vec![Column::default(); nx * ny];
     let mut again = Vec::new();
     let mut recomputed = 0;
@@ -360,10 +360,7 @@ pub fn march_to_plan<T: Real>(
     }
     if !again.is_empty() {
         let spans = spans(again.iter().map(|&k| (k, nz)).collect());
-        points += spans
-            .iter()
-            .map(|s| (s.iys.len() * s.len) as u64)
-            .sum::<u64>();
+        points += marched(&spans);
         for (cells, fixed) in march(&spans, "blocks of cells mapped on over the whole axis")? {
             recomputed += fixed;
             for (k, c, _) in cells {
