@@ -144,10 +144,7 @@ pub fn run_tile<T: Real>(setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<f32> {
 
 /// [`run_tile`] at a given level (which must be available).
 pub fn run_tile_at<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<f32> {
-    run_tile_values(level, setup, xs, ys)
-        .into_iter()
-        .map(|v| v.to_f64() as f32)
-        .collect()
+    tile_into(level, setup, xs, ys, 0.0f32, |v| v.to_f64() as f32)
 }
 
 /// [`run_tile`] as the kernel's output points (`crate::kernel::OutPoint`), the
@@ -157,15 +154,34 @@ pub fn run_tile_points<T: Real>(
     xs: &[T],
     ys: &[T],
 ) -> Vec<crate::kernel::OutPoint> {
-    run_tile_values(detected(), setup, xs, ys)
-        .chunks_exact(OUT_WIDTH)
-        .map(|v| crate::kernel::OutPoint::from_array(std::array::from_fn(|k| v[k].to_f64() as f32)))
-        .collect()
+    let values = run_tile(setup, xs, ys);
+    // OUT_WIDTH f32 per point, the layout of OutPoint (Pod, alignment 4): the
+    // buffer is reused; copied only if the allocator's capacity does not fit
+    bytemuck::allocation::try_cast_vec(values).unwrap_or_else(|(_, values)| {
+        values
+            .chunks_exact(OUT_WIDTH)
+            .map(|v| crate::kernel::OutPoint::from_array(std::array::from_fn(|k| v[k])))
+            .collect()
+    })
 }
 
 /// The tile's values in T, before the f32 store: `setup.n_groups` slots x rows x
 /// columns x OUT_WIDTH.
 pub fn run_tile_values<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<T> {
+    tile_into(level, setup, xs, ys, T::ZERO, |v| v)
+}
+
+/// The tile, each value stored through `store` as its block (or, for the
+/// scalar twin, its row) is done: the values in T live only in a scratch block
+/// per worker, which the cache holds, and never in a tile-sized buffer.
+fn tile_into<T: Real, O: Copy + Send + Sync>(
+    level: Level,
+    setup: &Setup<T>,
+    xs: &[T],
+    ys: &[T],
+    zero: O,
+    store: fn(T) -> O,
+) -> Vec<O> {
     assert!(
         level.available(),
         "{} is not available on this CPU",
@@ -173,25 +189,63 @@ pub fn run_tile_values<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[
     );
     let nx = setup.nx as usize;
     let rows = setup.ny as usize * setup.n_groups as usize;
-    let mut out = vec![T::ZERO; rows * nx * OUT_WIDTH];
+    let mut out = vec![zero; rows * nx * OUT_WIDTH];
     if nx == 0 || rows == 0 {
         return out;
     }
-    if !has_lanes(level, std::mem::size_of::<T>()) {
-        // the scalar twin, row by row (same values)
-        let ny = setup.ny as usize;
-        out.par_chunks_mut(nx * OUT_WIDTH)
-            .enumerate()
-            .for_each(|(row, chunk)| {
-                stability_run(setup, xs, ys, row / ny, row % ny, 0, nx, chunk)
-            });
-        return out;
-    }
-    let l = lanes(level, std::mem::size_of::<T>());
+    // rows per chunk: a block of lanes, or one row of the scalar twin (same
+    // values; f64 at the baseline)
+    let simd = has_lanes(level, std::mem::size_of::<T>());
+    let l = if simd {
+        lanes(level, std::mem::size_of::<T>())
+    } else {
+        1
+    };
+    let ny = setup.ny as usize;
     out.par_chunks_mut(l * nx * OUT_WIDTH)
         .enumerate()
-        .for_each(|(b, chunk)| block(level, setup, xs, ys, b * l, chunk));
+        .for_each(|(b, chunk)| {
+            with_scratch::<T>(chunk.len(), |values| {
+                // every value of the chunk is written by the kernel (nothing of
+                // a previous block is left)
+                if simd {
+                    block(level, setup, xs, ys, b * l, values);
+                } else {
+                    stability_run(setup, xs, ys, b / ny, b % ny, 0, nx, values);
+                }
+                for (o, &v) in chunk.iter_mut().zip(values.iter()) {
+                    *o = store(v);
+                }
+            })
+        });
     out
+}
+
+thread_local! {
+    /// Each worker's scratch block, kept for the thread's life (a fresh
+    /// buffer per block would be zeroed and page-faulted in each time).
+    static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `f` on `n` values of T in this thread's scratch (T is f32 or f64: the
+/// values live in f64 words, 8-byte aligned, and every bit pattern of them is
+/// a valid T).
+fn with_scratch<T: Real>(n: usize, f: impl FnOnce(&mut [T])) {
+    use std::any::TypeId;
+    let id = TypeId::of::<T>();
+    assert!(id == TypeId::of::<f32>() || id == TypeId::of::<f64>());
+    let size = std::mem::size_of::<T>();
+    SCRATCH.with(|cell| {
+        let mut buf = cell.borrow_mut();
+        let words = (n * size).div_ceil(8);
+        if buf.len() < words {
+            buf.resize(words, 0.0);
+        }
+        // SAFETY: the buffer holds at least n * size initialised bytes, 8-byte
+        // aligned, and T is f32 or f64 (checked above): aligned, valid for any bits
+        let values = unsafe { std::slice::from_raw_parts_mut(buf.as_mut_ptr().cast::<T>(), n) };
+        f(values)
+    })
 }
 
 fn block<T: Real>(level: Level, s: &Setup<T>, xs: &[T], ys: &[T], row0: usize, out: &mut [T]) {

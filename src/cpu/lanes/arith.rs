@@ -15,14 +15,15 @@ fn div_lanes<T: Lane, const L: usize>(
     let mut qr = [T::ZERO; L];
     let mut qi = [T::ZERO; L];
     for l in 0..L {
-        let c = br[l].abs() >= bi[l].abs();
-        let (a, b) = if c { (br[l], bi[l]) } else { (bi[l], br[l]) };
-        let (u, v) = if c { (ar[l], ai[l]) } else { (ai[l], ar[l]) };
+        let c = mk::<T>(br[l].abs() >= bi[l].abs());
+        let (a, b) = (sel::<T>(c, br[l], bi[l]), sel::<T>(c, bi[l], br[l]));
+        let (u, v) = (sel::<T>(c, ar[l], ai[l]), sel::<T>(c, ai[l], ar[l]));
         let r = b / a;
         let d = a + b * r;
         let ur = u * r;
         qr[l] = (u + v * r) / d;
-        qi[l] = (if c { v - ur } else { ur - v }) / d;
+        // both branches' differences, the scalar branch's selected: same bits
+        qi[l] = sel::<T>(c, v - ur, ur - v) / d;
     }
     (qr, qi)
 }
@@ -155,18 +156,24 @@ pub(super) fn vieta_lanes<T: Lane, const L: usize, const M: usize>(
     let (wsr, wsi) = div_lanes(&dr[M - 1], &di[M - 1], &dr[M], &di[M]);
     let (mut wpr, mut wpi) = div_lanes(&dr[0], &di[0], &dr[M], &di[M]);
     let minus = -T::ONE;
-    let mut ok = [false; L];
+    // masks of the values' width, no short-circuit (see `Lane`): every lane's
+    // test is a vector operation
+    let mut ok = [T::NO; L];
     for l in 0..L {
         let (wsr, wsi) = (wsr[l] * minus, wsi[l] * minus);
         if M % 2 == 1 {
             wpr[l] = wpr[l] * minus;
             wpi[l] = wpi[l] * minus;
         }
-        let finite =
-            pr[l].is_finite() && pi[l].is_finite() && wpr[l].is_finite() && wpi[l].is_finite();
+        let finite = mk::<T>(pr[l].is_finite())
+            & mk::<T>(pi[l].is_finite())
+            & mk::<T>(wpr[l].is_finite())
+            & mk::<T>(wpi[l].is_finite());
         let e_sum = (sr[l] - wsr).abs() + (si[l] - wsi).abs();
         let e_prod = (pr[l] - wpr[l]).abs() + (pi[l] - wpi[l]).abs();
-        ok[l] = finite && e_sum <= tol * size[l] && e_prod <= tol * (wpr[l].abs() + wpi[l].abs());
+        ok[l] = finite
+            & mk::<T>(e_sum <= tol * size[l])
+            & mk::<T>(e_prod <= tol * (wpr[l].abs() + wpi[l].abs()));
     }
-    ok
+    std::array::from_fn(|l| is::<T>(ok[l]))
 }

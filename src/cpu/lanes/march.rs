@@ -147,9 +147,6 @@ pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
         pl.set(s.x_param, xs[ix]);
         coefficients_lanes(&pl, &mut cr, &mut ci);
         let mut shifted = false;
-        for p in pts.iter_mut() {
-            p.set(s.x_param, xs[ix]);
-        }
         let mut full = true;
         for l in 0..L {
             let nz = |k: usize| (cr[k][l] != T::ZERO) | (ci[k][l] != T::ZERO);
@@ -297,6 +294,9 @@ pub(super) fn block_impl<T: Lane, const L: usize, const P: usize>(
             okv[l] = ok;
             mv[l] = m;
             if ok {
+                // the lane's point, for the scalar classify only (the lanes'
+                // own parameters are `pl`)
+                pts[l].set(s.x_param, xs[ix]);
                 o.copy_from_slice(&classify(&pts[l], &c, &z, m, zeros[l]));
             } else {
                 o.copy_from_slice(&failed);
