@@ -159,6 +159,16 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
                 wheel[l] = sel::<T>(some & !is_body, wheel[l].max(cr[l]), wheel[l]);
             }
         }
+        // a root reported on no lane (the top one being a constituent on every
+        // lane, the usual case) has no sign to check: `settled` reads only the
+        // valid lanes
+        let mut any = T::NO;
+        for l in 0..L {
+            any = any | valid[l];
+        }
+        if !is::<T>(any) {
+            continue;
+        }
         // the scalar sign_settled: |Re s| against gamma sum |c_k| |s|^k / |P'(s)|
         let mut pr = dr[M];
         let mut pi = di[M];
