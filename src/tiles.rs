@@ -7,7 +7,7 @@
 //! did ([`TileStats`]); it writes no files. The sinks (field, regions,
 //! boundaries, layers, design) and the run layer (`crate::run`) sit above it.
 
-use crate::cpu::lanes::run_tile_points;
+use crate::cpu::lanes::run_tile_points_into;
 use crate::cpu::real::Real;
 use crate::cpu::stability::{Point, Setup, P_NONE};
 use crate::error::{Error, Result};
@@ -316,9 +316,20 @@ fn setup<T: Real>(
 }
 
 fn cpu_tile<T: Real>(s: &Setup<T>, xs: &[f64], ys: &[f64]) -> Vec<OutPoint> {
+    cpu_tile_into(s, xs, ys, Vec::new())
+}
+
+/// [`cpu_tile`] into `buffer`'s allocation (a previous tile's, reused).
+fn cpu_tile_into<T: Real>(
+    s: &Setup<T>,
+    xs: &[f64],
+    ys: &[f64],
+    mut buffer: Vec<OutPoint>,
+) -> Vec<OutPoint> {
     let xs: Vec<T> = xs.iter().map(|&x| T::from_f64(x)).collect();
     let ys: Vec<T> = ys.iter().map(|&y| T::from_f64(y)).collect();
-    run_tile_points(s, &xs, &ys)
+    run_tile_points_into(s, &xs, &ys, &mut buffer);
+    buffer
 }
 
 /// Where a tile's points are: `base` with `x_param` set to each of `xs` along x
@@ -535,6 +546,8 @@ pub fn map_tiles(
     // GPU tiles submitted and not yet read back, in order
     let mut in_flight: VecDeque<std::result::Result<PendingTile, GpuError>> = VecDeque::new();
     let mut submitted = 0;
+    // the CPU tiles' buffer, handed back by each tile once the sink has it
+    let mut spare: Vec<OutPoint> = Vec::new();
     progress.begin(total_tiles);
 
     for (tile_index, &(iz, row0, rows)) in specs.iter().enumerate() {
@@ -545,15 +558,17 @@ pub fn map_tiles(
         let mut host = 0.0;
         let mut compact_tile = false;
         let mut data = match &mut engine {
-            Engine::Cpu(Precision::F64) => cpu_tile(
+            Engine::Cpu(Precision::F64) => cpu_tile_into(
                 &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
                 &xs,
                 ys_tile,
+                std::mem::take(&mut spare),
             ),
-            Engine::Cpu(Precision::F32) => cpu_tile(
+            Engine::Cpu(Precision::F32) => cpu_tile_into(
                 &setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
                 &xs,
                 ys_tile,
+                std::mem::take(&mut spare),
             ),
             Engine::Gpu(ctx) => {
                 // keep IN_FLIGHT tiles submitted: tile k + 1 computes while tile k
@@ -629,6 +644,7 @@ pub fn map_tiles(
             data,
         };
         sink(&tile)?;
+        spare = tile.data;
         summary.tiles += 1;
         progress.tile_done();
     }

@@ -144,7 +144,9 @@ pub fn run_tile<T: Real>(setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<f32> {
 
 /// [`run_tile`] at a given level (which must be available).
 pub fn run_tile_at<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<f32> {
-    tile_into(level, setup, xs, ys, 0.0f32, |v| v.to_f64() as f32)
+    let mut out = vec![0.0f32; tile_values(setup)];
+    fill(level, setup, xs, ys, &mut out, |v| v.to_f64() as f32);
+    out
 }
 
 /// [`run_tile`] as the kernel's output points (`crate::kernel::OutPoint`), the
@@ -154,44 +156,64 @@ pub fn run_tile_points<T: Real>(
     xs: &[T],
     ys: &[T],
 ) -> Vec<crate::kernel::OutPoint> {
-    let values = run_tile(setup, xs, ys);
-    // OUT_WIDTH f32 per point, the layout of OutPoint (Pod, alignment 4): the
-    // buffer is reused; copied only if the allocator's capacity does not fit
-    bytemuck::allocation::try_cast_vec(values).unwrap_or_else(|(_, values)| {
-        values
-            .chunks_exact(OUT_WIDTH)
-            .map(|v| crate::kernel::OutPoint::from_array(std::array::from_fn(|k| v[k])))
-            .collect()
-    })
+    let mut out = Vec::new();
+    run_tile_points_into(setup, xs, ys, &mut out);
+    out
+}
+
+/// [`run_tile_points`] into `out`, whose allocation is reused (a mapper's
+/// tiles are all of a size: a fresh buffer per tile costs its page faults
+/// again each time). Every point of `out` is written.
+pub fn run_tile_points_into<T: Real>(
+    setup: &Setup<T>,
+    xs: &[T],
+    ys: &[T],
+    out: &mut Vec<crate::kernel::OutPoint>,
+) {
+    let points = tile_values(setup) / OUT_WIDTH;
+    if out.len() != points {
+        out.clear();
+        out.resize(points, crate::kernel::OutPoint::default());
+    }
+    // OUT_WIDTH f32 per point, the layout of OutPoint (Pod)
+    let values: &mut [f32] = bytemuck::cast_slice_mut(&mut out[..]);
+    fill(detected(), setup, xs, ys, values, |v| v.to_f64() as f32);
 }
 
 /// The tile's values in T, before the f32 store: `setup.n_groups` slots x rows x
 /// columns x OUT_WIDTH.
 pub fn run_tile_values<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) -> Vec<T> {
-    tile_into(level, setup, xs, ys, T::ZERO, |v| v)
+    let mut out = vec![T::ZERO; tile_values(setup)];
+    fill(level, setup, xs, ys, &mut out, |v| v);
+    out
 }
 
-/// The tile, each value stored through `store` as its block (or, for the
-/// scalar twin, its row) is done: the values in T live only in a scratch block
-/// per worker, which the cache holds, and never in a tile-sized buffer.
-fn tile_into<T: Real, O: Copy + Send + Sync>(
+/// Values in a tile of `setup`: slots x rows x columns x OUT_WIDTH.
+fn tile_values<T: Real>(setup: &Setup<T>) -> usize {
+    setup.n_groups as usize * setup.ny as usize * setup.nx as usize * OUT_WIDTH
+}
+
+/// The tile into `out` ([`tile_values`] long), each value stored through
+/// `store` as its block (or, for the scalar twin, its row) is done: the
+/// values in T live only in a scratch block per worker, which the cache
+/// holds, and never in a tile-sized buffer.
+fn fill<T: Real, O: Copy + Send + Sync>(
     level: Level,
     setup: &Setup<T>,
     xs: &[T],
     ys: &[T],
-    zero: O,
+    out: &mut [O],
     store: fn(T) -> O,
-) -> Vec<O> {
+) {
     assert!(
         level.available(),
         "{} is not available on this CPU",
         level.name()
     );
+    assert_eq!(out.len(), tile_values(setup), "the tile's output length");
     let nx = setup.nx as usize;
-    let rows = setup.ny as usize * setup.n_groups as usize;
-    let mut out = vec![zero; rows * nx * OUT_WIDTH];
-    if nx == 0 || rows == 0 {
-        return out;
+    if out.is_empty() {
+        return;
     }
     // rows per chunk: a block of lanes, or one row of the scalar twin (same
     // values; f64 at the baseline)
@@ -218,7 +240,6 @@ fn tile_into<T: Real, O: Copy + Send + Sync>(
                 }
             })
         });
-    out
 }
 
 thread_local! {
