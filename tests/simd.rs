@@ -183,6 +183,16 @@ fn mapper_planes() -> Vec<(&'static str, Grid)> {
             "speed alone, g = 0.2",
             g(vec![(Quantity::G, 0.2)], vec![sv(300)]),
         ),
+        (
+            // rows of g = 0 (real polynomials) and g > 0 in one block: the
+            // lanes' block-uniform shortcut for complex polynomials must not
+            // apply to it
+            "speed x g from 0, kappa = 1 (real and complex polynomials in one block)",
+            g(
+                vec![(Quantity::Kappa, 1.0)],
+                vec![sv(60), axis(Quantity::G, 0.0, 1.0, 21, false)],
+            ),
+        ),
     ]
 }
 

@@ -51,21 +51,41 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
     let mut sr = [[T::ZERO; L]; M];
     let mut si = [[T::ZERO; L]; M];
     let mut keep = [[T::NO; L]; M];
-    unroll!(i < M => {
-        for l in 0..L {
-            let (a, b) = (zr[i][l], zi[i][l]);
-            let n1 = a.abs() + b.abs();
-            let rp = real_poly[l];
-            let snap = rp & mk::<T>(b.abs() <= real_tol * n1);
-            let bb = sel::<T>(snap, T::ZERO, b);
-            sr[i][l] = a;
-            si[i][l] = bb;
-            keep[i][l] = (rp & mk::<T>(bb >= T::ZERO)) | (!rp & mk::<T>(bb > T::ZERO));
-            let near = mk::<T>(b.abs() <= off * n1);
-            let alpha = mk::<T>(pts.alpha[l] > T::ZERO);
-            fast[l] = fast[l] & ((rp & (snap | !near)) | (!rp & (!near | alpha)));
-        }
-    });
+    // a block of complex polynomials at positive conicity (hysteretic damping,
+    // the usual case) snaps no root and sends no lane to the scalar classify
+    // for a near-real root: the general rules below then reduce to keep = Im
+    // s > 0, the same values
+    let mut any_real = T::NO;
+    let mut any_not_positive = T::NO;
+    for l in 0..L {
+        any_real = any_real | real_poly[l];
+        any_not_positive = any_not_positive | !mk::<T>(pts.alpha[l] > T::ZERO);
+    }
+    if !is::<T>(any_real) && !is::<T>(any_not_positive) {
+        unroll!(i < M => {
+            for l in 0..L {
+                sr[i][l] = zr[i][l];
+                si[i][l] = zi[i][l];
+                keep[i][l] = mk::<T>(zi[i][l] > T::ZERO);
+            }
+        });
+    } else {
+        unroll!(i < M => {
+            for l in 0..L {
+                let (a, b) = (zr[i][l], zi[i][l]);
+                let n1 = a.abs() + b.abs();
+                let rp = real_poly[l];
+                let snap = rp & mk::<T>(b.abs() <= real_tol * n1);
+                let bb = sel::<T>(snap, T::ZERO, b);
+                sr[i][l] = a;
+                si[i][l] = bb;
+                keep[i][l] = (rp & mk::<T>(bb >= T::ZERO)) | (!rp & mk::<T>(bb > T::ZERO));
+                let near = mk::<T>(b.abs() <= off * n1);
+                let alpha = mk::<T>(pts.alpha[l] > T::ZERO);
+                fast[l] = fast[l] & ((rp & (snap | !near)) | (!rp & (!near | alpha)));
+            }
+        });
+    }
     // the zero-frequency rule (`classify`, `static_divergence`): a complex
     // polynomial whose real parts (P0's coefficients) change sign may have a
     // static divergence, found by a cold Aberth on P0: those lanes go to the
