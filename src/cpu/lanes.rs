@@ -203,7 +203,7 @@ fn fill<T: Real, O: Copy + Send + Sync>(
     xs: &[T],
     ys: &[T],
     out: &mut [O],
-    store: fn(T) -> O,
+    store: impl Fn(T) -> O + Sync,
 ) {
     assert!(
         level.available(),
