@@ -386,7 +386,10 @@ pub struct KernelLine {
 
 /// The field kernel on the benchmark grid: the scalar twin (the kernel before the
 /// lanes) and the lane kernel at every instruction level this CPU runs, f64 and
-/// f32, `repeats` runs each, tiles of 512 rows as `huntmap map` uses.
+/// f32, `repeats` runs each, tiles of 512 rows as `huntmap map` uses. The runs
+/// of one precision are interleaved (scalar twin, each level, scalar twin, ...),
+/// so that a change of the shared machine's speed during the measurement falls
+/// on every line alike and the ratios stay comparable.
 pub fn kernel_lines(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<Vec<KernelLine>> {
     use crate::cpu::lanes::{run_tile_at, Level};
     fn one<T: crate::cpu::real::Real>(
@@ -406,27 +409,38 @@ pub fn kernel_lines(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<Ve
                 std::hint::black_box(f(&t, &ys[r0..r1]));
             }
         };
-        let sc = repeat(repeats, || {
-            tiles(&|t, y| crate::cpu::run_tile(t, &xs, y));
-            Ok(())
-        })?;
-        out.push(KernelLine {
-            name: format!("{prec} scalar twin (the kernel before the lanes)"),
-            rates: rates(size * size, &sc),
-        });
-        for level in Level::all_available() {
-            if !crate::cpu::lanes::has_lanes(level, std::mem::size_of::<T>()) {
-                // the scalar twin itself (f64 at the baseline)
-                continue;
+        // the scalar twin (None) and the levels with lanes (f64 at the
+        // baseline is the scalar twin itself)
+        let mut kernels: Vec<Option<Level>> = vec![None];
+        kernels.extend(
+            Level::all_available()
+                .into_iter()
+                .filter(|&l| crate::cpu::lanes::has_lanes(l, std::mem::size_of::<T>()))
+                .map(Some),
+        );
+        let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); kernels.len()];
+        for _ in 0..repeats.max(1) {
+            for (k, kernel) in kernels.iter().enumerate() {
+                samples[k].extend(repeat(1, || {
+                    match *kernel {
+                        None => tiles(&|t, y| crate::cpu::run_tile(t, &xs, y)),
+                        Some(level) => tiles(&|t, y| run_tile_at(level, t, &xs, y)),
+                    }
+                    Ok(())
+                })?);
             }
-            let sm = repeat(repeats, || {
-                tiles(&|t, y| run_tile_at(level, t, &xs, y));
-                Ok(())
-            })?;
-            let l = crate::cpu::lanes::lanes(level, std::mem::size_of::<T>());
+        }
+        for (kernel, sm) in kernels.iter().zip(&samples) {
+            let name = match *kernel {
+                None => format!("{prec} scalar twin (the kernel before the lanes)"),
+                Some(level) => {
+                    let l = crate::cpu::lanes::lanes(level, std::mem::size_of::<T>());
+                    format!("{prec} lanes, {} ({l} rows per block)", level.name())
+                }
+            };
             out.push(KernelLine {
-                name: format!("{prec} lanes, {} ({l} rows per block)", level.name()),
-                rates: rates(size * size, &sm),
+                name,
+                rates: rates(size * size, sm),
             });
         }
         Ok(())
@@ -451,7 +465,7 @@ fn rate_text(r: &[f64; 4]) -> String {
 /// runs; ratios to the scalar twin of the same precision from the medians).
 pub fn print_kernels(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<()> {
     println!(
-        "field kernel alone: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, {} thread(s), {} runs each, best / median:",
+        "field kernel alone: {size} x {size} speed 5-250 ft/s x eps2 0.01-100 (log), lateral group, kappa = 1, g = 0.5, {} thread(s), {} runs each, interleaved, best / median (ratios: median to median):",
         rayon::current_num_threads(),
         repeats
     );
