@@ -498,23 +498,27 @@ pub fn sign_line(
     use crate::cpu::sign::{sign_row, Sign};
     let (s, xs, ys) = kernel_setup_g::<f64>(vehicle, size, g)?;
     let mut undecided = 0;
-    let samples = repeat(repeats, || {
-        undecided = ys
-            .par_iter()
-            .map(|&y| {
-                let mut p = s.base;
-                p.set(s.y_param, y);
-                let mut out = vec![Sign::Undecided; xs.len()];
-                sign_row(&p, s.x_param, &xs, &mut out);
-                out.iter().filter(|&&s| s == Sign::Undecided).count()
-            })
-            .sum();
-        Ok(())
-    })?;
-    let scalar = repeat(repeats, || {
-        std::hint::black_box(crate::cpu::run_tile(&s, &xs, &ys));
-        Ok(())
-    })?;
+    // interleaved with the scalar twin's runs, as the kernel lines are
+    let (mut samples, mut scalar) = (Vec::new(), Vec::new());
+    for _ in 0..repeats.max(1) {
+        samples.extend(repeat(1, || {
+            undecided = ys
+                .par_iter()
+                .map(|&y| {
+                    let mut p = s.base;
+                    p.set(s.y_param, y);
+                    let mut out = vec![Sign::Undecided; xs.len()];
+                    sign_row(&p, s.x_param, &xs, &mut out);
+                    out.iter().filter(|&&s| s == Sign::Undecided).count()
+                })
+                .sum();
+            Ok(())
+        })?);
+        scalar.extend(repeat(1, || {
+            std::hint::black_box(crate::cpu::run_tile(&s, &xs, &ys));
+            Ok(())
+        })?);
+    }
     Ok((
         rates(size * size, &samples),
         undecided,
@@ -525,7 +529,7 @@ pub fn sign_line(
 /// Prints the sign-only lines of `huntmap bench`.
 pub fn print_sign(vehicle: &Vehicle, size: usize, repeats: usize) -> Result<()> {
     println!(
-        "sign only (Sturm chains, no roots; src/cpu/sign.rs, `sign_row`): {size} x {size}, same plane, kappa = 1, best / median of {repeats}:"
+        "sign only (Sturm chains, no roots; src/cpu/sign.rs, `sign_row`): {size} x {size}, same plane, kappa = 1, best / median of {repeats}, interleaved with the scalar twin's runs (ratios: median to median):"
     );
     for g in [0.0, 0.5] {
         let (r, undecided, sc) = sign_line(vehicle, size, g, repeats)?;

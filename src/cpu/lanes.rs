@@ -39,10 +39,24 @@
 //! measured -10 % in f64), 3 at AVX-512. With these the AVX2 lanes give x2.1
 //! (f64) and x3.0 (f32) the scalar twin's points per CPU-second (before: x1.43
 //! and x1.97), the f32 baseline x1.8 (before x1.21); 4 f64 rows (one register,
-//! 3 roots per pass) gave x1.84. The rest of the time is the arithmetic the
-//! scalar twin does: in f64 a block's point takes ~2.5 lockstep Newton
-//! iterations, and the divisions of Smith's quotients (3 per root and
-//! iteration, which bit identity keeps) alone take ~11 % of it. README,
+//! 3 roots per pass) gave x1.84. On 2026-12-18 `perf` (samples attributed to
+//! the inlined functions with `addr2line -i`) found the Vieta checks at 12-18 %
+//! of the f64 kernel: their `&&` chains and `[bool; L]` result had left the
+//! whole check scalar (2038 instructions per block and point, `vdivsd` and
+//! branches); as masks they are vector code at 3-5 %. With that, the reduced
+//! rules for a block of complex polynomials at positive conicity (`classify`),
+//! the sign check left out for a root no lane reports, and the f32 store made
+//! block by block from a per-thread scratch (a tile-sized f64 buffer cost its
+//! page faults, ~10 % of the CPU time), callgrind counts 437 M -> 331 M
+//! instructions in f64 and 159 M -> 133 M in f32 on a 512 x 512 plane, and the
+//! AVX2 lanes give x2.6-x2.9 (f64) the scalar twin's points per CPU-second.
+//! The rest is the arithmetic the scalar twin does: in f64 a block's point
+//! takes ~2.2 lockstep Newton iterations, 11.9 root passes of Horner in all,
+//! within 0.2 % of the evaluations the roots' own convergence needs (the
+//! scalar twin evaluates all six roots at each of its ~2.2 iterations), and the
+//! divisions of Smith's quotients (3 per root and iteration, which bit
+//! identity keeps) take ~8 % of the kernel. Fusing each pass's Newton steps
+//! into its Horner pass, and 2 roots per pass, measured slower. README,
 //! "Performance", has the measurements and the build times.
 
 use super::real::{Cx, Real};
