@@ -8,8 +8,8 @@ Needs numpy (optional for the rest of huntmap: `pip install numpy`) and a releas
 build (`cargo build --release`). The grid is `huntmap bench`'s: speed 5-250 ft/s x
 eps2 0.01-100 (log), g = 0.5, kappa = 1, here both groups (lateral and yaw) of the
 built-in vehicle. numpy computes the eigenvalues of each polynomial's companion
-matrix (6 x 6 complex), in batches, on as many processes as the machine has CPUs
-(huntmap uses as many threads). numpy is timed on an evenly spread sample of the
+matrix (6 x 6 complex), in batches, on as many processes as this process may
+run on CPUs (huntmap uses as many threads). numpy is timed on an evenly spread sample of the
 grid's polynomials (--sample, default 131072 of the 8.4 million) and its rate
 applied to the whole grid; huntmap runs the whole grid, writing the field to a
 temporary directory. The two alternate, --repeats times. Both rates are given
@@ -102,7 +102,8 @@ def main():
         import numpy as np
     except ImportError:
         sys.exit("numpy is not installed (pip install numpy); it is optional")
-    procs = os.cpu_count() or 1
+    # the CPUs this process may run on, as rayon counts them (affinity)
+    procs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     total = 2 * a.size * a.size
 
     v, eps2, rho_b = sample_points(np, a.size, a.sample)

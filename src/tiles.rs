@@ -644,7 +644,9 @@ pub fn map_tiles(
             data,
         };
         sink(&tile)?;
-        spare = tile.data;
+        if matches!(engine, Engine::Cpu(_)) {
+            spare = tile.data;
+        }
         summary.tiles += 1;
         progress.tile_done();
     }
