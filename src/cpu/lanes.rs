@@ -164,20 +164,9 @@ pub fn run_tile_at<T: Real>(level: Level, setup: &Setup<T>, xs: &[T], ys: &[T]) 
 }
 
 /// [`run_tile`] as the kernel's output points (`crate::kernel::OutPoint`), the
-/// store to f32 the shader makes.
-pub fn run_tile_points<T: Real>(
-    setup: &Setup<T>,
-    xs: &[T],
-    ys: &[T],
-) -> Vec<crate::kernel::OutPoint> {
-    let mut out = Vec::new();
-    run_tile_points_into(setup, xs, ys, &mut out);
-    out
-}
-
-/// [`run_tile_points`] into `out`, whose allocation is reused (a mapper's
-/// tiles are all of a size: a fresh buffer per tile costs its page faults
-/// again each time). Every point of `out` is written.
+/// store to f32 the shader makes, into `out`, whose allocation is reused (a
+/// mapper's tiles are all of a size: a fresh buffer per tile costs its page
+/// faults again each time). Every point of `out` is written.
 pub fn run_tile_points_into<T: Real>(
     setup: &Setup<T>,
     xs: &[T],
