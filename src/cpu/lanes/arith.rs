@@ -45,11 +45,14 @@ pub(super) fn newton_lanes<T: Lane, const L: usize, const M: usize, const P: usi
     let mut done = [[T::NO; L]; M];
     let mut live: [T::B; L] = std::array::from_fn(|l| mk::<T>(run[l]));
     let mut ok = [T::NO; L];
+    // each pass's values, written by the pass and read only by the updates of
+    // its roots (a pass left out has its updates left out too: `live` only
+    // falls and `done` of its roots is unchanged until their update)
+    let mut pr = [[T::ZERO; L]; M];
+    let mut pi = [[T::ZERO; L]; M];
+    let mut qr = [[T::ZERO; L]; M];
+    let mut qi = [[T::ZERO; L]; M];
     for _ in 0..WARM_ITER {
-        let mut pr = [dr[M]; M];
-        let mut pi = [di[M]; M];
-        let mut qr = [[T::ZERO; L]; M];
-        let mut qi = [[T::ZERO; L]; M];
         // passes of h roots each (P, at most half the roots): enough independent
         // chains to hide the latency, few enough to stay in registers
         let h = if P >= M / 2 { M / 2 } else { P };
@@ -65,22 +68,34 @@ pub(super) fn newton_lanes<T: Lane, const L: usize, const M: usize, const P: usi
             if !is::<T>(need) {
                 continue;
             }
+            // the pass's accumulators, local: stored once, after the pass
+            let mut hpr = [dr[M]; P];
+            let mut hpi = [di[M]; P];
+            let mut hqr = [[T::ZERO; L]; P];
+            let mut hqi = [[T::ZERO; L]; P];
             for k in (0..M).rev() {
                 unroll!(ii < h => {
                     let i = half * h + ii;
                     for l in 0..L {
                         let (a, b) = (zr[i][l], zi[i][l]);
-                        let nqr = qr[i][l] * a - qi[i][l] * b + pr[i][l];
-                        let nqi = qr[i][l] * b + qi[i][l] * a + pi[i][l];
-                        let npr = pr[i][l] * a - pi[i][l] * b + dr[k][l];
-                        let npi = pr[i][l] * b + pi[i][l] * a + di[k][l];
-                        qr[i][l] = nqr;
-                        qi[i][l] = nqi;
-                        pr[i][l] = npr;
-                        pi[i][l] = npi;
+                        let nqr = hqr[ii][l] * a - hqi[ii][l] * b + hpr[ii][l];
+                        let nqi = hqr[ii][l] * b + hqi[ii][l] * a + hpi[ii][l];
+                        let npr = hpr[ii][l] * a - hpi[ii][l] * b + dr[k][l];
+                        let npi = hpr[ii][l] * b + hpi[ii][l] * a + di[k][l];
+                        hqr[ii][l] = nqr;
+                        hqi[ii][l] = nqi;
+                        hpr[ii][l] = npr;
+                        hpi[ii][l] = npi;
                     }
                 });
             }
+            unroll!(ii < h => {
+                let i = half * h + ii;
+                pr[i] = hpr[ii];
+                pi[i] = hpi[ii];
+                qr[i] = hqr[ii];
+                qi[i] = hqi[ii];
+            });
         }
         let mut all = [T::YES; L];
         unroll!(i < M => {

@@ -142,6 +142,13 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
     let mut wheel = [absent; L];
     let mut settled = [T::YES; L];
     let gamma = T::from_f64(16.0 * M as f64) * T::EPSILON;
+    // |c_k| of the sign checks' bound, the same for the three roots
+    let mut asum = [[T::ZERO; L]; MAXD + 1];
+    for k in 0..=M {
+        for l in 0..L {
+            asum[k][l] = dr[k][l].abs() + di[k][l].abs();
+        }
+    }
     // the roots whose signs are reported: the two constituents and the top (its
     // root is (max_g, max_f), the values taken with its index)
     for q in 0..3 {
@@ -198,7 +205,7 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
         let mut rr = [T::ZERO; L];
         for l in 0..L {
             rr[l] = cr[l].abs() + ci[l].abs();
-            size[l] = dr[M][l].abs() + di[M][l].abs();
+            size[l] = asum[M][l];
         }
         for k in (0..M).rev() {
             for l in 0..L {
@@ -211,7 +218,7 @@ fn classify_lanes<T: Lane, const L: usize, const M: usize>(
                 qi[l] = nqi;
                 pr[l] = npr;
                 pi[l] = npi;
-                size[l] = size[l] * rr[l] + (dr[k][l].abs() + di[k][l].abs());
+                size[l] = size[l] * rr[l] + asum[k][l];
             }
         }
         for l in 0..L {
