@@ -6,9 +6,48 @@ use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Things in progress that a signal must let the run remove or finish (see
+/// [`Hold`]): while none is held, the first signal ends the process at once.
+static HELD: AtomicUsize = AtomicUsize::new(0);
+
+/// Held while something exists that an interruption must clean up or let
+/// finish: an output's temporary file, a directory made for outputs, a
+/// fuzzing campaign's scratch and children, and (for good) outputs renamed
+/// into place. While any is held a signal only sets the flag, and the run
+/// stops at its next [`check_interrupt`] and removes what it made; while none
+/// is (reading input, computing before the first output exists) the first
+/// signal ends the process at once with exit 130, as there is nothing to
+/// remove: a long computation need not reach a check first.
+pub struct Hold(());
+
+impl Hold {
+    pub fn new() -> Hold {
+        HELD.fetch_add(1, Ordering::SeqCst);
+        Hold(())
+    }
+
+    /// Held until the process ends: outputs are being renamed into place, so
+    /// a signal must no longer end the run with exit 130 (all outputs or none).
+    pub fn forever(self) {
+        std::mem::forget(self);
+    }
+}
+
+impl Default for Hold {
+    fn default() -> Hold {
+        Hold::new()
+    }
+}
+
+impl Drop for Hold {
+    fn drop(&mut self) {
+        HELD.fetch_sub(1, Ordering::SeqCst);
+    }
+}
 
 /// True once SIGINT, SIGTERM or SIGHUP arrived (after [`install_interrupt_handler`]).
 pub fn interrupted() -> bool {
@@ -25,26 +64,142 @@ pub fn check_interrupt() -> Result<()> {
     }
 }
 
+/// What the binary prints on an interruption (the text of
+/// `Error::Interrupted`, as `main` prints it).
+#[cfg(unix)]
+const INTERRUPTED_LINE: &[u8] = b"huntmap: interrupted: no output file was left half-written\n";
+
 #[cfg(unix)]
 extern "C" fn on_signal(sig: libc::c_int) {
     INTERRUPTED.store(true, Ordering::SeqCst);
-    // a second signal ends the process at once
-    // SAFETY: signal() is async-signal-safe.
+    // SAFETY: write(), _exit() and signal() are async-signal-safe.
     unsafe {
+        if HELD.load(Ordering::SeqCst) == 0 {
+            // nothing to remove or finish: end now
+            libc::write(2, INTERRUPTED_LINE.as_ptr().cast(), INTERRUPTED_LINE.len());
+            libc::_exit(130);
+        }
+        // a second signal ends the process at once
         libc::signal(sig, libc::SIG_DFL);
     }
 }
 
-/// SIGINT and SIGTERM stop the work at the next tile and remove the outputs in
-/// progress, instead of killing the process mid-write.
+/// SIGINT, SIGTERM and SIGHUP end the run with exit 130: at once where no
+/// output is in progress (see [`Hold`]), else at the next check, removing the
+/// outputs in progress, instead of killing the process mid-write. SIGXFSZ (a
+/// file-size limit, `ulimit -f`) is ignored, so that a write past the limit
+/// fails with EFBIG and the run removes its temporaries and says which file,
+/// as for a full disk, instead of being killed with them left behind.
 pub fn install_interrupt_handler() {
     #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic and calls signal().
+    // SAFETY: the handler only stores to and loads atomics and calls
+    // async-signal-safe functions.
     unsafe {
         let h = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
         libc::signal(libc::SIGINT, h);
         libc::signal(libc::SIGTERM, h);
         libc::signal(libc::SIGHUP, h);
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+}
+
+/// Directories made for a run's outputs, removed again (deepest first, each
+/// only while empty) unless [`MadeDirs::keep`] is called once the outputs are
+/// in place: a failed or interrupted run leaves no directory it made.
+pub struct MadeDirs {
+    made: Vec<PathBuf>,
+    // dropped after the directories are removed
+    _hold: Hold,
+}
+
+impl MadeDirs {
+    /// `create_dir_all(dir)`, remembering which directories it made; `flag`
+    /// names the option in errors.
+    pub fn create(dir: &Path, flag: &str) -> Result<MadeDirs> {
+        let mut made = MadeDirs {
+            made: Vec::new(),
+            _hold: Hold::new(),
+        };
+        if let Ok(meta) = std::fs::metadata(dir) {
+            if !meta.is_dir() {
+                return Err(Error::Request(format!(
+                    "{flag} {}: exists and is not a directory",
+                    dir.display()
+                )));
+            }
+            return Ok(made);
+        }
+        // the missing ancestors, deepest first
+        let mut d = Some(dir);
+        while let Some(p) = d {
+            if p.as_os_str().is_empty() || std::fs::symlink_metadata(p).is_ok() {
+                break;
+            }
+            made.made.push(p.to_path_buf());
+            d = p.parent();
+        }
+        for p in made.made.clone().iter().rev() {
+            std::fs::create_dir(p)
+                .or_else(|e| {
+                    // made meanwhile by another process: not ours to remove
+                    if e.kind() == std::io::ErrorKind::AlreadyExists && p.is_dir() {
+                        made.made.retain(|q| q != p);
+                        Ok(())
+                    } else {
+                        Err(e)
+                    }
+                })
+                .map_err(|e| io_err(p, e))?;
+        }
+        Ok(made)
+    }
+
+    /// The outputs are in place: the directories stay.
+    pub fn keep(mut self) {
+        self.made.clear();
+    }
+}
+
+impl Drop for MadeDirs {
+    fn drop(&mut self) {
+        for d in &self.made {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+}
+
+/// Opens an input file for reading without blocking in `open` on a named pipe
+/// that no process writes (`mkfifo f.toml`), which would hang the run: the
+/// pipe is opened non-blocking, then set back to blocking reads, so that a
+/// pipe with a writer (`--vehicle <(generate)`) is read as usual and one
+/// without reads as empty.
+pub fn open_input(path: &Path) -> std::io::Result<File> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        use std::os::unix::io::AsRawFd;
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .custom_flags(libc::O_NONBLOCK)
+            .open(path)?;
+        // SAFETY: fcntl on a descriptor this function owns
+        let rc = unsafe {
+            let fd = f.as_raw_fd();
+            let flags = libc::fcntl(fd, libc::F_GETFL);
+            if flags < 0 {
+                flags
+            } else {
+                libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK)
+            }
+        };
+        if rc < 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        Ok(f)
+    }
+    #[cfg(not(unix))]
+    {
+        File::open(path)
     }
 }
 
@@ -146,6 +301,7 @@ pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
             )));
         }
     }
+    let _hold = Hold::new();
     if let Err(e) = tempfile::Builder::new()
         .prefix(".huntmap-probe-")
         .tempfile_in(&dir)
@@ -325,6 +481,9 @@ pub fn human_bytes(b: u64) -> String {
 pub struct AtomicFile {
     path: PathBuf,
     writer: Option<BufWriter<tempfile::NamedTempFile>>,
+    // dropped after the writer (fields drop in order): held until the
+    // temporary is gone
+    _hold: Hold,
 }
 
 impl AtomicFile {
@@ -334,6 +493,8 @@ impl AtomicFile {
             .map(|n| n.to_string_lossy().to_string())
             .unwrap_or_else(|| "out".into());
         let dir = parent_dir(path);
+        // held before the temporary exists
+        let hold = Hold::new();
         let prefix = format!(".{name}.tmp-");
         let mut b = tempfile::Builder::new();
         b.prefix(&prefix).rand_bytes(10);
@@ -346,6 +507,7 @@ impl AtomicFile {
         Ok(AtomicFile {
             path: path.to_path_buf(),
             writer: Some(BufWriter::with_capacity(1 << 20, f)),
+            _hold: hold,
         })
     }
 
@@ -442,6 +604,8 @@ pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
         .iter()
         .map(|d| DirLock::take(d))
         .collect::<Result<Vec<_>>>()?;
+    // from here outputs come into place: a signal no longer ends the run
+    Hold::new().forever();
     let mut done: Vec<PathBuf> = Vec::new();
     for mut f in files {
         let w = f.writer.take().expect("open");

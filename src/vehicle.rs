@@ -139,7 +139,7 @@ pub fn builtin() -> Vehicle {
 }
 
 /// Longest vehicle file read.
-pub const MAX_FILE_BYTES: u64 = 256 << 20;
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
 /// A vehicle by file path, or a built-in one by its name.
 pub fn load(path_or_name: &str) -> Result<Vehicle> {
@@ -185,7 +185,7 @@ pub fn read_text(path: &str) -> Result<String> {
         path: format!("vehicle file {path}"),
         source: e,
     };
-    let file = std::fs::File::open(path).map_err(io)?;
+    let file = crate::output::open_input(std::path::Path::new(path)).map_err(io)?;
     let mut bytes = Vec::new();
     std::io::Read::read_to_end(
         &mut std::io::Read::take(file, MAX_FILE_BYTES + 1),

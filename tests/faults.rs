@@ -111,8 +111,10 @@ fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
     // SAFETY: only async-signal-safe calls between fork and exec
     unsafe {
         c.pre_exec(|| {
-            // writes past 64 KiB fail with EFBIG, as a full disk fails with ENOSPC
-            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            // writes past 64 KiB fail with EFBIG, as a full disk fails with
+            // ENOSPC: huntmap ignores SIGXFSZ itself (a shell's `ulimit -f`
+            // leaves it at its default, which kills the process and would leave
+            // the temporaries behind)
             let lim = libc::rlimit {
                 rlim_cur: 64 * 1024,
                 rlim_max: 64 * 1024,
@@ -636,4 +638,120 @@ fn a_tile_run_counts_its_part_file_against_the_free_space() {
         "{err}"
     );
     assert!(listing.is_empty(), "{listing:?}");
+}
+
+/// A named pipe at `path`.
+fn fifo(path: &Path) {
+    let c = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).unwrap();
+    // SAFETY: a valid C string
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+}
+
+/// The exit code and stderr of `c` run to its end within `secs` seconds
+/// (killed, and a failure, if not).
+fn exits_within(mut c: Command, secs: f64) -> (Option<i32>, String) {
+    exited_within(c.stderr(Stdio::piped()).spawn().unwrap(), secs)
+}
+
+/// The exit code and (piped) stderr of `child` within `secs` seconds (killed,
+/// and a failure, if not).
+fn exited_within(mut child: std::process::Child, secs: f64) -> (Option<i32>, String) {
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            return (status.code(), err);
+        }
+        if t0.elapsed().as_secs_f64() > secs {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("still running after {secs} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_named_pipe_that_no_process_writes_is_never_waited_on() {
+    let d = tmpdir("fifo-nowriter");
+    let p = d.join("p.toml");
+    fifo(&p);
+    // open() used to block until a writer came, and the first signal was not heeded
+    let mut c = hm();
+    c.args(["report", "--vehicle"]).arg(&p);
+    let (code, err) = exits_within(c, 10.0);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("p.toml"), "{err}");
+    let mut c = hm();
+    c.arg("merge").arg(&p);
+    let (code, err) = exits_within(c, 10.0);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("p.toml: is not a regular file"), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn the_first_signal_ends_a_run_at_once_while_no_output_exists() {
+    for sig in [libc::SIGINT, libc::SIGTERM] {
+        let d = tmpdir(&format!("fifo-writer{sig}"));
+        let p = d.join("p.toml");
+        fifo(&p);
+        // this test holds the pipe's writing end and never writes: the run
+        // blocks reading its vehicle, before any output exists, where the
+        // signal used to be noted for a check that never came
+        let _writer = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&p)
+            .unwrap();
+        let mut c = hm();
+        c.args(["report", "--vehicle"]).arg(&p);
+        let child = c.spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        // SAFETY: sending a signal to our own child
+        unsafe { libc::kill(child.id() as i32, sig) };
+        let (code, err) = exited_within(child, 2.0);
+        assert_eq!(code, Some(130), "signal {sig}: {err}");
+        assert!(err.contains("interrupted"), "{err}");
+        assert_eq!(names(&d), ["p.toml"]);
+        std::fs::remove_dir_all(&d).ok();
+    }
+}
+
+#[test]
+fn figures_that_fail_leave_no_directory_they_made() {
+    let d = tmpdir("figures-dirs");
+    let mut c = hm();
+    c.args(["figures", "--quiet", "--out"])
+        .arg(d.join("new").join("sub"));
+    // SAFETY: only async-signal-safe calls between fork and exec
+    unsafe {
+        c.pre_exec(|| {
+            // the figures' files outgrow 64 KiB: their writes fail (EFBIG)
+            let lim = libc::rlimit {
+                rlim_cur: 64 * 1024,
+                rlim_max: 64 * 1024,
+            };
+            libc::setrlimit(libc::RLIMIT_FSIZE, &lim);
+            Ok(())
+        });
+    }
+    let out = c.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("File too large"), "{err}");
+    assert_eq!(names(&d), Vec::<String>::new(), "{err}");
+    // an --out that is a file is refused by name
+    let f = d.join("afile");
+    std::fs::write(&f, "keep").unwrap();
+    let o = hm().args(["figures", "--out"]).arg(&f).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--out") && err.contains("exists and is not a directory"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "keep");
+    std::fs::remove_dir_all(&d).ok();
 }

@@ -1160,3 +1160,42 @@ fn rigid_bogie_tends_to_its_kinematic_wavelength_at_large_creep() {
     // the error falls as 1/factor: 2.7e-2, 2.7e-3, 2.6e-4 measured
     assert!(last < 5e-4, "{last}");
 }
+
+/// A file of `n` wheelsets, each restrained to the track laterally (the
+/// restrained wheelset's members and springs, repeated).
+fn wheelsets_file(n: usize) -> String {
+    let mut s = String::from("name = \"many\"\nunits = \"si\"\n");
+    for i in 0..n {
+        s += &format!(
+            "[[wheelset]]\nname = \"w{i}\"\nx = {x}\nmass = 1250.0\nyaw_inertia = 700.0\nrolling_radius = 0.45\nhalf_gauge = 0.75\nconicity = 0.15\nf11 = 10e6\nf22 = 10e6\ngravitational_stiffness = 0.0\n\
+             [[spring]]\nname = \"s{i}\"\nbetween = [\"w{i}\", \"track\"]\ndirection = \"lateral\"\nat = [{x}, 1.0]\nmirrored = true\nstiffness = 2.5e6\n",
+            x = 2.0 * i as f64
+        );
+    }
+    s
+}
+
+#[test]
+fn a_vehicle_of_more_members_than_assembled_is_refused_before_it_is_read() {
+    // 64 members (128 degrees of freedom, 256 states at most) is the limit
+    let v = parse(&wheelsets_file(64), "vehicle file many.toml").unwrap();
+    assert_eq!(v.dof(), huntmap::general::file::MAX_DOF);
+    // one more is refused with the count and the limit; the reviewer's file of
+    // 20 000 wheelsets (8.9 MB) had run out of memory (23 GB) at its first point
+    let d = common::tmpdir("many-members");
+    for n in [65, 1000] {
+        let f = d.join(format!("many{n}.toml"));
+        std::fs::write(&f, wheelsets_file(n)).unwrap();
+        let o = huntmap(&["report", "--vehicle", f.to_str().unwrap()]);
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(&format!("{n} members"))
+                && err.contains(&format!("{} degrees of freedom", 2 * n))
+                && err.contains("at most 128"),
+            "{err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

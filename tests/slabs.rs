@@ -417,7 +417,7 @@ fn report_reads_at_most_a_bounded_vehicle_file() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("vehicle file /dev/zero: is larger than 256 MiB"),
+        err.contains("vehicle file /dev/zero: is larger than 16 MiB"),
         "{err}"
     );
     assert!(t0.elapsed().as_secs() < 20);

@@ -2,7 +2,7 @@
 
 use crate::cli::FiguresArgs;
 use crate::map::MapOptions;
-use crate::{figures, output, vehicle, Error, Result};
+use crate::{figures, output, vehicle, Result};
 use std::fmt;
 use std::path::PathBuf;
 
@@ -14,10 +14,8 @@ pub struct FiguresOutcome {
 
 pub fn run(args: FiguresArgs) -> Result<FiguresOutcome> {
     let out = args.out;
-    std::fs::create_dir_all(&out).map_err(|e| Error::Io {
-        path: out.display().to_string(),
-        source: e,
-    })?;
+    // made for the figures, and removed again if they do not all come out
+    let dirs = output::MadeDirs::create(&out, "--out")?;
     let start = std::time::Instant::now();
     let v = vehicle::builtin();
     let opts = MapOptions {
@@ -44,6 +42,7 @@ pub fn run(args: FiguresArgs) -> Result<FiguresOutcome> {
         files.push(output::bytes_file(&csv, f.csv.as_bytes())?);
     }
     output::commit_all(files)?;
+    dirs.keep();
     Ok(FiguresOutcome {
         written: all
             .iter()

@@ -21,6 +21,9 @@ pub struct CampaignLine {
 pub fn run(args: FuzzArgs) -> Result<FuzzOutcome> {
     // the harness reports panics itself
     std::panic::set_hook(Box::new(|_| {}));
+    // its scratch directories and child processes are ended and removed by the
+    // campaign itself: a signal stops it at its next case
+    let _hold = output::Hold::new();
     let mut total = 0;
     for target in args.target.targets() {
         let start = std::time::Instant::now();

@@ -158,9 +158,7 @@ pub fn write_state_matrices(size: usize, path: &std::path::Path) -> Result<usize
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
     out.extend_from_slice(&bytes);
-    std::fs::write(path, out).map_err(|e| {
-        crate::error::Error::Request(format!("{}: cannot write: {e}", path.display()))
-    })?;
+    crate::output::write_atomic(path, &out)?;
     Ok(n)
 }
 

@@ -26,6 +26,49 @@ pub fn is_general(text: &str) -> bool {
     }
 }
 
+/// Most degrees of freedom of a vehicle file (lateral and yaw of every
+/// member): each grid point solves a dense eigenproblem of up to twice as many
+/// states, whose time and memory grow as their cube and square.
+pub const MAX_DOF: usize = 128;
+
+/// Most springs and dampers of a vehicle file.
+pub const MAX_ELEMENTS: usize = 4096;
+
+/// Refuses a file of more members or elements than huntmap assembles, before
+/// any of them is read (a file of thousands of wheelsets would otherwise take
+/// gigabytes and hours at its first point).
+fn size_bounds(context: &str, root: &Table) -> Result<()> {
+    let count = |keys: &[&str]| -> usize {
+        keys.iter()
+            .map(|k| match root.get(*k) {
+                Some(Value::Array(a)) => a.len(),
+                Some(_) => 1,
+                None => 0,
+            })
+            .sum()
+    };
+    let members = count(&["wheelset", "body"]);
+    if 2 * members > MAX_DOF {
+        return Err(fields::malformed(
+            context,
+            format!(
+                "{members} members ([[wheelset]] and [[body]]) have {} degrees of freedom: at most {MAX_DOF} (that is {} members) are assembled, as every grid point solves a dense eigenproblem of up to {} states",
+                2 * members,
+                MAX_DOF / 2,
+                2 * MAX_DOF
+            ),
+        ));
+    }
+    let elements = count(&["spring", "damper"]);
+    if elements > MAX_ELEMENTS {
+        return Err(fields::malformed(
+            context,
+            format!("{elements} elements ([[spring]] and [[damper]]): at most {MAX_ELEMENTS}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Loads a vehicle file of members and elements.
 pub fn load(path: &str) -> Result<GeneralVehicle> {
     let text = crate::vehicle::read_text(path)?;
@@ -39,6 +82,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
         .parse()
         .map_err(|e: toml::de::Error| malformed(context, crate::vehicle::toml_error(text, &e)))?;
     unknown_keys(context, "", &root, TOP)?;
+    size_bounds(context, &root)?;
     let Header {
         name,
         description,

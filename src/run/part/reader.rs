@@ -127,7 +127,7 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
     }
     let mut parts: Vec<(usize, usize, &'static str, Value, PartReader, u64)> = Vec::new();
     for p in paths {
-        let f = std::fs::File::open(p).map_err(|e| io(p, e))?;
+        let f = crate::output::open_input(p).map_err(|e| io(p, e))?;
         let meta = f.metadata().map_err(|e| io(p, e))?;
         if !meta.is_file() {
             return Err(malformed(p, "is not a regular file"));
