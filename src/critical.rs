@@ -102,6 +102,20 @@ pub struct Critical {
 /// Relative tolerance on a refined critical value.
 pub const VALUE_TOL: f64 = 1e-12;
 
+/// A sampled growth rate within this fraction of its root's modulus of zero
+/// (about 45 times the f64 epsilon) is left out of the search for sign
+/// changes: its sign is the rounding of the roots, as for a neutral mode at
+/// every speed (a wheelset of zero inertia with neither suspension nor
+/// gravitational stiffness, eps2 = eps2g = 0, whose computed growth is some
+/// 1e-23 |s|), whose noise gave hundreds of spurious critical speeds. A true
+/// crossing is still bracketed by the clear samples either side.
+pub const NOISE: f64 = 1e-14;
+
+/// The growth rate where it is clear of the rounding noise ([`NOISE`]).
+fn clear(g: (f64, f64)) -> Option<f64> {
+    (g.0.abs() > NOISE * g.0.hypot(g.1)).then_some(g.0)
+}
+
 fn growth(base: &Params, param: Param, x: f64, sel: ModeSel) -> Option<(f64, f64)> {
     let m = base.with(param, x).modes().ok()?;
     m.select(sel).map(|m| (m.s.re, m.s.im))
@@ -119,7 +133,11 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
     let n = sweep.samples;
     let xs: Vec<f64> = (0..n).map(|i| sweep.value(i)).collect();
     let g = |x: f64| growth(base, sweep.param, x, sel).map(|g| g.0);
-    let gs: Vec<Option<f64>> = xs.iter().map(|&x| g(x)).collect();
+    let both: Vec<Option<(f64, f64)>> = xs
+        .iter()
+        .map(|&x| growth(base, sweep.param, x, sel))
+        .collect();
+    let gs: Vec<Option<f64>> = both.iter().map(|g| g.map(|g| g.0)).collect();
     let mut out = Vec::new();
     let crossing = |x0: f64, x1: f64, g0: f64, g1: f64, out: &mut Vec<Critical>| {
         let onset = g1 >= 0.0 && g0 < 0.0;
@@ -136,23 +154,37 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
         }
     };
     if let (Some(Some(g0)), Some(Some(g1))) = (gs.first(), gs.get(1)) {
-        if *g0 == 0.0 {
-            // a crossing exactly at the start of the range
+        if *g0 == 0.0 && both[1].and_then(clear).is_some() {
+            // a crossing exactly at the start of the range (not a neutral
+            // mode's zero: the next sample is clear of the noise)
             if let Some(c) = refine(base, sweep.param, xs[0], sel, *g1 > 0.0, false) {
                 out.push(c);
             }
         }
     }
-    for i in 1..n {
-        if let (Some(g0), Some(g1)) = (gs[i - 1], gs[i]) {
-            if (g0 < 0.0 && g1 >= 0.0) || (g0 > 0.0 && g1 <= 0.0) {
-                crossing(xs[i - 1], xs[i], g0, g1, &mut out);
+    // sign changes between consecutive samples clear of the noise (a sample
+    // in the noise is stepped over; one whose roots failed ends the bracket)
+    let mut last: Option<(f64, f64)> = None;
+    for (i, b) in both.iter().enumerate() {
+        match b {
+            None => last = None,
+            Some(b) => {
+                if let Some(g1) = clear(*b) {
+                    if let Some((x0, g0)) = last {
+                        if (g0 < 0.0 && g1 >= 0.0) || (g0 > 0.0 && g1 <= 0.0) {
+                            crossing(x0, xs[i], g0, g1, &mut out);
+                        }
+                    }
+                    last = Some((xs[i], g1));
+                }
             }
         }
     }
     for i in 1..n.saturating_sub(1) {
         if let (Some(a), Some(b), Some(c)) = (gs[i - 1], gs[i], gs[i + 1]) {
-            if b < 0.0 && b >= a && b >= c {
+            // a negative local maximum clear of the noise (a neutral mode's
+            // noise has maxima of either sign everywhere)
+            if b < 0.0 && b >= a && b >= c && both[i].and_then(clear).is_some() {
                 let (xm, gm) = maximise(
                     |x| g(x).unwrap_or(f64::NEG_INFINITY),
                     xs[i - 1],

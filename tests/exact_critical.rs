@@ -4,7 +4,7 @@
 mod common;
 use common::{params, rel};
 use huntmap::closed_form as cf;
-use huntmap::critical::{critical_values, Sweep};
+use huntmap::critical::{critical_values, Sweep, NOISE};
 use huntmap::model::{Group, Param};
 use huntmap::modes::ModeSel;
 
@@ -196,5 +196,42 @@ fn the_divergence_boundary_in_alpha_is_where_d0_vanishes() {
                 assert!(below.least_stable().unwrap().s.re > 0.0);
             }
         }
+    }
+}
+
+#[test]
+fn a_neutral_wheelset_has_no_critical_speed_from_rounding_noise() {
+    // With neither suspension nor gravitational stiffness (eps2 = eps2~ = 0) a
+    // wheelset of zero inertia follows the kinematic relations alone, y' = V psi
+    // and psi' = -(lambda/(r0 l)) V y: s^2 = -alpha V^2 in the paper's groups,
+    // purely imaginary at every speed, so its growth rate is 0 and the computed
+    // one only the roots' rounding. That noise had given 1531 "critical speeds"
+    // in `report`; a true crossing is found beside it (kappa0 test above).
+    for group in [Group::Lateral, Group::Yaw] {
+        let mut p = params(group, 1.0, 0.0, 0.0);
+        p.eps2 = 0.0;
+        p.eps2g = 0.0;
+        for i in 0..20 {
+            let v = 0.02 + 0.5 * i as f64;
+            let m = p.with(Param::Speed, v).modes().unwrap();
+            let w = m.select(ModeSel::Wheelset).unwrap();
+            // the kinematic frequency, and a growth rate far inside the noise band
+            assert!(
+                rel(w.s.im, p.alpha.sqrt() * v) < 1e-9,
+                "{group:?} v {v}: {:?}",
+                w.s
+            );
+            assert!(
+                w.s.re.abs() <= 1e-3 * NOISE * w.s.norm(),
+                "{group:?} v {v}: {:?}",
+                w.s
+            );
+        }
+        let exact = critical_values(&p, &speed_sweep(), ModeSel::Wheelset).unwrap();
+        assert!(
+            exact.is_empty(),
+            "{group:?}: {} critical speeds: {exact:?}",
+            exact.len()
+        );
     }
 }

@@ -41,11 +41,15 @@ impl Report {
             "suspension damping: {}",
             self.damping.describe(self.units)
         );
-        let _ = writeln!(
-            o,
-            "stiffness ratio eps2~/eps2 = {:.4}",
-            self.stiffness_ratio
-        );
+        let r = self.stiffness_ratio;
+        if r.is_nan() {
+            let _ = writeln!(
+                o,
+                "stiffness ratio eps2~/eps2: undefined (eps2 = eps2~ = 0: no lateral stiffness, suspension or gravitational)"
+            );
+        } else {
+            let _ = writeln!(o, "stiffness ratio eps2~/eps2 = {r:.4}");
+        }
         for g in &self.groups {
             let c = &g.closed;
             let _ = writeln!(o);
