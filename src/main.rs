@@ -5,11 +5,17 @@
 //! Exit codes: 0 done; 1 bad input or a failed run (one line on stderr); 130
 //! interrupted by SIGINT, SIGTERM or SIGHUP (no output left); 141 stdout closed
 //! (`huntmap ... | head`); 2 a command line clap cannot read (its usage message).
+//! Another failed write to stdout (a full disk, `> /dev/full`) is an error (1)
+//! naming stdout.
 
 use huntmap::cli::{invalid_value_line, Cli, Command};
 use huntmap::commands::{self, Outcome};
 use huntmap::{Error, Result};
 use std::process::ExitCode;
+use std::sync::Mutex;
+
+/// The message of a failed print to stdout, kept by the panic hook.
+static STDOUT_FAILURE: Mutex<Option<String>> = Mutex::new(None);
 
 fn main() -> ExitCode {
     // SIGPIPE stays ignored (Rust's default), so a closed stderr never kills a
@@ -23,8 +29,13 @@ fn main() -> ExitCode {
             .payload()
             .downcast_ref::<String>()
             .map_or("", |s| s.as_str());
-        if !msg.starts_with("failed printing to stdout") {
-            default_hook(info)
+        match msg.strip_prefix("failed printing to stdout: ") {
+            Some(why) => {
+                if let Ok(mut m) = STDOUT_FAILURE.lock() {
+                    *m = Some(why.to_string());
+                }
+            }
+            None => default_hook(info),
         }
     }));
     let cli = match <Cli as clap::Parser>::try_parse() {
@@ -45,7 +56,18 @@ fn main() -> ExitCode {
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(run_and_print)) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => fail(&e),
-        Err(_) => ExitCode::from(141),
+        Err(_) => {
+            // a closed pipe (`huntmap ... | head`) ends the run quietly; any
+            // other failed write to stdout is an error
+            let why = STDOUT_FAILURE.lock().ok().and_then(|m| m.clone());
+            match why {
+                Some(why) if !why.contains("Broken pipe") => {
+                    huntmap::output::note(&format!("huntmap: error: stdout: {why}"));
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::from(141),
+            }
+        }
     }
 }
 

@@ -755,3 +755,19 @@ fn figures_that_fail_leave_no_directory_they_made() {
     assert_eq!(std::fs::read_to_string(&f).unwrap(), "keep");
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_failed_write_to_stdout_is_an_error_naming_stdout() {
+    // /dev/full fails every write with ENOSPC: the report is lost, and the
+    // run says so (it used to exit 141 silently, as for a closed pipe)
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let o = common::command()
+        .args(["report", "--json"])
+        .stdout(full)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("stdout") && err.contains("No space left"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}
