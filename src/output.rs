@@ -266,10 +266,42 @@ fn io_err(path: &Path, e: std::io::Error) -> Error {
     }
 }
 
+/// The extension a file given to `flag` must have: a picture, field or table
+/// is written in the format its name says (`--png a.svg` would write PNG bytes
+/// under a name that says SVG).
+fn extension_of(flag: &str) -> Option<&'static str> {
+    match flag {
+        "--png" => Some("png"),
+        "--svg" => Some("svg"),
+        "--field" => Some("npy"),
+        "--csv" => Some("csv"),
+        "--json" => Some("json"),
+        _ => None,
+    }
+}
+
+/// Refuses a `path` given to `flag` whose extension is not its format's
+/// ([`check_output_path`] checks it; a split run, which writes only its part
+/// file, checks its final outputs' with this before the work, not at merge).
+pub fn check_extension(path: &Path, flag: &str) -> Result<()> {
+    if let Some(ext) = extension_of(flag) {
+        let given = path.extension().and_then(|e| e.to_str());
+        if !given.is_some_and(|g| g.eq_ignore_ascii_case(ext)) {
+            return Err(Error::Request(format!(
+                "{flag} {}: the file must end in .{ext}",
+                path.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Checks, before any work, that `path` can be written: it names a file (no
-/// trailing `/`), its directory exists, is a directory and takes a new file
-/// (a probe temporary is made there and removed), and `path` is not a
-/// directory, device, pipe or socket.
+/// trailing `/`) with the extension of its flag's format (`--png` .png, `--svg`
+/// .svg, `--field` .npy, `--csv` .csv, `--json` .json, in any case), its
+/// directory exists, is a directory and takes a new file (a probe temporary is
+/// made there and removed), and `path` is not a directory, device, pipe or
+/// socket.
 pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
     let dir = parent_dir(path);
     let text = path.as_os_str().to_string_lossy();
@@ -316,7 +348,7 @@ pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
     if let Some(why) = sticky_refusal(path, &dir) {
         return Err(Error::Request(format!("{flag} {}: {why}", path.display())));
     }
-    Ok(())
+    check_extension(path, flag)
 }
 
 /// In a sticky directory (such as /tmp) only the owner of a file (or of the

@@ -309,9 +309,11 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
     let p = |n: &str| d.join(n);
     let (b_csv, c_npy, c_json) = (p("b.csv"), p("c.npy"), p("c.json"));
     for (flags, want) in [
+        // a picture and a table cannot be one file since each must carry its
+        // format's extension
         (
             &[("--png", &b_csv), ("--boundary", &b_csv)][..],
-            &["--png", "--boundary", "are the same file"][..],
+            &["--png", "b.csv: the file must end in .png"][..],
         ),
         (
             &[("--field", &c_npy), ("--boundary", &c_json)],
@@ -337,11 +339,7 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
     for (flags, want) in [
         (
             &[("--vehicle", &veh), ("--field", &veh)][..],
-            &[
-                "--field",
-                "is the input --vehicle",
-                "refusing to overwrite an input",
-            ][..],
+            &["--field", "veh.toml: the file must end in .npy"][..],
         ),
         (
             &[("--vehicle", &veh), ("--field", &hard)],
@@ -370,7 +368,7 @@ fn outputs_that_are_one_file_or_an_input_are_refused_before_work_naming_both_fla
         ])
         .arg(&veh)
         .arg("--csv")
-        .arg(&veh),
+        .arg(&soft),
         &["--csv", "--vehicle", "refusing to overwrite an input"],
         &d,
         &keep,
@@ -760,7 +758,10 @@ fn figures_that_fail_leave_no_directory_they_made() {
 fn a_failed_write_to_stdout_is_an_error_naming_stdout() {
     // /dev/full fails every write with ENOSPC: the report is lost, and the
     // run says so (it used to exit 141 silently, as for a closed pipe)
-    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
     let o = common::command()
         .args(["report", "--json"])
         .stdout(full)
@@ -768,6 +769,9 @@ fn a_failed_write_to_stdout_is_an_error_naming_stdout() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("stdout") && err.contains("No space left"), "{err}");
+    assert!(
+        err.contains("stdout") && err.contains("No space left"),
+        "{err}"
+    );
     assert_eq!(err.lines().count(), 1, "{err}");
 }

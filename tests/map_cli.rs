@@ -556,3 +556,87 @@ fn negative_zero_is_zero() {
     assert!(x == 0.0 && x.is_sign_positive());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn each_output_must_carry_the_extension_of_its_format() {
+    // `--png a.svg` used to write PNG bytes under an SVG name (locus refused it)
+    let d = tmpdir("extensions");
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let map = [
+        "map",
+        "--x",
+        "speed:5:250:8",
+        "--y",
+        "eps2:0.01:100:8:log",
+        "--backend",
+        "cpu",
+    ];
+    for (flag, name, ext) in [
+        ("--png", "a.svg", "png"),
+        ("--svg", "a.png", "svg"),
+        ("--field", "a.txt", "npy"),
+        ("--field", "a", "npy"),
+    ] {
+        let mut args: Vec<String> = map.iter().map(|s| s.to_string()).collect();
+        args.extend([flag.to_string(), p(name)]);
+        let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        fails_with(
+            &a,
+            &format!("{flag} {}: the file must end in .{ext}", p(name)),
+        );
+        // a split run, which writes only its part file, refuses it before the work
+        // too (split runs carry no SVG)
+        if flag == "--svg" {
+            continue;
+        }
+        let mut args = args.clone();
+        if flag != "--field" {
+            args.extend(["--field".to_string(), p("f.npy")]);
+        }
+        args.extend(["--tile".to_string(), "1/2".to_string()]);
+        let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        fails_with(
+            &a,
+            &format!("{flag} {}: the file must end in .{ext}", p(name)),
+        );
+    }
+    let design = [
+        "design",
+        "--stiffness",
+        "eps2:0.01:100:4:log",
+        "--damping",
+        "g:0:1:4",
+        "--speed",
+        "speed:1:250:4",
+        "--backend",
+        "cpu",
+        "--csv",
+    ];
+    let mut a: Vec<String> = design.iter().map(|s| s.to_string()).collect();
+    a.push(p("d.txt"));
+    let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+    fails_with(&a, "--csv");
+    fails_with(&a, "the file must end in .csv");
+    // a general vehicle's split map likewise
+    fails_with(
+        &[
+            "map",
+            "--vehicle",
+            "two-axle-wagon",
+            "--x",
+            "speed:10:60:4",
+            "--y",
+            "rear-lateral.stiffness:1e6:1e7:4:log",
+            "--field",
+            &p("g.npy"),
+            "--png",
+            &p("g.svg"),
+            "--tile",
+            "1/2",
+        ],
+        "the file must end in .png",
+    );
+    let names: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
+    assert!(names.is_empty(), "{names:?}");
+    std::fs::remove_dir_all(&d).ok();
+}

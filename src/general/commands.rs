@@ -123,6 +123,8 @@ fn check_outputs(
         if whole {
             check_output_path(f, "--field")?;
             check_output_path(&s, "--field's sidecar")?;
+        } else {
+            crate::output::check_extension(f, "--field")?;
         }
         outs.push(("--field".to_string(), f.clone()));
         outs.push(("--field's sidecar".to_string(), s));
@@ -137,6 +139,9 @@ fn check_outputs(
             }
             if whole {
                 check_output_path(p, flag)?;
+            } else {
+                // a split run's picture is made by merge: its format checked now
+                crate::output::check_extension(p, flag)?;
             }
             outs.push((flag.to_string(), p.clone()));
         }

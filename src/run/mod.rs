@@ -106,6 +106,17 @@ pub(crate) fn check_outputs(
             "--layers needs --field FILE.npy (the layers are the field's last axis)".into(),
         ));
     }
+    // the final outputs' formats where a split run writes only its part (a
+    // whole run's are checked with their paths)
+    for (p, flag) in [
+        (&req.field, "--field"),
+        (&req.png, "--png"),
+        (&req.svg, "--svg"),
+    ] {
+        if let (Some(p), Some(_)) = (p, req.slab) {
+            crate::output::check_extension(p, flag)?;
+        }
+    }
     for (p, flag) in [(&req.png, "--png"), (&req.svg, "--svg")] {
         let Some(p) = p else { continue };
         if grid.axes.len() != 2 {
