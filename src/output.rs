@@ -296,6 +296,25 @@ pub fn check_extension(path: &Path, flag: &str) -> Result<()> {
     Ok(())
 }
 
+/// Refuses, before the work, a split run's final output whose file name the
+/// part files cannot carry: they name each output by its file name as text,
+/// and merge writes the outputs under those names, so a name that is not
+/// UTF-8 (merge would write another) or holds a control character (merge
+/// refuses it) would waste every part.
+pub fn check_split_name(path: &Path, flag: &str) -> Result<()> {
+    let name = path.file_name().unwrap_or_default();
+    match name.to_str() {
+        None => Err(Error::Request(format!(
+            "{flag} {}: with --tile the file name must be UTF-8 text (the part files carry it as text)",
+            path.display()
+        ))),
+        Some(s) if s.chars().any(char::is_control) => Err(Error::Request(format!(
+            "{flag} {s:?}: with --tile a file name with a control character cannot be carried by the part files"
+        ))),
+        Some(_) => Ok(()),
+    }
+}
+
 /// Checks, before any work, that `path` can be written: it names a file (no
 /// trailing `/`) with the extension of its flag's format (`--png` .png, `--svg`
 /// .svg, `--field` .npy, `--csv` .csv, `--json` .json, in any case), its

@@ -640,3 +640,61 @@ fn each_output_must_carry_the_extension_of_its_format() {
     assert!(names.is_empty(), "{names:?}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_split_run_refuses_names_its_parts_cannot_carry_before_the_work() {
+    // merge refused a control character and wrote a non-UTF-8 name as U+FFFD,
+    // after every slab had been computed
+    use std::os::unix::ffi::OsStrExt;
+    let d = tmpdir("split-names");
+    let tab = d.join("a\tb.npy");
+    let bad = d.join(std::ffi::OsStr::from_bytes(b"\xff.npy"));
+    for (field, want) in [
+        (&tab, "with --tile a file name with a control character"),
+        (&bad, "with --tile the file name must be UTF-8 text"),
+    ] {
+        let o = common::command()
+            .args([
+                "map",
+                "--x",
+                "speed:5:250:8",
+                "--backend",
+                "cpu",
+                "--tile",
+                "1/2",
+            ])
+            .arg("--field")
+            .arg(field)
+            .output()
+            .unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains("--field") && e.contains(want), "{e}");
+    }
+    let csv = d.join("b\u{1b}.csv");
+    let o = common::command()
+        .args([
+            "map",
+            "--x",
+            "speed:5:250:8",
+            "--backend",
+            "cpu",
+            "--tile",
+            "1/2",
+        ])
+        .arg("--field")
+        .arg(d.join("f.npy"))
+        .arg("--boundary")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("--boundary") && e.contains("control character"),
+        "{e}"
+    );
+    let names: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
+    assert!(names.is_empty(), "{names:?}");
+    std::fs::remove_dir_all(&d).ok();
+}

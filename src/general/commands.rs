@@ -125,6 +125,7 @@ fn check_outputs(
             check_output_path(&s, "--field's sidecar")?;
         } else {
             crate::output::check_extension(f, "--field")?;
+            crate::output::check_split_name(f, "--field")?;
         }
         outs.push(("--field".to_string(), f.clone()));
         outs.push(("--field's sidecar".to_string(), s));
@@ -142,6 +143,7 @@ fn check_outputs(
             } else {
                 // a split run's picture is made by merge: its format checked now
                 crate::output::check_extension(p, flag)?;
+                crate::output::check_split_name(p, flag)?;
             }
             outs.push((flag.to_string(), p.clone()));
         }
@@ -150,6 +152,8 @@ fn check_outputs(
     for b in &args.boundary {
         if whole {
             check_output_path(b, "--boundary")?;
+        } else {
+            crate::output::check_split_name(b, "--boundary")?;
         }
         outs.push(("--boundary".to_string(), b.clone()));
     }

@@ -115,6 +115,12 @@ pub(crate) fn check_outputs(
     ] {
         if let (Some(p), Some(_)) = (p, req.slab) {
             crate::output::check_extension(p, flag)?;
+            crate::output::check_split_name(p, flag)?;
+        }
+    }
+    if req.slab.is_some() {
+        for b in &req.boundary {
+            crate::output::check_split_name(b, "--boundary")?;
         }
     }
     for (p, flag) in [(&req.png, "--png"), (&req.svg, "--svg")] {
