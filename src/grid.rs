@@ -260,6 +260,14 @@ impl Axis {
                 num(self.start)
             )));
         }
+        if !(self.end - self.start).is_finite() {
+            // the points between would be computed as infinite
+            return Err(Error::Request(format!(
+                "the range from START {} to END {} is wider than a number holds",
+                num(self.start),
+                num(self.end)
+            )));
+        }
         Ok(())
     }
 

@@ -195,6 +195,11 @@ fn bad_axes_and_values_fail_before_any_work() {
         ("speed:10:100:1", "COUNT must be >= 2, got 1"),
         ("speed:10:100:x", "COUNT `x` is not a whole number"),
         ("speed:100:10:8", "START 100 must be below END 10"),
+        // the fuzzer's finding: END - START overflowed, the middle points infinite
+        (
+            "alpha:-1e308:1e308:3",
+            "the range from START -1e308 to END 1e308 is wider than a number holds",
+        ),
         ("speed:0:100:8", "speed must be > 0"),
         ("speed:-5:100:8", "speed must be > 0"),
         ("speed:10:100", "has 3 fields"),
