@@ -317,7 +317,7 @@ pub fn parse_fixed(spec: &str) -> Result<(Quantity, f64)> {
 /// all) or lie within [`GROUP_FLOOR`]..[`GROUP_LIMIT`] in magnitude, the range the
 /// README promises: outside it the polynomial's coefficients overflow or lose
 /// their meaning (speed 1e-300: a non-finite coefficient; kappa 5e-324: no roots).
-fn check_range(q: Quantity, x: f64, m: f64, units: Units, what: &str) -> Result<()> {
+pub(crate) fn check_range(q: Quantity, x: f64, m: f64, units: Units, what: &str) -> Result<()> {
     // the slack lets the rounding of a log axis or a unit conversion pass at the ends
     let (lo, hi) = (GROUP_FLOOR * (1.0 - 1e-12), GROUP_LIMIT * (1.0 + 1e-12));
     if m == 0.0 || (lo..=hi).contains(&m.abs()) {
@@ -334,8 +334,10 @@ fn check_range(q: Quantity, x: f64, m: f64, units: Units, what: &str) -> Result<
     } else {
         format!(" ({m:.3e} non-dimensional)")
     };
+    // a speed of 0 is refused by its own rule (speed must be > 0)
+    let zero = if q == Quantity::Speed { "" } else { "be 0 or " };
     Err(Error::Request(format!(
-        "{what}: {} = {given}{model} must be 0 or lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)",
+        "{what}: {} = {given}{model} must {zero}lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)",
         q.name()
     )))
 }

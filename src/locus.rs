@@ -82,6 +82,13 @@ pub fn locus(vehicle: &Vehicle, groups: &[Group], speed: &Axis, units: Units) ->
             speed.count
         )));
     }
+    // every speed within the range the characteristic polynomial is computed
+    // in, as a map's speed axis (a speed of 1e-300 gave non-finite
+    // coefficients; one of 1e12 an error naming a non-dimensional value)
+    for x in speed.values() {
+        let v = Quantity::Speed.to_model(x, vehicle, units)?;
+        crate::grid::check_range(Quantity::Speed, x, v, units, "--speed")?;
+    }
     let rate = vehicle.v0 / vehicle.l;
     let mut rows = Vec::new();
     for &group in groups {

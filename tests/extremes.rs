@@ -140,7 +140,8 @@ fn huntmap_err(args: &[&str]) -> (i32, String) {
 fn values_below_the_promised_floor_are_refused_on_the_command_line() {
     // each was a wrong or failed answer before (issue 11, item 8): a non-finite
     // coefficient, a Schur failure, a wrong sign, +inf where the exact value is negative
-    let rule = "must be 0 or lie within 1e-9..1e9 in magnitude";
+    // ("must be 0 or lie within" but for speed, which is > 0 by its own rule)
+    let rule = "lie within 1e-9..1e9 in magnitude";
     let cases: [(&[&str], &str); 6] = [
         (
             &["--x", "speed:1e-300:1e-299:4"],

@@ -227,6 +227,17 @@ fn the_command_writes_csv_json_and_picture_with_units() {
 fn bad_input_is_one_line_naming_the_flag() {
     for (args, msg) in [
         (vec!["--speed", "0:60:10"], "speed must be > 0"),
+        // speeds outside the polynomial's range, refused as a map's speed axis
+        // (they gave a non-finite coefficient, or named a non-dimensional value)
+        (
+            vec!["--speed", "1e-300:1:10"],
+            "--speed: speed = 1e-300 ft/s (1.000e-302 non-dimensional) must lie within 1e-9..1e9",
+        ),
+        (
+            vec!["--speed", "1e-20:1e-19:4"],
+            "--speed: speed = 1e-20 ft/s",
+        ),
+        (vec!["--speed", "1:1e12:4"], "must lie within 1e-9..1e9"),
         (vec!["--speed", "1:60"], "--speed"),
         (
             vec!["--speed", "1:60:10", "--csv", "/tmp/x.txt"],
