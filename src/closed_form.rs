@@ -126,8 +126,12 @@ pub fn eq20_stable_all_speeds(p: &Params) -> bool {
 /// (the smaller root of g + 1/g = 2 r); None when r <= 1 (eq. 21 needs eps2~ > eps2).
 pub fn eq21_min_damping(p: &Params) -> Option<f64> {
     let r = stiffness_ratio(p);
-    if r <= 1.0 {
+    if r.is_nan() || r <= 1.0 {
         None
+    } else if r.is_infinite() {
+        // eps2 = 0 (no suspension stiffness, eps2~ > 0): the root 1/(r + sqrt(r^2 - 1))
+        // tends to 0, where r - sqrt(r^2 - 1) would be inf - inf
+        Some(0.0)
     } else {
         Some(r - (r * r - 1.0).sqrt())
     }

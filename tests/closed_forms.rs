@@ -130,3 +130,22 @@ fn yaw_twin_is_lateral_with_sigma_over_h2() {
     assert_eq!(cf::eq31_speed(&lat), cf::eq31_speed(&yaw));
     assert_eq!(cf::eq32_speed(&lat), cf::eq32_speed(&yaw));
 }
+
+#[test]
+fn eq21_with_no_suspension_stiffness_needs_no_damping() {
+    // eps2 = 0 < eps2~: the stiffness ratio r is infinite and the least g of
+    // inequality 21, the smaller root 1/(r + sqrt(r^2 - 1)) of g + 1/g = 2 r,
+    // tends to 0 (it read "none (needs eps2~ > eps2)", eps2~ > eps2 being met)
+    let mut p = huntmap::vehicle::builtin().params(huntmap::model::Group::Lateral, 1.0);
+    p.eps2 = 0.0;
+    assert!(p.eps2g > 0.0);
+    assert_eq!(huntmap::closed_form::eq21_min_damping(&p), Some(0.0));
+    // and it approaches 0 as eps2 does: 1/(2 r) for large r
+    p.eps2 = 1e-6 * p.eps2g;
+    let g = huntmap::closed_form::eq21_min_damping(&p).unwrap();
+    assert!((g - 0.5e-6).abs() < 1e-9, "{g}");
+    // eps2 = eps2~ = 0: no ratio, no bound
+    p.eps2 = 0.0;
+    p.eps2g = 0.0;
+    assert_eq!(huntmap::closed_form::eq21_min_damping(&p), None);
+}
