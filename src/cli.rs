@@ -211,6 +211,8 @@ pub struct FiguresArgs {
 }
 
 #[derive(Debug, Args)]
+// `--kappa -1` is a (refused) value, not an unknown flag `-1`
+#[command(allow_negative_numbers = true)]
 pub struct DesignArgs {
     /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
     #[arg(long, default_value = "wickens1965", value_name = "FILE")]

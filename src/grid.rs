@@ -97,7 +97,7 @@ impl Quantity {
     }
 
     /// Checks a user value of this quantity; `what` names it in the message.
-    fn check(self, what: &str, x: f64) -> Result<()> {
+    pub(crate) fn check(self, what: &str, x: f64) -> Result<()> {
         if !x.is_finite() {
             return Err(Error::Request(format!(
                 "{what}: must be a finite number, got {}",

@@ -958,3 +958,35 @@ fn the_sign_first_reduction_equals_the_mapped_volume_on_random_vehicles() {
         "{unstable} of {cells}"
     );
 }
+
+#[test]
+fn design_kappa_is_refused_by_its_own_flag_and_may_be_negative_on_the_command_line() {
+    // `--kappa -1` was "unexpected argument '-1'"; `--kappa nan` was named as the
+    // --fixed it becomes, and a negative one as a field of the parameters
+    for (k, want) in [
+        ("-1", "--kappa: must be >= 0, got -1"),
+        ("nan", "--kappa: must be a finite number, got NaN"),
+        (
+            "1e-12",
+            "--kappa: kappa = 1e-12 must be 0 or lie within 1e-9..1e9",
+        ),
+    ] {
+        let o = common::huntmap(&[
+            "design",
+            "--kappa",
+            k,
+            "--stiffness",
+            "eps2:0.01:100:4:log",
+            "--damping",
+            "g:0:1:4",
+            "--speed",
+            "speed:1:250:4",
+            "--backend",
+            "cpu",
+        ]);
+        let e = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(want), "{k}: {e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+}

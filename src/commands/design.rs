@@ -99,6 +99,16 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
     three_by_three_only(&args.vehicle, "design")?;
     let start = std::time::Instant::now();
     let (v, file_units) = load_vehicle(&args.vehicle)?;
+    // --kappa named in its own refusals (not as the --fixed it becomes)
+    let units = units_or(args.units, file_units);
+    crate::grid::Quantity::Kappa.check("--kappa", args.kappa)?;
+    crate::grid::check_range(
+        crate::grid::Quantity::Kappa,
+        args.kappa,
+        args.kappa,
+        units,
+        "--kappa",
+    )?;
     let req = DesignRequest {
         vehicle: v,
         stiffness: Axis::parse(&args.stiffness, "--stiffness")?,
@@ -106,7 +116,7 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
         speed: Axis::parse(&args.speed, "--speed")?,
         kappa: args.kappa,
         groups: args.group.groups(),
-        units: units_or(args.units, file_units),
+        units,
         options: MapOptions {
             backend: args.backend.into(),
             quiet: args.quiet,
