@@ -331,8 +331,13 @@ pub fn check_output_path(path: &Path, flag: &str) -> Result<()> {
         )));
     }
     if !dir.is_dir() {
+        let why = if dir.exists() {
+            "is not a directory"
+        } else {
+            "does not exist"
+        };
         return Err(Error::Request(format!(
-            "{flag} {}: directory {} does not exist",
+            "{flag} {}: directory {} {why}",
             path.display(),
             dir.display()
         )));

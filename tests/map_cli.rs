@@ -703,3 +703,25 @@ fn a_split_run_refuses_names_its_parts_cannot_carry_before_the_work() {
     assert!(names.is_empty(), "{names:?}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn an_output_under_a_file_says_that_the_directory_is_a_file() {
+    // it said "directory FILE does not exist" although FILE exists
+    let d = tmpdir("under-a-file");
+    let f = d.join("afile");
+    std::fs::write(&f, "keep").unwrap();
+    let field = f.join("f.npy");
+    let o = common::command()
+        .args(["map", "--x", "speed:5:250:8", "--backend", "cpu", "--field"])
+        .arg(&field)
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains(&format!("directory {} is not a directory", f.display())),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "keep");
+    std::fs::remove_dir_all(&d).ok();
+}
