@@ -125,7 +125,9 @@ pub struct MapArgs {
     /// with the f32 shader, which the GPU then runs).
     #[arg(long, default_value = "f64", value_name = "PRECISION")]
     pub precision: PrecisionArg,
-    /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it).
+    /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it):
+    /// non-dimensional (time scaled by l/V0, as the paper's s) for the paper's model,
+    /// 1/s for a vehicle of members and elements.
     #[arg(long, value_name = "FILE.npy")]
     pub field: Option<std::path::PathBuf>,
     /// Layers of --field, comma-separated, of the least stable mode over the groups:
