@@ -56,8 +56,18 @@
 //! scalar twin evaluates all six roots at each of its ~2.2 iterations), and the
 //! divisions of Smith's quotients (3 per root and iteration, which bit
 //! identity keeps) take ~8 % of the kernel. Fusing each pass's Newton steps
-//! into its Horner pass, and 2 roots per pass, measured slower. README,
-//! "Performance", has the measurements and the build times.
+//! into its Horner pass, and 2 roots per pass, measured slower. Later that
+//! day, Newton's Horner accumulators made the pass's locals (no fill of four
+//! M x L arrays per iteration) and the sign checks' |c_k| summed once per
+//! block: 331 M -> 314 M instructions in f64. Tried and left out then: 12 f64
+//! rows per block (three registers; 3-19 % slower), three buffers trading
+//! places instead of the march's copies of the roots (+3 % instructions), and
+//! Horner's first derivative step left out where it is exact (+4 %: the
+//! guard costs more than the step). With the classification removed
+//! altogether (an experiment) the f64 lanes took 19-23 % less CPU time,
+//! which at today's x2.4-x2.8 would be x3.1-x3.6 the scalar twin: the rest
+//! is Newton and the march. README, "Performance",
+//! has the measurements and the build times.
 
 use super::real::{Cx, Real};
 use super::stability::{classify, point_roots, stability_run, Setup, FAILED, OUT_WIDTH};
