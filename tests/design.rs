@@ -971,19 +971,9 @@ fn design_kappa_is_refused_by_its_own_flag_and_may_be_negative_on_the_command_li
             "--kappa: kappa = 1e-12 must be 0 or lie within 1e-9..1e9",
         ),
     ] {
-        let o = common::huntmap(&[
-            "design",
-            "--kappa",
-            k,
-            "--stiffness",
-            "eps2:0.01:100:4:log",
-            "--damping",
-            "g:0:1:4",
-            "--speed",
-            "speed:1:250:4",
-            "--backend",
-            "cpu",
-        ]);
+        let mut args = common::SMALL_DESIGN.to_vec();
+        args.extend(["--kappa", k]);
+        let o = common::huntmap(&args);
         let e = common::stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{e}");
         assert!(e.contains(want), "{k}: {e}");

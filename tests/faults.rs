@@ -102,19 +102,14 @@ fn sigint_and_sigterm_mid_write_leave_no_file_and_a_rerun_completes() {
     }
 }
 
-#[test]
-fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
-    let d = tmpdir("fsize");
-    let f = d.join("f.npy");
-    let mut c = common::command();
-    c.args(MAP_512).arg(&f);
+/// Limits the files `c` writes to 64 KiB (RLIMIT_FSIZE): writes past it fail
+/// with EFBIG, as a full disk fails with ENOSPC. huntmap ignores SIGXFSZ itself
+/// (a shell's `ulimit -f` leaves it at its default, which kills the process and
+/// would leave the temporaries behind).
+fn limit_file_size(c: &mut Command) {
     // SAFETY: only async-signal-safe calls between fork and exec
     unsafe {
         c.pre_exec(|| {
-            // writes past 64 KiB fail with EFBIG, as a full disk fails with
-            // ENOSPC: huntmap ignores SIGXFSZ itself (a shell's `ulimit -f`
-            // leaves it at its default, which kills the process and would leave
-            // the temporaries behind)
             let lim = libc::rlimit {
                 rlim_cur: 64 * 1024,
                 rlim_max: 64 * 1024,
@@ -123,6 +118,15 @@ fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
             Ok(())
         });
     }
+}
+
+#[test]
+fn a_write_that_fails_like_a_full_disk_is_a_clear_error_and_no_file() {
+    let d = tmpdir("fsize");
+    let f = d.join("f.npy");
+    let mut c = common::command();
+    c.args(MAP_512).arg(&f);
+    limit_file_size(&mut c);
     let out = c.output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -723,18 +727,8 @@ fn figures_that_fail_leave_no_directory_they_made() {
     let mut c = hm();
     c.args(["figures", "--quiet", "--out"])
         .arg(d.join("new").join("sub"));
-    // SAFETY: only async-signal-safe calls between fork and exec
-    unsafe {
-        c.pre_exec(|| {
-            // the figures' files outgrow 64 KiB: their writes fail (EFBIG)
-            let lim = libc::rlimit {
-                rlim_cur: 64 * 1024,
-                rlim_max: 64 * 1024,
-            };
-            libc::setrlimit(libc::RLIMIT_FSIZE, &lim);
-            Ok(())
-        });
-    }
+    // the figures' files outgrow the limit: their writes fail (EFBIG)
+    limit_file_size(&mut c);
     let out = c.output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");

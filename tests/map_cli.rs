@@ -605,20 +605,8 @@ fn each_output_must_carry_the_extension_of_its_format() {
             &format!("{flag} {}: the file must end in .{ext}", p(name)),
         );
     }
-    let design = [
-        "design",
-        "--stiffness",
-        "eps2:0.01:100:4:log",
-        "--damping",
-        "g:0:1:4",
-        "--speed",
-        "speed:1:250:4",
-        "--backend",
-        "cpu",
-        "--csv",
-    ];
-    let mut a: Vec<String> = design.iter().map(|s| s.to_string()).collect();
-    a.push(p("d.txt"));
+    let mut a: Vec<String> = common::SMALL_DESIGN.iter().map(|s| s.to_string()).collect();
+    a.extend(["--csv".to_string(), p("d.txt")]);
     let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
     fails_with(&a, "--csv");
     fails_with(&a, "the file must end in .csv");
@@ -654,11 +642,9 @@ fn a_split_run_refuses_names_its_parts_cannot_carry_before_the_work() {
     let d = tmpdir("split-names");
     let tab = d.join("a\tb.npy");
     let bad = d.join(std::ffi::OsStr::from_bytes(b"\xff.npy"));
-    for (field, want) in [
-        (&tab, "with --tile a file name with a control character"),
-        (&bad, "with --tile the file name must be UTF-8 text"),
-    ] {
-        let o = common::command()
+    // a one-axis split run with `extra` flags
+    let split = |extra: &[&std::ffi::OsStr]| {
+        common::command()
             .args([
                 "map",
                 "--x",
@@ -668,37 +654,39 @@ fn a_split_run_refuses_names_its_parts_cannot_carry_before_the_work() {
                 "--tile",
                 "1/2",
             ])
-            .arg("--field")
-            .arg(field)
+            .args(extra)
             .output()
-            .unwrap();
+            .unwrap()
+    };
+    let f = d.join("f.npy");
+    let csv = d.join("b\u{1b}.csv");
+    for (flags, flag, want) in [
+        (
+            vec!["--field".as_ref(), tab.as_os_str()],
+            "--field",
+            "with --tile a file name with a control character",
+        ),
+        (
+            vec!["--field".as_ref(), bad.as_os_str()],
+            "--field",
+            "with --tile the file name must be UTF-8 text",
+        ),
+        (
+            vec![
+                "--field".as_ref(),
+                f.as_os_str(),
+                "--boundary".as_ref(),
+                csv.as_os_str(),
+            ],
+            "--boundary",
+            "with --tile a file name with a control character",
+        ),
+    ] {
+        let o = split(&flags);
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{e}");
-        assert!(e.contains("--field") && e.contains(want), "{e}");
+        assert!(e.contains(flag) && e.contains(want), "{e}");
     }
-    let csv = d.join("b\u{1b}.csv");
-    let o = common::command()
-        .args([
-            "map",
-            "--x",
-            "speed:5:250:8",
-            "--backend",
-            "cpu",
-            "--tile",
-            "1/2",
-        ])
-        .arg("--field")
-        .arg(d.join("f.npy"))
-        .arg("--boundary")
-        .arg(&csv)
-        .output()
-        .unwrap();
-    let e = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{e}");
-    assert!(
-        e.contains("--boundary") && e.contains("control character"),
-        "{e}"
-    );
     let names: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
     assert!(names.is_empty(), "{names:?}");
     std::fs::remove_dir_all(&d).ok();

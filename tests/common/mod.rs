@@ -10,6 +10,19 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// A small design chart on the CPU (4 x 4 x 4), its outputs to follow.
+pub const SMALL_DESIGN: [&str; 9] = [
+    "design",
+    "--stiffness",
+    "eps2:0.01:100:4:log",
+    "--damping",
+    "g:0:1:4",
+    "--speed",
+    "speed:1:250:4",
+    "--backend",
+    "cpu",
+];
+
 /// |a - b| / |b| (|b| floored at 1e-300, so that b = 0 gives a finite large value
 /// for a != 0 and 0 for a = 0, not NaN).
 pub fn rel(a: f64, b: f64) -> f64 {
