@@ -103,8 +103,8 @@ pub fn install_interrupt_handler() {
     }
 }
 
-/// Directories made for a run's outputs, removed again (deepest first, each
-/// only while empty) unless [`MadeDirs::keep`] is called once the outputs are
+/// Directories made for a run's outputs (shallowest first), removed again
+/// (deepest first, each only while empty) unless [`MadeDirs::keep`] is called once the outputs are
 /// in place: a failed or interrupted run leaves no directory it made.
 pub struct MadeDirs {
     made: Vec<PathBuf>,
@@ -130,26 +130,23 @@ impl MadeDirs {
             return Ok(made);
         }
         // the missing ancestors, deepest first
+        let mut missing = Vec::new();
         let mut d = Some(dir);
         while let Some(p) = d {
             if p.as_os_str().is_empty() || std::fs::symlink_metadata(p).is_ok() {
                 break;
             }
-            made.made.push(p.to_path_buf());
+            missing.push(p.to_path_buf());
             d = p.parent();
         }
-        for p in made.made.clone().iter().rev() {
-            std::fs::create_dir(p)
-                .or_else(|e| {
-                    // made meanwhile by another process: not ours to remove
-                    if e.kind() == std::io::ErrorKind::AlreadyExists && p.is_dir() {
-                        made.made.retain(|q| q != p);
-                        Ok(())
-                    } else {
-                        Err(e)
-                    }
-                })
-                .map_err(|e| io_err(p, e))?;
+        // made shallowest first, each remembered as soon as it exists (one
+        // made meanwhile by another process is not ours to remove)
+        for p in missing.into_iter().rev() {
+            match std::fs::create_dir(&p) {
+                Ok(()) => made.made.push(p),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && p.is_dir() => {}
+                Err(e) => return Err(io_err(&p, e)),
+            }
         }
         Ok(made)
     }
@@ -162,7 +159,8 @@ impl MadeDirs {
 
 impl Drop for MadeDirs {
     fn drop(&mut self) {
-        for d in &self.made {
+        // deepest first
+        for d in self.made.iter().rev() {
             let _ = std::fs::remove_dir(d);
         }
     }

@@ -66,8 +66,8 @@
 //! guard costs more than the step). With the classification removed
 //! altogether (an experiment) the f64 lanes took 19-23 % less CPU time,
 //! which at today's x2.4-x2.8 would be x3.1-x3.6 the scalar twin: the rest
-//! is Newton and the march. README, "Performance",
-//! has the measurements and the build times.
+//! is Newton and the march. README, "Performance", has the measurements and
+//! the build times.
 
 use super::real::{Cx, Real};
 use super::stability::{classify, point_roots, stability_run, Setup, FAILED, OUT_WIDTH};
