@@ -46,8 +46,8 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
         after_help = "Example: huntmap locus --vehicle vehicles/wickens1965-si.toml --speed 1:60:400 --csv locus.csv --png locus.png"
     )]
     Locus(LocusArgs),
-    /// Render every figure of the paper for the built-in vehicle as PNG, with its
-    /// boundary data as CSV beside it.
+    /// Render every figure of the paper for the built-in vehicle as PNG and SVG,
+    /// with its boundary data as CSV beside it.
     Figures(FiguresArgs),
     /// Design chart: map speed x stiffness x damping, reduce along speed to the
     /// lowest critical speed (or damping-margin speed) at each (stiffness, damping),
@@ -140,15 +140,16 @@ pub struct MapArgs {
     /// the boundaries, and a legend or colour bar.
     #[arg(long, value_name = "FILE.png")]
     pub png: Option<std::path::PathBuf>,
-    /// Colour of the picture: regions (stable / body / wheelset / both) or
-    /// growth (diverging scale of the largest growth rate).
+    /// Colour of the picture (--png, --svg): regions (stable / body / wheelset /
+    /// both) or growth (diverging scale of the largest growth rate).
     #[arg(long, default_value = "regions", value_name = "MODE")]
     pub color: ColorArg,
     /// Write the same picture as SVG (vector lines, text as glyph outlines of the
     /// embedded font, the regions as an embedded image).
     #[arg(long, value_name = "FILE.svg")]
     pub svg: Option<std::path::PathBuf>,
-    /// Unit of speed axes on the picture: native (the run's ft/s or m/s) or km/h.
+    /// Unit of speed axes on the picture (--png, --svg; the field, its sidecar and
+    /// the boundaries keep the run's unit): native (the run's ft/s or m/s) or km/h.
     // the values are in the sentence: listed again with their help, they would
     // turn the whole of `map --help` into the long layout
     #[arg(
@@ -307,7 +308,7 @@ pub struct BenchArgs {
     /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
     #[arg(long, default_value = "wickens1965", value_name = "FILE")]
     pub vehicle: String,
-    /// Grid points along each axis of the mapping benchmark.
+    /// Grid points along each axis of the mapping benchmark (2-8192).
     #[arg(long, default_value_t = 2048, value_name = "N")]
     pub size: usize,
     /// Also time the default design chart: its reduction along speed both ways (the whole volume mapped, the sign first), then end to end.
@@ -315,20 +316,20 @@ pub struct BenchArgs {
     pub design: bool,
     /// Also measure the general kernel (f64 reference, CPU f64 and f32, GPU) on
     /// the 14-degree-of-freedom bogie vehicle, on an N x N grid of speed x primary
-    /// longitudinal stiffness (compare: bench/numpy_general.py --size N).
+    /// longitudinal stiffness, N 2-4096 (compare: bench/numpy_general.py --size N).
     #[arg(long, value_name = "N")]
     pub general: Option<usize>,
-    /// Grid points along each axis of the boundary benchmark.
+    /// Grid points along each axis of the boundary benchmark (2-8192).
     #[arg(long, default_value_t = 4096, value_name = "N")]
     pub boundary_size: usize,
-    /// Grid points along each axis of the reference-roots benchmark.
+    /// Grid points along each axis of the reference-roots benchmark (2-8192).
     #[arg(long, default_value_t = 512, value_name = "N")]
     pub roots_size: usize,
     /// Grid points along each axis of the field-kernel comparison (scalar twin
-    /// against the SIMD lanes, f64 and f32).
+    /// against the SIMD lanes, f64 and f32; 2-8192).
     #[arg(long, default_value_t = 1024, value_name = "N")]
     pub kernel_size: usize,
-    /// Timed runs of each kernel line (best and median are printed).
+    /// Timed runs of each kernel line, 1-100 (best and median are printed).
     #[arg(long, default_value_t = 5, value_name = "N")]
     pub repeats: usize,
 }
