@@ -33,7 +33,7 @@ pub struct DesignOutcome {
 /// stiffness x damping, or a vehicle of members and elements over two of its
 /// element properties ([`crate::general::design`]).
 pub fn run_any(args: DesignArgs) -> Result<super::Outcome> {
-    if let Some(gv) = crate::general::load(&args.vehicle)? {
+    if let Some(gv) = super::load_general(&args.vehicle)? {
         return general_design(gv, args).map(super::Outcome::GeneralDesign);
     }
     for (given, flag) in [

@@ -39,7 +39,7 @@ pub fn run(args: MapArgs) -> Result<MapOutcome> {
             "--svg with --tile: split runs carry --png only; draw the SVG from a single run".into(),
         ));
     }
-    if let Some(gv) = crate::general::load(&args.vehicle)? {
+    if let Some(gv) = super::load_general(&args.vehicle)? {
         return general_map(gv, args);
     }
     let (v, file_units) = load_vehicle(&args.vehicle)?;

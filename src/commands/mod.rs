@@ -91,6 +91,23 @@ pub(crate) fn load_vehicle(name: &str) -> Result<(Vehicle, Units)> {
     Ok((l.vehicle, l.units))
 }
 
+/// The vehicle of members and elements `name` names (`None` for the 3 x 3
+/// model's); its plausibility warnings go to stderr, one line each.
+pub(crate) fn load_general(name: &str) -> Result<Option<crate::general::GeneralVehicle>> {
+    let v = crate::general::load(name)?;
+    if let Some(v) = &v {
+        let context = if crate::general::BUILTINS.iter().any(|(n, _)| *n == name) {
+            format!("built-in vehicle {name}")
+        } else {
+            format!("vehicle file {name}")
+        };
+        for w in crate::general::file::plausibility(v, &context) {
+            eprintln!("huntmap: warning: {w}");
+        }
+    }
+    Ok(v)
+}
+
 /// Refuses a vehicle of members and elements where only the 3 x 3 model is mapped yet.
 pub(crate) fn three_by_three_only(vehicle: &str, command: &str) -> Result<()> {
     if crate::general::load(vehicle)?.is_some() {

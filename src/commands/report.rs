@@ -16,7 +16,7 @@ pub enum ReportOutcome {
 }
 
 pub fn run(args: ReportArgs) -> Result<ReportOutcome> {
-    if let Some(gv) = crate::general::load(&args.vehicle)? {
+    if let Some(gv) = super::load_general(&args.vehicle)? {
         return general_report(&gv, &args);
     }
     if args.speed.is_some() {

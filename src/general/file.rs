@@ -7,8 +7,10 @@
 
 mod fields;
 mod members;
+mod warnings;
 
 pub use members::{Contact, Direction, Element, ElementKind, GeneralVehicle, Member, TRACK};
+pub use warnings::plausibility;
 
 use crate::error::{Error, Result};
 use crate::vehicle::{edit_distance, header, Header};

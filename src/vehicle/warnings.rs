@@ -18,7 +18,7 @@ pub(super) fn shown(x: f64, si: f64, unit: &str, si_unit: &str, units: Units) ->
 }
 
 /// Six significant figures, for warnings.
-fn short(x: f64) -> String {
+pub(crate) fn short(x: f64) -> String {
     let s = format!("{x:.5e}");
     match s.parse::<f64>() {
         Ok(y) if (1e-3..1e6).contains(&y.abs()) => {

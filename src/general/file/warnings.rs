@@ -1,0 +1,230 @@
+//! Plausibility warnings for vehicles of members and elements: values outside
+//! the range of any real railway vehicle (the usual sign of a unit slip: tonnes
+//! for kg, mm for m, kN for N), accepted, one line each. The ranges are those of
+//! the 3 x 3 model's file (`crate::vehicle::warnings`) where the quantity is the
+//! same; the element frequencies are new here.
+
+use super::{Direction, ElementKind, GeneralVehicle, Member};
+use crate::model::Units;
+use crate::vehicle::{short_number as short, G_PLAUSIBLE};
+
+/// Standard gravity, m/s^2.
+const GRAVITY: f64 = 9.806_65;
+
+/// One line per implausible field of `v`, each naming `context` and the field.
+pub fn plausibility(v: &GeneralVehicle, context: &str) -> Vec<String> {
+    let (len, force, mass) = v.units.si_per_unit();
+    let (lu, fu, mu) = match v.units {
+        Units::Imperial => ("ft", "lbf", "slug"),
+        Units::Si => ("m", "N", "kg"),
+    };
+    let hint = match v.units {
+        Units::Si => "units = \"si\" wants kg, m, N, s",
+        Units::Imperial => "units = \"imperial\" wants slug, ft, lbf, s",
+    };
+    // a value in the file's units with its SI value beside it (imperial files)
+    let shown = |x: f64, si: f64, unit: &str, si_unit: &str| match v.units {
+        Units::Si => format!("{} {si_unit}", short(x)),
+        Units::Imperial => format!("{} {unit} ({} {si_unit})", short(x), short(si)),
+    };
+    let outside = |x: f64, (lo, hi): (f64, f64)| !(lo..=hi).contains(&x);
+    let mut w = Vec::new();
+    let mut out = |table: &str, name: &str, field: &str, what: String| {
+        w.push(format!("{context}: field `{table}.{name}.{field}`: {what}"));
+    };
+    let wheelsets = v.members.iter().filter(|m| m.contact.is_some()).count();
+    let total_mass: f64 = v.members.iter().map(|m| m.mass).sum::<f64>() * mass;
+    // the weight each wheelset carries, were the masses spread evenly
+    let axle_load = total_mass * GRAVITY / wheelsets.max(1) as f64;
+    for m in &v.members {
+        let (table, (lo, hi), what) = match m.contact {
+            Some(_) => ("wheelset", (200.0, 5000.0), "real wheelsets"),
+            None => ("body", (100.0, 200_000.0), "real bodies and bogie frames"),
+        };
+        let n = m.name.as_str();
+        if m.mass > 0.0 && outside(m.mass * mass, (lo, hi)) {
+            out(
+                table,
+                n,
+                "mass",
+                format!(
+                    "{} is outside {lo}-{hi} kg, the range of {what}; masses in tonnes? ({hint})",
+                    shown(m.mass, m.mass * mass, mu, "kg")
+                ),
+            );
+        }
+        if m.mass > 0.0 && m.yaw_inertia > 0.0 {
+            let gyration = (m.yaw_inertia / m.mass).sqrt() * len;
+            if outside(gyration, (0.2, 30.0)) {
+                out(
+                    table,
+                    n,
+                    "yaw_inertia",
+                    format!(
+                        "the yaw radius of gyration sqrt(yaw_inertia/mass) = {} m is outside the 0.2-30 m of {what} ({hint})",
+                        short(gyration)
+                    ),
+                );
+            }
+        }
+        if outside(m.x.abs() * len, (0.0, 50.0)) {
+            out(
+                table,
+                n,
+                "x",
+                format!(
+                    "{} is more than 50 m from the vehicle's origin; lengths in mm? ({hint})",
+                    shown(m.x, m.x * len, lu, "m")
+                ),
+            );
+        }
+        let Some(c) = &m.contact else { continue };
+        for (field, x, (lo, hi), why) in [
+            (
+                "rolling_radius",
+                c.rolling_radius,
+                (0.1, 1.0),
+                "rolling radii of railway wheels are 0.15-0.65 m",
+            ),
+            (
+                "half_gauge",
+                c.half_gauge,
+                (0.25, 1.0),
+                "half the contact-point spacing is 0.3-0.85 m on gauges of 600-1676 mm",
+            ),
+        ] {
+            if outside(x * len, (lo, hi)) {
+                out(
+                    table,
+                    n,
+                    field,
+                    format!(
+                        "{} is outside the range of any real railway ({why}); lengths in mm? ({hint})",
+                        shown(x, x * len, lu, "m")
+                    ),
+                );
+            }
+        }
+        if c.conicity.abs() > 1.0 {
+            out(
+                table,
+                n,
+                "conicity",
+                format!(
+                    "the effective conicity {} is outside the 0-1 of real wheel profiles (worn wheels reach about 0.6)",
+                    short(c.conicity)
+                ),
+            );
+        }
+        if axle_load > 0.0 {
+            for (field, f) in [("f11", c.f11), ("f22", c.f22)] {
+                let ratio = f * force / axle_load;
+                if outside(ratio, (10.0, 5000.0)) {
+                    out(
+                        table,
+                        n,
+                        field,
+                        format!(
+                            "the creep coefficient {} is {} times the weight per wheelset of the vehicle's masses ({} N); real wheelsets have 10-5000 (about 1e7 N at a 100 kN axle load); forces in kN or MN, or masses in tonnes? ({hint})",
+                            shown(f, f * force, fu, "N"),
+                            short(ratio),
+                            short(axle_load)
+                        ),
+                    );
+                }
+            }
+        }
+    }
+    for e in &v.elements {
+        let table = e.kind.name();
+        let n = e.name.as_str();
+        if e.direction != Direction::Yaw {
+            for (i, (x, lim)) in [(e.at.0, 50.0), (e.at.1, 5.0)].into_iter().enumerate() {
+                if x.abs() * len > lim {
+                    out(
+                        table,
+                        n,
+                        "at",
+                        format!(
+                            "the attachment point's {} = {} is more than {lim} m from the vehicle's axis; lengths in mm? ({hint})",
+                            ["x", "y"][i],
+                            shown(x, x * len, lu, "m")
+                        ),
+                    );
+                }
+            }
+        }
+        if e.kind == ElementKind::Spring {
+            if e.loss_factor > G_PLAUSIBLE {
+                out(
+                    table,
+                    n,
+                    "loss_factor",
+                    format!(
+                        "the loss factor {} is above any real suspension's (0-{G_PLAUSIBLE}); it is a fraction, not a percentage (30 % is 0.3)",
+                        short(e.loss_factor)
+                    ),
+                );
+            }
+            let pair = if e.mirrored { 2.0 } else { 1.0 };
+            if let Some(hz) = frequency(v, e.a, e.b, e.direction, e.at.1, pair * e.value) {
+                let hz = hz * (force / (mass * len)).sqrt();
+                if outside(hz, (0.05, 500.0)) {
+                    let (su, si_u) = match e.direction {
+                        Direction::Yaw => (format!("{fu} {lu}/rad"), "N m/rad"),
+                        _ => (format!("{fu}/{lu}"), "N/m"),
+                    };
+                    let si = match e.direction {
+                        Direction::Yaw => e.value * force * len,
+                        _ => e.value * force / len,
+                    };
+                    out(
+                        table,
+                        n,
+                        "stiffness",
+                        format!(
+                            "{} alone would make its members oscillate at {} Hz, outside the 0.05-500 Hz of real suspensions; stiffness in MN/m or kN/m? ({hint})",
+                            shown(e.value, si, &su, si_u),
+                            short(hz)
+                        ),
+                    );
+                }
+            }
+        }
+    }
+    w
+}
+
+/// The frequency (in the file's units: Hz once multiplied by
+/// sqrt(force/(mass length)) of the units, as the caller does) of the two
+/// members an element joins, or of one member on the track, on that element
+/// alone (both of a mirrored pair): sqrt(k (1/m_a + 1/m_b))/(2 pi) with the masses (lateral) or yaw
+/// inertias (yaw; longitudinal at y, whose stiffness acts in yaw as k y^2).
+/// `None` where a member's mass or inertia is 0 (a first-order coordinate) or
+/// the element does not act (longitudinal at y = 0, zero stiffness).
+fn frequency(
+    v: &GeneralVehicle,
+    a: usize,
+    b: Option<usize>,
+    direction: Direction,
+    y: f64,
+    k: f64,
+) -> Option<f64> {
+    let inertia = |m: &Member| match direction {
+        Direction::Lateral => m.mass,
+        Direction::Yaw | Direction::Longitudinal => m.yaw_inertia,
+    };
+    let stiffness = match direction {
+        Direction::Longitudinal => k * y * y,
+        _ => k,
+    };
+    let mut inverse = 0.0;
+    for m in std::iter::once(a).chain(b).map(|i| &v.members[i]) {
+        let i = inertia(m);
+        if i <= 0.0 {
+            return None;
+        }
+        inverse += 1.0 / i;
+    }
+    (stiffness > 0.0).then(|| (stiffness * inverse).sqrt() / (2.0 * std::f64::consts::PI))
+}
