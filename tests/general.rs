@@ -1042,6 +1042,42 @@ fn a_vehicle_free_to_move_without_restoring_force_is_flagged() {
     );
     let v = parse(&text, "t").unwrap();
     let r = report(&v, Some(((1.0, 50.0), 50))).unwrap();
+    // the spring is at the frame's centre: its yaw meets no force at all, and its
+    // two states are left out exactly; what is left is not singular
+    assert_eq!((r.free_states, r.free_motion), (2, false));
+    assert!(r
+        .to_text()
+        .contains("note: 2 of the 8 states meet no force"));
+    // two frames tied to each other laterally, one of them to the wheelset by a
+    // damper: their common lateral motion meets no stiffness, but no coordinate
+    // is free alone, so the stiffness matrix stays singular
+    let text = format!(
+        r#"{MINIMAL}
+[[body]]
+name = "f1"
+x = 0.0
+mass = 2000.0
+yaw_inertia = 1500.0
+[[body]]
+name = "f2"
+x = 0.0
+mass = 2000.0
+yaw_inertia = 1500.0
+[[spring]]
+name = "f12"
+between = ["f1", "f2"]
+direction = "lateral"
+at = [0.0, 1.0]
+stiffness = 1e6
+[[damper]]
+name = "wf"
+between = ["w", "f1"]
+direction = "lateral"
+at = [0.0, 1.0]
+damping = 1e4
+"#
+    );
+    let r = report(&parse(&text, "t").unwrap(), Some(((1.0, 50.0), 50))).unwrap();
     assert!(r.free_motion);
     assert!(r.to_text().contains("stiffness matrix is singular"));
     assert_eq!(r.to_json()["singular_stiffness"], true);
@@ -1197,5 +1233,124 @@ fn a_vehicle_of_more_members_than_assembled_is_refused_before_it_is_read() {
         );
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The free-yaw wagon (tests/data/free-yaw-wagon.toml) with its body's yaw tied
+/// to the track by a yaw spring and damper: that yaw mode is then stable and,
+/// as nothing else acts on the body's yaw, uncoupled from every other mode.
+fn free_yaw_wagon_tied() -> (String, String) {
+    let free = std::fs::read_to_string("tests/data/free-yaw-wagon.toml").unwrap();
+    let tied = format!(
+        "{free}\n[[spring]]\nname = \"body-yaw\"\nbetween = [\"body\", \"track\"]\ndirection = \"yaw\"\nstiffness = 1e6\n\
+         [[damper]]\nname = \"body-yaw-damper\"\nbetween = [\"body\", \"track\"]\ndirection = \"yaw\"\ndamping = 1e5\n"
+    );
+    (free, tied)
+}
+
+#[test]
+fn free_states_are_left_out_and_the_other_modes_kept_exactly() {
+    use huntmap::general::analysis::kept_states;
+    use huntmap::general::report::report;
+    // the body yaw of the free wagon meets no force: its position and velocity are
+    // left out (2 states), and the critical speed is that of the wagon whose body
+    // yaw is tied, a mode of the other coordinates (it was reported at 0 Hz with the
+    // free yaw as its mode shape, and the map found spurious crossings)
+    let (free, tied) = free_yaw_wagon_tied();
+    let (vf, vt) = (parse(&free, "free").unwrap(), parse(&tied, "tied").unwrap());
+    let range = Some(((0.5, 50.0), 400));
+    let (rf, rt) = (report(&vf, range).unwrap(), report(&vt, range).unwrap());
+    assert_eq!((rf.free_states, rf.free_motion), (2, false));
+    assert_eq!((rt.free_states, rt.free_motion), (0, false));
+    assert!(rf
+        .to_text()
+        .contains("note: 2 of the 12 states meet no force"));
+    assert_eq!(rf.to_json()["free_states_left_out"], 2);
+    let (cf, ct) = (&rf.analysis.critical, &rt.analysis.critical);
+    assert!(!cf.is_empty() && cf.len() == ct.len(), "{cf:?}\n{ct:?}");
+    for (a, b) in cf.iter().zip(ct) {
+        // the two state matrices round differently
+        assert!(rel(a.speed, b.speed) < 1e-9, "{} {}", a.speed, b.speed);
+        assert!(rel(a.frequency_hz, b.frequency_hz) < 1e-9);
+        assert!(a.frequency_hz > 0.1, "{}", a.frequency_hz);
+        assert_eq!(a.onset, b.onset);
+        for (x, y) in a.mode_shape.iter().zip(&b.mode_shape) {
+            assert_eq!((&x.member, x.coordinate), (&y.member, y.coordinate));
+            assert!((x.amplitude - y.amplitude).abs() < 1e-6, "{x:?} {y:?}");
+        }
+    }
+    // which states: x = [q_n; q_n'; q_z] over lateral/yaw of lead, trail, body
+    // (all with inertia), so the body yaw is coordinate 5, position state 5 and
+    // velocity state 6 + 5 = 11
+    let sm = huntmap::general::assemble::real_state_matrix(&vf, 10.0).unwrap();
+    let kept = kept_states(&sm.a);
+    assert_eq!(
+        kept,
+        (0..12).filter(|&i| i != 5 && i != 11).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn a_member_tied_by_a_damper_only_loses_its_position_states() {
+    use huntmap::general::analysis::kept_states;
+    // a light body on the restrained wheelset by one lateral damper at its centre:
+    // no stiffness acts on its lateral or yaw position (2 states left out), and
+    // nothing at all on its yaw velocity (a third); the damped lateral velocity stays
+    let text = format!(
+        "{}\n[[body]]\nname = \"float\"\nx = 0.0\nmass = 500.0\nyaw_inertia = 100.0\n\
+         [[damper]]\nname = \"fd\"\nbetween = [\"float\", \"wheelset\"]\ndirection = \"lateral\"\nat = [0.0, 0.0]\ndamping = 1e3\n",
+        std::fs::read_to_string("vehicles/restrained-wheelset.toml").unwrap()
+    );
+    let v = parse(&text, "t").unwrap();
+    let sm = huntmap::general::assemble::real_state_matrix(&v, 30.0).unwrap();
+    // x = [y_w, psi_w, y_f, psi_f; their velocities]
+    assert_eq!(kept_states(&sm.a), [0, 1, 4, 5, 6]);
+    let r = huntmap::general::report::report(&v, Some(((1.0, 300.0), 300))).unwrap();
+    assert_eq!((r.free_states, r.free_motion), (3, false));
+    // the old report's crossings of rounding about the zero eigenvalues came with
+    // 0 Hz: every critical speed now has a frequency of the wheelset's modes
+    assert!(!r.analysis.critical.is_empty());
+    for c in &r.analysis.critical {
+        assert!(c.frequency_hz > 1.0, "{c:?}");
+    }
+}
+
+#[test]
+fn a_map_of_the_free_yaw_wagon_finds_only_its_real_crossing() {
+    // it found three more at 0 Hz (rounding about the free yaw's double zero
+    // eigenvalue, read as growth) between 1.5 and 1.8 m/s
+    let d = common::tmpdir("free-yaw");
+    let b = d.join("b.csv");
+    let o = huntmap(&[
+        "map",
+        "--vehicle",
+        "tests/data/free-yaw-wagon.toml",
+        "--x",
+        "speed:0.5:5:64",
+        "--backend",
+        "cpu",
+        "--boundary",
+        b.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let csv = std::fs::read_to_string(&b).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1, "{csv}");
+    let (free, _) = free_yaw_wagon_tied();
+    let r = huntmap::general::report::report(&parse(&free, "f").unwrap(), Some(((0.5, 5.0), 100)))
+        .unwrap();
+    let c = &r.analysis.critical[0];
+    let cols: Vec<f64> = rows[0]
+        .split(',')
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(rel(cols[0], c.speed_m_s) < 1e-9, "{cols:?} {}", c.speed_m_s);
+    assert!(
+        rel(cols[1], c.frequency_hz) < 1e-6,
+        "{cols:?} {}",
+        c.frequency_hz
+    );
     std::fs::remove_dir_all(&d).ok();
 }

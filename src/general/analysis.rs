@@ -43,7 +43,7 @@ pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
         )
     };
     let a0 = real_state_matrix(v, speed)?;
-    let e0 = real_eigenvalues(&a0.a, &what("real"))?;
+    let e0 = real_eigenvalues(&without_free_states(&a0.a), &what("real"))?;
     if !v.hysteretic() {
         return Ok(e0
             .into_iter()
@@ -55,7 +55,7 @@ pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
             .collect());
     }
     let ag = complex_state_matrix(v, speed)?;
-    let eg = complex_eigenvalues(&ag.a, &what("complex"))?;
+    let eg = complex_eigenvalues(&without_free_states(&ag.a), &what("complex"))?;
     Ok(eg
         .into_iter()
         .filter(|s| s.im > 0.0)
@@ -68,6 +68,43 @@ pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
             source: Source::Static,
         }))
         .collect())
+}
+
+/// The state matrix without its free states: a state whose column is exactly
+/// zero (in the rows still kept) is an eigenvalue 0 exactly, and deleting its row
+/// and column leaves every other eigenvalue as it was (the matrix is block
+/// triangular with that state first). These are the positions of coordinates no
+/// spring or creep force acts on (a member not tied laterally or in yaw), then
+/// their velocities where nothing damps them either: motions without restoring
+/// force, neutral, whose computed eigenvalues would otherwise be rounding about 0
+/// (of order sqrt(eps) for the double zero of an undamped one) and could read
+/// as unstable. Repeated until no such column is left; exact, with no tolerance.
+pub fn without_free_states<T: nalgebra::Scalar + Copy + Default + PartialEq>(
+    a: &nalgebra::DMatrix<T>,
+) -> nalgebra::DMatrix<T> {
+    let keep = kept_states(a);
+    if keep.len() == a.nrows() {
+        return a.clone();
+    }
+    nalgebra::DMatrix::from_fn(keep.len(), keep.len(), |i, j| a[(keep[i], keep[j])])
+}
+
+/// The states [`without_free_states`] keeps, ascending.
+pub fn kept_states<T: nalgebra::Scalar + Copy + Default + PartialEq>(
+    a: &nalgebra::DMatrix<T>,
+) -> Vec<usize> {
+    let mut keep: Vec<usize> = (0..a.nrows()).collect();
+    loop {
+        let free = keep
+            .iter()
+            .position(|&j| keep.iter().all(|&i| a[(i, j)] == T::default()));
+        match free {
+            Some(k) => {
+                keep.remove(k);
+            }
+            None => return keep,
+        }
+    }
 }
 
 fn unit_len(v: &GeneralVehicle) -> &'static str {

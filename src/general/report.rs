@@ -54,7 +54,12 @@ pub struct GeneralReport {
     pub vehicle: GeneralVehicle,
     pub analysis: Analysis,
     pub states: usize,
-    /// The stiffness matrix is singular: a rigid-body motion without restoring force.
+    /// Free states left out of the spectrum (`analysis::without_free_states`): the
+    /// positions of coordinates no spring or creep force acts on, and the
+    /// velocities of those nothing damps either; each an exact zero eigenvalue.
+    pub free_states: usize,
+    /// The stiffness matrix of the coordinates left is singular: a rigid-body
+    /// motion without restoring force that is not one coordinate's alone.
     pub free_motion: bool,
 }
 
@@ -62,16 +67,38 @@ pub struct GeneralReport {
 pub fn report(v: &GeneralVehicle, speed: Option<((f64, f64), usize)>) -> Result<GeneralReport> {
     let (range, samples) = speed.unwrap_or((DEFAULT_RANGE_M_S, DEFAULT_SAMPLES));
     let analysis = critical_speeds(v, range, samples)?;
-    let states = super::assemble::real_state_matrix(v, range.0 / v.units.length())?.states();
-    // K(V) q = 0 with q != 0 is a zero eigenvalue at every speed (a double one where
-    // no damping acts either), whose computed growth rates are rounding
+    let sm = super::assemble::real_state_matrix(v, range.0 / v.units.length())?;
+    let states = sm.states();
+    let kept = super::analysis::kept_states(&sm.a);
+    // the coordinates whose position state is kept (positions: the first
+    // inertial states, then the first-order ones)
+    let nn = sm.inertial.len();
+    let coords: Vec<usize> = sm
+        .inertial
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| kept.contains(&k))
+        .map(|(_, &i)| i)
+        .chain(
+            sm.first_order
+                .iter()
+                .enumerate()
+                .filter(|&(k, _)| kept.contains(&(2 * nn + k)))
+                .map(|(_, &i)| i),
+        )
+        .collect();
+    // K(V) q = 0 with q != 0 on those coordinates is a zero eigenvalue at every
+    // speed (a double one where no damping acts either) left in the spectrum, whose
+    // computed growth rates are rounding
     let k = super::assemble::matrices(v, range.0 / v.units.length()).stiffness;
-    let sv = k.clone().svd(false, false).singular_values;
-    let free_motion = sv.min() <= 1e-12 * sv.max();
+    let k = k.select_columns(coords.iter());
+    let sv = k.svd(false, false).singular_values;
+    let free_motion = !coords.is_empty() && sv.min() <= 1e-12 * sv.max();
     Ok(GeneralReport {
         vehicle: v.clone(),
         analysis,
         states,
+        free_states: states - kept.len(),
         free_motion,
     })
 }
@@ -128,6 +155,7 @@ impl GeneralReport {
             "states": self.states,
             "damping_rule": damping_rule(v),
             "singular_stiffness": self.free_motion,
+            "free_states_left_out": self.free_states,
             "speed_range_m_s": [a.range_m_s.0, a.range_m_s.1],
             "speed_samples": a.samples,
             "unstable_modes_at_start": a.unstable_at_start,
@@ -158,6 +186,13 @@ impl GeneralReport {
             let _ = writeln!(o, "{}", v.description);
         }
         let _ = writeln!(o, "eigenvalues: {}", damping_rule(v));
+        if self.free_states > 0 {
+            let _ = writeln!(
+                o,
+                "note: {} of the {} states meet no force (the position of a member coordinate no spring or creep force acts on, and its velocity where nothing damps it): each is an eigenvalue 0 exactly, a neutral motion, left out; the growth rates and critical speeds are those of the other modes",
+                self.free_states, self.states
+            );
+        }
         if self.free_motion {
             let _ = writeln!(
                 o,
