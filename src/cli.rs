@@ -39,9 +39,10 @@ eta or c2 (a viscous damper; c2 in lbf s/ft or N s/m, dimensional vehicles only)
 Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0.5 --field fig6.npy --png fig6.png"
     )]
     Map(MapArgs),
-    /// Eigenvalues against speed for any vehicle: frequency (Hz), growth rate (1/s)
-    /// and damping ratio (%) of every physical mode, with its body/wheelset label,
-    /// as CSV/JSON and a root-locus picture.
+    /// Eigenvalues against speed for a vehicle of the 3 x 3 model (the paper's, or
+    /// a file of it; not yet one of members and elements): frequency (Hz), growth
+    /// rate (1/s) and damping ratio (%) of every physical mode, with its
+    /// body/wheelset label, as CSV/JSON and a root-locus picture.
     #[command(
         after_help = "Example: huntmap locus --vehicle vehicles/wickens1965-si.toml --speed 1:60:400 --csv locus.csv --png locus.png"
     )]
@@ -120,9 +121,11 @@ pub struct MapArgs {
     /// auto (hardware GPU if any, else CPU), gpu (any adapter, software included), cpu.
     #[arg(long, default_value = "auto", value_name = "BACKEND")]
     pub backend: BackendArg,
-    /// Precision of the 3 x 3 kernel: f64 (the truth; on the GPU the shader's f64
+    /// Precision of the kernel: f64 (the truth; on the GPU the shader's f64
     /// build where the adapter has SHADER_F64, else the f32 shader) or f32 (parity
-    /// with the f32 shader, which the GPU then runs).
+    /// with the f32 shader, which the GPU then runs). Vehicles of members and
+    /// elements: the general kernel's on the CPU (the GPU runs it in f32), with
+    /// points near a boundary recomputed in f64 either way.
     #[arg(long, default_value = "f64", value_name = "PRECISION")]
     pub precision: PrecisionArg,
     /// Write the largest growth rate as float32 .npy (a JSON sidecar goes beside it):

@@ -168,6 +168,25 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
     for (i, b) in both.iter().enumerate() {
         match b {
             None => last = None,
+            Some(z) if *z == (0.0, 0.0) && i > 0 && i + 1 < n => {
+                // a root exactly at s = 0 at an interior sample (alpha = 0 on a
+                // sample: the static divergence boundary itself), not noise: a
+                // crossing here where the growth just above has the other sign
+                // than the last sample's (else a touch). The bracket goes on from
+                // just above, so a crossing between here and the next sample is
+                // still found.
+                let h = 1e-9 * (xs[i + 1] - xs[i]);
+                let Some(g1) = g(xs[i] + h).and_then(|g1| clear((g1, 0.0))) else {
+                    last = None;
+                    continue;
+                };
+                if last.is_some_and(|(_, g0)| (g0 > 0.0) != (g1 > 0.0)) {
+                    if let Some(c) = static_crossing(base, sweep.param, xs[i], g1 > 0.0) {
+                        out.push(c);
+                    }
+                }
+                last = Some((xs[i] + h, g1));
+            }
             Some(b) => {
                 if let Some(g1) = clear(*b) {
                     if let Some((x0, g0)) = last {

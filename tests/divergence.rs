@@ -290,3 +290,31 @@ fn report_of_a_negative_cone_gives_the_divergence_and_no_nan() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_sweep_of_alpha_with_a_sample_on_zero_finds_the_divergence_boundary_there() {
+    use huntmap::critical::{critical_values, Sweep};
+    use huntmap::model::Param;
+    use huntmap::modes::ModeSel;
+    // alpha from -1 to 1 at V = 50 ft/s: unstable below 0 (a divergence), stable
+    // up to the body crossing near 0.113, unstable above. With 11 samples alpha = 0
+    // is a sample whose root is s = 0 exactly; the sweep found nothing (the sample
+    // was stepped over as noise and its neighbours are both unstable). D(0) =
+    // eps2 mu mu' alpha vanishes at alpha = 0 exactly; the other critical value is
+    // the one a sampling without 0 (10 and 20 samples) finds.
+    let p = huntmap::vehicle::builtin().params(Group::Lateral, 0.5);
+    let crit = |n| {
+        let s = Sweep::new(Param::Alpha, -1.0, 1.0, n, false).unwrap();
+        critical_values(&p, &s, ModeSel::LeastStable).unwrap()
+    };
+    let (on, off, off20) = (crit(11), crit(10), crit(20));
+    assert_eq!(on.len(), 2, "{on:?}");
+    assert_eq!((on[0].value, on[0].nu, on[0].onset), (0.0, 0.0, false));
+    for other in [&off, &off20] {
+        assert_eq!(other.len(), 2, "{other:?}");
+        assert!(other[0].value.abs() < 1e-12 && !other[0].onset, "{other:?}");
+        assert!((on[1].value - other[1].value).abs() < 1e-12 * on[1].value);
+        assert!((on[1].nu - other[1].nu).abs() < 1e-9 * on[1].nu);
+        assert!(on[1].onset && other[1].onset);
+    }
+}

@@ -104,6 +104,13 @@ fn each_unit_slip_is_warned_naming_its_field() {
         fields(&at),
         ["spring.longitudinal.at", "spring.longitudinal.stiffness"]
     );
+    // on the centre line a longitudinal element acts on nothing (-y psi = 0)
+    let at = with(
+        t,
+        "at = [0.0, 1.0]             #",
+        "at = [0.0, 0.0]             #",
+    );
+    assert_eq!(fields(&at), ["spring.longitudinal.at"]);
 }
 
 #[test]

@@ -154,6 +154,14 @@ pub fn plausibility(v: &GeneralVehicle, context: &str) -> Vec<String> {
                 }
             }
         }
+        if e.direction == Direction::Longitudinal && e.at.1 == 0.0 {
+            out(
+                table,
+                n,
+                "at",
+                "a longitudinal element on the centre line (y = 0) acts on nothing: it stretches by -y psi = 0 (put it at the axlebox, e.g. y = 1 m, mirrored)".to_string(),
+            );
+        }
         if e.kind == ElementKind::Spring {
             if e.loss_factor > G_PLAUSIBLE {
                 out(
