@@ -176,8 +176,9 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
                 // just above, so a crossing between here and the next sample is
                 // still found.
                 let h = 1e-9 * (xs[i + 1] - xs[i]);
-                let Some(g1) = g(xs[i] + h).and_then(|g1| clear((g1, 0.0))) else {
-                    last = None;
+                // (where it is not clear either, the sample is stepped over as
+                // any other in the noise)
+                let Some(g1) = growth(base, sweep.param, xs[i] + h, sel).and_then(clear) else {
                     continue;
                 };
                 if last.is_some_and(|(_, g0)| (g0 > 0.0) != (g1 > 0.0)) {
