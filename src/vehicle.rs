@@ -22,6 +22,9 @@ use read::printable;
 pub(crate) use read::{check_text, header, toml_error, Header};
 pub(crate) use warnings::short as short_number;
 pub use warnings::G_PLAUSIBLE;
+pub(crate) use warnings::{
+    shown, unit_symbols, units_hint, CREEP_PER_AXLE_LOAD, GRAVITY, HALF_GAUGE_M, ROLLING_RADIUS_M,
+};
 
 use crate::error::{Error, Result};
 use crate::model::{Dimensional, Units, Vehicle};

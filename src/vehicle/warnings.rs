@@ -7,10 +7,39 @@ use toml::Table;
 /// Largest plausible hysteretic loss factor of a real suspension.
 pub const G_PLAUSIBLE: f64 = 2.0;
 /// Standard gravity, m/s^2.
-const GRAVITY: f64 = 9.806_65;
+pub(crate) const GRAVITY: f64 = 9.806_65;
+
+/// Plausible half contact-point spacing l0, m, and why.
+pub(crate) const HALF_GAUGE_M: ((f64, f64), &str) = (
+    (0.25, 1.0),
+    "half the contact-point spacing is 0.3-0.85 m on gauges of 600-1676 mm",
+);
+/// Plausible rolling radius r0, m, and why.
+pub(crate) const ROLLING_RADIUS_M: ((f64, f64), &str) = (
+    (0.1, 1.0),
+    "rolling radii of railway wheels are 0.15-0.65 m",
+);
+/// Plausible creep coefficient of one contact over the axle load.
+pub(crate) const CREEP_PER_AXLE_LOAD: (f64, f64) = (10.0, 5000.0);
+
+/// Symbols of length, force and mass in `units`.
+pub(crate) fn unit_symbols(units: Units) -> (&'static str, &'static str, &'static str) {
+    match units {
+        Units::Imperial => ("ft", "lbf", "slug"),
+        Units::Si => ("m", "N", "kg"),
+    }
+}
+
+/// What a file's `units` wants, for warnings of a unit slip.
+pub(crate) fn units_hint(units: Units) -> &'static str {
+    match units {
+        Units::Si => "units = \"si\" wants kg, m, N, s",
+        Units::Imperial => "units = \"imperial\" wants slug, ft, lbf, s",
+    }
+}
 
 /// A value in the file's units with its SI value beside it (imperial files).
-pub(super) fn shown(x: f64, si: f64, unit: &str, si_unit: &str, units: Units) -> String {
+pub(crate) fn shown(x: f64, si: f64, unit: &str, si_unit: &str, units: Units) -> String {
     match units {
         Units::Si => format!("{} {si_unit}", short(x)),
         Units::Imperial => format!("{} {unit} ({} {si_unit})", short(x), short(si)),
@@ -35,14 +64,8 @@ pub(crate) fn short(x: f64) -> String {
 pub(super) fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) -> Vec<String> {
     let (len, force, mass) = d.units.si_per_unit();
     let u = d.units;
-    let (lu, fu, mu) = match u {
-        Units::Imperial => ("ft", "lbf", "slug"),
-        Units::Si => ("m", "N", "kg"),
-    };
-    let units_hint = match u {
-        Units::Si => "units = \"si\" wants kg, m, N, s",
-        Units::Imperial => "units = \"imperial\" wants slug, ft, lbf, s",
-    };
+    let (lu, fu, mu) = unit_symbols(u);
+    let units_hint = units_hint(u);
     let mut w = Vec::new();
     let mut out = |field: &str, what: String| {
         w.push(format!("{context}: field `dimensional.{field}`: {what}"));
@@ -50,18 +73,8 @@ pub(super) fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) ->
     let range = |x: f64, (lo, hi): (f64, f64)| !(lo..=hi).contains(&x);
     // lengths, in m
     let lengths: [(&str, f64, (f64, f64), &str); 4] = [
-        (
-            "l",
-            d.l,
-            (0.25, 1.0),
-            "half the contact-point spacing is 0.3-0.85 m on gauges of 600-1676 mm",
-        ),
-        (
-            "r0",
-            d.r0,
-            (0.1, 1.0),
-            "rolling radii of railway wheels are 0.15-0.65 m",
-        ),
+        ("l", d.l, HALF_GAUGE_M.0, HALF_GAUGE_M.1),
+        ("r0", d.r0, ROLLING_RADIUS_M.0, ROLLING_RADIUS_M.1),
         (
             "R_rail",
             d.r_rail,
@@ -135,7 +148,7 @@ pub(super) fn dimensional_warnings(context: &str, d: &Dimensional, t: &Table) ->
     }
     for (field, f) in [("f", d.f), ("f_lat", d.f_lat)] {
         let ratio = f * force / w_si;
-        if range(ratio, (10.0, 5000.0)) {
+        if range(ratio, CREEP_PER_AXLE_LOAD) {
             out(
                 field,
                 format!(

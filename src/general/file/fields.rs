@@ -136,11 +136,10 @@ impl<'a> Fields<'a> {
     }
 }
 
+/// Symbols of mass, length and force in `units`.
 pub(super) fn unit_names(units: Units) -> (&'static str, &'static str, &'static str) {
-    match units {
-        Units::Imperial => ("slug", "ft", "lbf"),
-        Units::Si => ("kg", "m", "N"),
-    }
+    let (length, force, mass) = crate::vehicle::unit_symbols(units);
+    (mass, length, force)
 }
 
 pub(super) fn tables<'a>(context: &str, root: &'a Table, key: &str) -> Result<Vec<&'a Table>> {

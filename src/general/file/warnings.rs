@@ -5,27 +5,19 @@
 //! same; the element frequencies are new here.
 
 use super::{Direction, ElementKind, GeneralVehicle, Member};
-use crate::model::Units;
-use crate::vehicle::{short_number as short, G_PLAUSIBLE};
-
-/// Standard gravity, m/s^2.
-const GRAVITY: f64 = 9.806_65;
+use crate::vehicle::{
+    short_number as short, unit_symbols, units_hint, CREEP_PER_AXLE_LOAD, GRAVITY, G_PLAUSIBLE,
+    HALF_GAUGE_M, ROLLING_RADIUS_M,
+};
 
 /// One line per implausible field of `v`, each naming `context` and the field.
 pub fn plausibility(v: &GeneralVehicle, context: &str) -> Vec<String> {
     let (len, force, mass) = v.units.si_per_unit();
-    let (lu, fu, mu) = match v.units {
-        Units::Imperial => ("ft", "lbf", "slug"),
-        Units::Si => ("m", "N", "kg"),
-    };
-    let hint = match v.units {
-        Units::Si => "units = \"si\" wants kg, m, N, s",
-        Units::Imperial => "units = \"imperial\" wants slug, ft, lbf, s",
-    };
+    let (lu, fu, mu) = unit_symbols(v.units);
+    let hint = units_hint(v.units);
     // a value in the file's units with its SI value beside it (imperial files)
-    let shown = |x: f64, si: f64, unit: &str, si_unit: &str| match v.units {
-        Units::Si => format!("{} {si_unit}", short(x)),
-        Units::Imperial => format!("{} {unit} ({} {si_unit})", short(x), short(si)),
+    let shown = |x: f64, si: f64, unit: &str, si_unit: &str| {
+        crate::vehicle::shown(x, si, unit, si_unit, v.units)
     };
     let outside = |x: f64, (lo, hi): (f64, f64)| !(lo..=hi).contains(&x);
     let mut w = Vec::new();
@@ -83,15 +75,10 @@ pub fn plausibility(v: &GeneralVehicle, context: &str) -> Vec<String> {
             (
                 "rolling_radius",
                 c.rolling_radius,
-                (0.1, 1.0),
-                "rolling radii of railway wheels are 0.15-0.65 m",
+                ROLLING_RADIUS_M.0,
+                ROLLING_RADIUS_M.1,
             ),
-            (
-                "half_gauge",
-                c.half_gauge,
-                (0.25, 1.0),
-                "half the contact-point spacing is 0.3-0.85 m on gauges of 600-1676 mm",
-            ),
+            ("half_gauge", c.half_gauge, HALF_GAUGE_M.0, HALF_GAUGE_M.1),
         ] {
             if outside(x * len, (lo, hi)) {
                 out(
@@ -119,7 +106,7 @@ pub fn plausibility(v: &GeneralVehicle, context: &str) -> Vec<String> {
         if axle_load > 0.0 {
             for (field, f) in [("f11", c.f11), ("f22", c.f22)] {
                 let ratio = f * force / axle_load;
-                if outside(ratio, (10.0, 5000.0)) {
+                if outside(ratio, CREEP_PER_AXLE_LOAD) {
                     out(
                         table,
                         n,
