@@ -368,7 +368,8 @@ fn boundary_csv_and_json_with_and_without_z() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "curve,x,y,frequency_hz,group,mode,unstable_side,field"
+        "curve,speed_ft_s,eps2,frequency_hz,group,mode,unstable_side,field",
+        "each axis column named with its unit"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert!(rows.len() > 50);
@@ -418,13 +419,43 @@ fn boundary_csv_and_json_with_and_without_z() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&csv3).unwrap();
-    assert!(text.starts_with("curve,x,y,z,frequency_hz,group,mode,unstable_side,field\n"));
+    assert!(
+        text.starts_with("curve,speed_ft_s,eps2,g,frequency_hz,group,mode,unstable_side,field\n"),
+        "{}",
+        text.lines().next().unwrap_or_default()
+    );
     let zs: std::collections::BTreeSet<String> = text
         .lines()
         .skip(1)
         .map(|l| l.split(',').nth(3).unwrap().to_string())
         .collect();
     assert_eq!(zs.into_iter().collect::<Vec<_>>(), ["0.2", "0.4", "0.6"]);
+    // dimensional axes in SI: the columns carry the SI units
+    let csv_si = d.join("b-si.csv");
+    let grid = [
+        "map",
+        "--x",
+        "speed:2:80:40",
+        "--y",
+        "k2:1e4:1e7:40:log",
+        "--fixed",
+        "g=0.5",
+        "--units",
+        "si",
+        "--vehicle",
+        "vehicles/wickens1965-imperial.toml",
+    ];
+    let o = huntmap(
+        &[&grid[..], &boundary, &[csv_si.to_str().unwrap()]].concat(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv_si).unwrap();
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "curve,speed_m_s,k2_N_m,frequency_hz,group,mode,unstable_side,field"
+    );
+    assert!(text.lines().count() > 10, "{text}");
     fails_with(
         &[
             "map",

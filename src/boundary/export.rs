@@ -10,12 +10,21 @@ fn fmt_num(x: f64) -> String {
 }
 
 impl Boundaries<'_> {
-    fn has_z(&self) -> bool {
-        self.grid.axes.len() > 2
+    /// The CSV header: `curve`, one column per axis named with its unit
+    /// (`eps2`, `speed_ft_s`, `k2_N_m`: [`crate::sweep::column_name`]), then
+    /// `frequency_hz,group,mode,unstable_side,field`.
+    pub fn csv_header(&self) -> String {
+        let mut h = String::from("curve");
+        for a in &self.grid.axes {
+            h.push(',');
+            h.push_str(&crate::sweep::column_name(a.quantity, self.grid.units));
+        }
+        h.push_str(",frequency_hz,group,mode,unstable_side,field\n");
+        h
     }
 
-    /// CSV: `curve,x,y[,z],frequency_hz,group,mode,unstable_side,field`, one row per
-    /// vertex, curves in order.
+    /// CSV: `curve,<x>,<y>[,<z>],frequency_hz,group,mode,unstable_side,field`
+    /// ([`Self::csv_header`]), one row per vertex, curves in order.
     pub fn to_csv(&self) -> String {
         let mut o = Vec::new();
         self.write_csv(&mut o).expect("writing to memory");
@@ -24,11 +33,7 @@ impl Boundaries<'_> {
 
     /// [`Self::to_csv`] streamed to `w`, row by row.
     pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
-        w.write_all(if self.has_z() {
-            b"curve,x,y,z,frequency_hz,group,mode,unstable_side,field\n"
-        } else {
-            b"curve,x,y,frequency_hz,group,mode,unstable_side,field\n"
-        })?;
+        w.write_all(self.csv_header().as_bytes())?;
         for (id, c) in self.curves.iter().enumerate() {
             for v in &c.vertices {
                 let mut o = String::with_capacity(128);

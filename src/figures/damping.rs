@@ -17,10 +17,11 @@ pub fn eq21_window(r: f64) -> Option<(f64, f64)> {
 /// boundary only, every mode "body" (massless wheelsets have no instability of
 /// their own; see [`RegionRaster`]).
 fn paper_labels_kappa0(csv: &str) -> String {
-    let mut out = String::new();
-    for line in csv.lines().skip(1) {
+    let mut lines = csv.lines();
+    let mut out = format!("{}\n", lines.next().unwrap_or_default());
+    for line in lines {
         let mut cols: Vec<&str> = line.split(',').collect();
-        // curve,x,y,frequency_hz,group,mode,unstable_side,field
+        // curve,<x>,<y>,frequency_hz,group,mode,unstable_side,field
         if cols.len() != 8 || cols[7] != "least_stable" {
             continue;
         }
@@ -35,7 +36,7 @@ fn paper_labels_kappa0(csv: &str) -> String {
 
 pub fn fig05(v: &Vehicle, opts: &MapOptions) -> Result<Made> {
     let mut panels = Vec::new();
-    let mut csv = String::from(MAP_CSV_HEADER);
+    let mut csv = String::new();
     for r in [0.5, 2.0] {
         let grid = grid2(
             ax(Quantity::G, 0.0, 4.0, false),
@@ -46,7 +47,7 @@ pub fn fig05(v: &Vehicle, opts: &MapOptions) -> Result<Made> {
             ],
         )?;
         let data = compute_map(v, &grid, &[Group::Lateral], opts)?;
-        let relabelled = format!("header\n{}", paper_labels_kappa0(&data.csv));
+        let relabelled = paper_labels_kappa0(&data.csv);
         prefix_csv(&format!("ratio={r}"), &relabelled, &mut csv);
         let title = format!(
             "{} ε₂~/ε₂ = {r} (ε₂ = {:.4})",
@@ -137,7 +138,7 @@ pub fn fig09_eps2(v: &Vehicle) -> f64 {
 
 pub fn fig09(v: &Vehicle, opts: &MapOptions) -> Result<Made> {
     let mut panels = Vec::new();
-    let mut csv = String::from(MAP_CSV_HEADER);
+    let mut csv = String::new();
     let e = fig09_eps2(v);
     for (k, r) in [0.5, 2.0].into_iter().enumerate() {
         let eps2g = r * e;

@@ -87,14 +87,26 @@ pub(crate) fn ax(q: Quantity, start: f64, end: f64, log: bool) -> Axis {
     }
 }
 
+/// Appends a boundary CSV's rows to a figure's CSV, each prefixed with its
+/// series; the first call writes the header, `series,` and the boundary
+/// CSV's own (`curve,eps2,speed_ft_s,...`: the axes named with their units).
+/// Every series of one figure has the same axes, so the same header.
 pub(crate) fn prefix_csv(series: &str, csv: &str, out: &mut String) {
-    for line in csv.lines().skip(1) {
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap_or_default();
+    if out.is_empty() {
+        let _ = writeln!(out, "series,{header}");
+    } else {
+        debug_assert_eq!(
+            out.lines().next(),
+            Some(format!("series,{header}").as_str()),
+            "every series of a figure has the same columns"
+        );
+    }
+    for line in lines {
         let _ = writeln!(out, "{series},{line}");
     }
 }
-
-pub(crate) const MAP_CSV_HEADER: &str =
-    "series,curve,x,y,frequency_hz,group,mode,unstable_side,field\n";
 
 pub(crate) fn lines_of(
     curves: &[Curve],

@@ -197,7 +197,7 @@ pub fn fig08(v: &Vehicle, opts: &MapOptions) -> Result<Made> {
     let data = compute_map(v, &grid, &[Group::Lateral], opts)?;
     let g0 = grid_for(0.0)?;
     let d0 = compute_map(v, &g0, &[Group::Lateral], opts)?;
-    let mut csv = String::from(MAP_CSV_HEADER);
+    let mut csv = String::new();
     prefix_csv("eps2=0.3 g=0.5", &data.csv, &mut csv);
     prefix_csv("eps2=0.3 g=0", &d0.csv, &mut csv);
     let mut panel = region_panel(

@@ -13,7 +13,7 @@ pub(crate) fn fig06_pair(v: &Vehicle, opts: &MapOptions, kappa: f64) -> Result<(
     let (g05, g0) = (grid_for(0.5)?, grid_for(0.0)?);
     let d05 = compute_map(v, &g05, &[Group::Lateral], opts)?;
     let d0 = compute_map(v, &g0, &[Group::Lateral], opts)?;
-    let mut csv = String::from(MAP_CSV_HEADER);
+    let mut csv = String::new();
     prefix_csv("g=0.5", &d05.csv, &mut csv);
     prefix_csv("g=0", &d0.csv, &mut csv);
     let mut panel = region_panel(
@@ -99,7 +99,7 @@ pub fn fig10(v: &Vehicle, opts: &MapOptions) -> Result<Made> {
     )?;
     let groups = [Group::Lateral, Group::Yaw];
     let data = compute_map(v, &grid, &groups, opts)?;
-    let mut csv = String::from(MAP_CSV_HEADER);
+    let mut csv = String::new();
     prefix_csv("g=0.5 kappa=1", &data.csv, &mut csv);
     let (raster, legend, _) = data.raster.colours(ColorMode::Regions);
     let mut p = Panel::new(
