@@ -494,6 +494,12 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
     assert_eq!(side["axes"][0]["numpy_axis"], 1);
     assert_eq!(side["axes"][1]["numpy_axis"], 0);
     assert_eq!(side["speed_unit"], "m/s");
+    // the CSV's columns carry the SI units, named as every CSV names them
+    let csv = huntmap::design::to_csv(&req, &d).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "k2_N_m,c2_N_s_m,lowest_critical_speed_m_s,frequency_hz,governing,stable_over_range,refined"
+    );
     // the chart: optimum markers at the designs in the axes' units, inside the
     // axes; colour bar and contour labels in m/s
     let fig = chart(&req, &d, &a).unwrap();

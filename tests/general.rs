@@ -914,6 +914,45 @@ fn map_over_speed_and_an_element_stiffness_agrees_with_the_closed_form() {
     let side: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("w.json")).unwrap()).unwrap();
     assert_eq!(side["axes"][1]["unit"], "N/m (N m/rad for yaw)");
+    // the axes in the 3 x 3 model's sidecar schema: the same keys, the field's
+    // numpy axes (shape (ny, nx)), the spacing by name
+    let f3 = dir.join("w3.npy");
+    let out = huntmap(&[
+        "map",
+        "--x",
+        "speed:5:250:8",
+        "--y",
+        "eps2:0.01:100:6:log",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--field",
+        f3.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let side3: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("w3.json")).unwrap()).unwrap();
+    let keys = |a: &serde_json::Value| {
+        a.as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    for k in 0..2 {
+        assert_eq!(keys(&side["axes"][k]), keys(&side3["axes"][k]), "axis {k}");
+    }
+    assert_eq!(
+        (side["axes"][0]["role"].as_str(), side["axes"][0]["numpy_axis"].as_u64()),
+        (Some("x"), Some(1))
+    );
+    assert_eq!(
+        (side["axes"][1]["role"].as_str(), side["axes"][1]["numpy_axis"].as_u64()),
+        (Some("y"), Some(0))
+    );
+    assert_eq!(side["axes"][0]["spacing"], "linear");
+    assert_eq!(side["axes"][1]["spacing"], "log");
+    assert!(side["fixed"].is_object() && side3["fixed"].is_object());
     std::fs::remove_dir_all(&dir).unwrap();
     // refusals, one line each
     for (args, says) in [

@@ -290,6 +290,27 @@ fn zero_margin_gives_byte_identical_outputs_on_the_command_line() {
     ));
     let side: serde_json::Value = serde_json::from_slice(&plain[3]).unwrap();
     assert_eq!(side["criterion"]["min_damping_ratio"], 0.0);
+    // axes as the 3 x 3 design sidecar gives them: x numpy axis 1, y 0 of the
+    // (ny, nx) field, and the speed axis reduced along, without role
+    assert_eq!(side["shape"], serde_json::json!([4, 5]));
+    assert_eq!(side["axes"][0]["numpy_axis"], 1);
+    assert_eq!(side["axes"][1]["numpy_axis"], 0);
+    assert_eq!(side["axes"][1]["spacing"], "log");
+    let r = &side["reduced_along"];
+    assert_eq!(
+        (&r["name"], &r["start"], &r["end"], &r["count"], &r["unit"], &r["spacing"]),
+        (
+                &serde_json::json!("speed"),
+                &serde_json::json!(20.0),
+                &serde_json::json!(300.0),
+                &serde_json::json!(30),
+                &serde_json::json!("m/s"),
+                &serde_json::json!("linear")
+        ),
+        "{r}"
+    );
+    assert!(r.get("role").is_none() && r.get("numpy_axis").is_none());
+    assert!(side["fixed"].is_object() && side["fixed"].get("speed").is_none());
     let margin = run("margin", &["--min-damping", "3"]);
     let csv = String::from_utf8(margin[1].clone()).unwrap();
     assert!(csv.contains(",margin_speed_m_s,"), "{csv}");

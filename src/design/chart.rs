@@ -243,16 +243,10 @@ pub fn paper_routes(v: &Vehicle, units: Units) -> String {
     o
 }
 
-/// The CSV column of a quantity: its name, with its unit where it has one.
+/// The CSV column of a quantity: its name, with its unit where it has one
+/// (`k2_N_m`, as every other CSV names it: [`crate::sweep::column_name`]).
 fn column(a: &Axis, units: Units) -> String {
-    match a.quantity.unit(units) {
-        "-" => a.quantity.name().to_string(),
-        u => format!(
-            "{}_{}",
-            a.quantity.name(),
-            u.replace(' ', "_").replace('/', "_per_")
-        ),
-    }
+    crate::sweep::column_name(a.quantity, units)
 }
 
 /// CSV of the reduced field.

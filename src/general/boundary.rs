@@ -344,14 +344,36 @@ fn num(x: f64) -> String {
 
 /// The JSON description of a map's axes and fixed values, with units.
 pub fn axes_json(m: &GeneralMap) -> Value {
+    axes_schema(m, |t| target_unit(&m.vehicle, t, m.units))
+}
+
+/// One axis in the 3 x 3 model's sidecar schema ([`crate::grid::AxisJson`]):
+/// count, end, name, spacing, start, unit, and where `role` is given the
+/// role ("x", "y", "z") and the numpy axis of the field along it.
+pub fn axis_schema(a: &GAxis, unit: &str, role: Option<(&str, usize)>) -> Value {
+    let mut o = json!({
+        "count": a.count, "end": a.end, "name": a.name,
+        "spacing": if a.log { "log" } else { "linear" }, "start": a.start, "unit": unit,
+    });
+    if let Some((role, numpy_axis)) = role {
+        o["role"] = json!(role);
+        o["numpy_axis"] = json!(numpy_axis);
+    }
+    o
+}
+
+/// `{"axes": [...], "fixed": {name: {unit, value}}}` of a map in the 3 x 3
+/// model's sidecar schema ([`crate::grid::Grid::axes_schema`] and
+/// `fixed_schema`): the field's numpy axes in the order (z, y, x); `unit`
+/// names a target's unit.
+pub fn axes_schema(m: &GeneralMap, unit: impl Fn(&Target) -> &'static str) -> Value {
+    let n = m.axes.len();
     json!({
-        "axes": m.axes.iter().map(|a| json!({
-            "name": a.name, "start": a.start, "end": a.end, "count": a.count, "log": a.log,
-            "unit": axis_unit(m, a),
-        })).collect::<Vec<_>>(),
-        "fixed": m.fixed.iter().map(|f| json!({
-            "name": f.0, "value": f.2, "unit": target_unit(&m.vehicle, &f.1, m.units),
-        })).collect::<Vec<_>>(),
+        "axes": m.axes.iter().zip(["x", "y", "z"]).enumerate()
+            .map(|(i, (a, role))| axis_schema(a, unit(&a.target), Some((role, n - 1 - i))))
+            .collect::<Vec<_>>(),
+        "fixed": m.fixed.iter().map(|f| (f.0.clone(), json!({"unit": unit(&f.1), "value": f.2})))
+            .collect::<serde_json::Map<_, _>>(),
     })
 }
 

@@ -414,21 +414,27 @@ impl GeneralMap {
     pub fn write(&self, s: &GeneralMapSummary, path: &Path) -> Result<()> {
         let mut w = crate::output::NpyWriter::create(path, &self.shape())?;
         w.write(&s.field)?;
-        let side = json!({
-            "vehicle": self.vehicle.name,
-            "model": "members and elements (docs/GENERAL_MODEL.md), CPU f64",
-            "quantity": "largest growth rate Re s of the physical modes, 1/s",
-            "shape": self.shape(),
-            "axes": self.axes.iter().map(|a| json!({
-                "name": a.name, "start": a.start, "end": a.end, "count": a.count, "log": a.log,
-                "unit": unit(&a.target, self.units, self.vehicle.units),
-            })).collect::<Vec<_>>(),
-            "fixed": self.fixed.iter().map(|f| json!({"name": f.0, "value": f.2, "unit": unit(&f.1, self.units, self.vehicle.units)})).collect::<Vec<_>>(),
-            "points": s.points,
-            "unstable_points": s.unstable,
-            "backend": s.backend,
-            "recomputed_points": s.recomputed,
+        let mut side = crate::general::boundary::axes_schema(self, |t| {
+            unit(t, self.units, self.vehicle.units)
         });
+        for (k, v) in [
+            ("vehicle", json!(self.vehicle.name)),
+            (
+                "model",
+                json!("members and elements (docs/GENERAL_MODEL.md), CPU f64"),
+            ),
+            (
+                "quantity",
+                json!("largest growth rate Re s of the physical modes, 1/s"),
+            ),
+            ("shape", json!(self.shape())),
+            ("points", json!(s.points)),
+            ("unstable_points", json!(s.unstable)),
+            ("backend", json!(s.backend)),
+            ("recomputed_points", json!(s.recomputed)),
+        ] {
+            side[k] = v;
+        }
         let sidecar = crate::output::sidecar_path(path);
         w.finish()?;
         crate::output::write_json(&sidecar, &side)

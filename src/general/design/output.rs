@@ -323,14 +323,9 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     let u = speed_unit_name(d.map.units);
     let mut head = crate::general::boundary::axes_json(&d.map);
     // speed is the reduced axis, not a fixed value
-    head["fixed"] = json!(head["fixed"]
-        .as_array()
-        .map(|a| a
-            .iter()
-            .filter(|f| f["name"] != "speed")
-            .cloned()
-            .collect::<Vec<_>>())
-        .unwrap_or_default());
+    if let Some(f) = head["fixed"].as_object_mut() {
+        f.remove("speed");
+    }
     head["vehicle"] = json!({"name": d.map.vehicle.name, "source": source});
     head["model"] = json!("members and elements (docs/GENERAL_MODEL.md), CPU f64");
     head["quantity"] = if d.criterion.margin() {
@@ -343,7 +338,9 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     } else {
         json!({"kind": "critical speed: the largest growth rate reaches 0", "min_damping_ratio": 0.0})
     };
-    head["speed"] = json!({"start": d.speed.start, "end": d.speed.end, "count": d.speed.count, "log": d.speed.log, "unit": u});
+    // the speed axis the field was reduced along, without role and numpy axis
+    // (as the 3 x 3 model's design sidecar)
+    head["reduced_along"] = crate::general::boundary::axis_schema(&d.speed, u, None);
     head["shape"] = json!([d.ny, d.nx]);
     head["columns"] = if d.criterion.margin() {
         json!({
