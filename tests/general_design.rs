@@ -219,27 +219,35 @@ fn limiting_mode_is_named_as_an_independent_mode_shape_says() {
         } else {
             assert!(g.damping_ratio.abs() < 1e-6, "{}", g.damping_ratio);
         }
-        // every member has mass and yaw inertia: the state is [q; q'], q = (y, psi) per member
+        // every member has mass and yaw inertia: the state is [q; q'], q = (y, psi)
+        // per member; kinetic energy of each coordinate m |y|^2, I |psi|^2
         let a = real_state_matrix(&v, at).unwrap().a;
         let x = inverse_iteration(&a, s);
         let n = v.members.len();
-        let lat = (0..n)
-            .max_by(|&i, &j| x[2 * i].norm().total_cmp(&x[2 * j].norm()))
+        let energy = |i: usize| {
+            let m = &v.members[i / 2];
+            x[i].norm_sqr() * if i % 2 == 0 { m.mass } else { m.yaw_inertia }
+        };
+        let top = (0..2 * n)
+            .max_by(|&i, &j| energy(i).total_cmp(&energy(j)))
             .unwrap();
-        assert_eq!(g.member, v.members[lat].name, "zeta {zeta}: {g:?}");
-        assert_eq!(g.coordinate, "lateral");
+        assert_eq!(g.member, v.members[top / 2].name, "zeta {zeta}: {g:?}");
+        assert_eq!(
+            g.coordinate,
+            if top % 2 == 0 { "lateral" } else { "yaw" }
+        );
         assert_eq!(
             g.kind,
-            if v.members[lat].contact.is_some() {
+            if v.members[top / 2].contact.is_some() {
                 "wheelset"
             } else {
                 "body"
             }
         );
-        // the named member's lateral amplitude leads the next by a clear margin
-        let mut amps: Vec<f64> = (0..n).map(|i| x[2 * i].norm()).collect();
-        amps.sort_by(|a, b| b.total_cmp(a));
-        assert!(amps[0] > 1.02 * amps[1], "{amps:?}");
+        // the named coordinate's energy leads the next by a clear margin
+        let mut e: Vec<f64> = (0..2 * n).map(energy).collect();
+        e.sort_by(|a, b| b.total_cmp(a));
+        assert!(e[0] > 1.02 * e[1], "{e:?}");
     }
 }
 

@@ -102,10 +102,10 @@ impl Criterion {
 
 /// The mode that limits a design at its limiting speed, named by its mode shape.
 ///
-/// Named as `huntmap report` normalises a mode shape: by the member and coordinate
-/// of the largest amplitude of the reference kind, the largest lateral
-/// displacement (the largest yaw where no member moves laterally); lateral and
-/// yaw amplitudes differ in unit and are not compared with each other.
+/// Named by the member and coordinate holding the largest share of the mode's
+/// kinetic energy (mass times |lateral amplitude|^2, yaw inertia times |yaw
+/// amplitude|^2: the same units for both, so lateral and yaw compare); see
+/// [`named`]. The mode shape itself is normalised as `huntmap report` does it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Governing {
     /// The speed it was found at (the run's units): the lowest speed at which the
@@ -160,21 +160,13 @@ pub fn governing_at(
             }
         }
     };
-    let (x, residual) = eigenvector(&sm.a, mode.s);
-    let q = sm.displacement(&x);
-    let mode_shape = shape(v, &q);
-    let reference = mode_shape
-        .iter()
-        .filter(|e| e.unit == "-")
-        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-        .or(mode_shape.first())
-        .ok_or_else(|| Error::Numerical(format!("vehicle {}: no coordinates", v.name)))?;
-    let member = reference.member.clone();
-    let coordinate = reference.coordinate;
-    let kind = match v.members.iter().find(|m| m.name == member) {
-        Some(m) if m.contact.is_some() => "wheelset",
-        _ => "body",
-    };
+    let Named {
+        member,
+        kind,
+        coordinate,
+        mode_shape,
+        residual,
+    } = named(v, &sm, mode.s)?;
     Ok(Some(Governing {
         speed: speed_run,
         s: mode.s,
@@ -187,4 +179,71 @@ pub fn governing_at(
         mode_shape,
         residual,
     }))
+}
+
+/// A mode named by its shape: the member and coordinate holding the largest
+/// share of its kinetic energy, m |y|^2 or I |psi|^2 of the eigenvector's
+/// displacements (the velocities are s times them, one factor for all); a
+/// yawing body is a body mode although its ends move the wheelsets laterally.
+/// Where no coordinate with inertia moves (massless members only), the largest
+/// amplitude of the mode shape's reference kind names it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named {
+    pub member: String,
+    /// "wheelset" or "body".
+    pub kind: &'static str,
+    /// "lateral" or "yaw".
+    pub coordinate: &'static str,
+    pub mode_shape: Vec<ShapeEntry>,
+    /// ||(A - s I) x|| / (||A|| ||x||) of the eigenvector.
+    pub residual: f64,
+}
+
+/// The mode of eigenvalue `s` of the state matrix `sm` of vehicle `v`, named by
+/// its shape.
+pub fn named(v: &GeneralVehicle, sm: &StateMatrix<C64>, s: C64) -> Result<Named> {
+    let (x, residual) = eigenvector(&sm.a, s);
+    let q = sm.displacement(&x);
+    let mode_shape = shape(v, &q);
+    // the coordinate holding the largest share of the mode's kinetic energy
+    // (m |y|^2 or I |psi|^2: the velocities are s times the displacements, the
+    // same factor for all)
+    let energy = |i: usize| {
+        let m = &v.members[i / 2];
+        q[i].norm_sqr()
+            * if i % 2 == 0 {
+                m.mass
+            } else {
+                m.yaw_inertia
+            }
+    };
+    let top = (0..q.len()).max_by(|&i, &j| energy(i).total_cmp(&energy(j)));
+    let (member, coordinate) = match top.filter(|&i| energy(i) > 0.0) {
+        Some(i) => (
+            v.members[i / 2].name.clone(),
+            if i % 2 == 0 { "lateral" } else { "yaw" },
+        ),
+        None => {
+            let reference = mode_shape
+                .iter()
+                .filter(|e| e.unit == "-")
+                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                .or(mode_shape.first())
+                .ok_or_else(|| {
+                    Error::Numerical(format!("vehicle {}: no coordinates", v.name))
+                })?;
+            (reference.member.clone(), reference.coordinate)
+        }
+    };
+    let kind = match v.members.iter().find(|m| m.name == member) {
+        Some(m) if m.contact.is_some() => "wheelset",
+        _ => "body",
+    };
+    Ok(Named {
+        member,
+        kind,
+        coordinate,
+        mode_shape,
+        residual,
+    })
 }

@@ -94,7 +94,7 @@ fn detail_text(o: &mut String, d: &GeneralDesign, opt: &Optimum, det: &Detail) {
     let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
     let _ = writeln!(
         o,
-        "  limiting mode (named by its mode shape's largest lateral amplitude, as huntmap report normalises it): {}",
+        "  limiting mode (named by the member and coordinate with the largest share of its kinetic energy): {}",
         governing_text(&det.governing, d)
     );
     if opt.worst != opt.cell || opt.worst_at != (opt.x, opt.y) {
@@ -364,6 +364,6 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     head["robust_optimum"] = d.robust.as_ref().map_or(Value::Null, |r| {
         optimum_json(d, r, d.robust_detail.as_ref())
     });
-    head["governing_rule"] = json!("the limiting mode at the design's lowest speed (the upper end of its refined bracket): the largest growth rate (with a margin: the least damped mode), named by the member and coordinate of its mode shape's largest lateral amplitude (largest yaw where no member moves laterally), as huntmap report normalises mode shapes");
+    head["governing_rule"] = json!("the limiting mode at the design's lowest speed (the upper end of its refined bracket): the largest growth rate (with a margin: the least damped mode), named by the member and coordinate holding the largest share of its kinetic energy (mass times |lateral amplitude|^2 or yaw inertia times |yaw amplitude|^2 of the eigenvector); its mode shape normalised as huntmap report normalises mode shapes");
     head
 }
