@@ -143,7 +143,7 @@ pub fn locus(vehicle: &Vehicle, groups: &[Group], speed: &Axis, units: Units) ->
 /// Branch numbers for the roots `now`: greedily the closest (previous branch, root)
 /// pairs first; a root left over starts a new branch (a complex pair splitting into
 /// two real roots, say).
-fn pair(ends: &[(usize, C64)], now: &[C64], next: &mut usize) -> Vec<usize> {
+pub(crate) fn pair(ends: &[(usize, C64)], now: &[C64], next: &mut usize) -> Vec<usize> {
     let mut d: Vec<(f64, usize, usize)> = Vec::new();
     for (i, (_, a)) in ends.iter().enumerate() {
         for (j, b) in now.iter().enumerate() {

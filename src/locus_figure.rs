@@ -6,7 +6,7 @@
 
 use crate::error::Result;
 use crate::grid::Quantity;
-use crate::locus::{Locus, LocusMode};
+use crate::locus::Locus;
 use crate::model::Group;
 use crate::modes::Label;
 use crate::render::{palette, AxisSpec, Figure, LineStyle, Panel, Swatch};
@@ -23,11 +23,38 @@ fn colour(label: Label) -> RGBColor {
     }
 }
 
-fn style(label: Label, group: Group) -> LineStyle {
-    match group {
-        Group::Lateral => LineStyle::solid(colour(label), 3),
-        Group::Yaw => LineStyle::dashed(colour(label), 3),
+fn style(label: Label, dashed: bool) -> LineStyle {
+    if dashed {
+        LineStyle::dashed(colour(label), 3)
+    } else {
+        LineStyle::solid(colour(label), 3)
     }
+}
+
+/// One root of a branch in a locus picture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotRoot {
+    pub label: Label,
+    pub frequency_hz: f64,
+    pub growth_per_s: f64,
+    pub damping_ratio_pct: f64,
+}
+
+/// What a locus picture draws: branches of roots against speed, per group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocusPlot {
+    pub title: String,
+    /// The speed axis: unit, start, end, log.
+    pub speed_unit: &'static str,
+    pub speed: (f64, f64, bool),
+    /// Title of the growth-rate axis, with its unit.
+    pub growth_title: String,
+    /// Per group: drawn dashed (the 3 x 3 model's yaw group).
+    pub dashed: Vec<bool>,
+    /// The legend line naming the groups' line styles, where there are two.
+    pub groups_legend: Option<String>,
+    /// (group index, branch) -> [(speed, root)], ascending speed.
+    pub branches: std::collections::BTreeMap<(usize, usize), Vec<(f64, PlotRoot)>>,
 }
 
 /// (lo, hi) padded by 5 % (and never empty).
@@ -36,22 +63,58 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// The figure: three panels side by side.
+/// The figure of a 3 x 3 model's locus: three panels side by side.
 pub fn locus_figure(l: &Locus) -> Result<Figure> {
-    let unit = Quantity::Speed.unit(l.units);
     // (group, branch) -> [(speed, mode)]
-    let mut branches: std::collections::BTreeMap<(usize, usize), Vec<(f64, LocusMode)>> =
+    let mut branches: std::collections::BTreeMap<(usize, usize), Vec<(f64, PlotRoot)>> =
         Default::default();
     for r in &l.rows {
         let gi = l.groups.iter().position(|g| *g == r.group).unwrap_or(0);
         for m in &r.modes {
-            branches
-                .entry((gi, m.branch))
-                .or_default()
-                .push((r.speed, *m));
+            branches.entry((gi, m.branch)).or_default().push((
+                r.speed,
+                PlotRoot {
+                    label: m.label,
+                    frequency_hz: m.frequency_hz,
+                    growth_per_s: m.growth_per_s,
+                    damping_ratio_pct: m.damping_ratio_pct,
+                },
+            ));
         }
     }
-    let all = || l.rows.iter().flat_map(|r| r.modes.iter());
+    let damping = if l.eta > 0.0 {
+        format!("viscous damper eta = {}", l.eta)
+    } else {
+        format!("g = {}", l.g)
+    };
+    plot(&LocusPlot {
+        title: format!(
+            "Eigenvalues against speed: vehicle {}, {} group{}, {damping}, κ = {}",
+            l.vehicle,
+            l.groups
+                .iter()
+                .map(|g| g.name())
+                .collect::<Vec<_>>()
+                .join(" and "),
+            if l.groups.len() == 2 { "s" } else { "" },
+            l.kappa
+        ),
+        speed_unit: Quantity::Speed.unit(l.units),
+        speed: (l.speed.start, l.speed.end, l.speed.log),
+        growth_title: "growth rate Re s V0/l [1/s]".into(),
+        dashed: l.groups.iter().map(|g| *g == Group::Yaw).collect(),
+        groups_legend: (l.groups.len() == 2)
+            .then(|| "lateral group solid, yaw group dashed".to_string()),
+        branches,
+    })
+}
+
+/// The figure of any locus: (a) the root locus, (b) frequency and (c) damping
+/// ratio against speed.
+pub fn plot(l: &LocusPlot) -> Result<Figure> {
+    let unit = l.speed_unit;
+    let branches = &l.branches;
+    let all = || branches.values().flat_map(|b| b.iter().map(|(_, m)| m));
     let fmax = all().map(|m| m.frequency_hz).fold(0.0, f64::max).max(1e-3) * 1.05;
     // growth axis from the oscillatory constituents (the subsidences reach far
     // below at low speed and would flatten the picture; they are clipped)
@@ -70,7 +133,7 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
         });
     let (zlo, zhi) = padded(zlo, zhi);
     let off_scale =
-        |lo: f64, hi: f64, f: fn(&LocusMode) -> f64| all().any(|m| f(m) < lo || f(m) > hi);
+        |lo: f64, hi: f64, f: fn(&PlotRoot) -> f64| all().any(|m| f(m) < lo || f(m) > hi);
     let note = |off: bool| {
         if off {
             " (other roots off the scale)"
@@ -88,9 +151,9 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
     );
     let speed_axis = AxisSpec {
         title: format!("speed V [{unit}]"),
-        lo: l.speed.start,
-        hi: l.speed.end,
-        log: l.speed.log,
+        lo: l.speed.0,
+        hi: l.speed.1,
+        log: l.speed.2,
     };
     let freq_axis = AxisSpec {
         title: "frequency [Hz]".into(),
@@ -102,7 +165,7 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
         a_title,
         freq_axis.clone(),
         AxisSpec {
-            title: "growth rate Re s V0/l [1/s]".into(),
+            title: l.growth_title.clone(),
             lo: glo,
             hi: ghi,
             log: false,
@@ -124,8 +187,8 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
         .push((0.0, "stability limit".into(), LineStyle::solid(grey, 1)));
     c.hlines
         .push((0.0, "stability limit".into(), LineStyle::solid(grey, 1)));
-    for (&(gi, _), pts) in &branches {
-        let group = l.groups[gi];
+    for (&(gi, _), pts) in branches {
+        let dashed = l.dashed.get(gi).copied().unwrap_or(false);
         // one line per run of the same label (a label can change where two
         // branches veer)
         let mut start = 0;
@@ -133,7 +196,7 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
             if i == pts.len() || pts[i].1.label != pts[start].1.label {
                 // overlap one point so the runs join
                 let run = &pts[start..(i + 1).min(pts.len())];
-                let st = style(pts[start].1.label, group);
+                let st = style(pts[start].1.label, dashed);
                 if run.len() > 1 {
                     a.lines.push((
                         run.iter()
@@ -153,12 +216,12 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
         }
     }
     // speeds marked along the least damped oscillatory branch of each group
-    for gi in 0..l.groups.len() {
+    for gi in 0..l.dashed.len() {
         let key = branches
             .iter()
             .filter(|((g, _), pts)| *g == gi && pts.iter().any(|(_, m)| m.label != Label::Other))
             .max_by(|x, y| {
-                let top = |p: &Vec<(f64, LocusMode)>| {
+                let top = |p: &Vec<(f64, PlotRoot)>| {
                     p.iter()
                         .map(|(_, m)| m.growth_per_s)
                         .fold(f64::NEG_INFINITY, f64::max)
@@ -192,9 +255,9 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
             Swatch::Line(LineStyle::solid(palette::OTHER, 3)),
         ),
     ];
-    if l.groups.len() == 2 {
+    if let Some(text) = &l.groups_legend {
         legend.push((
-            "lateral group solid, yaw group dashed".to_string(),
+            text.clone(),
             Swatch::Line(LineStyle::dashed(palette::BLACK, 2)),
         ));
     }
@@ -205,23 +268,8 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
     ));
     b.legend = legend.clone();
     c.legend = legend;
-    let damping = if l.eta > 0.0 {
-        format!("viscous damper eta = {}", l.eta)
-    } else {
-        format!("g = {}", l.g)
-    };
     Ok(Figure {
-        title: format!(
-            "Eigenvalues against speed: vehicle {}, {} group{}, {damping}, κ = {}",
-            l.vehicle,
-            l.groups
-                .iter()
-                .map(|g| g.name())
-                .collect::<Vec<_>>()
-                .join(" and "),
-            if l.groups.len() == 2 { "s" } else { "" },
-            l.kappa
-        ),
+        title: l.title.clone(),
         width: LOCUS_SIZE.0,
         height: LOCUS_SIZE.1,
         panels: vec![a, b, c],

@@ -929,25 +929,29 @@ fn map_over_speed_and_an_element_stiffness_agrees_with_the_closed_form() {
         "--field",
         f3.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let side3: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("w3.json")).unwrap()).unwrap();
-    let keys = |a: &serde_json::Value| {
-        a.as_object()
-            .unwrap()
-            .keys()
-            .cloned()
-            .collect::<Vec<_>>()
-    };
+    let keys = |a: &serde_json::Value| a.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     for k in 0..2 {
         assert_eq!(keys(&side["axes"][k]), keys(&side3["axes"][k]), "axis {k}");
     }
     assert_eq!(
-        (side["axes"][0]["role"].as_str(), side["axes"][0]["numpy_axis"].as_u64()),
+        (
+            side["axes"][0]["role"].as_str(),
+            side["axes"][0]["numpy_axis"].as_u64()
+        ),
         (Some("x"), Some(1))
     );
     assert_eq!(
-        (side["axes"][1]["role"].as_str(), side["axes"][1]["numpy_axis"].as_u64()),
+        (
+            side["axes"][1]["role"].as_str(),
+            side["axes"][1]["numpy_axis"].as_u64()
+        ),
         (Some("y"), Some(0))
     );
     assert_eq!(side["axes"][0]["spacing"], "linear");

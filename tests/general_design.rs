@@ -226,7 +226,12 @@ fn limiting_mode_is_named_as_an_independent_mode_shape_says() {
         let n = v.members.len();
         let energy = |i: usize| {
             let m = &v.members[i / 2];
-            x[i].norm_sqr() * if i % 2 == 0 { m.mass } else { m.yaw_inertia }
+            x[i].norm_sqr()
+                * if i.is_multiple_of(2) {
+                    m.mass
+                } else {
+                    m.yaw_inertia
+                }
         };
         let top = (0..2 * n)
             .max_by(|&i, &j| energy(i).total_cmp(&energy(j)))
@@ -234,7 +239,11 @@ fn limiting_mode_is_named_as_an_independent_mode_shape_says() {
         assert_eq!(g.member, v.members[top / 2].name, "zeta {zeta}: {g:?}");
         assert_eq!(
             g.coordinate,
-            if top % 2 == 0 { "lateral" } else { "yaw" }
+            if top.is_multiple_of(2) {
+                "lateral"
+            } else {
+                "yaw"
+            }
         );
         assert_eq!(
             g.kind,
@@ -306,14 +315,21 @@ fn zero_margin_gives_byte_identical_outputs_on_the_command_line() {
     assert_eq!(side["axes"][1]["spacing"], "log");
     let r = &side["reduced_along"];
     assert_eq!(
-        (&r["name"], &r["start"], &r["end"], &r["count"], &r["unit"], &r["spacing"]),
         (
-                &serde_json::json!("speed"),
-                &serde_json::json!(20.0),
-                &serde_json::json!(300.0),
-                &serde_json::json!(30),
-                &serde_json::json!("m/s"),
-                &serde_json::json!("linear")
+            &r["name"],
+            &r["start"],
+            &r["end"],
+            &r["count"],
+            &r["unit"],
+            &r["spacing"]
+        ),
+        (
+            &serde_json::json!("speed"),
+            &serde_json::json!(20.0),
+            &serde_json::json!(300.0),
+            &serde_json::json!(30),
+            &serde_json::json!("m/s"),
+            &serde_json::json!("linear")
         ),
         "{r}"
     );

@@ -1,7 +1,9 @@
 //! `huntmap locus`: eigenvalues against speed, as CSV, JSON and a picture.
 
-use super::{load_vehicle, three_by_three_only, units_or};
-use crate::cli::LocusArgs;
+use super::{load_general, load_vehicle, units_or};
+use crate::cli::{GroupArg, LocusArgs};
+use crate::error::Error;
+use crate::general::locus::{general_locus, GeneralLocus};
 use crate::locus::{locus, parse_speed, Locus};
 use crate::Result;
 use std::fmt;
@@ -9,16 +11,34 @@ use std::path::PathBuf;
 
 /// The locus and the files it was written to.
 pub struct LocusOutcome {
-    pub locus: Locus,
+    pub locus: AnyLocus,
     pub csv: Option<PathBuf>,
     pub json: Option<PathBuf>,
     pub png: Option<PathBuf>,
 }
 
+/// Either model's locus.
+pub enum AnyLocus {
+    ThreeByThree(Locus),
+    General(GeneralLocus),
+}
+
+impl AnyLocus {
+    fn summary(&self) -> String {
+        match self {
+            AnyLocus::ThreeByThree(l) => l.summary(),
+            AnyLocus::General(l) => l.summary(),
+        }
+    }
+}
+
 pub fn run(args: LocusArgs) -> Result<LocusOutcome> {
-    three_by_three_only(&args.vehicle, "locus")?;
-    let (v, file_units) = load_vehicle(&args.vehicle)?;
-    let units = units_or(args.units, file_units);
+    let general = load_general(&args.vehicle)?;
+    if general.is_some() && args.group != GroupArg::Both {
+        return Err(Error::Request(
+            "--group: selects the 3 x 3 model's lateral and yaw groups, which a vehicle of members and elements does not have (its locus holds every physical mode); run without --group".into(),
+        ));
+    }
     let axis = parse_speed(&args.speed)?;
     // each path checked, its extension (.csv, .json, .png) with it
     for (p, flag) in [
@@ -30,21 +50,41 @@ pub fn run(args: LocusArgs) -> Result<LocusOutcome> {
             crate::output::check_output_path(p, flag)?;
         }
     }
-    let l = locus(&v, &args.group.groups(), &axis, units)?;
+    let (l, csv, json, figure) = match general {
+        Some(gv) => {
+            let units = units_or(args.units, gv.units);
+            let l = general_locus(&gv, &axis, units)?;
+            let figure = match &args.png {
+                Some(_) => Some(crate::locus_figure::plot(&l.plot())?),
+                None => None,
+            };
+            let (csv, json) = (l.to_csv(), l.to_json(&args.vehicle));
+            (AnyLocus::General(l), csv, json, figure)
+        }
+        None => {
+            let (v, file_units) = load_vehicle(&args.vehicle)?;
+            let units = units_or(args.units, file_units);
+            let l = locus(&v, &args.group.groups(), &axis, units)?;
+            let figure = match &args.png {
+                Some(_) => Some(crate::locus_figure::locus_figure(&l)?),
+                None => None,
+            };
+            let (csv, json) = (l.to_csv(), l.to_json(&args.vehicle));
+            (AnyLocus::ThreeByThree(l), csv, json, figure)
+        }
+    };
     // everything computed before anything is written: all outputs or none
-    let png_bytes = match &args.png {
-        Some(_) => Some(crate::render::render(&crate::locus_figure::locus_figure(
-            &l,
-        )?)?),
+    let png_bytes = match &figure {
+        Some(f) => Some(crate::render::render(f)?),
         None => None,
     };
     // committed together: all outputs or none
     let mut files = Vec::new();
     if let Some(p) = &args.csv {
-        files.push(crate::output::bytes_file(p, l.to_csv().as_bytes())?);
+        files.push(crate::output::bytes_file(p, csv.as_bytes())?);
     }
     if let Some(p) = &args.json {
-        files.push(crate::output::json_file(p, &l.to_json(&args.vehicle))?);
+        files.push(crate::output::json_file(p, &json)?);
     }
     if let (Some(p), Some(b)) = (&args.png, png_bytes) {
         files.push(crate::output::bytes_file(p, &b)?);

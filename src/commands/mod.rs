@@ -112,7 +112,7 @@ pub(crate) fn load_general(name: &str) -> Result<Option<crate::general::GeneralV
 pub(crate) fn three_by_three_only(vehicle: &str, command: &str) -> Result<()> {
     if crate::general::load(vehicle)?.is_some() {
         return Err(Error::Request(format!(
-            "--vehicle {vehicle}: a vehicle of members and elements; `huntmap {command}` handles only the 3 x 3 model so far (huntmap report handles both)"
+            "--vehicle {vehicle}: a vehicle of members and elements; `huntmap {command}` handles only the 3 x 3 model so far (report, map, locus and design handle both)"
         )));
     }
     Ok(())

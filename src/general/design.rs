@@ -29,7 +29,7 @@ use rayon::prelude::*;
 use std::path::PathBuf;
 
 mod chart;
-mod criterion;
+pub(crate) mod criterion;
 mod output;
 
 pub use chart::chart;

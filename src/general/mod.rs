@@ -5,6 +5,7 @@
 //! - [`eigen`]: every eigenvalue in f64 (balanced Schur, residual-checked);
 //! - [`analysis`]: physical modes, critical speeds and mode shapes;
 //! - [`report`]: `huntmap report` for such vehicles;
+//! - [`locus`]: `huntmap locus`, the eigenvalues against speed;
 //! - [`map`]: `huntmap map` over speed and any member or element property (CPU f64);
 //! - [`boundary`], [`picture`], [`design`], [`commands`]: refined boundaries and
 //!   critical values, map pictures, design charts, and the command logic of `map`
@@ -20,6 +21,7 @@ pub mod eigen;
 pub mod file;
 pub mod gpu;
 pub mod kernel;
+pub mod locus;
 pub mod map;
 pub mod picture;
 pub mod report;

@@ -210,18 +210,22 @@ pub fn named(v: &GeneralVehicle, sm: &StateMatrix<C64>, s: C64) -> Result<Named>
     // same factor for all)
     let energy = |i: usize| {
         let m = &v.members[i / 2];
-        q[i].norm_sqr()
-            * if i % 2 == 0 {
-                m.mass
-            } else {
-                m.yaw_inertia
-            }
+        let inertia = if i.is_multiple_of(2) {
+            m.mass
+        } else {
+            m.yaw_inertia
+        };
+        q[i].norm_sqr() * inertia
     };
     let top = (0..q.len()).max_by(|&i, &j| energy(i).total_cmp(&energy(j)));
     let (member, coordinate) = match top.filter(|&i| energy(i) > 0.0) {
         Some(i) => (
             v.members[i / 2].name.clone(),
-            if i % 2 == 0 { "lateral" } else { "yaw" },
+            if i.is_multiple_of(2) {
+                "lateral"
+            } else {
+                "yaw"
+            },
         ),
         None => {
             let reference = mode_shape
@@ -229,9 +233,7 @@ pub fn named(v: &GeneralVehicle, sm: &StateMatrix<C64>, s: C64) -> Result<Named>
                 .filter(|e| e.unit == "-")
                 .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
                 .or(mode_shape.first())
-                .ok_or_else(|| {
-                    Error::Numerical(format!("vehicle {}: no coordinates", v.name))
-                })?;
+                .ok_or_else(|| Error::Numerical(format!("vehicle {}: no coordinates", v.name)))?;
             (reference.member.clone(), reference.coordinate)
         }
     };
