@@ -976,6 +976,20 @@ fn map_over_speed_and_an_element_stiffness_agrees_with_the_closed_form() {
             &["--x", "lateral.stiffness:1:2:8"][..],
             "speed is neither an axis nor fixed",
         ),
+        // speeds of a mistaken unit or exponent (1e300 m/s mapped without a word before)
+        (
+            &[
+                "--x",
+                "speed:1:1e300:8:log",
+                "--y",
+                "lateral.stiffness:1e5:1e7:8",
+            ][..],
+            "speed must be at most 10000",
+        ),
+        (
+            &["--x", "lateral.stiffness:1:2:8", "--fixed", "speed=2e4"][..],
+            "speed must be at most 10000",
+        ),
     ] {
         let mut a = vec!["map", "--vehicle", "restrained-wheelset"];
         a.extend_from_slice(args);

@@ -259,5 +259,26 @@ fn the_command_writes_csv_json_and_picture_for_a_vehicle_of_members() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--speed"), "{}", stderr(&o));
     assert!(!refused.exists());
+    // a speed beyond any rail vehicle's (a slip of units or exponent), in the
+    // locus and in the report of the same vehicle
+    for args in [
+        &[
+            "locus",
+            "--speed",
+            "1:2e4:5",
+            "--csv",
+            refused.to_str().unwrap(),
+        ][..],
+        &["report", "--speed", "1:2e4"][..],
+    ] {
+        let o = huntmap(&[args, &["--vehicle", "bogie-vehicle"]].concat());
+        assert!(!o.status.success(), "{args:?}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("--speed") && e.contains("at most 10000") && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!refused.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -88,6 +88,12 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
                 "--speed: every speed must be > 0 {unit} (creep damping is singular at rest), got {x}"
             )));
         }
+        if x > super::map::MAX_SPEED {
+            return Err(Error::Request(format!(
+                "--speed: END {x}: {}",
+                super::map::speed_too_high()
+            )));
+        }
         let speed_m_s = m_s(x, units);
         let file_speed = speed_m_s / v.units.length();
         let modes = spectrum(v, file_speed)?;

@@ -24,7 +24,7 @@ mod tables;
 mod target;
 
 pub(crate) use target::set;
-pub use target::{glob, target, unit, GAxis, Target};
+pub use target::{glob, speed_too_high, target, unit, GAxis, Target, MAX_SPEED};
 
 /// A map request over a vehicle of members.
 #[derive(Debug, Clone)]
@@ -118,6 +118,9 @@ impl GeneralMap {
                 })?;
             if t == Target::Speed && x <= 0.0 {
                 return Err(Error::Request(format!("--fixed {f}: speed must be > 0")));
+            }
+            if t == Target::Speed && x > MAX_SPEED {
+                return Err(Error::Request(format!("--fixed {f}: {}", speed_too_high())));
             }
             fixed_v.push((name.to_string(), t, x));
         }

@@ -32,6 +32,9 @@ pub fn parse_speed(s: &str) -> Result<((f64, f64), usize)> {
             "END must be greater than START = {a}, got {b}"
         )));
     }
+    if b > super::map::MAX_SPEED {
+        return Err(bad(&format!("END {b}: {}", super::map::speed_too_high())));
+    }
     let n = match parts.get(2) {
         None => DEFAULT_SAMPLES,
         Some(p) => p

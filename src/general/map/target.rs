@@ -253,6 +253,9 @@ impl GAxis {
                 "speed must be > 0 (creep damping is singular at rest), got START {start}"
             )));
         }
+        if target == Target::Speed && end > MAX_SPEED {
+            return Err(bad(format!("END {end}: {}", speed_too_high())));
+        }
         Ok(GAxis {
             name: f[0].to_string(),
             target,
@@ -272,6 +275,16 @@ impl GAxis {
             self.start + (self.end - self.start) * t
         }
     }
+}
+
+/// Highest speed a vehicle of members is mapped at, in the run's speed unit
+/// (m/s or ft/s): far beyond any rail vehicle (the record is under 160 m/s),
+/// so a larger one is a mistake of units or digits, not a request.
+pub const MAX_SPEED: f64 = 1e4;
+
+/// Why a speed above [`MAX_SPEED`] is refused.
+pub fn speed_too_high() -> String {
+    format!("speed must be at most {MAX_SPEED} (m/s or ft/s: far beyond any rail vehicle; check the units and digits)")
 }
 
 /// The unit of a quantity on an axis.
