@@ -40,9 +40,9 @@ Example: huntmap map --x speed:5:250:1024 --y eps2:0.01:100:1024:log --fixed g=0
     )]
     Map(MapArgs),
     /// Eigenvalues against speed for a vehicle of the 3 x 3 model (the paper's, or
-    /// a file of it; not yet one of members and elements): frequency (Hz), growth
-    /// rate (1/s) and damping ratio (%) of every physical mode, with its
-    /// body/wheelset label, as CSV/JSON and a root-locus picture.
+    /// a file of it) or of members and elements: frequency (Hz), growth rate
+    /// (1/s) and damping ratio (%) of every physical mode, with its body/wheelset
+    /// label, as CSV/JSON and a root-locus picture.
     #[command(
         after_help = "Example: huntmap locus --vehicle vehicles/wickens1965-si.toml --speed 1:60:400 --csv locus.csv --png locus.png"
     )]
@@ -231,7 +231,8 @@ pub struct DesignArgs {
     #[arg(long, default_value = "g:0:2:64", value_name = "AXIS")]
     pub damping: String,
     /// Speed axis, reduced along, in the run's units (0 is singular: the default
-    /// starts at 1 ft/s, or 1 m/s for an SI vehicle file).
+    /// starts at 1 ft/s, or 1 m/s for an SI vehicle file); START:END:COUNT[:log]
+    /// as for locus, or with the axis's `speed:` prefix.
     #[arg(long, default_value = "speed:1:250:512", value_name = "AXIS")]
     pub speed: String,
     /// Wheelset-inertia factor.

@@ -182,6 +182,17 @@ pub struct Axis {
 }
 
 /// Largest COUNT of one axis.
+/// A `--speed` range as an axis: `START:END:COUNT[:log]` (locus's and design's
+/// form) gets the `speed:` prefix of the axis form, which is also taken as given.
+pub fn speed_spec(spec: &str) -> std::borrow::Cow<'_, str> {
+    let first = spec.split(':').next().unwrap_or_default();
+    if first.trim().parse::<f64>().is_ok() {
+        format!("speed:{spec}").into()
+    } else {
+        spec.into()
+    }
+}
+
 pub const MAX_AXIS_COUNT: usize = 1 << 20;
 /// Largest number of grid points.
 pub const MAX_POINTS: u64 = 1 << 36;

@@ -986,3 +986,57 @@ fn design_kappa_is_refused_by_its_own_flag_and_may_be_negative_on_the_command_li
         assert_eq!(e.lines().count(), 1, "{e}");
     }
 }
+
+/// `--speed START:END:COUNT[:log]` (locus's form) is the axis `speed:START:...`:
+/// the same chart, byte for byte, for the 3 x 3 model and a vehicle of members;
+/// another quantity in --speed is still refused.
+#[test]
+fn the_speed_range_reads_with_or_without_its_axis_name() {
+    let dir = common::tmpdir("design-speed-spec");
+    let run = |vehicle: &str, axes: &[&str], speed: &str, tag: &str| {
+        let csv = dir.join(format!("{tag}.csv"));
+        let o = common::huntmap(
+            &[
+                &["design", "--vehicle", vehicle][..],
+                axes,
+                &["--speed", speed, "--quiet", "--csv", csv.to_str().unwrap()],
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{tag}: {}", common::stderr(&o));
+        std::fs::read(&csv).unwrap()
+    };
+    let three = ["--stiffness", "eps2:0.1:10:6:log", "--damping", "g:0:1:5"];
+    assert_eq!(
+        run("wickens1965", &three, "1:250:40", "a"),
+        run("wickens1965", &three, "speed:1:250:40", "b")
+    );
+    let members = [
+        "--x",
+        "*primary-longitudinal.stiffness:3e6:3e7:3:log",
+        "--y",
+        "*primary-lateral.stiffness:2e5:2e6:3:log",
+    ];
+    assert_eq!(
+        run("bogie-vehicle", &members, "20:300:12:log", "c"),
+        run("bogie-vehicle", &members, "speed:20:300:12:log", "d")
+    );
+    let o = common::huntmap(&[
+        "design",
+        "--vehicle",
+        "bogie-vehicle",
+        "--x",
+        "*primary-longitudinal.stiffness:3e6:3e7:3:log",
+        "--y",
+        "*primary-lateral.stiffness:2e5:2e6:3:log",
+        "--speed",
+        "front-leading.mass:1000:2000:4",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        common::stderr(&o).contains("the reduced axis is speed"),
+        "{}",
+        common::stderr(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

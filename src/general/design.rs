@@ -336,10 +336,10 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
     let crit = Criterion::new(args.min_damping)?;
     let ax = design_axis(v, &args.x, "--x")?;
     let ay = design_axis(v, &args.y, "--y")?;
-    let sp = GAxis::parse(v, &args.speed, "--speed")?;
+    let sp = GAxis::parse(v, &crate::grid::speed_spec(&args.speed), "--speed")?;
     if sp.target != Target::Speed {
         return Err(Error::Request(format!(
-            "--speed {}: the reduced axis is speed (speed:START:END:COUNT[:log])",
+            "--speed {}: the reduced axis is speed (START:END:COUNT[:log] or speed:START:END:COUNT[:log])",
             args.speed
         )));
     }
