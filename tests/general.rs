@@ -1411,3 +1411,45 @@ fn a_map_of_the_free_yaw_wagon_finds_only_its_real_crossing() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The text report's mode shapes: of two equal amplitudes (wheelsets in
+/// antiphase) the first in file order is the reference (amplitude 1, phase 0),
+/// not whichever rounding made larger; phases print in (-180, 180] after
+/// rounding, and never as -0.00.
+#[test]
+fn mode_shape_reference_and_phases_print_stably() {
+    for name in ["wickens1965-general", "two-axle-wagon", "bogie-vehicle"] {
+        let out = huntmap(&["report", "--vehicle", name, "--json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let crit = j["critical_speeds"].as_array().unwrap();
+        assert!(!crit.is_empty(), "{name}");
+        for c in crit {
+            let shape = c["mode_shape"].as_array().unwrap();
+            let reference = shape
+                .iter()
+                .find(|e| e["unit"] == "-" && e["amplitude"].as_f64().unwrap() >= 1.0 - 1e-9)
+                .unwrap_or_else(|| panic!("{name}: no reference in {c}"));
+            assert_eq!(
+                reference["amplitude"].as_f64().unwrap(),
+                1.0,
+                "{name}: {reference}"
+            );
+            assert_eq!(
+                reference["phase_deg"].as_f64().unwrap(),
+                0.0,
+                "{name}: {reference}"
+            );
+        }
+        let text = huntmap(&["report", "--vehicle", name]);
+        let t = String::from_utf8_lossy(&text.stdout);
+        assert!(t.contains("phase deg"), "{t}");
+        for bad in [" -0.00\n", " -180.00\n"] {
+            assert!(!t.contains(bad), "{name}: {bad:?} in\n{t}");
+        }
+    }
+}

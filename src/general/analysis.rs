@@ -297,10 +297,17 @@ fn describe(v: &GeneralVehicle, speed: f64, below: usize, above: usize) -> Resul
 /// Amplitude and phase per member and coordinate, normalised (see [`Critical::mode_shape`]).
 pub fn shape(v: &GeneralVehicle, q: &nalgebra::DVector<C64>) -> Vec<ShapeEntry> {
     let n = q.len();
+    // the first coordinate of the kind (file order) whose amplitude is the
+    // largest to 1e-9: of two equal amplitudes (wheelsets in antiphase) the
+    // first is the reference, whichever rounding makes larger
     let pick = |parity: usize| {
+        let top = (0..n)
+            .filter(|i| i % 2 == parity)
+            .map(|i| q[i].norm())
+            .fold(0.0, f64::max);
         (0..n)
             .filter(|i| i % 2 == parity)
-            .max_by(|&i, &j| q[i].norm().total_cmp(&q[j].norm()))
+            .find(|&i| q[i].norm() >= (1.0 - 1e-9) * top)
     };
     let qmax = q.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let lat = pick(0).filter(|&i| q[i].norm() > 1e-9 * qmax);

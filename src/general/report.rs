@@ -265,7 +265,11 @@ impl GeneralReport {
                 let _ = writeln!(
                     o,
                     "  {:<14} {:<8} {:>12.5} {:<7} {:>10.2}",
-                    e.member, e.coordinate, e.amplitude, e.unit, e.phase_deg
+                    e.member,
+                    e.coordinate,
+                    e.amplitude,
+                    e.unit,
+                    shown_phase(e.phase_deg)
                 );
             }
         }
@@ -288,4 +292,17 @@ pub fn mode_shape_json(shape: &[super::analysis::ShapeEntry]) -> Value {
             })
         })
         .collect()
+}
+
+/// A phase in degrees as the text report shows it, to 0.01: in (-180, 180]
+/// after rounding too (-179.999 is 180.00) and never "-0.00".
+pub fn shown_phase(deg: f64) -> f64 {
+    let r = (deg * 100.0).round() / 100.0;
+    if r <= -180.0 {
+        180.0
+    } else if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
 }
