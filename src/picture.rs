@@ -121,7 +121,10 @@ pub fn map_figure_in(
         b.title = "growth rate Re s\n[-] (and in 1/s)".into();
         for (_, label) in b.ticks.iter_mut() {
             if let Ok(x) = label.parse::<f64>() {
-                *label = format!("{label}\n({:+.3} 1/s)", x * rate);
+                *label = format!(
+                    "{label}\n({} 1/s)",
+                    crate::render::ticks::signed_label(x * rate)
+                );
             }
         }
     }

@@ -15,7 +15,7 @@ mod draw;
 mod figure;
 pub mod palette;
 mod svg;
-mod ticks;
+pub(crate) mod ticks;
 
 use draw::{draw_figure, Ctx};
 pub use figure::{

@@ -463,8 +463,9 @@ fn map_picture_units() {
             .trim_end_matches(" 1/s")
             .parse()
             .unwrap();
+        // both rounded to three significant digits: 0.5 % each at most
         assert!(
-            (per_s - 40.0 * nd).abs() <= 1e-3 + 1e-3 * per_s.abs(),
+            (per_s - 40.0 * nd).abs() <= 1e-12 + 1e-2 * per_s.abs(),
             "{label}"
         );
     }

@@ -122,7 +122,7 @@ impl ColorBar {
                 .iter()
                 .map(|&t: &f64| {
                     let scale = if t < 0.0 { neg } else { pos };
-                    (t, format!("{:+.2e}", t.signum() * t * t * scale))
+                    (t, super::ticks::signed_label(t.signum() * t * t * scale))
                 })
                 .collect(),
         };

@@ -49,6 +49,25 @@ pub fn tick_label(v: f64, decades: bool) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// A colour bar's value: signed, three significant digits (every digit of a
+/// whole number above 999), in fixed notation
+/// from 0.0001 to 99 999 (+0.432, -0.000975, +17.3) and in e-notation beyond
+/// (+4.32e-5); 0 as 0. It reads back as a number (`str::parse::<f64>`).
+pub fn signed_label(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    let sign = if v < 0.0 { "-" } else { "+" };
+    if (1e-4..1e5).contains(&a) {
+        let e = a.log10().floor() as i32;
+        let decimals = (2 - e).max(0) as usize;
+        format!("{sign}{a:.decimals$}")
+    } else {
+        format!("{sign}{a:.2e}")
+    }
+}
+
 /// A linear tick a rounding error away from zero is zero.
 pub(super) fn snap(v: f64, a: &AxisSpec) -> f64 {
     if !a.log && v.abs() < 1e-9 * (a.hi - a.lo).abs() {
@@ -126,4 +145,29 @@ pub(super) fn clip(points: &[(f64, f64)], x: &AxisSpec, y: &AxisSpec) -> Vec<Vec
     }
     out.retain(|l| l.len() > 1);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::signed_label;
+
+    #[test]
+    fn colour_bar_values_have_three_significant_digits_and_read_back() {
+        for (v, want) in [
+            (0.0, "0"),
+            (0.43215, "+0.432"),
+            (-0.0039012, "-0.00390"),
+            (-9.7512e-4, "-0.000975"),
+            (17.286, "+17.3"),
+            (-432.4, "-432"),
+            (12345.6, "+12346"),
+            (4.3215e-5, "+4.32e-5"),
+            (-2.5e7, "-2.50e7"),
+        ] {
+            let s = signed_label(v);
+            assert_eq!(s, want, "{v}");
+            let back: f64 = s.parse().unwrap();
+            assert!((back - v).abs() <= 5e-3 * v.abs(), "{v}: {s}");
+        }
+    }
 }
