@@ -180,16 +180,18 @@ pub struct MapArgs {
 #[derive(Debug, Args)]
 pub struct LocusArgs {
     /// Vehicle file (TOML), or the name of a built-in vehicle (the 3 x 3 model's
-    /// or one of members and elements); its own g, kappa and damper are used.
+    /// or one of members and elements; `--vehicle list` names them); the 3 x 3
+    /// model's own g, kappa and damper are used.
     #[arg(long, default_value = "wickens1965", value_name = "FILE")]
     pub vehicle: String,
     /// Speed range START:END:COUNT[:log] in the run's units (ft/s or m/s).
     #[arg(long, value_name = "START:END:COUNT[:log]")]
     pub speed: String,
-    /// Mode group(s) of the 3 x 3 model: lateral, yaw or both (a vehicle of
-    /// members has one set of modes: every physical eigenvalue).
-    #[arg(long, default_value = "both", value_name = "GROUP")]
-    pub group: GroupArg,
+    /// Mode group(s) of the 3 x 3 model: lateral, yaw or both (the default); a
+    /// vehicle of members has one set of modes, every physical eigenvalue, and
+    /// refuses it.
+    #[arg(long, value_name = "GROUP")]
+    pub group: Option<GroupArg>,
     /// Units of speed: imperial (ft/s) or si (m/s); the vehicle file's by default.
     #[arg(long, value_name = "UNITS")]
     pub units: Option<UnitsArg>,

@@ -181,7 +181,6 @@ pub struct Axis {
     pub log: bool,
 }
 
-/// Largest COUNT of one axis.
 /// A `--speed` range as an axis: `START:END:COUNT[:log]` (locus's and design's
 /// form) gets the `speed:` prefix of the axis form, which is also taken as given.
 pub fn speed_spec(spec: &str) -> std::borrow::Cow<'_, str> {
@@ -193,6 +192,30 @@ pub fn speed_spec(spec: &str) -> std::borrow::Cow<'_, str> {
     }
 }
 
+/// A refusal of `speed_spec(spec)` worded for `spec` as the user gave it: the
+/// `speed:` prefix the user did not type left out, and the short form named.
+pub fn speed_error(e: Error, spec: &str) -> Error {
+    let full = speed_spec(spec);
+    if full == spec {
+        return e;
+    }
+    let reworded = |m: String| {
+        m.replace(&format!(" {full}"), &format!(" {spec}")).replace(
+            "expected NAME:START:END:COUNT[:log], e.g. speed:",
+            "expected START:END:COUNT[:log] or speed:START:END:COUNT[:log], e.g. ",
+        )
+    };
+    match e {
+        Error::Request(m) => Error::Request(reworded(m)),
+        Error::Flag { flag, message } => Error::Flag {
+            flag,
+            message: reworded(message),
+        },
+        e => e,
+    }
+}
+
+/// Largest COUNT of one axis.
 pub const MAX_AXIS_COUNT: usize = 1 << 20;
 /// Largest number of grid points.
 pub const MAX_POINTS: u64 = 1 << 36;

@@ -16,7 +16,7 @@ use crate::modes::Label;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocusMode {
     /// Branch number within its group: the same number follows one root from speed
-    /// to speed (the pairing that moves the roots least).
+    /// to speed (paired greedily, closest pairs first: see `pair`).
     pub branch: usize,
     pub label: Label,
     /// The root, non-dimensional (time scaled by l/V0).
@@ -57,12 +57,8 @@ pub struct Locus {
 
 /// Parses `--speed START:END:COUNT[:log]` (speed in the run's units).
 pub fn parse_speed(spec: &str) -> Result<Axis> {
-    let full = if spec.starts_with("speed:") {
-        spec.to_string()
-    } else {
-        format!("speed:{spec}")
-    };
-    let a = Axis::parse(&full, "--speed")?;
+    let a = Axis::parse(&crate::grid::speed_spec(spec), "--speed")
+        .map_err(|e| crate::grid::speed_error(e, spec))?;
     if a.quantity != Quantity::Speed {
         return Err(Error::Request(format!(
             "--speed {spec}: expected START:END:COUNT[:log], e.g. 1:60:200"

@@ -230,22 +230,44 @@ fn the_command_writes_csv_json_and_picture_for_a_vehicle_of_members() {
     for (x, y) in a.iter().zip(&b) {
         assert!((x - y).abs() < 1e-5 * big, "{x} against {y} 1/s");
     }
-    // --group is the 3 x 3 model's: refused by name, nothing written
+    // --group is the 3 x 3 model's: refused by name, nothing written (both too:
+    // it is the 3 x 3 model's default, not a choice a vehicle of members has)
     let refused = dir.join("refused.csv");
-    let o = huntmap(&[
-        "locus",
-        "--vehicle",
-        "bogie-vehicle",
-        "--speed",
-        "20:200:19",
-        "--group",
-        "yaw",
-        "--csv",
-        refused.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("--group"), "{}", stderr(&o));
-    assert!(!refused.exists());
+    for group in ["yaw", "both"] {
+        let o = huntmap(&[
+            "locus",
+            "--vehicle",
+            "bogie-vehicle",
+            "--speed",
+            "20:200:19",
+            "--group",
+            group,
+            "--csv",
+            refused.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success(), "{group}");
+        assert!(stderr(&o).contains("--group"), "{}", stderr(&o));
+        assert!(!refused.exists());
+    }
+    // the short speed form's errors quote it as typed, without the axis prefix
+    for args in [
+        &["locus", "--speed", "1:100"][..],
+        &["design", "--speed", "20:300"][..],
+        &["locus", "--speed", "0:100:10"][..],
+    ] {
+        let o = huntmap(args);
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(
+            e.contains(&format!("--speed {}:", args[2]))
+                && !e.contains(&format!("speed:{}", args[2])),
+            "{args:?}: {e}"
+        );
+    }
+    // --vehicle list names the built-ins, members and elements among them
+    let o = huntmap(&["locus", "--vehicle", "list", "--speed", "1:2:3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(common::stdout(&o).contains("bogie-vehicle"));
     // a speed of 0 is singular (creep damping)
     let o = huntmap(&[
         "locus",

@@ -113,7 +113,8 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
         vehicle: v,
         stiffness: Axis::parse(&args.stiffness, "--stiffness")?,
         damping: Axis::parse(&args.damping, "--damping")?,
-        speed: Axis::parse(&crate::grid::speed_spec(&args.speed), "--speed")?,
+        speed: Axis::parse(&crate::grid::speed_spec(&args.speed), "--speed")
+            .map_err(|e| crate::grid::speed_error(e, &args.speed))?,
         kappa: args.kappa,
         groups: args.group.groups(),
         units,

@@ -34,7 +34,7 @@ impl AnyLocus {
 
 pub fn run(args: LocusArgs) -> Result<LocusOutcome> {
     let general = load_general(&args.vehicle)?;
-    if general.is_some() && args.group != GroupArg::Both {
+    if general.is_some() && args.group.is_some() {
         return Err(Error::Request(
             "--group: selects the 3 x 3 model's lateral and yaw groups, which a vehicle of members and elements does not have (its locus holds every physical mode); run without --group".into(),
         ));
@@ -64,7 +64,12 @@ pub fn run(args: LocusArgs) -> Result<LocusOutcome> {
         None => {
             let (v, file_units) = load_vehicle(&args.vehicle)?;
             let units = units_or(args.units, file_units);
-            let l = locus(&v, &args.group.groups(), &axis, units)?;
+            let l = locus(
+                &v,
+                &args.group.unwrap_or(GroupArg::Both).groups(),
+                &axis,
+                units,
+            )?;
             let figure = match &args.png {
                 Some(_) => Some(crate::locus_figure::locus_figure(&l)?),
                 None => None,

@@ -58,6 +58,7 @@ pub fn vehicle_list(command: &Command) -> Option<Outcome> {
         Command::Map(a) => &a.vehicle,
         Command::Design(a) => &a.vehicle,
         Command::Bench(a) => &a.vehicle,
+        Command::Locus(a) => &a.vehicle,
         _ => return None,
     };
     (vehicle == "list" || vehicle == "help").then(|| {

@@ -336,7 +336,8 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
     let crit = Criterion::new(args.min_damping)?;
     let ax = design_axis(v, &args.x, "--x")?;
     let ay = design_axis(v, &args.y, "--y")?;
-    let sp = GAxis::parse(v, &crate::grid::speed_spec(&args.speed), "--speed")?;
+    let sp = GAxis::parse(v, &crate::grid::speed_spec(&args.speed), "--speed")
+        .map_err(|e| crate::grid::speed_error(e, &args.speed))?;
     if sp.target != Target::Speed {
         return Err(Error::Request(format!(
             "--speed {}: the reduced axis is speed (START:END:COUNT[:log] or speed:START:END:COUNT[:log])",

@@ -1,9 +1,9 @@
 //! `huntmap locus` for a vehicle of members and elements: the physical eigenvalues
 //! of the state matrix (as `huntmap report` finds them: free states left out, the
 //! complex matrix where loss factors are given) at every speed of a range, each
-//! named by its mode shape as a critical mode is (the member and coordinate of its
-//! largest amplitude), followed from speed to speed as branches with the 3 x 3
-//! model's pairing, for the same three-panel picture.
+//! named as `huntmap design` names a limiting mode (the member and coordinate
+//! holding the largest share of its kinetic energy), followed from speed to speed
+//! as branches with the 3 x 3 model's pairing, for the same three-panel picture.
 
 use super::analysis::{spectrum, Mode, Source};
 use super::assemble::{complex_state_matrix, real_state_matrix, StateMatrix};
@@ -21,8 +21,8 @@ use serde_json::{json, Value};
 /// One physical mode at one speed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneralLocusMode {
-    /// One number follows one root from speed to speed (the pairing that moves
-    /// the roots least, as the 3 x 3 locus pairs them).
+    /// One number follows one root from speed to speed (paired greedily, closest
+    /// pairs first, as the 3 x 3 locus pairs them).
     pub branch: usize,
     /// The eigenvalue, 1/s.
     pub s: C64,
@@ -31,10 +31,10 @@ pub struct GeneralLocusMode {
     pub growth_per_s: f64,
     /// 100 (-Re s/|s|).
     pub damping_ratio_pct: f64,
-    /// "wheelset" or "body" for an oscillation (the kind of the member with the
-    /// largest amplitude), "other" for a real root.
+    /// "wheelset" or "body" for an oscillation (the kind of the member holding
+    /// the largest share of its kinetic energy), "other" for a real root.
     pub label: Label,
-    /// The member and coordinate of the mode shape's largest amplitude.
+    /// The member and coordinate holding the largest share of its kinetic energy.
     pub member: String,
     pub coordinate: &'static str,
     pub source: Source,
@@ -78,6 +78,14 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
         )));
     }
     let unit = Quantity::Speed.unit(units);
+    // the range's END as given, before any eigenvalue is computed
+    if speed.end > super::map::MAX_SPEED {
+        return Err(Error::Request(format!(
+            "--speed: END {}: {}",
+            speed.end,
+            super::map::speed_too_high()
+        )));
+    }
     let mut rows = Vec::new();
     let mut ends: Vec<(usize, C64)> = Vec::new();
     let mut next_branch = 0;
@@ -86,12 +94,6 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
         if !(x > 0.0 && x.is_finite()) {
             return Err(Error::Request(format!(
                 "--speed: every speed must be > 0 {unit} (creep damping is singular at rest), got {x}"
-            )));
-        }
-        if x > super::map::MAX_SPEED {
-            return Err(Error::Request(format!(
-                "--speed: END {x}: {}",
-                super::map::speed_too_high()
             )));
         }
         let speed_m_s = m_s(x, units);
@@ -221,9 +223,9 @@ impl GeneralLocus {
             "columns": {
                 "speed": format!("speed V [{unit}]"),
                 "branch": "branch number: one root followed from speed to speed",
-                "mode": "wheelset or body: the kind of the member with the mode shape's largest amplitude (lateral where any member moves laterally); other: a real root",
-                "member": "the member of the mode shape's largest amplitude",
-                "coordinate": "lateral or yaw: that amplitude's coordinate",
+                "mode": "wheelset or body: the kind of the member holding the largest share of the mode's kinetic energy (mass |lateral amplitude|^2 or yaw inertia |yaw amplitude|^2 of its eigenvector; a bogie frame is a body); other: a real root",
+                "member": "the member holding the largest share of the mode's kinetic energy",
+                "coordinate": "lateral or yaw: the coordinate of that share",
                 "frequency_hz": "Im s/(2 pi) [Hz]",
                 "growth_rate_per_s": "Re s [1/s]; positive = unstable",
                 "damping_ratio_pct": "-Re s/|s| [%]; negative = unstable",

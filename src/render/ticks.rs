@@ -49,8 +49,7 @@ pub fn tick_label(v: f64, decades: bool) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-/// A colour bar's value: signed, three significant digits (every digit of a
-/// whole number above 999), in fixed notation
+/// A colour bar's value: signed, three significant digits, in fixed notation
 /// from 0.0001 to 99 999 (+0.432, -0.000975, +17.3) and in e-notation beyond
 /// (+4.32e-5); 0 as 0. It reads back as a number (`str::parse::<f64>`).
 pub fn signed_label(v: f64) -> String {
@@ -59,6 +58,10 @@ pub fn signed_label(v: f64) -> String {
     }
     let a = v.abs();
     let sign = if v < 0.0 { "-" } else { "+" };
+    // the exponent of the value rounded to three significant digits (9.996 is 10.0)
+    let e0 = a.log10().floor() as i32;
+    let step = 10f64.powi(e0 - 2);
+    let a = (a / step).round() * step;
     if (1e-4..1e5).contains(&a) {
         let e = a.log10().floor() as i32;
         let decimals = (2 - e).max(0) as usize;
@@ -160,9 +163,11 @@ mod tests {
             (-9.7512e-4, "-0.000975"),
             (17.286, "+17.3"),
             (-432.4, "-432"),
-            (12345.6, "+12346"),
+            (12345.6, "+12300"),
             (4.3215e-5, "+4.32e-5"),
             (-2.5e7, "-2.50e7"),
+            (9.996, "+10.0"),
+            (0.099951, "+0.100"),
         ] {
             let s = signed_label(v);
             assert_eq!(s, want, "{v}");

@@ -217,7 +217,11 @@ pub fn named(v: &GeneralVehicle, sm: &StateMatrix<C64>, s: C64) -> Result<Named>
         };
         q[i].norm_sqr() * inertia
     };
-    let top = (0..q.len()).max_by(|&i, &j| energy(i).total_cmp(&energy(j)));
+    // the first in file order within 1e-9 of the largest: of two equal shares
+    // (wheelsets in antiphase) the same one at every speed, whichever rounding
+    // makes larger (as the mode shape's reference)
+    let most = (0..q.len()).map(energy).fold(0.0, f64::max);
+    let top = (0..q.len()).find(|&i| energy(i) >= (1.0 - 1e-9) * most);
     let (member, coordinate) = match top.filter(|&i| energy(i) > 0.0) {
         Some(i) => (
             v.members[i / 2].name.clone(),
