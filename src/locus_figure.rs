@@ -53,6 +53,9 @@ pub struct LocusPlot {
     pub dashed: Vec<bool>,
     /// The legend line naming the groups' line styles, where there are two.
     pub groups_legend: Option<String>,
+    /// Where set, the growth axis of (a) covers only the oscillations damped less
+    /// than this (per cent), the rest drawn off the scale as noted.
+    pub focus_pct: Option<f64>,
     /// (group index, branch) -> [(speed, root)], ascending speed.
     pub branches: std::collections::BTreeMap<(usize, usize), Vec<(f64, PlotRoot)>>,
 }
@@ -105,6 +108,7 @@ pub fn locus_figure(l: &Locus) -> Result<Figure> {
         dashed: l.groups.iter().map(|g| *g == Group::Yaw).collect(),
         groups_legend: (l.groups.len() == 2)
             .then(|| "lateral group solid, yaw group dashed".to_string()),
+        focus_pct: None,
         branches,
     })
 }
@@ -119,8 +123,20 @@ pub fn plot(l: &LocusPlot) -> Result<Figure> {
     // growth axis from the oscillatory constituents (the subsidences reach far
     // below at low speed and would flatten the picture; they are clipped)
     let any_osc = all().any(|m| m.label != Label::Other);
+    // with a damping-ratio focus, the growth axis of (a) covers the lightly
+    // damped oscillations only (those that decide stability), where any are
+    let light = |m: &PlotRoot| {
+        m.label != Label::Other && l.focus_pct.is_none_or(|z| m.damping_ratio_pct < z)
+    };
+    let any_light = all().any(light);
     let (glo, ghi) = all()
-        .filter(|m| !any_osc || m.label != Label::Other)
+        .filter(|m| {
+            if any_light {
+                light(m)
+            } else {
+                !any_osc || m.label != Label::Other
+            }
+        })
         .fold((0.0f64, 0.0f64), |(a, b), m| {
             (a.min(m.growth_per_s), b.max(m.growth_per_s))
         });

@@ -1451,5 +1451,20 @@ fn mode_shape_reference_and_phases_print_stably() {
         for bad in [" -0.00\n", " -180.00\n"] {
             assert!(!t.contains(bad), "{name}: {bad:?} in\n{t}");
         }
+        // an amplitude printed as 0.00000 has no phase (a dash), any other a number
+        for line in t
+            .lines()
+            .filter(|l| l.contains(" lateral ") || l.contains(" yaw "))
+        {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            if f.len() == 5 {
+                let phase = f[4];
+                if f[2] == "0.00000" {
+                    assert_eq!(phase, "-", "{name}: {line}");
+                } else {
+                    assert!(phase.parse::<f64>().is_ok(), "{name}: {line}");
+                }
+            }
+        }
     }
 }

@@ -119,7 +119,12 @@ fn bogie_vehicle_branches_are_continuous() {
         for m in &r.modes {
             assert!(names.contains(&m.member.as_str()), "{m:?}");
             assert!(["lateral", "yaw"].contains(&m.coordinate));
-            assert_eq!(m.label == Label::Other, m.s.im == 0.0, "{m:?}");
+            // a root with Im s within 1e-6 of |s| is a subsidence, not an oscillation
+            assert_eq!(
+                m.label == Label::Other,
+                m.s.im.abs() <= 1e-6 * m.s.norm(),
+                "{m:?}"
+            );
             assert!((m.frequency_hz - m.s.im / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
             unstable_seen |= m.growth_per_s > 0.0;
             if let Some(prev) = last.get(&m.branch) {

@@ -62,6 +62,15 @@ pub struct GeneralLocus {
     pub free_states: usize,
 }
 
+/// Damping ratio (%) below which an oscillation sets the growth axis of the
+/// root-locus panel.
+pub const FOCUS_PCT: f64 = 20.0;
+
+/// |Im s| / |s| at or below which a root is a subsidence, labelled `other`: it
+/// decays by e^(-10^6) in a cycle (a near-double real root that the
+/// eigenvalue solver returned as a complex pair).
+pub const REAL_TOL: f64 = 1e-6;
+
 fn m_s(speed: f64, units: Units) -> f64 {
     match units {
         Units::Imperial => speed * FT,
@@ -131,7 +140,7 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
                 frequency_hz: s.im.abs() / (2.0 * std::f64::consts::PI),
                 growth_per_s: s.re,
                 damping_ratio_pct: 100.0 * damping_ratio(s),
-                label: if s.im == 0.0 {
+                label: if s.im.abs() <= REAL_TOL * s.norm() {
                     Label::Other
                 } else if n.kind == "wheelset" {
                     Label::Wheelset
@@ -292,6 +301,9 @@ impl GeneralLocus {
             growth_title: "growth rate Re s [1/s]".into(),
             dashed: vec![false],
             groups_legend: None,
+            // a vehicle of members has many well-damped oscillations (a
+            // wheelset's at 40-60 %); the locus of the lightly damped ones shows
+            focus_pct: Some(FOCUS_PCT),
             branches,
         }
     }

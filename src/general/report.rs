@@ -264,12 +264,17 @@ impl GeneralReport {
             for e in &c.mode_shape {
                 let _ = writeln!(
                     o,
-                    "  {:<14} {:<8} {:>12.5} {:<7} {:>10.2}",
+                    "  {:<14} {:<8} {:>12.5} {:<7} {:>10}",
                     e.member,
                     e.coordinate,
                     e.amplitude,
                     e.unit,
-                    shown_phase(e.phase_deg)
+                    // an amplitude that prints as 0.00000 has no phase worth a number
+                    if e.amplitude < 0.5e-5 {
+                        "-".to_string()
+                    } else {
+                        format!("{:.2}", shown_phase(e.phase_deg))
+                    }
                 );
             }
         }
