@@ -1468,3 +1468,45 @@ fn mode_shape_reference_and_phases_print_stably() {
         }
     }
 }
+
+/// A duplicate name is refused naming the table of the entry that repeats it
+/// and the table that has it already.
+#[test]
+fn a_duplicate_name_says_which_tables_hold_it() {
+    let text = std::fs::read_to_string("tests/data/free-yaw-wagon.toml").unwrap();
+    for (from, to, field, holder) in [
+        (
+            "name = \"trail\"",
+            "name = \"lead\"",
+            "wheelset.name",
+            "a [[wheelset]] has it already",
+        ),
+        (
+            "name = \"trail-lat\"",
+            "name = \"lead-lat\"",
+            "spring.name",
+            "a [[spring]] has it already",
+        ),
+        (
+            "name = \"trail-lat\"",
+            "name = \"body\"",
+            "spring.name",
+            "a [[body]] has it already",
+        ),
+        (
+            "name = \"trail-lat\"",
+            "name = \"track\"",
+            "spring.name",
+            "is the ground end of an element",
+        ),
+    ] {
+        assert!(text.contains(from));
+        let e = parse(&text.replacen(from, to, 1), "vehicle file dup.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("field `{field}`")) && e.contains(holder),
+            "{to}: {e}"
+        );
+    }
+}

@@ -278,12 +278,15 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                 "is reserved for the ground end of an element",
             ));
         }
-        if members[..i].iter().any(|o| o.name == m.name) {
+        if let Some(o) = members[..i].iter().find(|o| o.name == m.name) {
             return Err(Error::invalid(
                 context,
-                "name",
+                format!("{}.name", member_table(m)),
                 format!("\"{}\"", m.name),
-                "must be unique among members and elements",
+                format!(
+                    "must be unique among members and elements (a [[{}]] has it already)",
+                    member_table(o)
+                ),
             ));
         }
     }
@@ -502,15 +505,22 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
         }
     }
     for (i, e) in elements.iter().enumerate() {
-        if e.name == TRACK
-            || members.iter().any(|m| m.name == e.name)
-            || elements[..i].iter().any(|o| o.name == e.name)
-        {
+        let holder = if e.name == TRACK {
+            Some("is the ground end of an element".to_string())
+        } else if let Some(m) = members.iter().find(|m| m.name == e.name) {
+            Some(format!("a [[{}]] has it already", member_table(m)))
+        } else {
+            elements[..i]
+                .iter()
+                .find(|o| o.name == e.name)
+                .map(|o| format!("a [[{}]] has it already", o.kind.name()))
+        };
+        if let Some(holder) = holder {
             return Err(Error::invalid(
                 context,
                 format!("{}.name", e.kind.name()),
                 format!("\"{}\"", e.name),
-                "must be unique among members and elements (and not \"track\")",
+                format!("must be unique among members and elements and not \"track\" ({holder})"),
             ));
         }
     }
@@ -531,4 +541,13 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
         members,
         elements,
     })
+}
+
+/// The file's table of a member: `wheelset` or `body`.
+fn member_table(m: &Member) -> &'static str {
+    if m.contact.is_some() {
+        "wheelset"
+    } else {
+        "body"
+    }
 }
