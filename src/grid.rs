@@ -215,6 +215,12 @@ pub fn speed_error(e: Error, spec: &str) -> Error {
     }
 }
 
+/// Parses a `--speed` range in either form ([`speed_spec`]), its refusals
+/// worded for the text as given ([`speed_error`]).
+pub fn parse_speed_axis(spec: &str, flag: &str) -> Result<Axis> {
+    Axis::parse(&speed_spec(spec), flag).map_err(|e| speed_error(e, spec))
+}
+
 /// Largest COUNT of one axis.
 pub const MAX_AXIS_COUNT: usize = 1 << 20;
 /// Largest number of grid points.

@@ -57,8 +57,7 @@ pub struct Locus {
 
 /// Parses `--speed START:END:COUNT[:log]` (speed in the run's units).
 pub fn parse_speed(spec: &str) -> Result<Axis> {
-    let a = Axis::parse(&crate::grid::speed_spec(spec), "--speed")
-        .map_err(|e| crate::grid::speed_error(e, spec))?;
+    let a = crate::grid::parse_speed_axis(spec, "--speed")?;
     if a.quantity != Quantity::Speed {
         return Err(Error::Request(format!(
             "--speed {spec}: expected START:END:COUNT[:log], e.g. 1:60:200"

@@ -5,23 +5,12 @@
 
 use huntmap::general::builtin;
 use huntmap::general::locus::general_locus;
-use huntmap::grid::{Axis, Quantity};
 use huntmap::locus::locus;
 use huntmap::model::{Group, Units};
 use huntmap::modes::Label;
 
 mod common;
-use common::{huntmap, stderr, tmpdir};
-
-fn speeds(start: f64, end: f64, count: usize) -> Axis {
-    Axis {
-        quantity: Quantity::Speed,
-        start,
-        end,
-        count,
-        log: false,
-    }
-}
+use common::{huntmap, speed_axis, stderr, tmpdir};
 
 /// wickens1965-general is vehicles/wickens1965-imperial.toml as members: at
 /// every speed its modes are the 3 x 3 model's of both groups, to rounding. The
@@ -35,7 +24,7 @@ fn speeds(start: f64, end: f64, count: usize) -> Axis {
 fn the_paper_s_vehicle_as_members_has_the_3x3_locus() {
     let g = builtin("wickens1965-general").unwrap().unwrap();
     let v = huntmap::vehicle::load("vehicles/wickens1965-imperial.toml").unwrap();
-    let axis = speeds(10.0, 150.0, 141);
+    let axis = speed_axis(10.0, 150.0, 141);
     let gl = general_locus(&g, &axis, Units::Imperial).unwrap();
     let tl = locus(&v, &[Group::Lateral, Group::Yaw], &axis, Units::Imperial).unwrap();
     assert_eq!(gl.rows.len(), 141);
@@ -109,7 +98,7 @@ fn the_paper_s_vehicle_as_members_has_the_3x3_locus() {
 #[test]
 fn bogie_vehicle_branches_are_continuous() {
     let g = builtin("bogie-vehicle").unwrap().unwrap();
-    let l = general_locus(&g, &speeds(30.0, 250.0, 221), Units::Si).unwrap();
+    let l = general_locus(&g, &speed_axis(30.0, 250.0, 221), Units::Si).unwrap();
     let names: Vec<&str> = g.members.iter().map(|m| m.name.as_str()).collect();
     let mut last: std::collections::BTreeMap<usize, huntmap::general::C64> = Default::default();
     let mut unstable_seen = false;

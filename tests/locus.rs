@@ -3,24 +3,13 @@
 //! involved), in physical units by hand; the outputs' columns and the picture.
 
 use huntmap::characteristic::C64;
-use huntmap::grid::{Axis, Quantity};
 use huntmap::locus::locus;
 use huntmap::model::{Group, Units};
 use huntmap::modes::Label;
 use huntmap::vehicle::{builtin, load};
 
 mod common;
-use common::{huntmap, state_space_roots, tmpdir};
-
-fn speeds(start: f64, end: f64, count: usize) -> Axis {
-    Axis {
-        quantity: Quantity::Speed,
-        start,
-        end,
-        count,
-        log: false,
-    }
-}
+use common::{huntmap, speed_axis, state_space_roots, tmpdir};
 
 /// Every mode of the locus is a state-space eigenvalue, and every state-space
 /// eigenvalue in the upper half plane (real ones included for a real polynomial)
@@ -28,7 +17,7 @@ fn speeds(start: f64, end: f64, count: usize) -> Axis {
 /// units from the root by hand.
 fn check_against_state_space(v: &huntmap::model::Vehicle, v0_m_s: f64, l_m: f64) -> usize {
     let groups = [Group::Lateral, Group::Yaw];
-    let l = locus(v, &groups, &speeds(2.0, 60.0, 59), Units::Si).unwrap();
+    let l = locus(v, &groups, &speed_axis(2.0, 60.0, 59), Units::Si).unwrap();
     let mut n = 0;
     for r in &l.rows {
         assert!(
@@ -113,7 +102,7 @@ fn branches_are_continuous() {
     let l = locus(
         &v,
         &[Group::Lateral],
-        &speeds(5.0, 120.0, 2000),
+        &speed_axis(5.0, 120.0, 2000),
         Units::Imperial,
     )
     .unwrap();

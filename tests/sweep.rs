@@ -3,9 +3,9 @@
 //! independent dense sampling of the f64 reference roots.
 
 mod common;
-use common::{rel, tmpdir};
+use common::{rel, speed_axis, tmpdir};
 use huntmap::closed_form as cf;
-use huntmap::grid::{Axis, Grid, Quantity};
+use huntmap::grid::{Grid, Quantity};
 use huntmap::model::{Group, Units};
 use huntmap::modes::ModeSel;
 use huntmap::sweep::axis_criticals;
@@ -37,16 +37,6 @@ R_rail = 0.25
 delta0 = 0.0333333333333333
 V0 = 30.0
 "#;
-
-fn speed_axis(start: f64, end: f64, count: usize) -> Axis {
-    Axis {
-        quantity: Quantity::Speed,
-        start,
-        end,
-        count,
-        log: false,
-    }
-}
 
 #[test]
 fn kappa0_critical_speeds_are_eqs_16_to_18() {

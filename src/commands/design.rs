@@ -113,8 +113,7 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
         vehicle: v,
         stiffness: Axis::parse(&args.stiffness, "--stiffness")?,
         damping: Axis::parse(&args.damping, "--damping")?,
-        speed: Axis::parse(&crate::grid::speed_spec(&args.speed), "--speed")
-            .map_err(|e| crate::grid::speed_error(e, &args.speed))?,
+        speed: crate::grid::parse_speed_axis(&args.speed, "--speed")?,
         kappa: args.kappa,
         groups: args.group.groups(),
         units,

@@ -9,7 +9,7 @@
 //! loss factors the state matrix is real and both sets are its eigenvalues with
 //! Im s >= 0 (each conjugate pair once).
 
-use super::assemble::{complex_state_matrix, real_state_matrix};
+use super::assemble::{complex_state_matrix, real_state_matrix, StateMatrix};
 use super::eigen::{complex_eigenvalues, eigenvector, real_eigenvalues};
 use super::file::GeneralVehicle;
 use super::C64;
@@ -35,6 +35,15 @@ pub struct Mode {
 
 /// The physical eigenvalues at one speed (the file's length unit per second).
 pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
+    Ok(spectrum_with_matrices(v, speed)?.0)
+}
+
+/// A spectrum and the state matrices it came from, for eigenvectors: the real
+/// one, and the complex one where the vehicle has loss factors.
+pub type Spectrum = (Vec<Mode>, StateMatrix<f64>, Option<StateMatrix<C64>>);
+
+/// [`spectrum`] with its state matrices ([`Spectrum`]).
+pub fn spectrum_with_matrices(v: &GeneralVehicle, speed: f64) -> Result<Spectrum> {
     let what = |k: &str| {
         format!(
             "vehicle {} at {speed} {}/s, {k} state matrix",
@@ -45,18 +54,19 @@ pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
     let a0 = real_state_matrix(v, speed)?;
     let e0 = real_eigenvalues(&without_free_states(&a0.a), &what("real"))?;
     if !v.hysteretic() {
-        return Ok(e0
+        let modes = e0
             .into_iter()
             .filter(|s| s.im >= 0.0)
             .map(|s| Mode {
                 s,
                 source: Source::Real,
             })
-            .collect());
+            .collect();
+        return Ok((modes, a0, None));
     }
     let ag = complex_state_matrix(v, speed)?;
     let eg = complex_eigenvalues(&without_free_states(&ag.a), &what("complex"))?;
-    Ok(eg
+    let modes = eg
         .into_iter()
         .filter(|s| s.im > 0.0)
         .map(|s| Mode {
@@ -67,7 +77,19 @@ pub fn spectrum(v: &GeneralVehicle, speed: f64) -> Result<Vec<Mode>> {
             s,
             source: Source::Static,
         }))
-        .collect())
+        .collect();
+    Ok((modes, a0, Some(ag)))
+}
+
+/// The first of `indices` (file order) whose `value` is the largest to 1e-9:
+/// of two equal values (wheelsets in antiphase) the same one at every speed,
+/// whichever rounding makes larger.
+pub(crate) fn first_of_largest(
+    indices: impl Iterator<Item = usize> + Clone,
+    value: impl Fn(usize) -> f64,
+) -> Option<usize> {
+    let top = indices.clone().map(&value).fold(0.0, f64::max);
+    indices.clone().find(|&i| value(i) >= (1.0 - 1e-9) * top)
 }
 
 /// The state matrix without its free states: a state whose column is exactly
@@ -259,22 +281,15 @@ pub fn critical_speeds(
 
 /// The crossing mode at a critical speed, its frequency and mode shape.
 fn describe(v: &GeneralVehicle, speed: f64, below: usize, above: usize) -> Result<Critical> {
-    let modes = spectrum(v, speed)?;
+    let (modes, real, complex) = spectrum_with_matrices(v, speed)?;
     let mode = modes
         .iter()
         .min_by(|x, y| x.s.re.abs().total_cmp(&y.s.re.abs()))
         .copied()
         .ok_or_else(|| Error::Numerical("no modes".into()))?;
-    let sm = match mode.source {
-        Source::Hysteretic => complex_state_matrix(v, speed)?,
-        _ => {
-            let r = real_state_matrix(v, speed)?;
-            super::assemble::StateMatrix {
-                a: r.a.map(|x| C64::new(x, 0.0)),
-                inertial: r.inertial,
-                first_order: r.first_order,
-            }
-        }
+    let sm = match (mode.source, complex) {
+        (Source::Hysteretic, Some(c)) => c,
+        _ => real.complexified(),
     };
     let (x, residual) = eigenvector(&sm.a, mode.s);
     let q = sm.displacement(&x);
@@ -297,18 +312,9 @@ fn describe(v: &GeneralVehicle, speed: f64, below: usize, above: usize) -> Resul
 /// Amplitude and phase per member and coordinate, normalised (see [`Critical::mode_shape`]).
 pub fn shape(v: &GeneralVehicle, q: &nalgebra::DVector<C64>) -> Vec<ShapeEntry> {
     let n = q.len();
-    // the first coordinate of the kind (file order) whose amplitude is the
-    // largest to 1e-9: of two equal amplitudes (wheelsets in antiphase) the
-    // first is the reference, whichever rounding makes larger
-    let pick = |parity: usize| {
-        let top = (0..n)
-            .filter(|i| i % 2 == parity)
-            .map(|i| q[i].norm())
-            .fold(0.0, f64::max);
-        (0..n)
-            .filter(|i| i % 2 == parity)
-            .find(|&i| q[i].norm() >= (1.0 - 1e-9) * top)
-    };
+    // the reference: the first coordinate of the kind with the largest amplitude
+    let pick =
+        |parity: usize| first_of_largest((0..n).filter(move |i| i % 2 == parity), |i| q[i].norm());
     let qmax = q.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let lat = pick(0).filter(|&i| q[i].norm() > 1e-9 * qmax);
     let (r, lateral_ref) = match lat {

@@ -107,6 +107,17 @@ pub struct StateMatrix<T> {
     pub first_order: Vec<usize>,
 }
 
+impl StateMatrix<f64> {
+    /// The same matrix in complex numbers (for eigenvectors of complex eigenvalues).
+    pub fn complexified(&self) -> StateMatrix<C64> {
+        StateMatrix {
+            a: self.a.map(|x| C64::new(x, 0.0)),
+            inertial: self.inertial.clone(),
+            first_order: self.first_order.clone(),
+        }
+    }
+}
+
 impl<T: nalgebra::ComplexField> StateMatrix<T> {
     /// Number of states: 2 n_inertial + n_first_order.
     pub fn states(&self) -> usize {

@@ -5,8 +5,7 @@
 //! holding the largest share of its kinetic energy), followed from speed to speed
 //! as branches with the 3 x 3 model's pairing, for the same three-panel picture.
 
-use super::analysis::{spectrum, Mode, Source};
-use super::assemble::{complex_state_matrix, real_state_matrix, StateMatrix};
+use super::analysis::{spectrum_with_matrices, Mode, Source};
 use super::design::criterion::{damping_ratio, named};
 use super::file::GeneralVehicle;
 use super::C64;
@@ -14,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::grid::{Axis, Quantity};
 use crate::locus::MAX_SPEEDS;
 use crate::locus_figure::{LocusPlot, PlotRoot};
-use crate::model::{Units, FT};
+use crate::model::Units;
 use crate::modes::Label;
 use serde_json::{json, Value};
 
@@ -71,13 +70,6 @@ pub const FOCUS_PCT: f64 = 20.0;
 /// eigenvalue solver returned as a complex pair).
 pub const REAL_TOL: f64 = 1e-6;
 
-fn m_s(speed: f64, units: Units) -> f64 {
-    match units {
-        Units::Imperial => speed * FT,
-        Units::Si => speed,
-    }
-}
-
 /// The modes of `v` at every speed of `speed` (in the units `units`).
 pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<GeneralLocus> {
     if speed.count > MAX_SPEEDS {
@@ -105,23 +97,13 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
                 "--speed: every speed must be > 0 {unit} (creep damping is singular at rest), got {x}"
             )));
         }
-        let speed_m_s = m_s(x, units);
+        let speed_m_s = x * units.length();
         let file_speed = speed_m_s / v.units.length();
-        let modes = spectrum(v, file_speed)?;
-        let real = real_state_matrix(v, file_speed)?;
+        let (modes, real, complex) = spectrum_with_matrices(v, file_speed)?;
         if rows.is_empty() {
             free_states = real.a.nrows() - super::analysis::kept_states(&real.a).len();
         }
-        let real = StateMatrix {
-            a: real.a.map(|x| C64::new(x, 0.0)),
-            inertial: real.inertial,
-            first_order: real.first_order,
-        };
-        let complex = if modes.iter().any(|m| m.source == Source::Hysteretic) {
-            Some(complex_state_matrix(v, file_speed)?)
-        } else {
-            None
-        };
+        let real = real.complexified();
         let branches = crate::locus::pair(
             &ends,
             &modes.iter().map(|m| m.s).collect::<Vec<_>>(),

@@ -25,6 +25,17 @@ pub const SMALL_DESIGN: [&str; 9] = [
 
 /// |a - b| / |b| (|b| floored at 1e-300, so that b = 0 gives a finite large value
 /// for a != 0 and 0 for a = 0, not NaN).
+/// A linear speed axis of `count` speeds from `start` to `end` (the run's units).
+pub fn speed_axis(start: f64, end: f64, count: usize) -> huntmap::grid::Axis {
+    huntmap::grid::Axis {
+        quantity: huntmap::grid::Quantity::Speed,
+        start,
+        end,
+        count,
+        log: false,
+    }
+}
+
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }

@@ -15,9 +15,10 @@
 
 use crate::error::{Error, Result};
 use crate::general::analysis::{
-    shape, spectrum, unstable_count, zero_tol, Mode, ShapeEntry, Source,
+    first_of_largest, shape, spectrum_with_matrices, unstable_count, zero_tol, Mode, ShapeEntry,
+    Source,
 };
-use crate::general::assemble::{complex_state_matrix, real_state_matrix, StateMatrix};
+use crate::general::assemble::StateMatrix;
 use crate::general::eigen::eigenvector;
 use crate::general::file::GeneralVehicle;
 use crate::general::C64;
@@ -145,20 +146,13 @@ pub fn governing_at(
     speed_run: f64,
     c: Criterion,
 ) -> Result<Option<Governing>> {
-    let modes = spectrum(v, speed)?;
+    let (modes, real, complex) = spectrum_with_matrices(v, speed)?;
     let Some(mode) = c.limiting(&modes) else {
         return Ok(None);
     };
-    let sm: StateMatrix<C64> = match mode.source {
-        Source::Hysteretic => complex_state_matrix(v, speed)?,
-        _ => {
-            let r = real_state_matrix(v, speed)?;
-            StateMatrix {
-                a: r.a.map(|x| C64::new(x, 0.0)),
-                inertial: r.inertial,
-                first_order: r.first_order,
-            }
-        }
+    let sm = match (mode.source, complex) {
+        (Source::Hysteretic, Some(c)) => c,
+        _ => real.complexified(),
     };
     let Named {
         member,
@@ -217,11 +211,8 @@ pub fn named(v: &GeneralVehicle, sm: &StateMatrix<C64>, s: C64) -> Result<Named>
         };
         q[i].norm_sqr() * inertia
     };
-    // the first in file order within 1e-9 of the largest: of two equal shares
-    // (wheelsets in antiphase) the same one at every speed, whichever rounding
-    // makes larger (as the mode shape's reference)
-    let most = (0..q.len()).map(energy).fold(0.0, f64::max);
-    let top = (0..q.len()).find(|&i| energy(i) >= (1.0 - 1e-9) * most);
+    // of equal shares the first in file order, as the mode shape's reference
+    let top = first_of_largest(0..q.len(), energy);
     let (member, coordinate) = match top.filter(|&i| energy(i) > 0.0) {
         Some(i) => (
             v.members[i / 2].name.clone(),
