@@ -88,8 +88,9 @@ pub struct ReportArgs {
     /// Speed range searched for a vehicle of members and elements ([[wheelset]]
     /// files and the built-in wickens1965-general, restrained-wheelset,
     /// two-axle-wagon, bogie, cooperrider-bogie, bogie-vehicle,
-    /// cooperrider-vehicle), in m/s, with the number of
-    /// log-spaced samples (default 0.1:500:2000).
+    /// cooperrider-vehicle), in the run's units (`--units`, else the file's: ft/s
+    /// or m/s, as `locus --speed` and `map --x speed:...` take them), with the
+    /// number of log-spaced samples (default 0.1-500 m/s, 2000 samples).
     #[arg(long, value_name = "START:END[:SAMPLES]")]
     pub speed: Option<String>,
 }

@@ -3,7 +3,7 @@
 //! from first principles, and a second assembly path from the element energies.
 
 mod common;
-use common::{huntmap, rel};
+use common::{huntmap, rel, stderr, stdout};
 
 use huntmap::general::analysis::{critical_speeds, spectrum, Analysis};
 use huntmap::general::assemble::{
@@ -744,6 +744,83 @@ fn report_json_lists_critical_speeds_with_mode_shapes() {
 }
 
 #[test]
+fn the_report_speed_range_is_in_the_runs_units_as_the_locus_takes_it() {
+    // wickens1965-general is an imperial file: critical speeds 20.2393, 22.2196,
+    // 88.4393 and 88.4968 ft/s (6.1689, 6.7725, 26.9563, 26.9738 m/s). Its
+    // --speed 10:100 is 10-100 ft/s (all four inside), with --units si 10-100 m/s
+    // (the two body speeds below it). It was m/s for every file.
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "report",
+            "--vehicle",
+            "wickens1965-general",
+            "--speed",
+            "10:100:200",
+        ];
+        a.extend_from_slice(extra);
+        let out = huntmap(&a);
+        assert!(out.status.success(), "{}", stderr(&out));
+        out
+    };
+    let j: serde_json::Value = serde_json::from_slice(&run(&["--json"]).stdout).unwrap();
+    let crit: Vec<f64> = j["critical_speeds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["speed_ft_s"].as_f64().unwrap())
+        .collect();
+    assert_eq!(crit.len(), 4, "{crit:?}");
+    assert!((crit[0] - 20.2393).abs() < 1e-4, "{crit:?}");
+    assert!(rel(j["speed_range_m_s"][0].as_f64().unwrap(), 10.0 * FT) < 1e-15);
+    assert!(rel(j["speed_range_ft_s"][1].as_f64().unwrap(), 100.0) < 1e-14);
+    let j: serde_json::Value =
+        serde_json::from_slice(&run(&["--json", "--units", "si"]).stdout).unwrap();
+    assert_eq!(j["critical_speeds"].as_array().unwrap().len(), 2, "{j}");
+    assert_eq!(j["unstable_modes_at_start"], 2);
+    assert_eq!(j["speed_range_m_s"][1], 100.0);
+    // the table: the run's units first, the range in them
+    let text = stdout(&run(&[]));
+    assert!(
+        text.contains("searched 10-100 ft/s = 3.048-30.48 m/s ("),
+        "{text}"
+    );
+    assert!(
+        text.contains("    speed ft/s    speed m/s   freq Hz"),
+        "{text}"
+    );
+    assert!(
+        text.contains("mode shape at critical speed 1 (20.2393 ft/s,"),
+        "{text}"
+    );
+    let text = stdout(&run(&["--units", "si"]));
+    assert!(text.contains("searched 10-100 m/s ("), "{text}");
+    assert!(
+        text.contains("  2 mode(s) already unstable at 10 m/s"),
+        "{text}"
+    );
+    assert!(
+        text.contains("     speed m/s   speed ft/s   freq Hz"),
+        "{text}"
+    );
+    // the default range prints in both where the run's units are imperial
+    let out = huntmap(&["report", "--vehicle", "wickens1965-general"]);
+    assert!(stdout(&out).contains("searched 0.328084-1640.42 ft/s = 0.1-500 m/s ("));
+    // errors name the unit of the run
+    let out = huntmap(&[
+        "report",
+        "--vehicle",
+        "wickens1965-general",
+        "--speed",
+        "0:100",
+    ]);
+    assert!(
+        stderr(&out).contains("START must be > 0 ft/s"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
 fn design_without_axes_and_bench_refuse_vehicles_of_members_in_one_line() {
     for args in [
         &["design", "--vehicle", "bogie-vehicle"][..],
@@ -1098,7 +1175,7 @@ fn a_vehicle_free_to_move_without_restoring_force_is_flagged() {
         MINIMAL.replace("[\"w\", \"track\"]", "[\"w\", \"frame\"]")
     );
     let v = parse(&text, "t").unwrap();
-    let r = report(&v, Some(((1.0, 50.0), 50))).unwrap();
+    let r = report(&v, Some(((1.0, 50.0), 50)), v.units).unwrap();
     // the spring is at the frame's centre: its yaw meets no force at all, and its
     // two states are left out exactly; what is left is not singular
     assert_eq!((r.free_states, r.free_motion), (2, false));
@@ -1134,11 +1211,21 @@ at = [0.0, 1.0]
 damping = 1e4
 "#
     );
-    let r = report(&parse(&text, "t").unwrap(), Some(((1.0, 50.0), 50))).unwrap();
+    let r = report(
+        &parse(&text, "t").unwrap(),
+        Some(((1.0, 50.0), 50)),
+        huntmap::model::Units::Si,
+    )
+    .unwrap();
     assert!(r.free_motion);
     assert!(r.to_text().contains("stiffness matrix is singular"));
     assert_eq!(r.to_json()["singular_stiffness"], true);
-    let r = report(&vehicle("restrained-wheelset"), Some(((1.0, 50.0), 50))).unwrap();
+    let r = report(
+        &vehicle("restrained-wheelset"),
+        Some(((1.0, 50.0), 50)),
+        huntmap::model::Units::Si,
+    )
+    .unwrap();
     assert!(!r.free_motion && !r.to_text().contains("singular"));
 }
 
@@ -1280,7 +1367,7 @@ fn a_vehicle_of_more_members_than_assembled_is_refused_before_it_is_read() {
         let f = d.join(format!("many{n}.toml"));
         std::fs::write(&f, wheelsets_file(n)).unwrap();
         let o = huntmap(&["report", "--vehicle", f.to_str().unwrap()]);
-        let err = common::stderr(&o);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{err}");
         assert!(
             err.contains(&format!("{n} members"))
@@ -1316,7 +1403,10 @@ fn free_states_are_left_out_and_the_other_modes_kept_exactly() {
     let (free, tied) = free_yaw_wagon_tied();
     let (vf, vt) = (parse(&free, "free").unwrap(), parse(&tied, "tied").unwrap());
     let range = Some(((0.5, 50.0), 400));
-    let (rf, rt) = (report(&vf, range).unwrap(), report(&vt, range).unwrap());
+    let (rf, rt) = (
+        report(&vf, range, vf.units).unwrap(),
+        report(&vt, range, vt.units).unwrap(),
+    );
     assert_eq!((rf.free_states, rf.free_motion), (2, false));
     assert_eq!((rt.free_states, rt.free_motion), (0, false));
     assert!(rf
@@ -1362,7 +1452,7 @@ fn a_member_tied_by_a_damper_only_loses_its_position_states() {
     let sm = huntmap::general::assemble::real_state_matrix(&v, 30.0).unwrap();
     // x = [y_w, psi_w, y_f, psi_f; their velocities]
     assert_eq!(kept_states(&sm.a), [0, 1, 4, 5, 6]);
-    let r = huntmap::general::report::report(&v, Some(((1.0, 300.0), 300))).unwrap();
+    let r = huntmap::general::report::report(&v, Some(((1.0, 300.0), 300)), v.units).unwrap();
     assert_eq!((r.free_states, r.free_motion), (3, false));
     // the old report's crossings of rounding about the zero eigenvalues came with
     // 0 Hz: every critical speed now has a frequency of the wheelset's modes
@@ -1390,13 +1480,17 @@ fn a_map_of_the_free_yaw_wagon_finds_only_its_real_crossing() {
         b.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
     let csv = std::fs::read_to_string(&b).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), 1, "{csv}");
     let (free, _) = free_yaw_wagon_tied();
-    let r = huntmap::general::report::report(&parse(&free, "f").unwrap(), Some(((0.5, 5.0), 100)))
-        .unwrap();
+    let r = huntmap::general::report::report(
+        &parse(&free, "f").unwrap(),
+        Some(((0.5, 5.0), 100)),
+        huntmap::model::Units::Si,
+    )
+    .unwrap();
     let c = &r.analysis.critical[0];
     let cols: Vec<f64> = rows[0]
         .split(',')

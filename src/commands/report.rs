@@ -34,12 +34,13 @@ pub fn run(args: ReportArgs) -> Result<ReportOutcome> {
 
 /// The report of a vehicle of members and elements (src/general/).
 fn general_report(gv: &GeneralVehicle, args: &ReportArgs) -> Result<ReportOutcome> {
+    let units = units_or(args.units, gv.units);
     let speed = args
         .speed
         .as_deref()
-        .map(crate::general::report::parse_speed)
+        .map(|s| crate::general::report::parse_speed(s, units))
         .transpose()?;
-    let report = crate::general::report::report(gv, speed)?;
+    let report = crate::general::report::report(gv, speed, units)?;
     Ok(ReportOutcome::General {
         report,
         json: args.json,

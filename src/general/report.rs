@@ -4,27 +4,41 @@
 use super::analysis::{critical_speeds, Analysis, Source, DEFAULT_RANGE_M_S, DEFAULT_SAMPLES};
 use super::file::GeneralVehicle;
 use crate::error::{Error, Result};
+use crate::model::Units;
 use serde_json::{json, Value};
 use std::fmt::Write;
 
-/// Parses `--speed START:END[:SAMPLES]` (m/s).
-pub fn parse_speed(s: &str) -> Result<((f64, f64), usize)> {
+/// The name of the speed unit of `units`.
+fn speed_unit(units: Units) -> &'static str {
+    match units {
+        Units::Imperial => "ft/s",
+        Units::Si => "m/s",
+    }
+}
+
+/// Parses `--speed START:END[:SAMPLES]`, in the run's units (`units`: ft/s or
+/// m/s, as `locus --speed` and `map --x speed:...` take them), into the range in
+/// m/s and the number of samples.
+pub fn parse_speed(s: &str, units: Units) -> Result<((f64, f64), usize)> {
+    let u = speed_unit(units);
     let bad = |why: &str| Error::Request(format!("--speed {s}: {why}"));
     let parts: Vec<&str> = s.split(':').collect();
     if !(2..=3).contains(&parts.len()) {
-        return Err(bad("expected START:END or START:END:SAMPLES (m/s)"));
+        return Err(bad(&format!(
+            "expected START:END or START:END:SAMPLES ({u})"
+        )));
     }
     let num = |p: &str, what: &str| -> Result<f64> {
         p.trim()
             .parse::<f64>()
             .ok()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| bad(&format!("{what} must be a finite number of m/s, got `{p}`")))
+            .ok_or_else(|| bad(&format!("{what} must be a finite number of {u}, got `{p}`")))
     };
     let (a, b) = (num(parts[0], "START")?, num(parts[1], "END")?);
     if a <= 0.0 {
         return Err(bad(&format!(
-            "START must be > 0 m/s (creep damping is singular at rest), got {a}"
+            "START must be > 0 {u} (creep damping is singular at rest), got {a}"
         )));
     }
     if b <= a {
@@ -48,7 +62,23 @@ pub fn parse_speed(s: &str) -> Result<((f64, f64), usize)> {
                 ))
             })?,
     };
-    Ok(((a, b), n))
+    let len = units.length();
+    Ok(((a * len, b * len), n))
+}
+
+/// `x` to 6 significant digits, without trailing zeros (a speed range's ends as
+/// the report prints them: 0.1 m/s is 0.328084 ft/s).
+fn sig6(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+    let t = format!("{x:.decimals$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
 }
 
 /// The report of a vehicle of members over a speed range.
@@ -64,10 +94,17 @@ pub struct GeneralReport {
     /// The stiffness matrix of the coordinates left is singular: a rigid-body
     /// motion without restoring force that is not one coordinate's alone.
     pub free_motion: bool,
+    /// The units speeds are printed in first (`--units`, else the file's).
+    pub units: Units,
 }
 
-/// Runs the analysis (`speed`: range in m/s and samples; the defaults otherwise).
-pub fn report(v: &GeneralVehicle, speed: Option<((f64, f64), usize)>) -> Result<GeneralReport> {
+/// Runs the analysis (`speed`: range in m/s and samples; the defaults otherwise);
+/// `units`: the units its text prints speeds in first.
+pub fn report(
+    v: &GeneralVehicle,
+    speed: Option<((f64, f64), usize)>,
+    units: Units,
+) -> Result<GeneralReport> {
     let (range, samples) = speed.unwrap_or((DEFAULT_RANGE_M_S, DEFAULT_SAMPLES));
     let analysis = critical_speeds(v, range, samples)?;
     let sm = super::assemble::real_state_matrix(v, range.0 / v.units.length())?;
@@ -103,6 +140,7 @@ pub fn report(v: &GeneralVehicle, speed: Option<((f64, f64), usize)>) -> Result<
         states,
         free_states: states - kept.len(),
         free_motion,
+        units,
     })
 }
 
@@ -160,6 +198,7 @@ impl GeneralReport {
             "singular_stiffness": self.free_motion,
             "free_states_left_out": self.free_states,
             "speed_range_m_s": [a.range_m_s.0, a.range_m_s.1],
+            "speed_range_ft_s": [a.range_m_s.0 / crate::model::FT, a.range_m_s.1 / crate::model::FT],
             "speed_samples": a.samples,
             "unstable_modes_at_start": a.unstable_at_start,
             "unstable_modes_at_end": a.unstable_at_end,
@@ -202,16 +241,38 @@ impl GeneralReport {
                 "note: the stiffness matrix is singular: some motion meets no restoring force (a member not tied laterally or in yaw), so zero eigenvalues occur at every speed and crossings of them are rounding, not physics"
             );
         }
+        // speeds in the run's units first, the other units beside them
+        let u = speed_unit(self.units);
+        let shown = |m_s: f64| m_s / self.units.length();
+        let (first, second) = match self.units {
+            Units::Imperial => ("speed ft/s", "speed m/s"),
+            Units::Si => ("speed m/s", "speed ft/s"),
+        };
+        let pair = |c: &super::analysis::Critical| match self.units {
+            Units::Imperial => (c.speed_ft_s, c.speed_m_s),
+            Units::Si => (c.speed_m_s, c.speed_ft_s),
+        };
         let _ = writeln!(
             o,
-            "critical speeds, searched {}-{} m/s ({} log-spaced speeds, each change in the number of unstable modes refined by bisection to f64):",
-            a.range_m_s.0, a.range_m_s.1, a.samples
+            "critical speeds, searched {}-{} {u}{} ({} log-spaced speeds, each change in the number of unstable modes refined by bisection to f64):",
+            sig6(shown(a.range_m_s.0)),
+            sig6(shown(a.range_m_s.1)),
+            match self.units {
+                Units::Imperial => format!(
+                    " = {}-{} m/s",
+                    sig6(a.range_m_s.0),
+                    sig6(a.range_m_s.1)
+                ),
+                Units::Si => String::new(),
+            },
+            a.samples
         );
         if a.unstable_at_start > 0 {
             let _ = writeln!(
                 o,
-                "  {} mode(s) already unstable at {} m/s",
-                a.unstable_at_start, a.range_m_s.0
+                "  {} mode(s) already unstable at {} {u}",
+                a.unstable_at_start,
+                sig6(shown(a.range_m_s.0))
             );
         }
         if a.critical.is_empty() {
@@ -229,14 +290,15 @@ impl GeneralReport {
         let _ = writeln!(
             o,
             "  {:>12} {:>12} {:>9}  as speed rises",
-            "speed m/s", "speed ft/s", "freq Hz"
+            first, second, "freq Hz"
         );
         for c in &a.critical {
+            let (v1, v2) = pair(c);
             let _ = writeln!(
                 o,
                 "  {:>12.4} {:>12.4} {:>9.4}  {} (unstable modes {} -> {})",
-                c.speed_m_s,
-                c.speed_ft_s,
+                v1,
+                v2,
                 c.frequency_hz,
                 if c.onset {
                     "unstable above"
@@ -250,9 +312,9 @@ impl GeneralReport {
         for (k, c) in a.critical.iter().enumerate() {
             let _ = writeln!(
                 o,
-                "mode shape at critical speed {} ({:.4} m/s, {:.4} Hz; eigenvector residual {:.1e}):",
+                "mode shape at critical speed {} ({:.4} {u}, {:.4} Hz; eigenvector residual {:.1e}):",
                 k + 1,
-                c.speed_m_s,
+                pair(c).0,
                 c.frequency_hz,
                 c.residual
             );
