@@ -636,10 +636,68 @@ impl DirLock {
     }
 }
 
+/// A second name for the file (or symbolic link) at `path` before a commit
+/// replaces it, so that a commit that fails later can put it back: a hard link
+/// (no copy), else a copy; `None` where nothing is there or neither works (the
+/// commit then replaces it without a way back, as a plain rename would).
+fn keep_previous(path: &Path) -> Option<PathBuf> {
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    let name = path.file_name()?.to_string_lossy().to_string();
+    let dir = parent_dir(path);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    for k in 0..16u32 {
+        let bak = dir.join(format!(
+            ".{name}.previous-{}-{nanos}-{k}",
+            std::process::id()
+        ));
+        let made = if meta.file_type().is_symlink() {
+            #[cfg(unix)]
+            {
+                std::fs::read_link(path).and_then(|target| std::os::unix::fs::symlink(target, &bak))
+            }
+            #[cfg(not(unix))]
+            {
+                return None;
+            }
+        } else if meta.is_file() {
+            std::fs::hard_link(path, &bak).or_else(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    Err(e)
+                } else {
+                    // a copy made exclusively, never through a link at its name
+                    std::fs::OpenOptions::new()
+                        .write(true)
+                        .create_new(true)
+                        .open(&bak)
+                        .and_then(|mut to| {
+                            let mut from = File::open(path)?;
+                            std::io::copy(&mut from, &mut to).map(|_| ())
+                        })
+                        .inspect_err(|_| {
+                            let _ = std::fs::remove_file(&bak);
+                        })
+                }
+            })
+        } else {
+            return None;
+        };
+        match made {
+            Ok(()) => return Some(bak),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(_) => return None,
+        }
+    }
+    None
+}
+
 /// Commits the outputs of one run, all or none: every file is flushed and
 /// synced under its temporary name first, then (holding a lock on each
 /// directory) all are renamed into place. When any step fails, the temporaries
-/// are removed and so are the files this call had already renamed.
+/// are removed, and the files this call had already renamed are removed or,
+/// where they replaced a file, the previous file is put back: a failed run
+/// leaves the outputs of the run before it as they were.
 pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
     for f in files.iter_mut() {
         f.sync()?;
@@ -660,20 +718,39 @@ pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     // from here outputs come into place: a signal no longer ends the run
     Hold::new().forever();
-    let mut done: Vec<PathBuf> = Vec::new();
+    // (final path, the previous file's second name) of each file in place
+    let mut done: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
     for mut f in files {
+        let previous = keep_previous(&f.path);
         let w = f.writer.take().expect("open");
         let result = match w.into_inner() {
             Ok(tmp) => tmp.persist(&f.path).map(|_| ()).map_err(|e| e.error),
             Err(e) => Err(e.into_error()),
         };
         if let Err(e) = result {
-            for p in &done {
-                let _ = std::fs::remove_file(p);
+            if let Some(b) = &previous {
+                let _ = std::fs::remove_file(b);
+            }
+            for (p, previous) in done.iter().rev() {
+                match previous {
+                    Some(b) => {
+                        if std::fs::rename(b, p).is_err() {
+                            let _ = std::fs::remove_file(b);
+                        }
+                    }
+                    None => {
+                        let _ = std::fs::remove_file(p);
+                    }
+                }
             }
             return Err(io_err(&f.path, e));
         }
-        done.push(f.path.clone());
+        done.push((f.path.clone(), previous));
+    }
+    for (_, previous) in done {
+        if let Some(b) = previous {
+            let _ = std::fs::remove_file(b);
+        }
     }
     Ok(())
 }

@@ -421,6 +421,10 @@ fn a_failure_at_commit_leaves_no_output_of_the_run() {
     let d = tmpdir("allornone");
     let f = d.join("f.npy");
     let png = d.join("m.png");
+    // a previous run's field and sidecar: the failed run puts them back (it
+    // removed them with its own)
+    std::fs::write(&f, "OLD FIELD").unwrap();
+    std::fs::write(d.join("f.json"), "OLD SIDECAR").unwrap();
     let child = hm()
         .args(speed_eps2(1400, 1400))
         .args(["--backend", "cpu", "--quiet", "--field"])
@@ -436,7 +440,58 @@ fn a_failure_at_commit_leaves_no_output_of_the_run() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("m.png"), "{err}");
-    assert_eq!(names(&d), ["m.png"], "{err}");
+    assert_eq!(names(&d), ["f.json", "f.npy", "m.png"], "{err}");
+    assert_eq!(std::fs::read(&f).unwrap(), b"OLD FIELD");
+    assert_eq!(std::fs::read(d.join("f.json")).unwrap(), b"OLD SIDECAR");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_commit_that_fails_puts_back_the_files_and_links_it_had_replaced() {
+    use huntmap::output::{bytes_file, commit_all};
+    let d = tmpdir("putback");
+    let (a, s, t, new, dir) = (
+        d.join("a.csv"),
+        d.join("s.csv"),
+        d.join("target.txt"),
+        d.join("new.csv"),
+        d.join("dir.csv"),
+    );
+    std::fs::write(&a, "OLD").unwrap();
+    std::fs::write(&t, "TARGET").unwrap();
+    std::os::unix::fs::symlink(&t, &s).unwrap();
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(dir.join("keep"), "x").unwrap();
+    // the last rename fails (a file cannot replace a directory)
+    let files = [&a, &s, &new, &dir]
+        .iter()
+        .map(|p| bytes_file(p, b"NEW").unwrap())
+        .collect();
+    let e = commit_all(files).unwrap_err().to_string();
+    assert!(e.contains("dir.csv"), "{e}");
+    assert_eq!(names(&d), ["a.csv", "dir.csv", "s.csv", "target.txt"]);
+    assert_eq!(std::fs::read(&a).unwrap(), b"OLD");
+    assert_eq!(std::fs::read_link(&s).unwrap(), t);
+    assert_eq!(std::fs::read(&t).unwrap(), b"TARGET");
+    // and one that succeeds replaces them (the link itself, never its target)
+    // and leaves no second name behind
+    let files = [&a, &s, &new]
+        .iter()
+        .map(|p| bytes_file(p, b"NEW").unwrap())
+        .collect();
+    commit_all(files).unwrap();
+    assert_eq!(
+        names(&d),
+        ["a.csv", "dir.csv", "new.csv", "s.csv", "target.txt"]
+    );
+    for p in [&a, &s, &new] {
+        assert_eq!(std::fs::read(p).unwrap(), b"NEW");
+    }
+    assert!(!std::fs::symlink_metadata(&s)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read(&t).unwrap(), b"TARGET");
     std::fs::remove_dir_all(&d).ok();
 }
 
