@@ -298,3 +298,65 @@ fn the_command_writes_csv_json_and_picture_for_a_vehicle_of_members() {
     assert!(!refused.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_locus_never_overwrites_its_vehicle_file_nor_writes_two_outputs_to_one_file() {
+    // `map` and `design` refused this; `locus --csv veh.csv` replaced the vehicle
+    // file by its table
+    let dir = tmpdir("locus-input");
+    for (name, file) in [
+        ("members", "vehicles/restrained-wheelset.toml"),
+        ("3x3", "vehicles/wickens1965.toml"),
+    ] {
+        let source = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let before = std::fs::read(&source).unwrap();
+        for (ext, flag) in [("csv", "--csv"), ("json", "--json"), ("png", "--png")] {
+            let veh = dir.join(format!("{name}-veh.{ext}"));
+            std::fs::write(&veh, &before).unwrap();
+            let link = dir.join(format!("{name}-link.{ext}"));
+            std::os::unix::fs::symlink(&veh, &link).unwrap();
+            for out in [&veh, &link] {
+                let o = huntmap(&[
+                    "locus",
+                    "--vehicle",
+                    veh.to_str().unwrap(),
+                    "--speed",
+                    "10:100:4",
+                    flag,
+                    out.to_str().unwrap(),
+                ]);
+                let e = stderr(&o);
+                assert_eq!(o.status.code(), Some(1), "{name} {flag}: {e}");
+                assert!(
+                    e.contains(flag)
+                        && e.contains("--vehicle")
+                        && e.contains("refusing to overwrite an input")
+                        && e.lines().count() == 1,
+                    "{name} {flag}: {e}"
+                );
+                assert_eq!(std::fs::read(&veh).unwrap(), before, "{name} {flag}");
+            }
+        }
+    }
+    // two outputs that are one file: the JSON's name is a link to the CSV
+    let csv = dir.join("l.csv");
+    std::fs::write(&csv, "keep").unwrap();
+    let json = dir.join("l.json");
+    std::os::unix::fs::symlink(&csv, &json).unwrap();
+    let o = huntmap(&[
+        "locus",
+        "--speed",
+        "10:100:4",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("are the same file"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read(&csv).unwrap(), b"keep");
+    let _ = std::fs::remove_dir_all(&dir);
+}

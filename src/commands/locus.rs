@@ -50,6 +50,17 @@ pub fn run(args: LocusArgs) -> Result<LocusOutcome> {
             crate::output::check_output_path(p, flag)?;
         }
     }
+    // no output is another or the vehicle file, however spelled or linked
+    let outs: Vec<(String, PathBuf)> = [
+        (&args.csv, "--csv"),
+        (&args.json, "--json"),
+        (&args.png, "--png"),
+    ]
+    .into_iter()
+    .filter_map(|(p, flag)| p.as_ref().map(|p| (flag.to_string(), p.clone())))
+    .collect();
+    let inputs = [("--vehicle".to_string(), PathBuf::from(&args.vehicle))];
+    crate::output::check_distinct(&outs, &inputs)?;
     let (l, csv, json, figure) = match general {
         Some(gv) => {
             let units = units_or(args.units, gv.units);
