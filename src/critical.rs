@@ -300,7 +300,12 @@ fn refine(
 
 /// The root of the static determinant P0(0; x) = eps2 mu mu' alpha (g = 0) near x0,
 /// by Newton's method (it is linear in alpha and eps2, so one step is exact).
-fn static_crossing(base: &Params, param: Param, x0: f64, onset: bool) -> Option<Critical> {
+pub(crate) fn static_crossing(
+    base: &Params,
+    param: Param,
+    x0: f64,
+    onset: bool,
+) -> Option<Critical> {
     let d0 = |x: f64| base.with(param, x).with(Param::G, 0.0).char_poly().c[0].re;
     let mut x = x0;
     for _ in 0..30 {

@@ -318,3 +318,49 @@ fn a_sweep_of_alpha_with_a_sample_on_zero_finds_the_divergence_boundary_there() 
         assert!(on[1].onset && other[1].onset);
     }
 }
+
+#[test]
+fn a_map_across_zero_conicity_draws_the_divergence_boundary_at_alpha_zero() {
+    // alpha x speed, both groups: alpha < 0 diverges at every speed and D(0) =
+    // eps2 mu mu' alpha vanishes at alpha = 0 exactly, so each of the 64 rows
+    // crosses there in each group (no sample lies on 0). The boundary dropped
+    // all 128 as "no crossing (a label change)": its refinement took a real root
+    // at s = 0 for no zero of the growth rate; the one-axis sweep found it.
+    let d = temp_dir("div-map");
+    let csv = d.join("b.csv");
+    let o = common::huntmap(&[
+        "map",
+        "--x",
+        "alpha:-0.3:0.6:60",
+        "--y",
+        "speed:5:150:64",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--boundary",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "curve,alpha,speed_ft_s,frequency_hz,group,mode,unstable_side,field"
+    );
+    let mut at_zero = [0usize; 2];
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let alpha: f64 = f[1].parse().unwrap();
+        if f[5] == "other" {
+            assert!(alpha.abs() < 1e-12, "{l}");
+            assert_eq!(f[3].parse::<f64>().unwrap(), 0.0, "{l}");
+            assert_eq!(f[6], "-x", "{l}");
+            at_zero[usize::from(f[4] == "yaw")] += 1;
+        } else {
+            // the hunting boundaries all lie at alpha > 0
+            assert!(alpha > 0.0, "{l}");
+        }
+    }
+    assert_eq!(at_zero, [64, 64]);
+    let _ = std::fs::remove_dir_all(&d);
+}

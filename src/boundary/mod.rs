@@ -3,7 +3,7 @@
 //! then moved onto the exact critical condition Re D = Im D = 0 in f64.
 
 use crate::characteristic::C64;
-use crate::critical::{brent, newton_on_determinant};
+use crate::critical::{brent, newton_on_determinant, static_crossing};
 use crate::error::Result;
 use crate::grid::Grid;
 use crate::kernel::OutPoint;
@@ -316,6 +316,16 @@ impl<'a> Boundaries<'a> {
             }
             let x = brent(|x| growth(x).map_or(f64::NAN, |g| g.0), a, b, ga.0, gb.0);
             let (re, im) = growth(x)?;
+            if im == 0.0 {
+                // a real root crossing s = 0 (a divergence, alpha <= 0): the root
+                // of the static determinant P0(0), as the one-axis critical
+                // values take it (README "How it computes")
+                let c = static_crossing(&at, param, x, vb > 0.0)?;
+                if !(inside(c.value) && c.residual < RESIDUAL_TOL) {
+                    return None;
+                }
+                return Some(self.vertex(e, c.value, 0.0, Label::Other, side, false, c.residual));
+            }
             if re.abs() > 1e-8 * (re * re + im * im).sqrt() || im <= 0.0 {
                 // no zero here: the constituent's label changes across the edge
                 return None;
@@ -340,13 +350,29 @@ impl<'a> Boundaries<'a> {
             .iter()
             .min_by(|u, w| (u.s - s).norm().total_cmp(&(w.s - s).norm()))
             .map_or(Label::Other, |m| m.label);
+        Some(self.vertex(e, x, nu, mode, side, fallback, residual))
+    }
+
+    /// The vertex at `x` along edge `e` (the other axis at the edge's value).
+    #[allow(clippy::too_many_arguments)]
+    fn vertex(
+        &self,
+        e: Edge,
+        x: f64,
+        nu: f64,
+        mode: Label,
+        side: &'static str,
+        fallback: bool,
+        residual: f64,
+    ) -> Vertex {
+        let (ix, iy) = (e.ix as usize, e.iy as usize);
         let (x_nd, y_nd) = if e.vertical {
             (self.xs[ix], x)
         } else {
             (x, self.ys[iy])
         };
         let units = self.grid.units;
-        Some(Vertex {
+        Vertex {
             x: self.grid.axes[0]
                 .quantity
                 .from_model(x_nd, self.vehicle, units),
@@ -361,7 +387,7 @@ impl<'a> Boundaries<'a> {
             unstable_side: side,
             fallback,
             residual,
-        })
+        }
     }
 }
 
