@@ -205,13 +205,27 @@ pub fn eq33_speed(p: &Params) -> f64 {
 /// conicity): the forms above take sqrt(alpha) or divide by it, and they describe
 /// hunting, while such a vehicle diverges (D(0) = eps2 mu mu' alpha <= 0; README,
 /// "How it computes").
-pub const NOT_DEFINED_ALPHA: &str = "not defined for alpha <= 0 (a divergence, not hunting)";
+pub const NOT_DEFINED_ALPHA: &str = "not defined for alpha < 0 (a divergence, not hunting)";
+/// What a closed form that needs alpha > 0 says at alpha = 0 exactly: no kinematic
+/// coupling, a root s = 0 at every speed (neutral), no divergence.
+pub const NOT_DEFINED_ALPHA_ZERO: &str =
+    "not defined for alpha = 0 (no kinematic coupling: a neutral root s = 0, not hunting)";
 
-/// `x` with `decimals` decimals and `unit`, or [`NOT_DEFINED_ALPHA`] where alpha <= 0
-/// (never NaN or inf printed for a closed form that needs alpha > 0).
+/// Why a closed form that needs alpha > 0 has no value at `alpha` (<= 0).
+pub fn not_defined(alpha: f64) -> &'static str {
+    if alpha == 0.0 {
+        NOT_DEFINED_ALPHA_ZERO
+    } else {
+        NOT_DEFINED_ALPHA
+    }
+}
+
+/// `x` with `decimals` decimals and `unit`, or why it is not defined where
+/// alpha <= 0 ([`not_defined`]; never NaN or inf printed for a closed form that
+/// needs alpha > 0).
 pub fn fmt_alpha_form(x: f64, alpha: f64, decimals: usize, unit: &str) -> String {
     if alpha <= 0.0 {
-        NOT_DEFINED_ALPHA.to_string()
+        not_defined(alpha).to_string()
     } else {
         format!("{x:.decimals$}{unit}")
     }

@@ -204,11 +204,19 @@ pub fn closed_forms(vehicle: &Vehicle, group: Group) -> ClosedForms {
     let ft = |v: f64| vehicle.speed_ft_s(v);
     ClosedForms {
         eq10_speed_ft_s: ft(cf::eq10_speed(&p)),
-        eq10_frequency_hz: vehicle.hz(cf::eq11_frequency(&p)),
+        // the frequency of eq. 10's speed, and eq. 21's least damping of the
+        // body's hunting: neither is defined where eq. 10 is not (alpha <= 0)
+        eq10_frequency_hz: if p.alpha > 0.0 {
+            vehicle.hz(cf::eq11_frequency(&p))
+        } else {
+            f64::NAN
+        },
         eq12_limit_stiff_suspension_ft_s: ft(cf::eq12_limit_stiff_suspension(&p)),
         eq12_limit_stiff_gravity_ft_s: ft(cf::eq12_limit_stiff_gravity(&p)),
         eq13_damping_factor: cf::eq13_damping_factor(&p),
-        eq21_min_damping_g: cf::eq21_min_damping(&p).unwrap_or(f64::NAN),
+        eq21_min_damping_g: cf::eq21_min_damping(&p)
+            .filter(|_| p.alpha > 0.0)
+            .unwrap_or(f64::NAN),
         eq24_amplitude_ratio: cf::eq24_amplitude_ratio(&p),
         eq31_speed_ft_s: ft(cf::eq31_speed(&p)),
         eq32_speed_ft_s: ft(cf::eq32_speed(&p)),

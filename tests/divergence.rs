@@ -279,7 +279,23 @@ fn report_of_a_negative_cone_gives_the_divergence_and_no_nan() {
         2,
         "{out}"
     );
-    assert!(out.contains("not defined for alpha <= 0"), "{out}");
+    assert!(out.contains("not defined for alpha < 0"), "{out}");
+    // eq. 11's frequency belongs to eq. 10's speed, eq. 21 to the body's hunting
+    for form in ["eq. 11 its frequency", "eq. 21 least g"] {
+        let line = out.lines().find(|l| l.contains(form)).unwrap();
+        assert!(line.contains("not defined for alpha < 0"), "{line}");
+    }
+    // alpha = 0 exactly: no coupling, a neutral root, not a divergence
+    let zero = dir.join("zero.toml");
+    let text = std::fs::read_to_string(&veh).unwrap();
+    std::fs::write(&zero, text.replace("alpha = -0.2", "alpha = 0")).unwrap();
+    let (ok, out0, err) = huntmap(&["report", "--vehicle", zero.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(!out0.contains("divergence"), "{out0}");
+    assert!(
+        out0.contains("not defined for alpha = 0 (no kinematic coupling"),
+        "{out0}"
+    );
     let (ok, json, err) = huntmap(&["report", "--vehicle", veh.to_str().unwrap(), "--json"]);
     assert!(ok, "{err}");
     let j: serde_json::Value = serde_json::from_str(&json).unwrap();

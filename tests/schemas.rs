@@ -82,12 +82,23 @@ fn report_schema_values() {
         serde_json::json!(s.groups["yaw"].exact.kappa1.body[0].onset)
     );
 
-    // alpha < 0: the closed forms are not defined (null), no m/s twin, a divergence
+    // alpha < 0: the closed forms are not defined (null, the m/s twin too: the
+    // key was left out), nor eq. 10's frequency and eq. 21's least damping
+    // (they were numbers while the text said "not defined"), a divergence
     let r = report(&negative_cone()).unwrap();
     let j = r.to_json();
     let cf = &j["groups"]["lateral"]["closed_form"];
-    assert!(cf["eq10_speed_ft_s"].is_null());
-    assert!(cf.get("eq10_speed_m_s").is_none());
+    for key in [
+        "eq10_speed_ft_s",
+        "eq10_speed_m_s",
+        "eq12_limit_stiff_gravity_m_s",
+        "eq31_speed_m_s",
+        "eq33_speed_m_s",
+        "eq10_frequency_hz",
+        "eq21_min_damping_g",
+    ] {
+        assert!(cf.get(key).is_some_and(|v| v.is_null()), "{key}: {cf}");
+    }
     let d = &j["groups"]["lateral"]["divergence"];
     assert_eq!(d["onset_speed_ft_s"], serde_json::json!(0.0));
     assert!(d["growth_rate_at_lowest_speed"].as_f64().unwrap() > 0.0);

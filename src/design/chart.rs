@@ -217,7 +217,7 @@ pub fn paper_routes(v: &Vehicle, units: Units) -> String {
         let _ = writeln!(
             o,
             "paper's design routes (eqs. 21, 32, 33): {}",
-            crate::closed_form::NOT_DEFINED_ALPHA
+            crate::closed_form::not_defined(v.nd.alpha)
         );
         return o;
     }

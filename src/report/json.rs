@@ -49,19 +49,16 @@ pub struct ExactJson {
     pub kappa1: ModesJson,
 }
 
-/// The closed forms; every `_ft_s` speed has its `_m_s` twin where it is finite (a
-/// non-finite speed is `null` and has no twin).
+/// The closed forms; every `_ft_s` speed has its `_m_s` twin (both `null` where
+/// the speed is not defined).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClosedFormJson {
     pub eq10_frequency_hz: f64,
     pub eq10_speed_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq10_speed_m_s: Option<f64>,
     pub eq12_limit_stiff_gravity_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq12_limit_stiff_gravity_m_s: Option<f64>,
     pub eq12_limit_stiff_suspension_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq12_limit_stiff_suspension_m_s: Option<f64>,
     pub eq13_damping_factor: f64,
     pub eq16_18_kappa0: Vec<SpeedJson>,
@@ -69,16 +66,12 @@ pub struct ClosedFormJson {
     pub eq21_min_damping_g: f64,
     pub eq24_amplitude_ratio: f64,
     pub eq31_speed_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq31_speed_m_s: Option<f64>,
     pub eq32_isolated_wheelset_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq32_isolated_wheelset_m_s: Option<f64>,
     pub eq32_speed_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq32_speed_m_s: Option<f64>,
     pub eq33_speed_ft_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub eq33_speed_m_s: Option<f64>,
 }
 

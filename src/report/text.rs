@@ -115,7 +115,7 @@ impl Report {
                 ),
                 (
                     "eq. 11 its frequency".into(),
-                    format!("{:.4} Hz", c.eq10_frequency_hz),
+                    cf::fmt_alpha_form(c.eq10_frequency_hz, g.alpha, 4, " Hz"),
                 ),
                 (
                     "eq. 12 limit, eps2 -> inf".into(),
@@ -132,7 +132,7 @@ impl Report {
                 (
                     "eq. 21 least g for stability at all speeds".into(),
                     if g.alpha <= 0.0 {
-                        cf::NOT_DEFINED_ALPHA.to_string()
+                        cf::not_defined(g.alpha).to_string()
                     } else if c.eq21_min_damping_g.is_nan() {
                         "none (needs eps2~ > eps2)".to_string()
                     } else {
@@ -194,11 +194,11 @@ impl Report {
                         }
                         Some(s) => {
                             let x = both(s).0;
-                            let na = cf::NOT_DEFINED_ALPHA;
+                            let na = cf::not_defined(g.alpha);
                             let _ = writeln!(o, "    {what:<44} {x:.4} / {na}");
                         }
                         None if g.alpha <= 0.0 => {
-                            let na = cf::NOT_DEFINED_ALPHA;
+                            let na = cf::not_defined(g.alpha);
                             let _ = writeln!(o, "    {what:<44} none / {na}");
                         }
                         None => {
