@@ -484,6 +484,64 @@ fn robust_worst_case_is_the_lowest_of_independent_evaluations_in_its_box() {
     );
 }
 
+#[test]
+fn a_nominal_optimum_whose_box_leaves_the_chart_is_said_to_be_no_robust_candidate() {
+    // restrained-wheelset, 4 x 4: the nominal optimum is the corner (1e6, 5e6),
+    // its +-5 % box half outside the chart. The robust optimum (an inner cell)
+    // then has a lower worst case than the nominal's, while the text said its
+    // candidates included the nominal optimum
+    let a = GeneralDesignArgs {
+        vehicle: vehicle("restrained-wheelset"),
+        vehicle_source: "restrained-wheelset".into(),
+        tolerance: (0.05, 0.05),
+        ..args(
+            "lateral.stiffness:1e6:5e6:4",
+            "longitudinal.stiffness:1e6:5e6:4",
+            "speed:50:250:20",
+            0.0,
+        )
+    };
+    let d = design(&a).unwrap();
+    assert_eq!((d.nominal.ix, d.nominal.iy), (0, 3));
+    assert!(!d.nominal_box_in_chart);
+    let r = d.robust.expect("a robust optimum");
+    assert!(r.worst.score() < d.nominal.worst.score());
+    let text = huntmap::general::design::summary(&d);
+    assert!(
+        text.contains("(not the nominal optimum: its box leaves the chart)")
+            && !text.contains("and the nominal optimum")
+            && text.contains("note: the nominal optimum's worst case, "),
+        "{text}"
+    );
+    assert_eq!(
+        huntmap::general::design::sidecar(&d, "restrained-wheelset")["nominal_box_in_chart"],
+        false
+    );
+    // an inner nominal optimum is a candidate: the robust optimum's worst case
+    // is then at least the nominal's
+    let a = GeneralDesignArgs {
+        vehicle: vehicle("restrained-wheelset"),
+        vehicle_source: "restrained-wheelset".into(),
+        tolerance: (0.05, 0.05),
+        ..args(
+            "lateral.stiffness:5e5:5e6:9",
+            "longitudinal.stiffness:1e6:2e7:9:log",
+            "speed:50:250:20",
+            0.0,
+        )
+    };
+    let d = design(&a).unwrap();
+    assert!(
+        d.nominal_box_in_chart,
+        "nominal at cell ({}, {})",
+        d.nominal.ix, d.nominal.iy
+    );
+    let r = d.robust.expect("a robust optimum");
+    assert!(r.worst.score() >= d.nominal.worst.score());
+    let text = huntmap::general::design::summary(&d);
+    assert!(text.contains("and the nominal optimum") && !text.contains("note: the nominal"));
+}
+
 /// Without a damping margin `huntmap design` decides whether a cell fails at a
 /// speed by the sign kernel (the number of unstable eigenvalues, no spectrum), the
 /// spectrum only where the sign kernel is undecided: every cell, its limiting

@@ -153,6 +153,9 @@ pub struct GeneralDesign {
     pub nominal: Optimum,
     /// None where no cell's tolerance box fits inside the chart.
     pub robust: Option<Optimum>,
+    /// Whether the nominal optimum's tolerance box fits inside the chart, which
+    /// makes it one of the robust optimum's candidates.
+    pub nominal_box_in_chart: bool,
     pub nominal_detail: Detail,
     pub robust_detail: Option<Detail>,
     pub tolerance: (f64, f64),
@@ -426,6 +429,8 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
         Ok(())
     };
     perimeter(&mut nominal)?;
+    let nominal_box_in_chart =
+        tolerance_box(&ax, &ay, nominal.ix, nominal.iy, args.tolerance).is_some();
     // the robust optimum: of the best candidates by their boxes of chart cells (and
     // the nominal optimum where its box fits), the one whose worst case over its
     // box's cells, corners and edge midpoints is highest (ties: the first)
@@ -434,7 +439,7 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
         Some(_) => {
             let mut cands = robust_candidates(&ax, &ay, &cells, args.tolerance, CANDIDATES);
             cands.par_iter_mut().try_for_each(perimeter)?;
-            if tolerance_box(&ax, &ay, nominal.ix, nominal.iy, args.tolerance).is_some()
+            if nominal_box_in_chart
                 && !cands
                     .iter()
                     .any(|c| (c.ix, c.iy) == (nominal.ix, nominal.iy))
@@ -499,6 +504,7 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
         cells,
         nominal,
         robust,
+        nominal_box_in_chart,
         nominal_detail,
         robust_detail,
         tolerance: args.tolerance,

@@ -201,8 +201,13 @@ pub fn summary(d: &GeneralDesign) -> String {
         Some(r) => {
             let _ = writeln!(
                 o,
-                "robust optimum (tolerance {tol}: of the {} cells of the best boxes of chart cells and the nominal optimum, the highest worst case over its box's cells, corners and edge midpoints): {}: {} {}; worst inside its box {} at {}",
+                "robust optimum (tolerance {tol}: of the {} cells of the best boxes of chart cells {}, the highest worst case over its box's cells, corners and edge midpoints): {}: {} {}; worst inside its box {} at {}",
                 super::CANDIDATES,
+                if d.nominal_box_in_chart {
+                    "and the nominal optimum"
+                } else {
+                    "(not the nominal optimum: its box leaves the chart)"
+                },
                 xy(r.x, r.y),
                 what(d),
                 cell_text(r.cell, d),
@@ -211,6 +216,13 @@ pub fn summary(d: &GeneralDesign) -> String {
             );
             if let Some(det) = &d.robust_detail {
                 detail_text(&mut o, d, r, det);
+            }
+            if !d.nominal_box_in_chart && n.worst.score() > r.worst.score() {
+                let _ = writeln!(
+                    o,
+                    "  note: the nominal optimum's worst case, {}, is higher, but its box leaves the chart, where only the box's corners and edge midpoints were computed, not its cells: extend the axes past the nominal optimum by the tolerance to compare the two over whole boxes",
+                    cell_text(n.worst, d)
+                );
             }
         }
         None => {
@@ -364,6 +376,7 @@ pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     head["robust_optimum"] = d.robust.as_ref().map_or(Value::Null, |r| {
         optimum_json(d, r, d.robust_detail.as_ref())
     });
+    head["nominal_box_in_chart"] = json!(d.nominal_box_in_chart);
     head["governing_rule"] = json!("the limiting mode at the design's lowest speed (the upper end of its refined bracket): the largest growth rate (with a margin: the least damped mode), named by the member and coordinate holding the largest share of its kinetic energy (mass times |lateral amplitude|^2 or yaw inertia times |yaw amplitude|^2 of the eigenvector); its mode shape normalised as huntmap report normalises mode shapes");
     head
 }
