@@ -1604,3 +1604,58 @@ fn a_duplicate_name_says_which_tables_hold_it() {
         );
     }
 }
+
+/// `n` copies of the restrained wheelset, each on its own springs to the track.
+fn identical_restrained_wheelsets(n: usize) -> String {
+    let one = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/restrained-wheelset.toml"
+    ))
+    .unwrap();
+    let body = &one[one.find("[[wheelset]]").unwrap()..];
+    let mut text = String::from("name = \"train\"\nunits = \"si\"\n");
+    for i in 0..n {
+        let x = -3.0 * i as f64;
+        text.push_str(
+            &body
+                .replace("name = \"wheelset\"", &format!("name = \"w{i}\""))
+                .replace("\"wheelset\", \"track\"", &format!("\"w{i}\", \"track\""))
+                .replace("name = \"lateral\"", &format!("name = \"lat{i}\""))
+                .replace("name = \"longitudinal\"", &format!("name = \"lon{i}\""))
+                .replace("x = 0.0", &format!("x = {x:.1}"))
+                .replace("at = [0.0, 1.0]", &format!("at = [{x:.1}, 1.0]")),
+        );
+    }
+    text
+}
+
+#[test]
+fn identical_modes_crossing_together_are_one_critical_speed() {
+    // six identical restrained wheelsets lose stability together at the single
+    // wheelset's critical speed (closed form); the report listed seven crossings
+    // there within a few ulps (0 -> 4, 4 -> 3 "stable above", ..., 5 -> 6)
+    let v = parse(&identical_restrained_wheelsets(6), "train").unwrap();
+    assert_eq!(v.members.len(), 6);
+    let r = huntmap::general::report::report(&v, None, v.units).unwrap();
+    let c = &r.analysis.critical;
+    assert_eq!(c.len(), 1, "{c:?}");
+    assert_eq!((c[0].unstable_below, c[0].unstable_above), (0, 6));
+    assert!(c[0].onset);
+    let vc = restrained_critical_speed(5e6);
+    assert!(rel(c[0].speed_m_s, vc) < 1e-9, "{} vs {vc}", c[0].speed_m_s);
+    // the rule itself: a cluster within 1e-9 of its first speed is one crossing
+    // from its first count to its last; a net change of 0 is no crossing
+    use huntmap::general::analysis::merge_coincident;
+    let a = 100.0;
+    assert_eq!(
+        merge_coincident(vec![
+            (a, 0, 4),
+            (a * (1.0 + 1e-15), 4, 3),
+            (a * (1.0 + 3e-15), 3, 6),
+            (150.0, 6, 5),
+            (150.0, 5, 6),
+            (200.0, 6, 5),
+        ]),
+        [(a, 0, 6), (200.0, 6, 5)]
+    );
+}

@@ -242,7 +242,8 @@ pub fn critical_speeds(
         .iter()
         .map(|&s| spectrum(v, s).map(|m| unstable_count(&m)))
         .collect::<Result<Vec<_>>>()?;
-    let mut critical = Vec::new();
+    // (speed, unstable modes below, above) of each change of the count
+    let mut crossings: Vec<(f64, usize, usize)> = Vec::new();
     for i in 0..samples - 1 {
         // one interval may hold several crossings: take them from below, one by one
         let (mut l, mut cl) = (speeds[i], counts[i]);
@@ -262,13 +263,17 @@ pub fn critical_speeds(
                     ch = cm;
                 }
             }
-            critical.push(describe(v, 0.5 * (lo + h), cl, ch)?);
+            crossings.push((0.5 * (lo + h), cl, ch));
             if h >= top {
                 break;
             }
             l = h;
             cl = ch;
         }
+    }
+    let mut critical = Vec::new();
+    for (speed, below, above) in merge_coincident(crossings) {
+        critical.push(describe(v, speed, below, above)?);
     }
     Ok(Analysis {
         range_m_s,
@@ -277,6 +282,30 @@ pub fn critical_speeds(
         unstable_at_end: counts[samples - 1],
         critical,
     })
+}
+
+/// Changes of the unstable count within 1e-9 of each other's speed are one
+/// crossing, from the first's count below to the last's above; where the two
+/// are equal nothing crosses (dropped). Identical modes (identical wheelsets
+/// each on its own springs) cross at one speed, where bisection of the count
+/// meets rounding of the repeated eigenvalue: 0 -> 4, 4 -> 3, ... 5 -> 6 within
+/// a few ulps, read as windows of stability.
+pub fn merge_coincident(crossings: Vec<(f64, usize, usize)>) -> Vec<(f64, usize, usize)> {
+    let mut out: Vec<(f64, usize, usize)> = Vec::new();
+    let mut first_of_cluster = f64::NAN;
+    for (speed, below, above) in crossings {
+        match out.last_mut() {
+            Some(last) if (speed - first_of_cluster).abs() <= 1e-9 * first_of_cluster.abs() => {
+                last.2 = above;
+            }
+            _ => {
+                out.push((speed, below, above));
+                first_of_cluster = speed;
+            }
+        }
+    }
+    out.retain(|c| c.1 != c.2);
+    out
 }
 
 /// The crossing mode at a critical speed, its frequency and mode shape.
