@@ -18,7 +18,7 @@ mod warnings;
 
 pub use parse::parse_full;
 pub use read::edit_distance;
-use read::printable;
+pub(crate) use read::printable;
 pub(crate) use read::{check_text, header, toml_error, Header};
 pub(crate) use warnings::short as short_number;
 pub use warnings::G_PLAUSIBLE;

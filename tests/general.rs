@@ -1659,3 +1659,55 @@ fn identical_modes_crossing_together_are_one_critical_speed() {
         [(a, 0, 6), (200.0, 6, 5)]
     );
 }
+
+#[test]
+fn names_that_an_axis_a_fixed_value_or_a_csv_cannot_hold_are_refused_naming_the_field() {
+    // `lat,eral` made a design CSV header of 6 fields over rows of 5, and a
+    // locus CSV's member column split in two; `lat:eral` or `lat=eral` could be
+    // read but never typed in --x or --fixed
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/restrained-wheelset.toml"
+    ))
+    .unwrap();
+    for c in [',', ':', '=', '"'] {
+        let quoted = if c == '"' {
+            "\\\"".to_string()
+        } else {
+            c.to_string()
+        };
+        for (from, to, field) in [
+            (
+                "name = \"lateral\"".to_string(),
+                format!("name = \"lat{quoted}eral\""),
+                "spring[1].name",
+            ),
+            (
+                "name = \"wheelset\"".to_string(),
+                format!("name = \"wheel{quoted}set\""),
+                "wheelset[1].name",
+            ),
+        ] {
+            let mut t = text.replace(&from, &to);
+            if field.starts_with("wheelset") {
+                t = t.replace(
+                    "\"wheelset\", \"track\"",
+                    &format!("\"wheel{quoted}set\", \"track\""),
+                );
+            }
+            assert_ne!(t, text);
+            let e = parse(&t, "f").unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("field `{field}`"))
+                    && e.contains(&format!("must not contain `{c}`"))
+                    && e.lines().count() == 1,
+                "{c}: {e}"
+            );
+        }
+    }
+    // what axes and CSVs can hold stays allowed
+    for name in ["lat.eral", "lat eral", "lat-eral_2"] {
+        let t = text.replace("name = \"lateral\"", &format!("name = \"{name}\""));
+        assert!(parse(&t, "f").is_ok(), "{name}");
+    }
+}

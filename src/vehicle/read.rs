@@ -24,7 +24,7 @@ pub(crate) fn check_text(context: &str, field: &str, s: &str) -> Result<()> {
 
 /// `s` with every control character escaped (`\u{1b}`, `\n`), so that nothing read
 /// from a file reaches the terminal raw; other characters, quotes included, as they are.
-pub(super) fn printable(s: &str) -> String {
+pub(crate) fn printable(s: &str) -> String {
     s.chars()
         .map(|c| {
             if c.is_control() {

@@ -169,6 +169,9 @@ pub(super) fn tables<'a>(context: &str, root: &'a Table, key: &str) -> Result<Ve
     }
 }
 
+/// Characters a member's or element's name must not hold.
+const NAME_FORBIDDEN: &[char] = &[',', ':', '=', '"'];
+
 pub(super) fn name_of(
     context: &str,
     t: &Table,
@@ -178,7 +181,20 @@ pub(super) fn name_of(
     match t.get("name") {
         None => Ok(None),
         Some(Value::String(s)) if !s.trim().is_empty() => {
-            check_text(context, &format!("{kind}[{index}].name"), s)?;
+            let field = format!("{kind}[{index}].name");
+            check_text(context, &field, s)?;
+            // a name is typed in --x NAME.KEY:START:..., --fixed NAME.KEY=VALUE
+            // and written as a CSV column or value: none of these may hold it
+            if let Some(c) = s.chars().find(|c| NAME_FORBIDDEN.contains(c)) {
+                return Err(Error::invalid(
+                    context,
+                    field,
+                    format!("\"{}\"", crate::vehicle::printable(s)),
+                    format!(
+                        "must not contain `{c}` (no , : = or \": a name is typed in --x NAME.KEY:START:END:COUNT and --fixed NAME.KEY=VALUE, and written unquoted in CSV columns)"
+                    ),
+                ));
+            }
             Ok(Some(s.clone()))
         }
         Some(v) => Err(Error::invalid(
