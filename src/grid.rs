@@ -250,10 +250,14 @@ impl Axis {
         // + 0.0: -0 is 0
         let start = num(parts[1], "START")? + 0.0;
         let end = num(parts[2], "END")? + 0.0;
-        let count: usize = parts[3]
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("COUNT `{}` is not a whole number", parts[3])))?;
+        let count: usize = parts[3].trim().parse().map_err(|_| {
+            let c = parts[3].trim();
+            if !c.is_empty() && c.bytes().all(|b| b.is_ascii_digit()) {
+                bad(format!("COUNT must be <= {MAX_AXIS_COUNT}, got {c}"))
+            } else {
+                bad(format!("COUNT `{}` is not a whole number", parts[3]))
+            }
+        })?;
         let log = match parts.get(4).map(|s| s.trim()) {
             None => false,
             Some("log") => true,

@@ -80,6 +80,11 @@ pub fn locus(vehicle: &Vehicle, groups: &[Group], speed: &Axis, units: Units) ->
     // every speed within the range the characteristic polynomial is computed
     // in, as a map's speed axis (a speed of 1e-300 gave non-finite
     // coefficients; one of 1e12 an error naming a non-dimensional value)
+    // (the ends typed first: the error then names END, not a speed between)
+    for (x, what) in [(speed.start, "--speed START"), (speed.end, "--speed END")] {
+        let v = Quantity::Speed.to_model(x, vehicle, units)?;
+        crate::grid::check_range(Quantity::Speed, x, v, units, what)?;
+    }
     for x in speed.values() {
         let v = Quantity::Speed.to_model(x, vehicle, units)?;
         crate::grid::check_range(Quantity::Speed, x, v, units, "--speed")?;

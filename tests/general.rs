@@ -1711,3 +1711,71 @@ fn names_that_an_axis_a_fixed_value_or_a_csv_cannot_hold_are_refused_naming_the_
         assert!(parse(&t, "f").is_ok(), "{name}");
     }
 }
+
+#[test]
+fn a_quantity_given_twice_names_both_flags_and_a_file_without_wheelsets_is_told_so() {
+    for (args, says) in [
+        (
+            &[
+                "map",
+                "--vehicle",
+                "two-axle-wagon",
+                "--x",
+                "speed:50:100:8",
+                "--y",
+                "speed:50:100:8",
+            ][..],
+            "speed is given twice (--x and --y)",
+        ),
+        (
+            &[
+                "map",
+                "--vehicle",
+                "two-axle-wagon",
+                "--x",
+                "speed:50:100:8",
+                "--fixed",
+                "speed=60",
+            ],
+            "speed is given twice (--x and --fixed)",
+        ),
+        (
+            &[
+                "design",
+                "--vehicle",
+                "two-axle-wagon",
+                "--x",
+                "front-lateral.stiffness:1e6:2e6:3",
+                "--y",
+                "front-lateral.stiffness:1e6:2e6:3",
+                "--speed",
+                "10:100:4",
+            ],
+            "front-lateral.stiffness is given twice (--x and --y)",
+        ),
+    ] {
+        // it said "(axes and --fixed)" with nothing given to --fixed
+        let o = huntmap(args);
+        let e = stderr(&o);
+        assert!(
+            !o.status.success() && e.contains(says) && e.lines().count() == 1,
+            "{e}"
+        );
+    }
+    // bodies and springs but no wheelset: read as a 3 x 3 file, it said
+    // "unknown field `body`" with the 3 x 3 model's fields
+    let d = common::tmpdir("nows");
+    let f = d.join("nows.toml");
+    std::fs::write(
+        &f,
+        "name = \"nows\"\nunits = \"si\"\n[[body]]\nname = \"b\"\nx = 0.0\nmass = 1000.0\nyaw_inertia = 1000.0\n",
+    )
+    .unwrap();
+    let o = huntmap(&["report", "--vehicle", f.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("no [[wheelset]]") && !e.contains("unknown field"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

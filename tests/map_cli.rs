@@ -744,3 +744,54 @@ fn an_output_under_a_file_says_that_the_directory_is_a_file() {
     assert_eq!(std::fs::read_to_string(&f).unwrap(), "keep");
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn axis_errors_name_what_was_typed() {
+    for (args, says) in [
+        // a count too large is not "not a whole number"
+        (
+            &["map", "--x", "speed:10:100:99999999999999999999"][..],
+            "COUNT must be <= 1048576, got 99999999999999999999",
+        ),
+        // the locus names the END typed, not a speed between the ends
+        (
+            &["locus", "--speed", "1:1e12:4"],
+            "--speed END: speed = 1000000000000 ft/s",
+        ),
+        // a vehicle of members takes `lin` as the 3 x 3 axes and the locus do
+        (
+            &[
+                "map",
+                "--vehicle",
+                "two-axle-wagon",
+                "--x",
+                "speed:1:20:5:foo",
+            ],
+            "spacing `foo` must be `log` or `lin`",
+        ),
+    ] {
+        let o = common::huntmap(args);
+        let e = common::stderr(&o);
+        assert!(
+            !o.status.success() && e.contains(says) && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+    }
+    let d = common::tmpdir("lin");
+    let (a, b) = (d.join("a.npy"), d.join("b.npy"));
+    for (spec, f) in [("speed:1:20:5:lin", &a), ("speed:1:20:5", &b)] {
+        let o = common::huntmap(&[
+            "map",
+            "--vehicle",
+            "two-axle-wagon",
+            "--x",
+            spec,
+            "--quiet",
+            "--field",
+            f.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", common::stderr(&o));
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -17,14 +17,24 @@ use crate::vehicle::{edit_distance, header, Header};
 use fields::*;
 use toml::{Table, Value};
 
-/// Whether a vehicle file's text is of members and elements (has `[[wheelset]]`).
+/// The tables of a vehicle file of members and elements.
+const GENERAL_TABLES: [&str; 4] = ["wheelset", "body", "spring", "damper"];
+
+/// Whether a vehicle file's text is of members and elements (has a
+/// `[[wheelset]]`, `[[body]]`, `[[spring]]` or `[[damper]]`).
 pub fn is_general(text: &str) -> bool {
     match text.parse::<Table>() {
-        Ok(t) => t.contains_key("wheelset"),
+        // any table of members or elements (none is a 3 x 3 file's key): a file
+        // of bodies and springs without a wheelset is told it needs one, not
+        // that `body` is no field of the 3 x 3 model
+        Ok(t) => GENERAL_TABLES.iter().any(|k| t.contains_key(*k)),
         // malformed: the general parser reports the TOML error where the text says so
-        Err(_) => text
-            .lines()
-            .any(|l| l.trim_start().starts_with("[[wheelset]]")),
+        Err(_) => text.lines().any(|l| {
+            let l = l.trim_start();
+            GENERAL_TABLES
+                .iter()
+                .any(|k| l.starts_with(&format!("[[{k}]]")))
+        }),
     }
 }
 

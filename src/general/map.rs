@@ -124,18 +124,21 @@ impl GeneralMap {
             }
             fixed_v.push((name.to_string(), t, x));
         }
-        let names: Vec<&str> = axes
+        // each name with the flag that gave it
+        let given: Vec<(&str, &str)> = axes
             .iter()
-            .map(|a| a.name.as_str())
-            .chain(fixed_v.iter().map(|f| f.0.as_str()))
+            .zip(flags)
+            .map(|(a, f)| (a.name.as_str(), f))
+            .chain(fixed_v.iter().map(|f| (f.0.as_str(), "--fixed")))
             .collect();
-        for (i, n) in names.iter().enumerate() {
-            if names[..i].contains(n) {
+        for (i, (n, flag)) in given.iter().enumerate() {
+            if let Some((_, first)) = given[..i].iter().find(|(m, _)| m == n) {
                 return Err(Error::Request(format!(
-                    "{n} is given twice (axes and --fixed)"
+                    "{n} is given twice ({first} and {flag}): give each quantity once"
                 )));
             }
         }
+        let names: Vec<&str> = given.iter().map(|g| g.0).collect();
         if !names.contains(&"speed") {
             return Err(Error::Request(
                 "speed is neither an axis nor fixed: give --x speed:START:END:COUNT or --fixed speed=VALUE".into(),

@@ -72,6 +72,13 @@ fn sig6(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
+    if !(1e-4..1e9).contains(&x.abs()) {
+        // 1e-300 m/s as 1e-300, not as 300 zeros
+        let t = format!("{x:.5e}");
+        let (m, e) = t.split_once('e').expect("an exponent");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e}");
+    }
     let decimals = (5 - x.abs().log10().floor() as i32).max(0) as usize;
     let t = format!("{x:.decimals$}");
     if t.contains('.') {

@@ -238,7 +238,8 @@ impl GAxis {
         let log = match f.get(4) {
             None => false,
             Some(&"log") => true,
-            Some(o) => return Err(bad(format!("the fifth field must be `log`, got `{o}`"))),
+            Some(&"lin") => false,
+            Some(o) => return Err(bad(format!("spacing `{o}` must be `log` or `lin`"))),
         };
         if start >= end {
             return Err(bad(format!("START {start} must be below END {end}")));
