@@ -1779,3 +1779,62 @@ fn a_quantity_given_twice_names_both_flags_and_a_file_without_wheelsets_is_told_
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn an_overflowing_axis_is_refused_at_its_corner_and_a_yaw_element_refuses_at() {
+    // a stiffness of 1.7e308 on an axis: "check the magnitudes in the vehicle
+    // file" at some point, naming neither the axis nor the value
+    for args in [
+        &[
+            "map",
+            "--vehicle",
+            "restrained-wheelset",
+            "--x",
+            "speed:100:200:8",
+            "--y",
+            "lateral.stiffness:1e6:1.7e308:4:log",
+        ][..],
+        &[
+            "design",
+            "--vehicle",
+            "restrained-wheelset",
+            "--x",
+            "lateral.stiffness:1e6:1.7e308:4:log",
+            "--y",
+            "longitudinal.stiffness:1e6:2e6:3",
+            "--speed",
+            "50:100:4",
+        ],
+    ] {
+        let o = huntmap(args);
+        let e = stderr(&o);
+        assert!(
+            !o.status.success()
+                && e.contains("lateral.stiffness = 1.7e308")
+                && e.contains("overflows")
+                && e.lines().count() == 1,
+            "{e}"
+        );
+    }
+    // `at` on a yaw element was read and ignored
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/restrained-wheelset.toml"
+    ))
+    .unwrap()
+    .replace(
+        "direction = \"longitudinal\"\nat = [0.0, 1.0]             # axleboxes 1 m either side of the centre line\nmirrored = true             # yaw stiffness 2 x 5 MN/m x (1 m)^2 = 10 MN m/rad\nstiffness = 5e6",
+        "direction = \"yaw\"\nat = [0.0, 1.0]\nstiffness = 1e7",
+    );
+    assert!(text.contains("direction = \"yaw\""));
+    let e = parse(&text, "f").unwrap_err().to_string();
+    assert!(
+        e.contains("field `spring.longitudinal.at`") && e.contains("not used by a yaw element"),
+        "{e}"
+    );
+    assert!(parse(
+        &text.replace("at = [0.0, 1.0]\nstiffness = 1e7", "stiffness = 1e7"),
+        "f"
+    )
+    .is_ok());
+}

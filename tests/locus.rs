@@ -220,13 +220,16 @@ fn bad_input_is_one_line_naming_the_flag() {
         // (they gave a non-finite coefficient, or named a non-dimensional value)
         (
             vec!["--speed", "1e-300:1:10"],
-            "--speed: speed = 1e-300 ft/s (1.000e-302 non-dimensional) must lie within 1e-9..1e9",
+            "--speed START: speed = 1e-300 ft/s (1.000e-302 non-dimensional) must lie within 1e-9..1e9",
         ),
         (
             vec!["--speed", "1e-20:1e-19:4"],
-            "--speed: speed = 1e-20 ft/s",
+            "--speed START: speed = 1e-20 ft/s",
         ),
-        (vec!["--speed", "1:1e12:4"], "must lie within 1e-9..1e9"),
+        (
+            vec!["--speed", "1:1e12:4"],
+            "--speed END: speed = 1000000000000 ft/s",
+        ),
         (vec!["--speed", "1:60"], "--speed"),
         (
             vec!["--speed", "1:60:10", "--csv", "/tmp/x.txt"],

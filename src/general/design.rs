@@ -386,7 +386,7 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
                     lowest_speed(&vv, &speeds, |s| speed_to_file_units(&map, s), crit).map_err(
                         |e| match e {
                             Error::Numerical(msg) => Error::Numerical(format!(
-                                "design cell {} = {x}, {} = {y}: {msg}",
+                                "design cell {} = {x:e}, {} = {y:e}: {msg}",
                                 ax.name, ay.name
                             )),
                             e => e,

@@ -404,6 +404,15 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                     ))
                 }
             };
+            if let (Direction::Yaw, Some(v)) = (direction, t.get("at")) {
+                // it was read and ignored
+                return Err(Error::invalid(
+                    context,
+                    format!("{prefix}at"),
+                    v,
+                    "is not used by a yaw element (a moment between its members, at no point): leave it out, or make the element a longitudinal pair (direction = \"longitudinal\", at = [x, y], mirrored = true), whose yaw stiffness is 2 k y^2",
+                ));
+            }
             let at = match t.get("at") {
                 None if direction == Direction::Yaw || t.get("direction").is_none() => (0.0, 0.0),
                 None => {

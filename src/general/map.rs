@@ -158,14 +158,52 @@ impl GeneralMap {
                 )?;
             }
         }
-        Ok(GeneralMap {
+        let m = GeneralMap {
             vehicle: base,
             axes,
             fixed: fixed_v,
             units,
             backend: Backend::Auto,
             precision: Precision::F64,
-        })
+        };
+        m.check_corners()?;
+        Ok(m)
+    }
+
+    /// Every corner of the grid gives a finite state matrix: an overflow (a
+    /// stiffness of 1e308 on an axis) is refused before any work, naming the
+    /// axes' values, not found at some point with "check the vehicle file".
+    fn check_corners(&self) -> Result<()> {
+        let k = self.axes.len();
+        for corner in 0..(1usize << k) {
+            let values: Vec<f64> = self
+                .axes
+                .iter()
+                .enumerate()
+                .map(|(i, a)| a.value(if corner >> i & 1 == 1 { a.count - 1 } else { 0 }))
+                .collect();
+            let (v, speed) = super::boundary::vehicle_at(self, &values)?;
+            let sm = super::assemble::real_state_matrix(&v, speed)?;
+            if sm.a.iter().any(|x| !x.is_finite()) {
+                let at: Vec<String> = self
+                    .axes
+                    .iter()
+                    .zip(&values)
+                    .map(|(a, x)| {
+                        if (1e-3..1e6).contains(&x.abs()) {
+                            format!("{} = {x}", a.name)
+                        } else {
+                            format!("{} = {x:e}", a.name)
+                        }
+                    })
+                    .collect();
+                return Err(Error::Request(format!(
+                    "the grid's corner {}: the state matrix overflows there (non-finite entries): a value beyond what the model can compute; narrow the axis",
+                    at.join(", ")
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The same request on another backend and CPU precision (`--backend`,
