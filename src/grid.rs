@@ -318,8 +318,12 @@ impl Axis {
     /// The i-th value in user units. A linear axis through zero (alpha) gives 0
     /// exactly where rounding would leave a value a millionth of a step from it.
     pub fn value(&self, i: usize) -> f64 {
+        // the ends as typed (exp(ln 1000) is 999.9999999999998)
         if i + 1 == self.count {
             return self.end;
+        }
+        if i == 0 {
+            return self.start;
         }
         let t = i as f64 / (self.count - 1) as f64;
         if self.log {

@@ -787,13 +787,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// The `.npy` header (format 1.0) of a little-endian float32 C-order array.
-pub fn npy_header(shape: &[usize]) -> Vec<u8> {
+/// A shape as Python writes the tuple: `(200,)`, `(64, 200)`.
+pub fn shape_tuple(shape: &[usize]) -> String {
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    let shape_txt = if dims.len() == 1 {
+    if dims.len() == 1 {
         format!("({},)", dims[0])
     } else {
         format!("({})", dims.join(", "))
-    };
+    }
+}
+
+pub fn npy_header(shape: &[usize]) -> Vec<u8> {
+    let shape_txt = shape_tuple(shape);
     let mut dict = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape_txt}, }}");
     // magic (6) + version (2) + length (2) + dict + '\n' padded to 64 bytes
     let unpadded = 10 + dict.len() + 1;

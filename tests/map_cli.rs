@@ -795,3 +795,59 @@ fn axis_errors_name_what_was_typed() {
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn log_axes_start_where_typed_and_a_one_axis_shape_reads_as_python_writes_it() {
+    // exp(ln 1000) is 999.9999999999998: the design CSV's first stiffness was
+    // that, the figures' boundary CSVs had eps2 = 0.010000000000000004
+    let d = tmpdir("ends");
+    let csv = d.join("d.csv");
+    let o = common::huntmap(&[
+        "design",
+        "--quiet",
+        "--backend",
+        "cpu",
+        "--vehicle",
+        "wickens1965-imperial",
+        "--stiffness",
+        "k2:1000:100000:4:log",
+        "--damping",
+        "c2:0:500:3",
+        "--speed",
+        "speed:5:250:12",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let ks: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(ks[0], "1000", "{text}");
+    assert_eq!(ks[3], "100000", "{text}");
+    for (spec, i, want) in [
+        ("k2:1000:100000:4:log", 0, 1000.0),
+        ("eps2:0.01:100:7:log", 0, 0.01),
+    ] {
+        let a = huntmap::grid::Axis::parse(spec, "--x").unwrap();
+        assert_eq!(a.value(i), want, "{spec}");
+    }
+    let f = d.join("f.npy");
+    let o = common::huntmap(&[
+        "map",
+        "--x",
+        "speed:5:150:200",
+        "--backend",
+        "cpu",
+        "--field",
+        f.to_str().unwrap(),
+    ]);
+    assert!(
+        common::stdout(&o).contains("(float32, shape (200,))"),
+        "{}",
+        common::stdout(&o)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

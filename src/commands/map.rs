@@ -232,9 +232,9 @@ fn full(f: &mut fmt::Formatter<'_>, req: &MapRequest, s: &MapSummary) -> fmt::Re
         s.gpu_tiles_failed
     )?;
     if let Some(p) = &req.field {
-        let mut shape = shape.clone();
+        let mut shape = req.grid.shape().to_vec();
         if !req.layers.is_empty() {
-            shape.push(req.layers.len().to_string());
+            shape.push(req.layers.len());
             let layers: Vec<String> = req
                 .layers
                 .iter()
@@ -244,9 +244,9 @@ fn full(f: &mut fmt::Formatter<'_>, req: &MapRequest, s: &MapSummary) -> fmt::Re
         }
         writeln!(
             f,
-            "field: {} (float32, shape ({})), sidecar {}",
+            "field: {} (float32, shape {}), sidecar {}",
             p.display(),
-            shape.join(", "),
+            crate::output::shape_tuple(&shape),
             crate::output::sidecar_path(p).display()
         )?;
     }

@@ -497,9 +497,9 @@ fn summary_text(
     if let Some(f) = &args.field {
         let _ = writeln!(
             o,
-            "field: {} (float32 largest growth rate in 1/s, shape ({})), sidecar {}",
+            "field: {} (float32 largest growth rate in 1/s, shape {}), sidecar {}",
             f.display(),
-            shape.join(", "),
+            crate::output::shape_tuple(&m.shape()),
             crate::output::sidecar_path(f).display()
         );
     }

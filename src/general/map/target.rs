@@ -270,6 +270,8 @@ impl GAxis {
         let t = i as f64 / (self.count - 1) as f64;
         if i + 1 == self.count {
             self.end
+        } else if i == 0 {
+            self.start
         } else if self.log {
             self.start * (self.end / self.start).powf(t)
         } else {
