@@ -263,8 +263,16 @@ pub const GROUP_LIMIT_RULE: &str =
     "must lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)";
 
 /// Checks a vehicle's non-dimensional groups against [`GROUP_LIMIT`] and
-/// [`GROUP_FLOOR`]; `context` names the file.
-pub fn check_groups(context: &str, nd: &NonDim, g: f64, kappa: f64) -> Result<()> {
+/// [`GROUP_FLOOR`]; `context` names the file, `field` the field an error names
+/// for a group (`nondimensional.rho`, or where the file gives [dimensional]
+/// values the group with what it is computed from).
+pub fn check_groups(
+    context: &str,
+    nd: &NonDim,
+    g: f64,
+    kappa: f64,
+    field: impl Fn(&str) -> String,
+) -> Result<()> {
     let positive = [
         ("rho", nd.rho),
         ("sigma", nd.sigma),
@@ -275,12 +283,7 @@ pub fn check_groups(context: &str, nd: &NonDim, g: f64, kappa: f64) -> Result<()
     ];
     for (name, x) in positive {
         if !(GROUP_FLOOR..=GROUP_LIMIT).contains(&x) {
-            return Err(Error::invalid(
-                context,
-                format!("non-dimensional group {name}"),
-                x,
-                GROUP_LIMIT_RULE,
-            ));
+            return Err(Error::invalid(context, field(name), x, GROUP_LIMIT_RULE));
         }
     }
     for (name, x) in [
@@ -294,7 +297,7 @@ pub fn check_groups(context: &str, nd: &NonDim, g: f64, kappa: f64) -> Result<()
         if x.abs() > GROUP_LIMIT || (x != 0.0 && x.abs() < GROUP_FLOOR) {
             return Err(Error::invalid(
                 context,
-                format!("non-dimensional group {name}"),
+                field(name),
                 x,
                 "must be 0 or lie within 1e-9..1e9 in magnitude (the range the characteristic polynomial is computed in; check the units)",
             ));

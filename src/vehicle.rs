@@ -114,6 +114,20 @@ pub struct Loaded {
     pub warnings: Vec<String>,
 }
 
+/// The field an error about group `name` names: `nondimensional.rho` where the
+/// file gives the groups, the group and what it is computed from where it gives
+/// [dimensional] values (a mass of 1e-300 makes rho = m'/m 4e302), and `g` or
+/// `kappa` as they are.
+pub(crate) fn group_field(name: &str, from_dimensional: bool) -> String {
+    match fields::NONDIM_FIELDS.iter().find(|f| f.0 == name) {
+        Some(f) if from_dimensional => {
+            format!("non-dimensional group {name} = {}, from [dimensional]", f.1)
+        }
+        Some(_) => format!("nondimensional.{name}"),
+        None => name.to_string(),
+    }
+}
+
 /// A vehicle from its dimensional parameters (eqs. 3-4 and docs/MODEL.md §2), with
 /// its groups checked; `context` names it in errors.
 pub fn from_dimensional(
@@ -124,7 +138,7 @@ pub fn from_dimensional(
     context: &str,
 ) -> Result<Vehicle> {
     let nd = d.nondimensional();
-    crate::model::check_groups(context, &nd, g, kappa)?;
+    crate::model::check_groups(context, &nd, g, kappa, |n| group_field(n, true))?;
     let len = d.units.length();
     Ok(Vehicle {
         name: name.to_string(),

@@ -271,9 +271,16 @@ fn groups_outside_the_computable_range_are_refused() {
     // f in lbf given as if in N x 1e14: mu = 2 f l/(m V0^2) far too large
     let e = err(&with_line("f", "f = 2.895e20"));
     assert!(
-        e.contains("non-dimensional group mu")
+        e.contains("non-dimensional group mu = longitudinal creep group 2 f l/(m V0^2), from [dimensional]")
             && e.contains("1e-9..1e9")
             && e.contains("check the units"),
+        "{e}"
+    );
+    // a mass of 1e-300: the error says what rho is made of (it named the
+    // group alone)
+    let e = err(&with_line("m", "m = 1e-300"));
+    assert!(
+        e.contains("non-dimensional group rho = body/wheelset mass ratio m'/m, from [dimensional]"),
         "{e}"
     );
     let e = err(&with_line("g", "g = 1e308"));

@@ -110,7 +110,10 @@ pub fn parse_full(text: &str, context: &str) -> Result<Loaded> {
             "must be \"viscous\" where a damper c2 or eta is given",
         ));
     }
-    crate::model::check_groups(context, &nd, g, kappa)?;
+    let from_dimensional = dimensional.is_some();
+    crate::model::check_groups(context, &nd, g, kappa, |name| {
+        super::group_field(name, from_dimensional)
+    })?;
     Ok(Loaded {
         vehicle: Vehicle {
             name,

@@ -254,7 +254,10 @@ fn check_vehicle(v: &Vehicle, path: &Path) -> Result<()> {
             ));
         }
     }
-    crate::model::check_groups(&context, &v.nd, v.g, v.kappa)?;
+    // a part file holds the groups themselves (its header's `rho`, ...)
+    crate::model::check_groups(&context, &v.nd, v.g, v.kappa, |n| {
+        format!("non-dimensional group {n}")
+    })?;
     if let Some(d) = &v.dimensional {
         let vals = [
             d.m, d.m_body, d.c, d.c_body, d.k2, d.h, d.l, d.r0, d.f, d.f_lat, d.w, d.r_wheel,
