@@ -780,7 +780,9 @@ fn merge_checks_a_general_parts_unstable_count_against_its_rows_recomputed_point
 fn a_numerical_failure_of_the_vehicle_a_part_carries_names_the_part() {
     // found by the fuzzer's part target: a carried vehicle file whose conicity
     // was set to -1e308 passes the file's checks, then overflows the state
-    // matrix when merge refines the critical values; the error named no part
+    // matrix when merge refines the critical values; the error named no part.
+    // The request's check of the grid's corners now finds it before any work,
+    // still naming the part
     let d = tmpdir("overflow");
     let s = d.join("split");
     let base = [
@@ -808,7 +810,9 @@ fn a_numerical_failure_of_the_vehicle_a_part_carries_names_the_part() {
     merge_refused(
         std::slice::from_ref(&p),
         &s,
-        &format!("numerical failure: part file {p}: the vehicle it carries: vehicle restrained-wheelset at "),
+        &format!(
+            "part file {p}: request: at the grid's corner speed = 20: the state matrix overflows"
+        ),
     );
     std::fs::remove_dir_all(&d).ok();
 }

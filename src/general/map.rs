@@ -198,7 +198,7 @@ impl GeneralMap {
                     })
                     .collect();
                 return Err(Error::Request(format!(
-                    "the grid's corner {}: the state matrix overflows there (non-finite entries): a value beyond what the model can compute; narrow the axis",
+                    "at the grid's corner {}: the state matrix overflows (non-finite entries): a value of the vehicle file or of an axis is beyond what the model can compute",
                     at.join(", ")
                 )));
             }
