@@ -100,9 +100,10 @@ pub struct MapArgs {
     /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
     #[arg(long, default_value = "wickens1965", value_name = "FILE")]
     pub vehicle: String,
-    /// Mode group(s): lateral, yaw or both.
-    #[arg(long, default_value = "both", value_name = "GROUP")]
-    pub group: GroupArg,
+    /// Mode group(s) of the 3 x 3 model: lateral, yaw or both [default: both]; a
+    /// vehicle of members has one set of modes and refuses it.
+    #[arg(long, value_name = "GROUP")]
+    pub group: Option<GroupArg>,
     /// First axis (numpy's last, columns).
     #[arg(long, value_name = "NAME:START:END:COUNT[:log]")]
     pub x: String,
@@ -227,23 +228,25 @@ pub struct DesignArgs {
     /// Vehicle file (TOML), or a built-in vehicle's name (`--vehicle list` names them).
     #[arg(long, default_value = "wickens1965", value_name = "FILE")]
     pub vehicle: String,
-    /// Stiffness axis (x): eps2 or k2.
-    #[arg(long, default_value = "eps2:0.01:100:1024:log", value_name = "AXIS")]
-    pub stiffness: String,
-    /// Damping axis (y): g (hysteretic loss factor), or eta or c2 (viscous damper).
-    #[arg(long, default_value = "g:0:2:64", value_name = "AXIS")]
-    pub damping: String,
+    /// Stiffness axis (x): eps2 or k2 [default: eps2:0.01:100:1024:log]. The 3 x 3
+    /// model's (a vehicle of members takes --x and --y).
+    #[arg(long, value_name = "AXIS")]
+    pub stiffness: Option<String>,
+    /// Damping axis (y): g (hysteretic loss factor), or eta or c2 (viscous damper)
+    /// [default: g:0:2:64]. The 3 x 3 model's.
+    #[arg(long, value_name = "AXIS")]
+    pub damping: Option<String>,
     /// Speed axis, reduced along, in the run's units (0 is singular: the default
     /// starts at 1 ft/s, or 1 m/s for an SI vehicle file); START:END:COUNT[:log]
     /// as for locus, or with the axis's `speed:` prefix.
     #[arg(long, default_value = "speed:1:250:512", value_name = "AXIS")]
     pub speed: String,
-    /// Wheelset-inertia factor.
-    #[arg(long, default_value_t = 1.0)]
-    pub kappa: f64,
-    /// Mode group(s): lateral, yaw or both.
-    #[arg(long, default_value = "both", value_name = "GROUP")]
-    pub group: GroupArg,
+    /// Wheelset-inertia factor [default: 1]. The 3 x 3 model's.
+    #[arg(long)]
+    pub kappa: Option<f64>,
+    /// Mode group(s): lateral, yaw or both [default: both]. The 3 x 3 model's.
+    #[arg(long, value_name = "GROUP")]
+    pub group: Option<GroupArg>,
     /// Units of speed, k2 and c2: imperial or si; the vehicle file's units by
     /// default (imperial for the built-in vehicle).
     #[arg(long, value_name = "UNITS")]

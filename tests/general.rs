@@ -1838,3 +1838,50 @@ fn an_overflowing_axis_is_refused_at_its_corner_and_a_yaw_element_refuses_at() {
     )
     .is_ok());
 }
+
+#[test]
+fn three_by_three_flags_are_refused_for_a_vehicle_of_members_even_at_their_defaults() {
+    // `--group both`, `--kappa 1` and the default stiffness axis were taken
+    // silently (equal to the default, they could not be told from absent)
+    let design = [
+        "design",
+        "--vehicle",
+        "bogie-vehicle",
+        "--x",
+        "*primary-longitudinal.stiffness:3e6:3e7:3:log",
+        "--y",
+        "*primary-lateral.stiffness:3e5:1e7:3:log",
+        "--speed",
+        "20:200:4",
+    ];
+    for (extra, flag) in [
+        (&["--group", "both"][..], "--group"),
+        (&["--kappa", "1"], "--kappa"),
+        (&["--stiffness", "eps2:0.01:100:1024:log"], "--stiffness"),
+        (&["--damping", "g:0:2:64"], "--damping"),
+    ] {
+        let o = huntmap(&[&design[..], extra].concat());
+        let e = stderr(&o);
+        assert!(
+            !o.status.success() && e.starts_with(&format!("huntmap: error: {flag}")),
+            "{e}"
+        );
+    }
+    let o = huntmap(&[
+        "map",
+        "--vehicle",
+        "bogie-vehicle",
+        "--x",
+        "speed:20:30:4",
+        "--group",
+        "both",
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("--group"),
+        "{}",
+        stderr(&o)
+    );
+    // and the 3 x 3 model takes them as before
+    let o = huntmap(&["map", "--x", "speed:20:30:4", "--group", "both", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -53,13 +53,11 @@ pub fn run_any(args: DesignArgs) -> Result<super::Outcome> {
 /// The design chart of a vehicle of members and elements; its summary text.
 fn general_design(gv: crate::general::GeneralVehicle, args: DesignArgs) -> Result<String> {
     let flags = [
-        (
-            args.stiffness != "eps2:0.01:100:1024:log",
-            "--stiffness (use --x)",
-        ),
-        (args.damping != "g:0:2:64", "--damping (use --y)"),
-        (args.kappa != 1.0, "--kappa (use --fixed NAME.mass=...)"),
-        (args.group != GroupArg::Both, "--group"),
+        // refused when given at all, even at the 3 x 3 default
+        (args.stiffness.is_some(), "--stiffness (use --x)"),
+        (args.damping.is_some(), "--damping (use --y)"),
+        (args.kappa.is_some(), "--kappa (use --fixed NAME.mass=...)"),
+        (args.group.is_some(), "--group"),
         (args.backend == BackendArg::Gpu, "--backend gpu"),
     ];
     if let Some((_, flag)) = flags.iter().find(|f| f.0) {
@@ -94,6 +92,11 @@ fn general_design(gv: crate::general::GeneralVehicle, args: DesignArgs) -> Resul
     Ok(text)
 }
 
+/// The 3 x 3 design's axes and kappa where the command line gives none.
+pub const DEFAULT_STIFFNESS: &str = "eps2:0.01:100:1024:log";
+pub const DEFAULT_DAMPING: &str = "g:0:2:64";
+const DEFAULT_KAPPA: f64 = 1.0;
+
 /// The 3 x 3 model's design chart.
 pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
     three_by_three_only(&args.vehicle, "design")?;
@@ -101,21 +104,22 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
     let (v, file_units) = load_vehicle(&args.vehicle)?;
     // --kappa named in its own refusals (not as the --fixed it becomes)
     let units = units_or(args.units, file_units);
-    crate::grid::Quantity::Kappa.check("--kappa", args.kappa)?;
-    crate::grid::check_range(
-        crate::grid::Quantity::Kappa,
-        args.kappa,
-        args.kappa,
-        units,
-        "--kappa",
-    )?;
+    let kappa = args.kappa.unwrap_or(DEFAULT_KAPPA);
+    crate::grid::Quantity::Kappa.check("--kappa", kappa)?;
+    crate::grid::check_range(crate::grid::Quantity::Kappa, kappa, kappa, units, "--kappa")?;
     let req = DesignRequest {
         vehicle: v,
-        stiffness: Axis::parse(&args.stiffness, "--stiffness")?,
-        damping: Axis::parse(&args.damping, "--damping")?,
+        stiffness: Axis::parse(
+            args.stiffness.as_deref().unwrap_or(DEFAULT_STIFFNESS),
+            "--stiffness",
+        )?,
+        damping: Axis::parse(
+            args.damping.as_deref().unwrap_or(DEFAULT_DAMPING),
+            "--damping",
+        )?,
         speed: crate::grid::parse_speed_axis(&args.speed, "--speed")?,
-        kappa: args.kappa,
-        groups: args.group.groups(),
+        kappa,
+        groups: args.group.unwrap_or(GroupArg::Both).groups(),
         units,
         options: MapOptions {
             backend: args.backend.into(),

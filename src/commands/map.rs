@@ -63,7 +63,7 @@ pub fn run(args: MapArgs) -> Result<MapOutcome> {
         vehicle: v,
         vehicle_source: args.vehicle,
         grid,
-        groups: args.group.groups(),
+        groups: args.group.unwrap_or(GroupArg::Both).groups(),
         options: MapOptions {
             backend: args.backend.into(),
             cpu_precision: args.precision.into(),
@@ -105,7 +105,7 @@ pub fn run(args: MapArgs) -> Result<MapOutcome> {
 fn general_map(gv: GeneralVehicle, args: MapArgs) -> Result<MapOutcome> {
     let refused = [
         (
-            args.group != GroupArg::Both,
+            args.group.is_some(),
             "--group",
             "the 3 x 3 model's lateral and yaw groups",
         ),

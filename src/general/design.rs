@@ -386,8 +386,11 @@ pub fn design(args: &GeneralDesignArgs) -> Result<GeneralDesign> {
                     lowest_speed(&vv, &speeds, |s| speed_to_file_units(&map, s), crit).map_err(
                         |e| match e {
                             Error::Numerical(msg) => Error::Numerical(format!(
-                                "design cell {} = {x:e}, {} = {y:e}: {msg}",
-                                ax.name, ay.name
+                                "design cell {} = {}, {} = {}: {msg}",
+                                ax.name,
+                                crate::error::num(x),
+                                ay.name,
+                                crate::error::num(y)
                             )),
                             e => e,
                         },

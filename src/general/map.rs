@@ -189,13 +189,7 @@ impl GeneralMap {
                     .axes
                     .iter()
                     .zip(&values)
-                    .map(|(a, x)| {
-                        if (1e-3..1e6).contains(&x.abs()) {
-                            format!("{} = {x}", a.name)
-                        } else {
-                            format!("{} = {x:e}", a.name)
-                        }
-                    })
+                    .map(|(a, x)| format!("{} = {}", a.name, crate::error::num(*x)))
                     .collect();
                 return Err(Error::Request(format!(
                     "at the grid's corner {}: the state matrix overflows (non-finite entries): a value of the vehicle file or of an axis is beyond what the model can compute",

@@ -38,16 +38,23 @@ pub fn parse_speed(s: &str, units: Units) -> Result<((f64, f64), usize)> {
     let (a, b) = (num(parts[0], "START")?, num(parts[1], "END")?);
     if a <= 0.0 {
         return Err(bad(&format!(
-            "START must be > 0 {u} (creep damping is singular at rest), got {a}"
+            "START must be > 0 {u} (creep damping is singular at rest), got {}",
+            crate::error::num(a)
         )));
     }
     if b <= a {
         return Err(bad(&format!(
-            "END must be greater than START = {a}, got {b}"
+            "END must be greater than START = {}, got {}",
+            crate::error::num(a),
+            crate::error::num(b)
         )));
     }
     if b > super::map::MAX_SPEED {
-        return Err(bad(&format!("END {b}: {}", super::map::speed_too_high())));
+        return Err(bad(&format!(
+            "END {}: {}",
+            crate::error::num(b),
+            super::map::speed_too_high()
+        )));
     }
     let n = match parts.get(2) {
         None => DEFAULT_SAMPLES,

@@ -242,20 +242,30 @@ impl GAxis {
             Some(o) => return Err(bad(format!("spacing `{o}` must be `log` or `lin`"))),
         };
         if start >= end {
-            return Err(bad(format!("START {start} must be below END {end}")));
+            return Err(bad(format!(
+                "START {} must be below END {}",
+                crate::error::num(start),
+                crate::error::num(end)
+            )));
         }
         if log && start <= 0.0 {
             return Err(bad(format!(
-                "a log axis cannot reach or cross zero, got START {start}"
+                "a log axis cannot reach or cross zero, got START {}",
+                crate::error::num(start)
             )));
         }
         if target == Target::Speed && start <= 0.0 {
             return Err(bad(format!(
-                "speed must be > 0 (creep damping is singular at rest), got START {start}"
+                "speed must be > 0 (creep damping is singular at rest), got START {}",
+                crate::error::num(start)
             )));
         }
         if target == Target::Speed && end > MAX_SPEED {
-            return Err(bad(format!("END {end}: {}", speed_too_high())));
+            return Err(bad(format!(
+                "END {}: {}",
+                crate::error::num(end),
+                speed_too_high()
+            )));
         }
         Ok(GAxis {
             name: f[0].to_string(),
