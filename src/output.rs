@@ -638,8 +638,10 @@ impl DirLock {
 
 /// A second name for the file (or symbolic link) at `path` before a commit
 /// replaces it, so that a commit that fails later can put it back: a hard link
-/// (no copy), else a copy; `None` where nothing is there or neither works (the
-/// commit then replaces it without a way back, as a plain rename would).
+/// (no copy), else a copy, else the file itself renamed aside (the directory's
+/// write permission, which the commit needs anyway, is enough for that); `None`
+/// where nothing is there or none of these works (the commit then replaces it
+/// without a way back, as a plain rename would).
 fn keep_previous(path: &Path) -> Option<PathBuf> {
     let meta = std::fs::symlink_metadata(path).ok()?;
     let name = path.file_name()?.to_string_lossy().to_string();
@@ -686,7 +688,9 @@ fn keep_previous(path: &Path) -> Option<PathBuf> {
         match made {
             Ok(()) => return Some(bak),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(_) => return None,
+            // neither a link nor a copy (no hard links, an unreadable file):
+            // the file itself goes aside until the commit is through
+            Err(_) => return std::fs::rename(path, &bak).ok().map(|_| bak),
         }
     }
     None
@@ -729,13 +733,21 @@ pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
         };
         if let Err(e) = result {
             if let Some(b) = &previous {
-                let _ = std::fs::remove_file(b);
+                if std::fs::symlink_metadata(&f.path).is_err() {
+                    // it had gone aside (no link, no copy): back it comes
+                    let _ = std::fs::rename(b, &f.path);
+                } else {
+                    let _ = std::fs::remove_file(b);
+                }
             }
+            let mut kept = Vec::new();
             for (p, previous) in done.iter().rev() {
                 match previous {
                     Some(b) => {
+                        // never removed where it could not go back: it may be
+                        // the previous file's only copy
                         if std::fs::rename(b, p).is_err() {
-                            let _ = std::fs::remove_file(b);
+                            kept.push(format!("{} is kept as {}", p.display(), b.display()));
                         }
                     }
                     None => {
@@ -743,7 +755,14 @@ pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
                     }
                 }
             }
-            return Err(io_err(&f.path, e));
+            let e = io_err(&f.path, e);
+            if kept.is_empty() {
+                return Err(e);
+            }
+            return Err(Error::Output(format!(
+                "{e}; the previous outputs could not all be put back: {}",
+                kept.join(", ")
+            )));
         }
         done.push((f.path.clone(), previous));
     }
@@ -786,7 +805,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     f.commit()
 }
 
-/// The `.npy` header (format 1.0) of a little-endian float32 C-order array.
 /// A shape as Python writes the tuple: `(200,)`, `(64, 200)`.
 pub fn shape_tuple(shape: &[usize]) -> String {
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
@@ -797,6 +815,7 @@ pub fn shape_tuple(shape: &[usize]) -> String {
     }
 }
 
+/// The `.npy` header (format 1.0) of a little-endian float32 C-order array.
 pub fn npy_header(shape: &[usize]) -> Vec<u8> {
     let shape_txt = shape_tuple(shape);
     let mut dict = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape_txt}, }}");

@@ -824,3 +824,64 @@ fn a_failed_write_to_stdout_is_an_error_naming_stdout() {
     );
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+#[test]
+fn a_failed_commit_of_a_vehicle_of_members_puts_back_the_previous_field() {
+    // the field and sidecar were committed on their own before the picture: a
+    // picture path turned into a directory during the run left no field (the
+    // previous run's removed with the new one), or a new field beside the old
+    // picture. The directory is planted once the run has had time to check its
+    // outputs (well under a second) and long before it ends (2-3 s on 2 cores);
+    // a machine that maps faster gets a larger grid
+    let mut failed = false;
+    for n in [256usize, 1024, 4096] {
+        let d = tmpdir("gcommit");
+        let (f, side, png) = (d.join("bv.npy"), d.join("bv.json"), d.join("bv.png"));
+        for (p, old) in [
+            (&f, "OLD FIELD"),
+            (&side, "OLD SIDECAR"),
+            (&png, "OLD PICTURE"),
+        ] {
+            std::fs::write(p, old).unwrap();
+        }
+        let child = hm()
+            .args([
+                "map",
+                "--vehicle",
+                "bogie-vehicle",
+                "--x",
+                &format!("speed:20:150:{n}"),
+                "--y",
+                "*primary-longitudinal.stiffness:1e5:1e8:200:log",
+                "--quiet",
+                "--field",
+            ])
+            .arg(&f)
+            .arg("--png")
+            .arg(&png)
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(700));
+        std::fs::remove_file(&png).unwrap();
+        std::fs::create_dir(&png).unwrap();
+        std::fs::write(png.join("keep"), "x").unwrap();
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        if out.status.success() {
+            // done before the directory came: try a larger grid
+            std::fs::remove_dir_all(&d).ok();
+            continue;
+        }
+        assert!(err.contains("bv.png"), "{err}");
+        assert_eq!(names(&d), ["bv.json", "bv.npy", "bv.png"], "{err}");
+        assert_eq!(std::fs::read(&f).unwrap(), b"OLD FIELD");
+        assert_eq!(std::fs::read(&side).unwrap(), b"OLD SIDECAR");
+        std::fs::remove_dir_all(&d).ok();
+        failed = true;
+        break;
+    }
+    assert!(
+        failed,
+        "every run finished before the picture's path became a directory"
+    );
+}

@@ -222,18 +222,15 @@ fn write_outputs(
         }
     }
     crate::output::check_interrupt()?;
-    // the field and its sidecar are written by GeneralMap::write; the rest commits
-    // after it, and a failure there removes the field again (all or none)
+    // the field and its sidecar commit with the rest, in one commit_all: all or
+    // none, the previous run's outputs put back on a failure, one directory lock
+    // (two runs on one set of outputs commit one after the other)
     if let Some(f) = &args.field {
-        m.write(s, f)?;
+        let mut all = m.field_files(s, f)?;
+        all.append(&mut files);
+        files = all;
     }
-    if let Err(e) = commit_all(files) {
-        if let Some(f) = &args.field {
-            let _ = std::fs::remove_file(f);
-            let _ = std::fs::remove_file(crate::output::sidecar_path(f));
-        }
-        return Err(e);
-    }
+    commit_all(files)?;
     Ok((bnd, crit))
 }
 

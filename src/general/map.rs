@@ -448,8 +448,13 @@ impl GeneralMap {
         })
     }
 
-    /// Writes the field (float32 .npy, shape (nz, ny, nx)) and its JSON sidecar.
-    pub fn write(&self, s: &GeneralMapSummary, path: &Path) -> Result<()> {
+    /// The field (float32 .npy, shape (nz, ny, nx)) and its JSON sidecar, complete
+    /// and not yet committed: the caller commits them with its other outputs.
+    pub fn field_files(
+        &self,
+        s: &GeneralMapSummary,
+        path: &Path,
+    ) -> Result<Vec<crate::output::AtomicFile>> {
         let mut w = crate::output::NpyWriter::create(path, &self.shape())?;
         w.write(&s.field)?;
         let mut side = crate::general::boundary::axes_schema(self, |t| {
@@ -474,8 +479,10 @@ impl GeneralMap {
             side[k] = v;
         }
         let sidecar = crate::output::sidecar_path(path);
-        w.finish()?;
-        crate::output::write_json(&sidecar, &side)
+        Ok(vec![
+            w.into_file()?,
+            crate::output::json_file(&sidecar, &side)?,
+        ])
     }
 }
 
