@@ -148,6 +148,7 @@ pub fn critical_values(base: &Params, sweep: &Sweep, sel: ModeSel) -> Result<Vec
         };
         let (lo, hi) = (x0.min(x1), x0.max(x1));
         if let Some(c) = refine(base, sweep.param, x_root, sel, onset, true)
+            .or_else(|| static_in_bracket(base, sweep.param, x_root, (lo, hi), onset))
             .filter(|c| c.value >= lo * (1.0 - 1e-12) && c.value <= hi * (1.0 + 1e-12))
         {
             out.push(c);
@@ -276,7 +277,7 @@ fn refine(
 ) -> Option<Critical> {
     let m = base.with(param, x).modes().ok()?;
     let mode = *m.select(sel)?;
-    if mode.s.im == 0.0 && crossing {
+    if is_real_root(mode.s) && crossing {
         return static_crossing(base, param, x, onset);
     }
     let scale = mode.s.norm().max(1e-300);
@@ -296,6 +297,35 @@ fn refine(
         residual: p.relative_residual(s),
         newton,
     })
+}
+
+/// A static crossing inside the bracket [lo, hi] found where Brent's point `x`
+/// holds another mode: with a loss factor the root next to s = 0 leaves the
+/// physical roots on the stable side, so the growth rate jumps there and the
+/// point Brent returns may lie on either side. The crossing is static where the
+/// static determinant P0(0) changes sign over the bracket and its root is
+/// within 1e-6 of the bracket's width of `x`.
+pub(crate) fn static_in_bracket(
+    base: &Params,
+    param: Param,
+    x: f64,
+    (lo, hi): (f64, f64),
+    onset: bool,
+) -> Option<Critical> {
+    let d0 = |x: f64| base.with(param, x).with(Param::G, 0.0).char_poly().c[0].re;
+    if (d0(lo) > 0.0) == (d0(hi) > 0.0) {
+        return None;
+    }
+    let c = static_crossing(base, param, x, onset)?;
+    let near = (c.value - x).abs() <= 1e-6 * (hi - lo).abs();
+    (near && c.value >= lo && c.value <= hi).then_some(c)
+}
+
+/// A root real to rounding: Im s 0, or (with a loss factor, where the complex
+/// polynomial's root next to s = 0 comes with an Im s of rounding, 1e-31 beside
+/// Re s = -2e-14) within 1e-6 |Re s| of the real axis.
+pub(crate) fn is_real_root(s: C64) -> bool {
+    s.im.abs() <= 1e-6 * s.re.abs()
 }
 
 /// The root of the static determinant P0(0; x) = eps2 mu mu' alpha (g = 0) near x0,

@@ -380,3 +380,137 @@ fn a_map_across_zero_conicity_draws_the_divergence_boundary_at_alpha_zero() {
     assert_eq!(at_zero, [64, 64]);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_sample_at_alpha_zero_keeps_the_body_crossing_beside_it() {
+    // alpha:-0.3:0.3:61 has a sample at 0 exactly, where the growth rate is 0 (a
+    // root s = 0). The edge [0, 0.01] holds the body crossing at alpha = 0.00699
+    // (eps2 = 0.01, 80 ft/s); Brent returned the end at 0 instead, a second
+    // `other` vertex at alpha = 0 took the body crossing's place
+    let d = temp_dir("div-sample");
+    let (two, one) = (d.join("two.csv"), d.join("one.csv"));
+    for (args, out) in [
+        (
+            &["--x", "alpha:-0.3:0.3:61", "--y", "eps2:0.01:10:64:log"][..],
+            &two,
+        ),
+        // the one-axis critical values of the first row, no sample on 0
+        (&["--x", "alpha:-0.3:0.3:600", "--fixed", "eps2=0.01"], &one),
+    ] {
+        let o = common::huntmap(
+            &[
+                &[
+                    "map",
+                    "--fixed",
+                    "speed=80",
+                    "--group",
+                    "lateral",
+                    "--backend",
+                    "cpu",
+                    "--quiet",
+                ][..],
+                args,
+                &["--boundary", out.to_str().unwrap()],
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{}", common::stderr(&o));
+    }
+    let rows = |p: &std::path::Path| -> Vec<Vec<String>> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect()
+    };
+    let two = rows(&two);
+    // one divergence vertex per row, at alpha = 0 with the unstable side below
+    let other: Vec<&Vec<String>> = two.iter().filter(|r| r[5] == "other").collect();
+    assert_eq!(other.len(), 64);
+    assert!(
+        other.iter().all(|r| r[1] == "0" && r[6] == "-x"),
+        "{other:?}"
+    );
+    // the first row's body crossing, as the one-axis sweep refines it
+    let want: f64 = rows(&one)
+        .iter()
+        .find(|r| r[1] == "least_stable" && r[6] == "body")
+        .unwrap()[2]
+        .parse()
+        .unwrap();
+    let got: Vec<f64> = two
+        .iter()
+        .filter(|r| r[2] == "0.01" && r[5] == "body" && r[7] == "least_stable")
+        .map(|r| r[1].parse().unwrap())
+        .collect();
+    assert_eq!(got.len(), 1, "{got:?}");
+    assert!((got[0] - want).abs() < 1e-9 * want, "{} vs {want}", got[0]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn with_a_loss_factor_every_row_crosses_at_alpha_zero() {
+    // g = 0.5: the root next to s = 0 leaves the physical roots (Im s < 0, or
+    // an Im s of rounding) just above alpha = 0, so the growth rate jumps there
+    // and Brent's point could hold another mode: 3 of the yaw group's 64 rows
+    // lost their vertex as "a label change", and the one-axis sweep of the row
+    // at eps2 = 0.0645 found no critical value
+    let d = temp_dir("div-g");
+    let (b, one) = (d.join("b.csv"), d.join("one.csv"));
+    let o = common::huntmap(&[
+        "map",
+        "--x",
+        "alpha:-0.3:0.6:60",
+        "--y",
+        "eps2:0.01:10:64:log",
+        "--fixed",
+        "speed=80",
+        "--fixed",
+        "g=0.5",
+        "--backend",
+        "cpu",
+        "--boundary",
+        b.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(text.contains(" 0 sign changes dropped"), "{text}");
+    let rows = std::fs::read_to_string(&b).unwrap();
+    let mut at_zero = [0usize; 2];
+    for l in rows.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        if f[5] == "other" {
+            assert_eq!(f[1], "0", "{l}");
+            at_zero[usize::from(f[4] == "yaw")] += 1;
+        }
+    }
+    assert_eq!(at_zero, [64, 64]);
+    let o = common::huntmap(&[
+        "map",
+        "--x",
+        "alpha:-0.3:0.6:60",
+        "--fixed",
+        "eps2=0.06449466771037624",
+        "--fixed",
+        "speed=80",
+        "--fixed",
+        "g=0.5",
+        "--group",
+        "yaw",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--boundary",
+        one.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let csv = std::fs::read_to_string(&one).unwrap();
+    let crit: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(crit.len(), 1, "{csv}");
+    assert!(
+        crit[0].starts_with("yaw,least_stable,0,0,0,0,other,stable above"),
+        "{csv}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

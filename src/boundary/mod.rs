@@ -3,7 +3,9 @@
 //! then moved onto the exact critical condition Re D = Im D = 0 in f64.
 
 use crate::characteristic::C64;
-use crate::critical::{brent, newton_on_determinant, static_crossing};
+use crate::critical::{
+    brent, is_real_root, newton_on_determinant, static_crossing, static_in_bracket,
+};
 use crate::error::Result;
 use crate::grid::Grid;
 use crate::kernel::OutPoint;
@@ -310,13 +312,31 @@ impl<'a> Boundaries<'a> {
         }
         if result.is_none() {
             // bisection of the growth rate along the edge, in f64
-            let (ga, gb) = (growth(a)?, growth(b)?);
+            let (mut a, mut b) = (a, b);
+            let (mut ga, mut gb) = (growth(a)?, growth(b)?);
             if (ga.0 > 0.0) == (gb.0 > 0.0) {
                 return None;
             }
+            // a growth rate of exactly 0 at the end counted stable (a root s = 0
+            // on a sample: alpha = 0) is the crossing only where the growth rate
+            // just inside is positive; else the crossing lies inside the edge
+            // (Brent would return the end itself: a sample at alpha = 0 took the
+            // place of a body crossing at alpha = 0.007)
+            let h = 1e-9 * (b - a);
+            if ga.0 == 0.0 {
+                let gi = growth(a + h)?;
+                if gi.0 < 0.0 {
+                    (a, ga) = (a + h, gi);
+                }
+            } else if gb.0 == 0.0 {
+                let gi = growth(b - h)?;
+                if gi.0 < 0.0 {
+                    (b, gb) = (b - h, gi);
+                }
+            }
             let x = brent(|x| growth(x).map_or(f64::NAN, |g| g.0), a, b, ga.0, gb.0);
             let (re, im) = growth(x)?;
-            if im == 0.0 {
+            if is_real_root(C64::new(re, im)) {
                 // a real root crossing s = 0 (a divergence, alpha <= 0): the root
                 // of the static determinant P0(0), as the one-axis critical
                 // values take it (README "How it computes")
@@ -327,8 +347,13 @@ impl<'a> Boundaries<'a> {
                 return Some(self.vertex(e, c.value, 0.0, Label::Other, side, false, c.residual));
             }
             if re.abs() > 1e-8 * (re * re + im * im).sqrt() || im <= 0.0 {
-                // no zero here: the constituent's label changes across the edge
-                return None;
+                // a static crossing where the growth rate jumps (loss factor),
+                // else no zero here: the constituent's label changes across the edge
+                let c = static_in_bracket(&at, param, x, (a.min(b), a.max(b)), vb > 0.0)?;
+                if !(c.residual < RESIDUAL_TOL) {
+                    return None;
+                }
+                return Some(self.vertex(e, c.value, 0.0, Label::Other, side, false, c.residual));
             }
             let (x, nu) = match newton_on_determinant(&at, param, x, im) {
                 Some((xn, nun)) if inside(xn) && (xn - x).abs() <= 1e-6 * x.abs() => (xn, nun),
