@@ -1670,7 +1670,7 @@ fn names_that_an_axis_a_fixed_value_or_a_csv_cannot_hold_are_refused_naming_the_
         "/vehicles/restrained-wheelset.toml"
     ))
     .unwrap();
-    for c in [',', ':', '=', '"'] {
+    for c in [',', ':', '=', '"', '*'] {
         let quoted = if c == '"' {
             "\\\"".to_string()
         } else {
@@ -1705,6 +1705,14 @@ fn names_that_an_axis_a_fixed_value_or_a_csv_cannot_hold_are_refused_naming_the_
             );
         }
     }
+    // a table without a name is named by its index (it read `wheelset.[1].mass`)
+    let e = parse("name = \"x\"\nunits = \"si\"\n[[wheelset]]\nx = 0.0\n", "f")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`wheelset[1].name`") && e.contains("`wheelset[1].mass`"),
+        "{e}"
+    );
     // what axes and CSVs can hold stays allowed
     for name in ["lat.eral", "lat eral", "lat-eral_2"] {
         let t = text.replace("name = \"lateral\"", &format!("name = \"{name}\""));
@@ -1816,6 +1824,21 @@ fn an_overflowing_axis_is_refused_at_its_corner_and_a_yaw_element_refuses_at() {
             "{e}"
         );
     }
+    // an overflowing --fixed value is named as such
+    let o = huntmap(&[
+        "map",
+        "--vehicle",
+        "restrained-wheelset",
+        "--x",
+        "speed:10:100:5",
+        "--fixed",
+        "lateral.stiffness=1.7e308",
+    ]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("(with --fixed lateral.stiffness = 1.7e308)"),
+        "{e}"
+    );
     // `at` on a yaw element was read and ignored
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -106,11 +106,11 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
     for (kind, valid) in [("wheelset", WHEELSET), ("body", BODY)] {
         for (i, t) in tables(context, &root, kind)?.into_iter().enumerate() {
             let given = name_of(context, t, kind, i + 1)?;
-            let label = match &given {
-                Some(n) => n.clone(),
-                None => format!("[{}]", i + 1),
+            // wheelset.front.mass, or wheelset[1].mass for one without a name
+            let prefix = match &given {
+                Some(n) => format!("{kind}.{n}."),
+                None => format!("{kind}[{}].", i + 1),
             };
-            let prefix = format!("{kind}.{label}.");
             unknown_keys(context, &prefix, t, valid)?;
             let mut f = Fields {
                 context,
@@ -308,8 +308,10 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
     ] {
         for (i, t) in tables(context, &root, key)?.into_iter().enumerate() {
             let given = name_of(context, t, key, i + 1)?;
-            let label = given.clone().unwrap_or(format!("[{}]", i + 1));
-            let prefix = format!("{key}.{label}.");
+            let prefix = match &given {
+                Some(n) => format!("{key}.{n}."),
+                None => format!("{key}[{}].", i + 1),
+            };
             unknown_keys(context, &prefix, t, valid)?;
             let mut f = Fields {
                 context,

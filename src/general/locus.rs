@@ -239,15 +239,24 @@ impl GeneralLocus {
             .max_by(|a, b| a.1.growth_per_s.total_cmp(&b.1.growth_per_s));
         let mut s = format!(
             "locus of {} (members and elements): {} speeds {}-{} {unit}, {} modes in all",
-            self.vehicle, self.speed.count, self.speed.start, self.speed.end, n
+            self.vehicle,
+            self.speed.count,
+            crate::error::num(self.speed.start),
+            crate::error::num(self.speed.end),
+            n
         );
         if let Some((r, m)) = worst {
             s.push_str(&format!(
-                "; least stable oscillation (largest growth rate): {} {}, {} at {:.4} {unit}, {:.4} Hz, growth {:.4} 1/s, damping ratio {:.3} %",
+                "; least stable oscillation (largest growth rate): {} {}, {} at {} {unit}, {:.4} Hz, growth {:.4} 1/s, damping ratio {:.3} %",
                 m.label.name(),
                 m.member,
                 m.coordinate,
-                r.speed,
+                // 4 decimals, or the shortest form of a speed below 1e-4
+                if r.speed.abs() >= 1e-4 {
+                    format!("{:.4}", r.speed)
+                } else {
+                    crate::error::num(r.speed)
+                },
                 m.frequency_hz,
                 m.growth_per_s,
                 m.damping_ratio_pct

@@ -191,9 +191,19 @@ impl GeneralMap {
                     .zip(&values)
                     .map(|(a, x)| format!("{} = {}", a.name, crate::error::num(*x)))
                     .collect();
+                let fixed: Vec<String> = self
+                    .fixed
+                    .iter()
+                    .map(|f| format!("--fixed {} = {}", f.0, crate::error::num(f.2)))
+                    .collect();
                 return Err(Error::Request(format!(
-                    "at the grid's corner {}: the state matrix overflows (non-finite entries): a value of the vehicle file or of an axis is beyond what the model can compute",
-                    at.join(", ")
+                    "at the grid's corner {}{}: the state matrix overflows (non-finite entries): a value of the vehicle file, of an axis or of --fixed is beyond what the model can compute",
+                    at.join(", "),
+                    if fixed.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (with {})", fixed.join(", "))
+                    }
                 )));
             }
         }

@@ -170,7 +170,7 @@ pub(super) fn tables<'a>(context: &str, root: &'a Table, key: &str) -> Result<Ve
 }
 
 /// Characters a member's or element's name must not hold.
-const NAME_FORBIDDEN: &[char] = &[',', ':', '=', '"'];
+const NAME_FORBIDDEN: &[char] = &[',', ':', '=', '"', '*'];
 
 pub(super) fn name_of(
     context: &str,
@@ -191,7 +191,7 @@ pub(super) fn name_of(
                     field,
                     format!("\"{}\"", crate::vehicle::printable(s)),
                     format!(
-                        "must not contain `{c}` (no , : = or \": a name is typed in --x NAME.KEY:START:END:COUNT and --fixed NAME.KEY=VALUE, and written unquoted in CSV columns)"
+                        "must not contain `{c}` (no , : = \" or *: a name is typed in --x NAME.KEY:START:END:COUNT and --fixed NAME.KEY=VALUE, where * is a pattern, and written unquoted in CSV columns)"
                     ),
                 ));
             }
