@@ -778,6 +778,11 @@ fn the_report_speed_range_is_in_the_runs_units_as_the_locus_takes_it() {
     assert_eq!(j["critical_speeds"].as_array().unwrap().len(), 2, "{j}");
     assert_eq!(j["unstable_modes_at_start"], 2);
     assert_eq!(j["speed_range_m_s"][1], 100.0);
+    // "units" is the run's, as in the 3 x 3 report (it was the file's)
+    assert_eq!(
+        (&j["units"], &j["file_units"]),
+        (&"si".into(), &"imperial".into())
+    );
     // the table: the run's units first, the range in them
     let text = stdout(&run(&[]));
     assert!(

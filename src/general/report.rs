@@ -200,7 +200,9 @@ impl GeneralReport {
         json!({
             "vehicle": v.name,
             "model": "members and elements (docs/GENERAL_MODEL.md)",
-            "units": v.units.name(),
+            // the run's units (--units, else the file's), as the 3 x 3 report's
+            "units": self.units.name(),
+            "file_units": v.units.name(),
             "members": v.members.iter().map(|m| json!({
                 "name": m.name,
                 "kind": if m.contact.is_some() { "wheelset" } else { "body" },
