@@ -37,6 +37,13 @@ impl Units {
             Units::Si => "si",
         }
     }
+    /// The unit speeds are given in: ft/s or m/s.
+    pub fn speed_unit(self) -> &'static str {
+        match self {
+            Units::Imperial => "ft/s",
+            Units::Si => "m/s",
+        }
+    }
 }
 
 /// The dimensional parameters of docs/MODEL.md §2, in the units of `units`.

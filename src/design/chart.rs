@@ -208,10 +208,7 @@ pub fn paper_routes(v: &Vehicle, units: Units) -> String {
     let mut o = String::new();
     let lat = v.params(Group::Lateral, 1.0);
     let yaw = v.params(Group::Yaw, 1.0);
-    let u = match units {
-        Units::Imperial => "ft/s",
-        Units::Si => "m/s",
-    };
+    let u = units.speed_unit();
     let sp = |x: f64| x * v.v0 / units.length();
     if v.nd.alpha <= 0.0 {
         let _ = writeln!(

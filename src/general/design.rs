@@ -674,13 +674,6 @@ pub fn optima(
     (nominal, rbest.map(|i| make(i, worsts[i])))
 }
 
-fn speed_unit_name(units: Units) -> &'static str {
-    match units {
-        Units::Imperial => "ft/s",
-        Units::Si => "m/s",
-    }
-}
-
 /// Checks outputs, computes the chart, writes every output (all or none) and
 /// returns the design and the text to print.
 pub fn run_general_design(args: &GeneralDesignArgs) -> Result<(GeneralDesign, String)> {

@@ -8,19 +8,11 @@ use crate::model::Units;
 use serde_json::{json, Value};
 use std::fmt::Write;
 
-/// The name of the speed unit of `units`.
-fn speed_unit(units: Units) -> &'static str {
-    match units {
-        Units::Imperial => "ft/s",
-        Units::Si => "m/s",
-    }
-}
-
 /// Parses `--speed START:END[:SAMPLES]`, in the run's units (`units`: ft/s or
 /// m/s, as `locus --speed` and `map --x speed:...` take them), into the range in
 /// m/s and the number of samples.
 pub fn parse_speed(s: &str, units: Units) -> Result<((f64, f64), usize)> {
-    let u = speed_unit(units);
+    let u = units.speed_unit();
     let bad = |why: &str| Error::Request(format!("--speed {s}: {why}"));
     let parts: Vec<&str> = s.split(':').collect();
     if !(2..=3).contains(&parts.len()) {
@@ -258,7 +250,7 @@ impl GeneralReport {
             );
         }
         // speeds in the run's units first, the other units beside them
-        let u = speed_unit(self.units);
+        let u = self.units.speed_unit();
         let shown = |m_s: f64| m_s / self.units.length();
         let (first, second) = match self.units {
             Units::Imperial => ("speed ft/s", "speed m/s"),

@@ -2,7 +2,7 @@
 //! iso-speed contours refined in f64, the optima with their tolerance boxes.
 
 use super::output::pct;
-use super::{speed_unit_name, Cell, Criterion, GeneralDesign, Optimum};
+use super::{Cell, Criterion, GeneralDesign, Optimum};
 use crate::boundary::Tracer;
 use crate::error::Result;
 use crate::figures::SpeedUnit;
@@ -19,7 +19,7 @@ pub fn chart(d: &GeneralDesign, size: (u32, u32), speed_unit: SpeedUnit) -> Resu
     let u = if f != 1.0 {
         "km/h"
     } else {
-        speed_unit_name(m.units)
+        m.units.speed_unit()
     };
     let (xa, _) = axis_spec(m, 0, speed_unit);
     let (ya, _) = axis_spec(m, 1, speed_unit);

@@ -1,6 +1,6 @@
 //! The design's text summary, CSV of every cell and JSON sidecar.
 
-use super::{speed_unit_name, Cell, Detail, GeneralDesign, Governing, Optimum};
+use super::{Cell, Detail, GeneralDesign, Governing, Optimum};
 use crate::general::analysis::Source;
 use crate::general::boundary::{axis_unit, column, titled};
 use crate::general::picture::fmt_value;
@@ -43,7 +43,7 @@ fn status(c: Cell, d: &GeneralDesign) -> &'static str {
 }
 
 fn cell_text(c: Cell, d: &GeneralDesign) -> String {
-    let u = speed_unit_name(d.map.units);
+    let u = d.map.units.speed_unit();
     match c {
         Cell::Critical(s, f) => format!("{s:.3} {u} ({f:.3} Hz)"),
         Cell::Stable if d.criterion.margin() => format!(
@@ -75,14 +75,14 @@ fn governing_text(g: &Option<Governing>, d: &GeneralDesign) -> String {
             "{} at {:.3} {}, damping ratio {:.3} %",
             g.described(),
             g.speed,
-            speed_unit_name(d.map.units),
+            d.map.units.speed_unit(),
             100.0 * g.damping_ratio
         ),
         Some(g) => format!(
             "{} at {:.3} {}",
             g.described(),
             g.speed,
-            speed_unit_name(d.map.units)
+            d.map.units.speed_unit()
         ),
         None => "none (the criterion holds over the whole speed range)".into(),
     }
@@ -131,7 +131,7 @@ fn detail_text(o: &mut String, d: &GeneralDesign, opt: &Optimum, det: &Detail) {
 pub fn summary(d: &GeneralDesign) -> String {
     use std::fmt::Write;
     let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
-    let u = speed_unit_name(d.map.units);
+    let u = d.map.units.speed_unit();
     let crit = d
         .cells
         .iter()
@@ -239,7 +239,7 @@ pub fn summary(d: &GeneralDesign) -> String {
 /// (`margin_speed_<unit>` with a damping margin).
 pub fn to_csv(d: &GeneralDesign) -> String {
     let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
-    let u = speed_unit_name(d.map.units);
+    let u = d.map.units.speed_unit();
     let mut o = format!(
         "{},{},{},frequency_hz,status\n",
         column(&ax.name, axis_unit(&d.map, ax)),
@@ -284,7 +284,7 @@ fn governing_json(g: &Option<Governing>, d: &GeneralDesign) -> Value {
         "kind": g.kind,
         "coordinate": g.coordinate,
         "at_speed": g.speed,
-        "speed_unit": speed_unit_name(d.map.units),
+        "speed_unit": d.map.units.speed_unit(),
         "frequency_hz": g.frequency_hz,
         "damping_ratio": g.damping_ratio,
         "eigenvalue": {"re_per_s": g.s.re, "im_rad_per_s": g.s.im},
@@ -332,7 +332,7 @@ fn optimum_json(d: &GeneralDesign, o: &Optimum, det: Option<&Detail>) -> Value {
 /// The JSON sidecar: request, columns with units, optima.
 pub fn sidecar(d: &GeneralDesign, source: &str) -> Value {
     let (ax, ay) = (&d.map.axes[0], &d.map.axes[1]);
-    let u = speed_unit_name(d.map.units);
+    let u = d.map.units.speed_unit();
     let mut head = crate::general::boundary::axes_json(&d.map);
     // speed is the reduced axis, not a fixed value
     if let Some(f) = head["fixed"].as_object_mut() {

@@ -304,10 +304,7 @@ pub fn speed_too_high() -> String {
 pub fn unit(t: &Target, speed_units: Units, file: Units) -> &'static str {
     let si = file == Units::Si;
     match t {
-        Target::Speed => match speed_units {
-            Units::Imperial => "ft/s",
-            Units::Si => "m/s",
-        },
+        Target::Speed => speed_units.speed_unit(),
         Target::Member(_, k) => match *k {
             "x" | "rolling_radius" | "half_gauge" => {
                 if si {
