@@ -1794,6 +1794,47 @@ fn a_quantity_given_twice_names_both_flags_and_a_file_without_wheelsets_is_told_
 }
 
 #[test]
+fn a_numerical_failure_of_the_map_names_its_grid_point() {
+    // creep coefficients of 1e300 give a finite state matrix whose eigenvalues
+    // neither Schur nor QR find: the error named the speed in file units only,
+    // not the grid point (the other axis's value, the --fixed values); which
+    // point fails first depends on the threads
+    let d = std::env::temp_dir().join(format!("huntmap-numfail-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let field = d.join("f.npy");
+    let o = huntmap(&[
+        "map",
+        "--vehicle",
+        "two-axle-wagon",
+        "--x",
+        "speed:5:100:4",
+        "--y",
+        "rear.f11:1e299:1e300:2:log",
+        "--fixed",
+        "front.f11=1e300",
+        "--fixed",
+        "front.f22=1e300",
+        "--fixed",
+        "rear.f22=1e300",
+        "--backend",
+        "cpu",
+        "--field",
+        field.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success()
+            && e.contains("numerical failure: at the grid point speed = ")
+            && e.contains(", rear.f11 = 1e")
+            && e.contains(" (with --fixed front.f11 = 1e300, --fixed front.f22 = 1e300, --fixed rear.f22 = 1e300): vehicle two-axle-wagon at ")
+            && e.lines().count() == 1,
+        "{e}"
+    );
+    assert!(std::fs::read_dir(&d).unwrap().next().is_none(), "no output");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn an_overflowing_axis_is_refused_at_its_corner_and_a_yaw_element_refuses_at() {
     // a stiffness of 1.7e308 on an axis: "check the magnitudes in the vehicle
     // file" at some point, naming neither the axis nor the value

@@ -292,16 +292,11 @@ pub fn critical_speeds(
 /// a few ulps, read as windows of stability.
 pub fn merge_coincident(crossings: Vec<(f64, usize, usize)>) -> Vec<(f64, usize, usize)> {
     let mut out: Vec<(f64, usize, usize)> = Vec::new();
-    let mut first_of_cluster = f64::NAN;
     for (speed, below, above) in crossings {
+        // a cluster's entry keeps its first crossing's speed
         match out.last_mut() {
-            Some(last) if (speed - first_of_cluster).abs() <= 1e-9 * first_of_cluster.abs() => {
-                last.2 = above;
-            }
-            _ => {
-                out.push((speed, below, above));
-                first_of_cluster = speed;
-            }
+            Some(last) if (speed - last.0).abs() <= 1e-9 * last.0.abs() => last.2 = above,
+            _ => out.push((speed, below, above)),
         }
     }
     out.retain(|c| c.1 != c.2);

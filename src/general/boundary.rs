@@ -10,7 +10,7 @@
 //! there: `growth_1_s`, reported, is the residual of the refinement (0 to rounding
 //! for a simple crossing, up to the size of the eigenvalues' own rounding).
 
-use super::analysis::{largest_growth, spectrum};
+use super::analysis::largest_growth;
 use super::file::{Direction, ElementKind, GeneralVehicle};
 use super::map::{set, GAxis, GeneralMap, Target};
 use crate::boundary::{Edge, Tracer};
@@ -56,8 +56,7 @@ pub fn speed_to_file_units(m: &GeneralMap, s: f64) -> f64 {
 /// Largest growth rate (1/s) and the frequency (Hz) of the mode that has it, at
 /// the given axis values.
 pub fn growth_at(m: &GeneralMap, values: &[f64]) -> Result<(f64, f64)> {
-    let (v, speed) = vehicle_at(m, values)?;
-    let modes = spectrum(&v, speed)?;
+    let modes = m.spectrum_at(values)?;
     let g = largest_growth(&modes);
     let f = modes
         .iter()

@@ -8,12 +8,12 @@
 //! reference alone for vehicles with loss factors (complex state matrices), more than
 //! [`super::kernel::MAX_DOF`] degrees of freedom or tables over [`super::kernel::MAX_TABLE`].
 
-use super::analysis::{largest_growth, spectrum, unstable_count};
+use super::analysis::{largest_growth, spectrum, unstable_count, Mode};
 use super::file::GeneralVehicle;
 use super::kernel::{self, PointOut, Tables, SETTLED};
 use crate::error::{Error, Result};
 pub use crate::map::{Backend, Precision};
-use crate::model::{Units, FT};
+use crate::model::Units;
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::Path;
@@ -185,25 +185,9 @@ impl GeneralMap {
             let (v, speed) = super::boundary::vehicle_at(self, &values)?;
             let sm = super::assemble::real_state_matrix(&v, speed)?;
             if sm.a.iter().any(|x| !x.is_finite()) {
-                let at: Vec<String> = self
-                    .axes
-                    .iter()
-                    .zip(&values)
-                    .map(|(a, x)| format!("{} = {}", a.name, crate::error::num(*x)))
-                    .collect();
-                let fixed: Vec<String> = self
-                    .fixed
-                    .iter()
-                    .map(|f| format!("--fixed {} = {}", f.0, crate::error::num(f.2)))
-                    .collect();
                 return Err(Error::Request(format!(
-                    "at the grid's corner {}{}: the state matrix overflows (non-finite entries): a value of the vehicle file, of an axis or of --fixed is beyond what the model can compute",
-                    at.join(", "),
-                    if fixed.is_empty() {
-                        String::new()
-                    } else {
-                        format!(" (with {})", fixed.join(", "))
-                    }
+                    "at the grid's corner {}: the state matrix overflows (non-finite entries): a value of the vehicle file, of an axis or of --fixed is beyond what the model can compute",
+                    self.describe_point(&values)
                 )));
             }
         }
@@ -273,41 +257,66 @@ impl GeneralMap {
     }
 
     fn speed_to_file_units(&self, s: f64) -> f64 {
-        let m_s = match self.units {
-            Units::Imperial => s * FT,
-            Units::Si => s,
-        };
-        m_s / self.vehicle.units.length()
+        super::boundary::speed_to_file_units(self, s)
     }
 
     /// The largest growth rate (1/s) and the number of unstable modes at one point.
     pub fn point(&self, index: usize) -> Result<(f64, usize)> {
-        let (v, speed) = self.point_vehicle(index)?;
-        let modes = spectrum(&v, speed)?;
+        let modes = self.spectrum_at(&self.values_at(index))?;
         Ok((largest_growth(&modes), unstable_count(&modes)))
+    }
+
+    /// The axis values of grid point `index` (C order, x fastest), first axis first.
+    pub fn values_at(&self, index: usize) -> Vec<f64> {
+        let mut rest = index;
+        self.axes
+            .iter()
+            .map(|a| {
+                let i = rest % a.count;
+                rest /= a.count;
+                a.value(i)
+            })
+            .collect()
     }
 
     /// The vehicle at one grid point (C order, x fastest) and its speed in the
     /// vehicle file's length unit per second.
     pub fn point_vehicle(&self, index: usize) -> Result<(GeneralVehicle, f64)> {
-        let mut v = self.vehicle.clone();
-        let mut speed = self
+        super::boundary::vehicle_at(self, &self.values_at(index))
+    }
+
+    /// The point of the grid at the axis values, for messages: `speed = 5,
+    /// front.f11 = 1e+299 (with --fixed g = 0.5)`.
+    pub fn describe_point(&self, values: &[f64]) -> String {
+        let at: Vec<String> = self
+            .axes
+            .iter()
+            .zip(values)
+            .map(|(a, x)| format!("{} = {}", a.name, crate::error::num(*x)))
+            .collect();
+        let fixed: Vec<String> = self
             .fixed
             .iter()
-            .find(|f| f.1 == Target::Speed)
-            .map(|f| f.2)
-            .unwrap_or(f64::NAN);
-        let mut rest = index;
-        for a in &self.axes {
-            let i = rest % a.count;
-            rest /= a.count;
-            let x = a.value(i);
-            match a.target {
-                Target::Speed => speed = x,
-                ref t => set(&mut v, t, x, &a.name)?,
-            }
+            .map(|f| format!("--fixed {} = {}", f.0, crate::error::num(f.2)))
+            .collect();
+        if fixed.is_empty() {
+            at.join(", ")
+        } else {
+            format!("{} (with {})", at.join(", "), fixed.join(", "))
         }
-        Ok((v, self.speed_to_file_units(speed)))
+    }
+
+    /// The f64 reference's physical eigenvalues at the axis values; a numerical
+    /// failure names the grid point.
+    pub fn spectrum_at(&self, values: &[f64]) -> Result<Vec<Mode>> {
+        let (v, speed) = super::boundary::vehicle_at(self, values)?;
+        spectrum(&v, speed).map_err(|e| match e {
+            Error::Numerical(m) => Error::Numerical(format!(
+                "at the grid point {}: {m}",
+                self.describe_point(values)
+            )),
+            other => other,
+        })
     }
 
     /// Every point, in C order (x fastest), on the chosen backend: the general

@@ -5,7 +5,7 @@
 
 use super::GeneralMap;
 use crate::error::{Error, Result};
-use crate::general::analysis::{spectrum, zero_tol};
+use crate::general::analysis::zero_tol;
 use crate::general::kernel::{self, Scratch, Tables, MAX_STATES, TOL_FACTOR};
 use crate::general::sign::{self, UNDECIDED};
 use rayon::prelude::*;
@@ -45,8 +45,7 @@ impl GeneralMap {
     /// (`analysis::spectrum`), each complex pair twice, with the reference's
     /// zero tolerance (16 eps max |s|, as `analysis::unstable_count`).
     pub fn point_rhp(&self, index: usize) -> Result<u32> {
-        let (v, speed) = self.point_vehicle(index)?;
-        let modes = spectrum(&v, speed)?;
+        let modes = self.spectrum_at(&self.values_at(index))?;
         let tol = zero_tol(&modes);
         Ok(modes
             .iter()
