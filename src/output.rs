@@ -449,6 +449,49 @@ pub fn check_distinct(outputs: &[(String, PathBuf)], inputs: &[(String, PathBuf)
     Ok(())
 }
 
+/// The outputs `merge` will write for a split run (`--tile`), checked as a whole
+/// run checks them before any work: each path's kind ([`check_output_path`]),
+/// distinct from each other and from `inputs`, and distinct where `merge` puts
+/// them by file name, beside the part file `part` (a slab that passes writes a
+/// part that merges).
+pub fn check_split_outputs(
+    outputs: &[(String, PathBuf)],
+    inputs: &[(String, PathBuf)],
+    part: &Path,
+) -> Result<()> {
+    for (flag, p) in outputs {
+        check_output_path(p, flag)?;
+    }
+    check_distinct(outputs, inputs)?;
+    let dir = parent_dir(part);
+    let merged: Vec<(String, PathBuf)> = outputs
+        .iter()
+        .filter_map(|(flag, p)| {
+            p.file_name().map(|n| {
+                (
+                    format!("{flag} {} (merged beside the parts)", p.display()),
+                    dir.join(n),
+                )
+            })
+        })
+        .collect();
+    for i in 0..merged.len() {
+        for j in 0..i {
+            if merged[i].1.file_name() == merged[j].1.file_name() {
+                return Err(Error::Request(format!(
+                    "{} {} and {} {}: merge writes both beside the parts as {}: give each output its own file name",
+                    outputs[j].0,
+                    outputs[j].1.display(),
+                    outputs[i].0,
+                    outputs[i].1.display(),
+                    merged[i].1.display()
+                )));
+            }
+        }
+    }
+    check_distinct(&merged, inputs)
+}
+
 /// Memory the system can still give this process, bytes (Linux's
 /// MemAvailable), where the platform tells.
 pub fn available_memory() -> Option<u64> {

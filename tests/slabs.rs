@@ -571,3 +571,87 @@ fn merge_refuses_a_trailer_count_its_rows_cannot_hold() {
     );
     std::fs::remove_dir_all(d.parent().unwrap()).ok();
 }
+
+#[test]
+fn a_split_run_refuses_outputs_its_merge_could_not_write_before_any_work() {
+    // each slab passed and wrote its part, and only merge found that two
+    // outputs were one file: the whole array's compute was lost
+    let d = tmpdir("split-outputs");
+    let s = d.join("split");
+    std::fs::create_dir_all(s.join("sub")).unwrap();
+    let p = |n: &str| s.join(n).to_str().unwrap().to_string();
+    let vehicle = s.join("v.toml");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/two-axle-wagon.toml"),
+        &vehicle,
+    )
+    .unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&vehicle, s.join("vl.npy")).unwrap();
+    let three = ["map", "--x", "speed:5:250:9", "--y", "eps2:0.01:100:7:log"];
+    let members = [
+        "map",
+        "--vehicle",
+        vehicle.to_str().unwrap(),
+        "--x",
+        "speed:20:150:9",
+        "--y",
+        "*lateral.stiffness:1e5:1e7:7:log",
+    ];
+    let mut cases: Vec<(Vec<String>, &str)> = Vec::new();
+    for base in [&three[..], &members[..]] {
+        let with = |outs: &[String]| -> Vec<String> {
+            let mut a: Vec<String> = base.iter().map(|x| x.to_string()).collect();
+            a.extend(outs.iter().cloned());
+            a.extend(["--backend", "cpu", "--quiet", "--tile", "1/2"].map(String::from));
+            a
+        };
+        // the sidecar of the field and a boundary file
+        cases.push((
+            with(&[
+                "--field".into(),
+                p("f.npy"),
+                "--boundary".into(),
+                p("f.json"),
+            ]),
+            "are the same file",
+        ));
+        // two boundary files of one name in two directories: merge writes
+        // its outputs by file name beside the parts
+        cases.push((
+            with(&[
+                "--field".into(),
+                p("g.npy"),
+                "--boundary".into(),
+                p("sub/b.csv"),
+                "--boundary".into(),
+                p("b.csv"),
+            ]),
+            "merge writes both beside the parts as",
+        ));
+        // a field through a link to the vehicle file (the built-in vehicle of
+        // the 3 x 3 model has no file)
+        #[cfg(unix)]
+        if base.contains(&"--vehicle") {
+            cases.push((
+                with(&["--field".into(), p("vl.npy")]),
+                "refusing to overwrite an input",
+            ));
+        }
+    }
+    for (a, want) in cases {
+        let o = huntmap(&a);
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(!o.status.success() && e.contains(want), "{a:?}: {e}");
+    }
+    // no part was written
+    let parts: Vec<_> = std::fs::read_dir(&s)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".part-"))
+        .map(|e| e.file_name())
+        .collect();
+    assert!(parts.is_empty(), "{parts:?}");
+    assert!(std::fs::read_link(s.join("vl.npy")).is_ok());
+    let _ = std::fs::remove_dir_all(&d);
+}

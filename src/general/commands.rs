@@ -158,8 +158,11 @@ fn check_outputs(
         outs.push(("--boundary".to_string(), b.clone()));
     }
     if let Some(part) = part {
-        check_output_path(part, "--tile's part file")?;
-        outs = vec![("--tile's part file".to_string(), part.to_path_buf())];
+        // the outputs its merge writes are checked now, as a whole run's are
+        crate::output::check_split_outputs(&outs, inputs, part)?;
+        let flag = "--tile's part file".to_string();
+        check_output_path(part, &flag)?;
+        return check_distinct(&[(flag, part.to_path_buf())], inputs);
     }
     check_distinct(&outs, inputs)
 }

@@ -51,17 +51,11 @@ pub const MAX_PNG_PIXELS: usize = 1 << 24;
 /// Size of a map picture, pixels.
 pub const PNG_SIZE: (u32, u32) = (1600, 1200);
 
-/// Every file a request writes, named by the flag that asks for it: with
-/// `slab`, the part file only; else the field, its sidecar, the picture and
-/// the boundary exports.
+/// Every file a whole run of the request writes (a split run's merge writes
+/// them), named by the flag that asks for it: the field, its sidecar, the
+/// picture and the boundary exports.
 pub fn output_files(req: &MapRequest) -> Result<Vec<(String, std::path::PathBuf)>> {
     use crate::output::sidecar_path;
-    if let Some(slab) = req.slab {
-        return Ok(vec![(
-            "--tile's part file".to_string(),
-            part::part_path(req, slab)?,
-        )]);
-    }
     let mut outs = Vec::new();
     if let Some(f) = &req.field {
         outs.push(("--field".to_string(), f.clone()));
@@ -155,16 +149,23 @@ pub(crate) fn check_outputs(
         needs.push((b.clone(), 120 * edges));
     }
     let outs = output_files(req)?;
-    for (flag, p) in &outs {
-        check_output_path(p, flag)?;
-    }
-    check_distinct(&outs, inputs)?;
     if let Some(slab) = req.slab {
-        // only the part is written now: its header, rows and trailer
+        // only the part is written now (its header, rows and trailer), and the
+        // outputs its merge writes are checked now, as a whole run's are
+        let part = part::part_path(req, slab)?;
+        crate::output::check_split_outputs(&outs, inputs, &part)?;
+        let flag = "--tile's part file".to_string();
+        check_output_path(&part, &flag)?;
+        check_distinct(&[(flag, part.clone())], inputs)?;
         let total = grid.ny() * grid.nz();
         let (a, b) = part::slab_rows(total, slab);
         let bytes = ((b - a) * grid.nx() * req.groups.len() * OutPoint::BYTES) as u64 + 64 * 1024;
-        needs = vec![(outs[0].1.clone(), bytes)];
+        needs = vec![(part, bytes)];
+    } else {
+        for (flag, p) in &outs {
+            check_output_path(p, flag)?;
+        }
+        check_distinct(&outs, inputs)?;
     }
     check_space(&needs)
 }
