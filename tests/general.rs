@@ -1099,10 +1099,34 @@ fn a_pattern_addresses_every_matching_element() {
         Target::Element(list, "stiffness") => assert_eq!(list.len(), 4),
         t => panic!("{t:?}"),
     }
-    let e = target(&v, "*-frame*.stiffness", "--y")
+    // a pattern takes what it matches that has the key: `*-frame*` matches
+    // frames and springs, and only springs have a stiffness (it was refused as
+    // matching both members and elements), `*` matches bodies and wheelsets,
+    // and only wheelsets have a conicity
+    let springs: Vec<usize> = (0..v.elements.len())
+        .filter(|&i| {
+            v.elements[i].name.contains("-frame")
+                && v.elements[i].kind == huntmap::general::file::ElementKind::Spring
+        })
+        .collect();
+    assert!(!springs.is_empty());
+    assert!(v.members.iter().any(|m| m.name.contains("-frame")));
+    match target(&v, "*-frame*.stiffness", "--y").unwrap() {
+        Target::Element(list, "stiffness") => assert_eq!(list, springs),
+        t => panic!("{t:?}"),
+    }
+    let wheelsets: Vec<usize> = (0..v.members.len())
+        .filter(|&i| v.members[i].contact.is_some())
+        .collect();
+    assert!(wheelsets.len() < v.members.len());
+    match target(&v, "*.conicity", "--y").unwrap() {
+        Target::Member(list, "conicity") => assert_eq!(list, wheelsets),
+        t => panic!("{t:?}"),
+    }
+    let e = target(&v, "*-frame*.conicity", "--y")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("both members and elements"), "{e}");
+    assert!(e.contains("unknown quantity"), "{e}");
     // a fixed value through the pattern equals editing the four elements by hand
     let m = huntmap::general::map::GeneralMap::new(
         v.clone(),
@@ -1765,6 +1789,39 @@ fn a_quantity_given_twice_names_both_flags_and_a_file_without_wheelsets_is_told_
                 "10:100:4",
             ],
             "front-lateral.stiffness is given twice (--x and --y)",
+        ),
+        // a pattern and a name that set one spring: the --fixed value was
+        // silently lost (a design cell read 54.003 m/s, the vehicle with the
+        // front spring at 5e5 gives 60.197)
+        (
+            &[
+                "design",
+                "--vehicle",
+                "two-axle-wagon",
+                "--x",
+                "*-lateral.stiffness:1e5:1e6:3",
+                "--y",
+                "*-longitudinal.stiffness:1e6:1e7:3",
+                "--fixed",
+                "front-lateral.stiffness=5e5",
+                "--speed",
+                "5:150:20",
+            ],
+            "--x *-lateral.stiffness and --fixed front-lateral.stiffness both set front-lateral.stiffness",
+        ),
+        (
+            &[
+                "map",
+                "--vehicle",
+                "two-axle-wagon",
+                "--x",
+                "speed:50:100:8",
+                "--y",
+                "*.stiffness:1e5:2e6:3",
+                "--fixed",
+                "rear*.stiffness=1e6",
+            ],
+            "--y *.stiffness and --fixed rear*.stiffness both set rear-lateral.stiffness",
         ),
     ] {
         // it said "(axes and --fixed)" with nothing given to --fixed

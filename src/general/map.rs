@@ -124,18 +124,30 @@ impl GeneralMap {
             }
             fixed_v.push((name.to_string(), t, x));
         }
-        // each name with the flag that gave it
-        let given: Vec<(&str, &str)> = axes
+        // each name with the flag that gave it and the file's quantities it sets
+        let given: Vec<(&str, &str, Vec<String>)> = axes
             .iter()
             .zip(flags)
-            .map(|(a, f)| (a.name.as_str(), f))
-            .chain(fixed_v.iter().map(|f| (f.0.as_str(), "--fixed")))
+            .map(|(a, f)| (a.name.as_str(), f, a.target.quantities(&vehicle)))
+            .chain(
+                fixed_v
+                    .iter()
+                    .map(|f| (f.0.as_str(), "--fixed", f.1.quantities(&vehicle))),
+            )
             .collect();
-        for (i, (n, flag)) in given.iter().enumerate() {
-            if let Some((_, first)) = given[..i].iter().find(|(m, _)| m == n) {
+        for (i, (n, flag, qs)) in given.iter().enumerate() {
+            if let Some((_, first, _)) = given[..i].iter().find(|(m, _, _)| m == n) {
                 return Err(Error::Request(format!(
                     "{n} is given twice ({first} and {flag}): give each quantity once"
                 )));
+            }
+            // a pattern and a name (or two patterns) that set one quantity
+            for (m, first, ps) in &given[..i] {
+                if let Some(q) = qs.iter().find(|q| ps.contains(q)) {
+                    return Err(Error::Request(format!(
+                        "{first} {m} and {flag} {n} both set {q}: give each quantity once (narrow the pattern)"
+                    )));
+                }
             }
         }
         let names: Vec<&str> = given.iter().map(|g| g.0).collect();

@@ -69,41 +69,63 @@ pub fn target(v: &GeneralVehicle, name: &str, flag: &str) -> Result<Target> {
         ))
     };
     let (owner, key) = name.rsplit_once('.').ok_or_else(unknown)?;
+    // a pattern takes the members and elements it matches that have the key
+    // (`*.conicity` the wheelsets, `*.stiffness` the springs)
+    let member_keys = |m: &crate::general::file::Member| {
+        MEMBER_KEYS.iter().chain(if m.contact.is_some() {
+            WHEELSET_KEYS
+        } else {
+            &[]
+        })
+    };
+    let element_keys = |e: &crate::general::file::Element| match e.kind {
+        crate::general::file::ElementKind::Spring => SPRING_KEYS,
+        crate::general::file::ElementKind::Damper => DAMPER_KEYS,
+    };
     let members: Vec<usize> = (0..v.members.len())
         .filter(|&i| glob(owner, &v.members[i].name))
+        .filter(|&i| member_keys(&v.members[i]).any(|k| *k == key))
         .collect();
     let elements: Vec<usize> = (0..v.elements.len())
         .filter(|&i| glob(owner, &v.elements[i].name))
+        .filter(|&i| element_keys(&v.elements[i]).contains(&key))
         .collect();
-    if !members.is_empty() && elements.is_empty() {
-        let wheelsets = members.iter().all(|&i| v.members[i].contact.is_some());
-        let k = MEMBER_KEYS
-            .iter()
-            .chain(if wheelsets { WHEELSET_KEYS } else { &[] })
-            .find(|k| **k == key)
-            .ok_or_else(unknown)?;
-        return Ok(Target::Member(members, k));
-    }
-    if !elements.is_empty() && members.is_empty() {
-        let kind = v.elements[elements[0]].kind;
-        if elements.iter().any(|&i| v.elements[i].kind != kind) {
-            return Err(Error::Request(format!(
-                "{flag} {name}: `{owner}` matches both springs and dampers; narrow the pattern"
-            )));
+    let static_key = |keys: &[&'static str]| keys.iter().copied().find(|k| *k == key);
+    match (members.is_empty(), elements.is_empty()) {
+        (false, true) => {
+            let k = static_key(MEMBER_KEYS)
+                .or_else(|| static_key(WHEELSET_KEYS))
+                .ok_or_else(unknown)?;
+            Ok(Target::Member(members, k))
         }
-        let keys = match kind {
-            crate::general::file::ElementKind::Spring => SPRING_KEYS,
-            crate::general::file::ElementKind::Damper => DAMPER_KEYS,
-        };
-        let k = keys.iter().find(|k| **k == key).ok_or_else(unknown)?;
-        return Ok(Target::Element(elements, k));
+        (true, false) => {
+            let k = static_key(SPRING_KEYS)
+                .or_else(|| static_key(DAMPER_KEYS))
+                .ok_or_else(unknown)?;
+            Ok(Target::Element(elements, k))
+        }
+        (false, false) => Err(Error::Request(format!(
+            "{flag} {name}: `{owner}` matches both members and elements with the key `{key}`; narrow the pattern"
+        ))),
+        (true, true) => Err(unknown()),
     }
-    if !elements.is_empty() {
-        return Err(Error::Request(format!(
-            "{flag} {name}: `{owner}` matches both members and elements; narrow the pattern"
-        )));
+}
+
+impl Target {
+    /// The file's quantities it sets (`front-lateral.stiffness`), speed as `speed`.
+    pub fn quantities(&self, v: &GeneralVehicle) -> Vec<String> {
+        match self {
+            Target::Speed => vec!["speed".to_string()],
+            Target::Member(ix, k) => ix
+                .iter()
+                .map(|&i| format!("{}.{k}", v.members[i].name))
+                .collect(),
+            Target::Element(ix, k) => ix
+                .iter()
+                .map(|&i| format!("{}.{k}", v.elements[i].name))
+                .collect(),
+        }
     }
-    Err(unknown())
 }
 
 /// `pattern` with `*` standing for any run of characters matches `name`.
