@@ -188,6 +188,102 @@ fn restrained_wheelset_critical_speed_in_closed_form_routh_hurwitz() {
 }
 
 #[test]
+fn an_undamped_oscillator_neither_hides_nor_takes_the_place_of_the_crossing_mode() {
+    // the restrained wheelset beside an absorber on a spring to the track: a
+    // mode on the imaginary axis (no damping reaches it) whose growth rate is
+    // rounding. report named it as the crossing mode (3.18 Hz, the absorber's
+    // shape) and map took its +4e-15 as the sign: two crossings at 120 m/s in
+    // the boundary file, the real one at the wheelset's closed form missing
+    let (_, [m, i, ky, kpsi, f11, f22, l0, lambda, r0]) = restrained();
+    let (c1, c2) = (2.0 * f22, 2.0 * f11 * l0 * l0);
+    let q = m * c2 + i * c1;
+    let p = c1 * kpsi + c2 * ky;
+    let a0 = ky * kpsi + 4.0 * f11 * f22 * l0 * lambda / r0;
+    let u2 = (m * i * p * p + q * q * a0 - q * p * (m * kpsi + i * ky)) / (q * p * c1 * c2);
+    let vc = 1.0 / u2.sqrt();
+    let fc = (p / q).sqrt() / (2.0 * std::f64::consts::PI);
+    let d = common::tmpdir("undamped");
+    let f = d.join("osc.toml");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/restrained-wheelset.toml"),
+    )
+    .unwrap();
+    // the absorber: 500 kg on 2e5 N/m, sqrt(400)/(2 pi) = 3.183 Hz
+    std::fs::write(
+        &f,
+        format!(
+            "{text}\n[[body]]\nname = \"absorber\"\nx = 0.0\nmass = 500.0\nyaw_inertia = 100.0\n\n[[spring]]\nname = \"absorber-spring\"\nbetween = [\"absorber\", \"track\"]\ndirection = \"lateral\"\nat = [0.0, 0.0]\nstiffness = 2.0e5\n"
+        ),
+    )
+    .unwrap();
+    let v = huntmap::general::load(f.to_str().unwrap())
+        .unwrap()
+        .unwrap();
+    let a = critical_speeds(&v, (0.1, 500.0), 2000).unwrap();
+    assert_eq!(a.critical.len(), 1, "{:?}", general_speeds(&a));
+    let c = &a.critical[0];
+    assert!(rel(c.speed_m_s, vc) < 1e-9, "{} against {vc}", c.speed_m_s);
+    assert!(
+        rel(c.frequency_hz, fc) < 1e-9,
+        "{} against {fc} Hz",
+        c.frequency_hz
+    );
+    let w = c
+        .mode_shape
+        .iter()
+        .find(|e| e.member == "wheelset")
+        .unwrap();
+    let b = c
+        .mode_shape
+        .iter()
+        .find(|e| e.member == "absorber")
+        .unwrap();
+    assert!(
+        w.amplitude == 1.0 && b.amplitude == 0.0,
+        "{:?}",
+        c.mode_shape
+    );
+    // the map: the field's sign is the count's, one critical value at vc
+    let field = d.join("osc.npy");
+    let bnd = d.join("osc.csv");
+    let o = huntmap(&[
+        "map",
+        "--vehicle",
+        f.to_str().unwrap(),
+        "--x",
+        "speed:100:200:11",
+        "--backend",
+        "cpu",
+        "--field",
+        field.to_str().unwrap(),
+        "--boundary",
+        bnd.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(&bnd).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1, "{csv}");
+    let cols: Vec<f64> = rows[0]
+        .split(',')
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(rel(cols[0], vc) < 1e-9 && rel(cols[1], fc) < 1e-9, "{csv}");
+    let npy = std::fs::read(&field).unwrap();
+    let values: Vec<f32> = npy[npy.len() - 44..]
+        .chunks(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    // 100..160 m/s stable (below vc = 163.5), 170..200 unstable
+    for (k, g) in values.iter().enumerate() {
+        let speed = 100.0 + 10.0 * k as f64;
+        assert_eq!(*g > 0.0, speed > vc, "{speed} m/s: {g}");
+        assert!(g.abs() > 1e-3, "{speed} m/s: {g}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn restrained_wheelset_tends_to_klingel_s_kinematic_wavelength_at_large_creep() {
     // with creep forces dominant, y' = V psi and psi' = -lambda V y/(r0 l0):
     // wavelength 2 pi sqrt(r0 l0 / lambda) (Klingel 1883)
@@ -1674,18 +1770,34 @@ fn identical_modes_crossing_together_are_one_critical_speed() {
     assert!(rel(c[0].speed_m_s, vc) < 1e-9, "{} vs {vc}", c[0].speed_m_s);
     // the rule itself: a cluster within 1e-9 of its first speed is one crossing
     // from its first count to its last; a net change of 0 is no crossing
-    use huntmap::general::analysis::merge_coincident;
+    use huntmap::general::analysis::{merge_coincident, Crossing};
     let a = 100.0;
+    // each bracket one ulp either side of its speed
+    let c = |speed: f64, below, above| Crossing {
+        speed,
+        below,
+        above,
+        bracket: (speed * (1.0 - 1e-16), speed * (1.0 + 2e-16)),
+    };
+    let merged = merge_coincident(vec![
+        c(a, 0, 4),
+        c(a * (1.0 + 1e-15), 4, 3),
+        c(a * (1.0 + 3e-15), 3, 6),
+        c(150.0, 6, 5),
+        c(150.0, 5, 6),
+        c(200.0, 6, 5),
+    ]);
+    let first = c(a, 0, 6);
+    let last = c(a * (1.0 + 3e-15), 3, 6);
     assert_eq!(
-        merge_coincident(vec![
-            (a, 0, 4),
-            (a * (1.0 + 1e-15), 4, 3),
-            (a * (1.0 + 3e-15), 3, 6),
-            (150.0, 6, 5),
-            (150.0, 5, 6),
-            (200.0, 6, 5),
-        ]),
-        [(a, 0, 6), (200.0, 6, 5)]
+        merged,
+        [
+            Crossing {
+                bracket: (first.bracket.0, last.bracket.1),
+                ..first
+            },
+            c(200.0, 6, 5)
+        ]
     );
 }
 

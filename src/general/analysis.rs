@@ -148,12 +148,28 @@ pub fn unstable_count(modes: &[Mode]) -> usize {
     modes.iter().filter(|m| m.s.re > tol).count()
 }
 
-/// The largest growth rate (1/s).
-pub fn largest_growth(modes: &[Mode]) -> f64 {
+/// The mode with the largest growth rate among those that are not marginal:
+/// a mode within [`zero_tol`] of the imaginary axis (an oscillator that no
+/// damping or creep force reaches: its growth rate is rounding, of either
+/// sign) is neither stable nor unstable, and is left out, as
+/// [`unstable_count`] leaves it out. None where every mode is marginal.
+pub fn growth_mode(modes: &[Mode]) -> Option<&Mode> {
+    let tol = zero_tol(modes);
     modes
         .iter()
-        .map(|m| m.s.re)
-        .fold(f64::NEG_INFINITY, f64::max)
+        .filter(|m| m.s.re.abs() > tol)
+        .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
+}
+
+/// The largest growth rate (1/s), of [`growth_mode`]: positive exactly where
+/// [`unstable_count`] is not zero. 0 where every mode is marginal, -inf where
+/// there is none.
+pub fn largest_growth(modes: &[Mode]) -> f64 {
+    match growth_mode(modes) {
+        Some(m) => m.s.re,
+        None if modes.is_empty() => f64::NEG_INFINITY,
+        None => 0.0,
+    }
 }
 
 /// Amplitude and phase of one coordinate in a mode shape.
@@ -242,8 +258,9 @@ pub fn critical_speeds(
         .iter()
         .map(|&s| spectrum(v, s).map(|m| unstable_count(&m)))
         .collect::<Result<Vec<_>>>()?;
-    // (speed, unstable modes below, above) of each change of the count
-    let mut crossings: Vec<(f64, usize, usize)> = Vec::new();
+    // (speed, unstable modes below, above, the bisection's bracket) of each
+    // change of the count
+    let mut crossings: Vec<Crossing> = Vec::new();
     for i in 0..samples - 1 {
         // one interval may hold several crossings: take them from below, one by one
         let (mut l, mut cl) = (speeds[i], counts[i]);
@@ -263,7 +280,12 @@ pub fn critical_speeds(
                     ch = cm;
                 }
             }
-            crossings.push((0.5 * (lo + h), cl, ch));
+            crossings.push(Crossing {
+                speed: 0.5 * (lo + h),
+                below: cl,
+                above: ch,
+                bracket: (lo, h),
+            });
             if h >= top {
                 break;
             }
@@ -272,8 +294,8 @@ pub fn critical_speeds(
         }
     }
     let mut critical = Vec::new();
-    for (speed, below, above) in merge_coincident(crossings) {
-        critical.push(describe(v, speed, below, above)?);
+    for c in merge_coincident(crossings) {
+        critical.push(describe(v, &c)?);
     }
     Ok(Analysis {
         range_m_s,
@@ -284,33 +306,71 @@ pub fn critical_speeds(
     })
 }
 
+/// A change of the unstable count along speed: at `speed` (the middle of the
+/// bisection's last `bracket`, the file's length unit per s), from `below`
+/// unstable modes to `above`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    pub speed: f64,
+    pub below: usize,
+    pub above: usize,
+    pub bracket: (f64, f64),
+}
+
 /// Changes of the unstable count within 1e-9 of each other's speed are one
-/// crossing, from the first's count below to the last's above; where the two
-/// are equal nothing crosses (dropped). Identical modes (identical wheelsets
-/// each on its own springs) cross at one speed, where bisection of the count
-/// meets rounding of the repeated eigenvalue: 0 -> 4, 4 -> 3, ... 5 -> 6 within
-/// a few ulps, read as windows of stability.
-pub fn merge_coincident(crossings: Vec<(f64, usize, usize)>) -> Vec<(f64, usize, usize)> {
-    let mut out: Vec<(f64, usize, usize)> = Vec::new();
-    for (speed, below, above) in crossings {
+/// crossing, from the first's count below to the last's above (its bracket from
+/// the first's low end to the last's high end); where the two counts are equal
+/// nothing crosses (dropped). Identical modes (identical wheelsets each on its
+/// own springs) cross at one speed, where bisection of the count meets rounding
+/// of the repeated eigenvalue: 0 -> 4, 4 -> 3, ... 5 -> 6 within a few ulps,
+/// read as windows of stability.
+pub fn merge_coincident(crossings: Vec<Crossing>) -> Vec<Crossing> {
+    let mut out: Vec<Crossing> = Vec::new();
+    for c in crossings {
         // a cluster's entry keeps its first crossing's speed
         match out.last_mut() {
-            Some(last) if (speed - last.0).abs() <= 1e-9 * last.0.abs() => last.2 = above,
-            _ => out.push((speed, below, above)),
+            Some(last) if (c.speed - last.speed).abs() <= 1e-9 * last.speed.abs() => {
+                last.above = c.above;
+                last.bracket.1 = c.bracket.1;
+            }
+            _ => out.push(c),
         }
     }
-    out.retain(|c| c.1 != c.2);
+    out.retain(|c| c.below != c.above);
     out
 }
 
 /// The crossing mode at a critical speed, its frequency and mode shape.
-fn describe(v: &GeneralVehicle, speed: f64, below: usize, above: usize) -> Result<Critical> {
-    let (modes, real, complex) = spectrum_with_matrices(v, speed)?;
-    let mode = modes
+///
+/// The mode is found on the side of the bracket with more unstable modes: the
+/// unstable mode there nearest the imaginary axis (the one that has just
+/// crossed), then the mode at the critical speed nearest it. (The mode of least
+/// |Re s| at the critical speed itself can be another: an undamped oscillator,
+/// always on the axis, or a mode of enormous mass.)
+fn describe(v: &GeneralVehicle, c: &Crossing) -> Result<Critical> {
+    let (modes, real, complex) = spectrum_with_matrices(v, c.speed)?;
+    let side = if c.above > c.below {
+        c.bracket.1
+    } else {
+        c.bracket.0
+    };
+    let side_modes = spectrum(v, side)?;
+    let tol = zero_tol(&side_modes);
+    let crossed = side_modes
         .iter()
-        .min_by(|x, y| x.s.re.abs().total_cmp(&y.s.re.abs()))
-        .copied()
-        .ok_or_else(|| Error::Numerical("no modes".into()))?;
+        .filter(|m| m.s.re > tol)
+        .min_by(|x, y| x.s.re.total_cmp(&y.s.re))
+        .map(|m| m.s);
+    let mode = match crossed {
+        Some(t) => modes
+            .iter()
+            .min_by(|x, y| (x.s - t).norm().total_cmp(&(y.s - t).norm())),
+        None => modes
+            .iter()
+            .min_by(|x, y| x.s.re.abs().total_cmp(&y.s.re.abs())),
+    }
+    .copied()
+    .ok_or_else(|| Error::Numerical("no modes".into()))?;
     let sm = match (mode.source, complex) {
         (Source::Hysteretic, Some(c)) => c,
         _ => real.complexified(),
@@ -318,15 +378,16 @@ fn describe(v: &GeneralVehicle, speed: f64, below: usize, above: usize) -> Resul
     let (x, residual) = eigenvector(&sm.a, mode.s);
     let q = sm.displacement(&x);
     let len = v.units.length();
+    let speed = c.speed;
     Ok(Critical {
         speed,
         speed_m_s: speed * len,
         speed_ft_s: speed * len / crate::model::FT,
         frequency_hz: mode.s.im.abs() / (2.0 * std::f64::consts::PI),
         s: mode.s,
-        onset: above > below,
-        unstable_below: below,
-        unstable_above: above,
+        onset: c.above > c.below,
+        unstable_below: c.below,
+        unstable_above: c.above,
         source: mode.source,
         mode_shape: shape(v, &q),
         residual,

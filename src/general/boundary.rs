@@ -10,7 +10,7 @@
 //! there: `growth_1_s`, reported, is the residual of the refinement (0 to rounding
 //! for a simple crossing, up to the size of the eigenvalues' own rounding).
 
-use super::analysis::largest_growth;
+use super::analysis::{growth_mode, largest_growth};
 use super::file::{Direction, ElementKind, GeneralVehicle};
 use super::map::{set, GAxis, GeneralMap, Target};
 use crate::boundary::{Edge, Tracer};
@@ -58,10 +58,7 @@ pub fn speed_to_file_units(m: &GeneralMap, s: f64) -> f64 {
 pub fn growth_at(m: &GeneralMap, values: &[f64]) -> Result<(f64, f64)> {
     let modes = m.spectrum_at(values)?;
     let g = largest_growth(&modes);
-    let f = modes
-        .iter()
-        .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
-        .map_or(0.0, |md| md.s.im.abs() / (2.0 * std::f64::consts::PI));
+    let f = growth_mode(&modes).map_or(0.0, |md| md.s.im.abs() / (2.0 * std::f64::consts::PI));
     Ok((g, f))
 }
 

@@ -15,8 +15,8 @@
 
 use crate::error::{Error, Result};
 use crate::general::analysis::{
-    first_of_largest, shape, spectrum_with_matrices, unstable_count, zero_tol, Mode, ShapeEntry,
-    Source,
+    first_of_largest, growth_mode, shape, spectrum_with_matrices, unstable_count, zero_tol, Mode,
+    ShapeEntry, Source,
 };
 use crate::general::assemble::StateMatrix;
 use crate::general::eigen::eigenvector;
@@ -87,10 +87,7 @@ impl Criterion {
     /// left out).
     pub fn limiting(self, modes: &[Mode]) -> Option<Mode> {
         if !self.margin() {
-            return modes
-                .iter()
-                .max_by(|a, b| a.s.re.total_cmp(&b.s.re))
-                .copied();
+            return growth_mode(modes).copied();
         }
         let tol = zero_tol(modes);
         modes
