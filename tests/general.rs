@@ -1755,6 +1755,57 @@ fn identical_restrained_wheelsets(n: usize) -> String {
 }
 
 #[test]
+fn a_vehicle_larger_than_the_kernel_gets_every_eigenvalue_where_schur_stalls() {
+    // eleven restrained wheelsets, their lateral springs 1 % apart, uncoupled:
+    // 22 degrees of freedom, 44 states. At 0.4239 m/s nalgebra's Schur stalls
+    // on the cluster of creep modes, and the QR fallback took at most the
+    // kernel's 40 states: report, locus and map failed ("44 states, more than
+    // the 40 it takes"), though files may have 128 degrees of freedom. The
+    // spectrum is the union of the eleven wheelsets' own (4 states each)
+    let scaled = |text: &str| {
+        let mut v = parse(text, "train").unwrap();
+        for e in v.elements.iter_mut() {
+            if let Some(i) = e.name.strip_prefix("lat") {
+                e.value *= 1.0 + 0.01 * i.parse::<f64>().unwrap();
+            }
+        }
+        v
+    };
+    let text = identical_restrained_wheelsets(11);
+    let v = scaled(&text);
+    let speed = 0.4239;
+    let got = spectrum(&v, speed).unwrap();
+    // each copy alone: the header and its [[wheelset]] with its two springs
+    let chunks: Vec<&str> = text.split("[[wheelset]]").collect();
+    assert_eq!(chunks.len(), 12);
+    let mut want = Vec::new();
+    for chunk in &chunks[1..] {
+        let v1 = scaled(&format!("{}[[wheelset]]{chunk}", chunks[0]));
+        assert_eq!((v1.members.len(), v1.elements.len()), (1, 2));
+        want.extend(spectrum(&v1, speed).unwrap());
+    }
+    assert_eq!(got.len(), want.len());
+    let top = got.iter().map(|m| m.s.norm()).fold(0.0, f64::max);
+    let mut used = vec![false; got.len()];
+    for w in &want {
+        let (k, d) = got
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !used[*k])
+            .map(|(k, g)| (k, (g.s - w.s).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        used[k] = true;
+        assert!(
+            d <= 1e-9 * top,
+            "{} against {} (max |s| {top})",
+            got[k].s,
+            w.s
+        );
+    }
+}
+
+#[test]
 fn identical_modes_crossing_together_are_one_critical_speed() {
     // six identical restrained wheelsets lose stability together at the single
     // wheelset's critical speed (closed form); the report listed seven crossings

@@ -127,17 +127,15 @@ pub fn real_eigenvalues(a: &DMatrix<f64>, what: &str) -> Result<Vec<C64>> {
 /// says which check failed.
 pub fn qr_eigenvalues_checked(a: &DMatrix<f64>) -> std::result::Result<Vec<C64>, String> {
     let n = a.nrows();
-    if n > super::kernel::MAX_STATES {
-        return Err(format!(
-            "{n} states, more than the {} it takes",
-            super::kernel::MAX_STATES
-        ));
+    let most = 2 * super::file::MAX_DOF;
+    if n > most {
+        return Err(format!("{n} states, more than the {most} it takes"));
     }
     let rows: Vec<f64> = (0..n)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
         .map(|(i, j)| a[(i, j)])
         .collect();
-    let ev = super::kernel::eigenvalues::<f64>(&rows, n).ok_or("did not converge")?;
+    let ev = super::kernel::eigenvalues_any(&rows, n).ok_or("did not converge")?;
     let norm = a.norm().max(f64::MIN_POSITIVE);
     let ac = a.map(|x| C64::new(x, 0.0));
     let mut out = Vec::with_capacity(n);

@@ -44,7 +44,7 @@ use rayon::prelude::*;
 
 mod qr;
 
-pub use qr::{balance, frobenius, hessenberg, hqr};
+pub use qr::{balance, balance_lda, frobenius, hessenberg, hessenberg_lda, hqr, hqr_lda};
 
 /// Most degrees of freedom the kernel takes (10 members).
 pub const MAX_DOF: usize = 20;
@@ -431,6 +431,26 @@ pub fn eigenvalues<T: Real>(a: &[T], s: usize) -> Option<Vec<(T, T)>> {
         return None;
     }
     Some((0..s).map(|i| (w.wr[i], w.wi[i])).collect())
+}
+
+/// [`eigenvalues`] in f64 of a matrix of any size up to the file format's
+/// 2 x [`crate::general::file::MAX_DOF`] states (the kernel takes
+/// [`MAX_STATES`]): the fallback of the f64 reference where nalgebra's Schur
+/// decomposition stalls. None where QR does not converge.
+pub fn eigenvalues_any(a: &[f64], s: usize) -> Option<Vec<(f64, f64)>> {
+    const LDA: usize = 2 * crate::general::file::MAX_DOF;
+    assert!(s <= LDA && a.len() == s * s);
+    let mut m = vec![0.0; LDA * LDA];
+    for i in 0..s {
+        m[i * LDA..i * LDA + s].copy_from_slice(&a[i * s..(i + 1) * s]);
+    }
+    let (mut wr, mut wi) = (vec![0.0; s], vec![0.0; s]);
+    balance_lda::<f64, LDA>(&mut m, s);
+    hessenberg_lda::<f64, LDA>(&mut m, s);
+    if !hqr_lda::<f64, LDA>(&mut m, s, &mut wr, &mut wi) {
+        return None;
+    }
+    Some(wr.into_iter().zip(wi).collect())
 }
 
 /// The state matrix of point `index` as the kernel builds it (row-major s x s), in T.

@@ -5,9 +5,16 @@ use super::{MAX_ITS, MAX_STATES};
 use crate::cpu::real::Real;
 
 /// Diagonal balancing by powers of two (EISPACK `balanc`, exact similarity;
-/// §"Eigenvalues"); at most 64 sweeps (shader: `balance`).
+/// §"Eigenvalues"); at most 64 sweeps (shader: `balance`). `a` has the
+/// kernel's leading dimension [`MAX_STATES`].
+#[inline(always)]
 pub fn balance<T: Real>(a: &mut [T], s: usize) {
-    let lda = MAX_STATES;
+    balance_lda::<T, MAX_STATES>(a, s)
+}
+
+/// [`balance`] of an s x s matrix stored with leading dimension `LDA`.
+pub fn balance_lda<T: Real, const LDA: usize>(a: &mut [T], s: usize) {
+    let lda = LDA;
     let two = T::from_f64(2.0);
     let four = T::from_f64(4.0);
     for _sweep in 0..64 {
@@ -70,8 +77,14 @@ pub fn frobenius<T: Real>(a: &[T], s: usize) -> T {
 /// Reduction to upper Hessenberg form by stabilised elementary similarity
 /// transformations (EISPACK `elmhes`); the entries below the subdiagonal are set to 0
 /// (shader: `hessenberg`).
+#[inline(always)]
 pub fn hessenberg<T: Real>(a: &mut [T], s: usize) {
-    let lda = MAX_STATES;
+    hessenberg_lda::<T, MAX_STATES>(a, s)
+}
+
+/// [`hessenberg`] of an s x s matrix stored with leading dimension `LDA`.
+pub fn hessenberg_lda<T: Real, const LDA: usize>(a: &mut [T], s: usize) {
+    let lda = LDA;
     for m in 1..s.saturating_sub(1) {
         let mut x = T::ZERO;
         let mut i = m;
@@ -122,8 +135,19 @@ fn sign<T: Real>(a: T, b: T) -> T {
 /// iteration (EISPACK `hqr`, as in Numerical Recipes §11.6), into wr + i wi; a
 /// conjugate pair has wi of both signs. False where an eigenvalue did not converge
 /// in [`MAX_ITS`] iterations (shader: `hqr`).
+#[inline(always)]
 pub fn hqr<T: Real>(a: &mut [T], s: usize, wr: &mut [T], wi: &mut [T]) -> bool {
-    let lda = MAX_STATES;
+    hqr_lda::<T, MAX_STATES>(a, s, wr, wi)
+}
+
+/// [`hqr`] of an s x s matrix stored with leading dimension `LDA`.
+pub fn hqr_lda<T: Real, const LDA: usize>(
+    a: &mut [T],
+    s: usize,
+    wr: &mut [T],
+    wi: &mut [T],
+) -> bool {
+    let lda = LDA;
     let idx = |i: usize, j: usize| i * lda + j;
     let eps = T::EPSILON;
     let mut anorm = T::ZERO;
