@@ -666,6 +666,22 @@ fn file_errors_name_the_file_the_field_the_rule_and_the_value() {
         assert!(e.contains(f), "{e}");
     }
     assert_eq!(e.lines().count(), 1);
+    // a field two rules need (R_rail: the conicity from delta0, the
+    // gravitational stiffness from the axle load) is listed once
+    let general = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/wickens1965-general.toml"
+    ))
+    .unwrap();
+    let cut = general.replacen("R_rail = 0.69\n", "", 2);
+    let cut = cut.replacen(
+        "R_rail = 0.69               # rail head radius R' [ft]\n",
+        "",
+        1,
+    );
+    assert!(!cut.contains("R_rail"));
+    let e = parse(&cut, "g.toml").unwrap_err().to_string();
+    assert_eq!(e.matches("`wheelset.front.R_rail`").count(), 1, "{e}");
     // members named in between must exist
     let e = err(&MINIMAL.replace("[\"w\", \"track\"]", "[\"wheel\", \"track\"]"));
     assert!(

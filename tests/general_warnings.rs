@@ -87,6 +87,12 @@ fn each_unit_slip_is_warned_naming_its_field() {
         fields(&with(t, "conicity = 0.15", "conicity = 15")),
         ["wheelset.wheelset.conicity"]
     );
+    // a negative conicity is outside the 0-1 the warning names (it tested
+    // |conicity| > 1 and said nothing)
+    assert_eq!(
+        fields(&with(t, "conicity = 0.15", "conicity = -0.2")),
+        ["wheelset.wheelset.conicity"]
+    );
     // a third spring table with a loss factor given as a percentage
     let g = format!(
         "{t}\n[[spring]]\nname = \"extra\"\nbetween = [\"wheelset\", \"track\"]\ndirection = \"yaw\"\nstiffness = 1e6\nloss_factor = 30\n"

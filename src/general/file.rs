@@ -178,7 +178,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                         _ => {
                             for (k, v) in [("R", r), ("R_rail", r_rail)] {
                                 if v.is_none() {
-                                    f.missing.push(format!("`{}{k}` ({why})", f.prefix));
+                                    f.miss(k, why);
                                 }
                             }
                             Ok(None)
@@ -242,8 +242,6 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                         f64::NAN
                     }
                 };
-                // the same radius may have been asked for twice
-                f.missing.dedup();
                 Some(Contact {
                     rolling_radius: r0,
                     half_gauge: l0,

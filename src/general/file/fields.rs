@@ -97,13 +97,25 @@ impl<'a> Fields<'a> {
             )),
         }
     }
+    /// Remembers a missing field, once: a field two rules need (R_rail for the
+    /// conicity and for the gravitational stiffness) is listed with the first's
+    /// reason.
+    pub(super) fn miss(&mut self, key: &str, what: &str) {
+        let name = format!("`{}{key}`", self.prefix);
+        if !self
+            .missing
+            .iter()
+            .any(|m| m.starts_with(&format!("{name} (")))
+        {
+            self.missing.push(format!("{name} ({what})"));
+        }
+    }
     /// A required number; a missing one is remembered (all are reported at once).
     pub(super) fn required(&mut self, key: &str, what: &str) -> Result<f64> {
         match self.number(key)? {
             Some(x) => Ok(x),
             None => {
-                self.missing
-                    .push(format!("`{}{key}` ({what})", self.prefix));
+                self.miss(key, what);
                 Ok(f64::NAN)
             }
         }

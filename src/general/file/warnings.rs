@@ -92,7 +92,7 @@ pub fn plausibility(v: &GeneralVehicle, context: &str) -> Vec<String> {
                 );
             }
         }
-        if c.conicity.abs() > 1.0 {
+        if !(0.0..=1.0).contains(&c.conicity) {
             out(
                 table,
                 n,
