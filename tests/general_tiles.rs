@@ -816,3 +816,43 @@ fn a_numerical_failure_of_the_vehicle_a_part_carries_names_the_part() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_merge_of_parts_from_two_engines_names_both() {
+    // slab 1 on the CPU in f64, slab 2 on the GPU: merge printed "computed on
+    // the CPU in f64" (the first name's prefix read alone); and A, B, A was
+    // written "A + B + A"
+    use huntmap::general::map::GeneralMapSummary;
+    use huntmap::run::part::add_backend;
+    let mut merged = String::new();
+    for b in [
+        "cpu-f64 kernel",
+        "gpu-f32 kernel (llvmpipe)",
+        "cpu-f64 kernel",
+    ] {
+        add_backend(&mut merged, b.to_string());
+    }
+    assert_eq!(merged, "cpu-f64 kernel + gpu-f32 kernel (llvmpipe)");
+    let s = |backend: &str| GeneralMapSummary {
+        points: 4,
+        unstable: 0,
+        seconds: 0.0,
+        field: vec![0.0; 4],
+        backend: backend.to_string(),
+        recomputed: 1,
+        notices: vec![],
+    };
+    let e = s(&merged).engine();
+    assert!(
+        e.starts_with("on the CPU in f64 and on the GPU (llvmpipe) in f32 (general kernel"),
+        "{e}"
+    );
+    let e = s("gpu-f32 kernel (llvmpipe) + cpu-f32 kernel").engine();
+    assert!(
+        e.starts_with("on the GPU (llvmpipe) in f32 and on the CPU in f32 ("),
+        "{e}"
+    );
+    assert!(s("cpu-f64 kernel")
+        .engine()
+        .starts_with("on the CPU in f64 (general kernel"));
+}

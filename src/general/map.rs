@@ -64,11 +64,20 @@ impl GeneralMapSummary {
         if self.backend == REFERENCE {
             return "on the CPU in f64 (every eigenvalue of the state matrix)".into();
         }
-        let place = match self.backend.strip_prefix("gpu-f32 kernel ") {
-            Some(adapter) => format!("on the GPU {adapter} in f32"),
-            None if self.backend.starts_with("cpu-f32") => "on the CPU in f32".into(),
-            None => "on the CPU in f64".into(),
-        };
+        // a merge of parts from several engines joins their names with " + "
+        let place = self
+            .backend
+            .split(" + ")
+            .map(|b| match b.strip_prefix("gpu-f32 kernel ") {
+                Some(adapter) => format!("on the GPU {adapter} in f32"),
+                None if b == REFERENCE => {
+                    "on the CPU in f64 (every eigenvalue of the state matrix)".into()
+                }
+                None if b.starts_with("cpu-f32") => "on the CPU in f32".into(),
+                None => "on the CPU in f64".into(),
+            })
+            .collect::<Vec<_>>()
+            .join(" and ");
         format!(
             "{place} (general kernel: every eigenvalue by balanced Hessenberg QR; {} point{} near a boundary recomputed in f64 by the Schur path)",
             self.recomputed,

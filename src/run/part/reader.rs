@@ -421,7 +421,7 @@ pub fn trailer_backend<'a>(t: &'a Value, path: &Path) -> Result<&'a str> {
 pub fn add_backend(merged: &mut String, backend: String) {
     if merged.is_empty() {
         *merged = backend;
-    } else if *merged != backend {
+    } else if !merged.split(" + ").any(|b| b == backend) {
         *merged = format!("{merged} + {backend}");
     }
 }
