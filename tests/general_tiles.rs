@@ -336,7 +336,7 @@ fn missing_doubled_and_mixed_parts_are_refused_with_one_line_and_nothing_written
     merge_refused(
         &[p[0].clone(), p[2].clone()],
         &s,
-        "merge: slab 2 of 3 is missing or given twice (have 1, 3)",
+        "merge: slab 2 of 3 is missing (have 1, 3)",
     );
     merge_refused(
         &[p[0].clone(), p[1].clone()],
@@ -347,7 +347,7 @@ fn missing_doubled_and_mixed_parts_are_refused_with_one_line_and_nothing_written
     merge_refused(
         &[p[0].clone(), p[1].clone(), p[1].clone()],
         &s,
-        "merge: slab 3 of 3 is missing or given twice (have 1, 2, 2)",
+        "merge: slab 2 of 3 is given twice (have 1, 2, 2)",
     );
     // slab 2 of another grid (40 rows, not 31) and of another vehicle
     let g = d.join("grid");
@@ -505,7 +505,7 @@ fn merge_checks_a_general_part_as_a_command_line_and_a_vehicle_file_are_checked(
     with(
         "huntmap-general-part-1",
         "huntmap-general-part-0",
-        "format `huntmap-general-part-0` is not huntmap-general-part-1 (version 1)",
+        "format `huntmap-general-part-0` version 1 is not huntmap-general-part-1 version 1",
     );
     // damaged rows
     let mut b = good.clone();

@@ -59,8 +59,7 @@ fn split_and_merge(name: &str, base: &[&str], outs: &[&str], n: usize) {
     // an incomplete set, a doubled part, parts of another run
     let o = huntmap(&[m[0].clone(), parts[0].clone(), parts[1].clone()]);
     assert!(
-        !o.status.success()
-            && String::from_utf8_lossy(&o.stderr).contains("missing or given twice")
+        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("is missing (have ")
     );
     let mut twice = m.clone();
     twice[1] = parts[2].clone();
@@ -654,4 +653,47 @@ fn a_split_run_refuses_outputs_its_merge_could_not_write_before_any_work() {
     assert!(parts.is_empty(), "{parts:?}");
     assert!(std::fs::read_link(s.join("vl.npy")).is_ok());
     let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn merge_holds_one_part_open_at_a_time() {
+    // every part was held open from its header to the end of the merge: with
+    // the common limit of 1024 open files, a split of 1000 or more could not
+    // be merged ("Too many open files"); here 60 parts under a limit of 40
+    let d = tmpdir("many-parts");
+    let s = d.join("split");
+    let n = 60;
+    let mut parts = Vec::new();
+    for i in 1..=n {
+        let o = huntmap(&args(
+            &[
+                "map",
+                "--x",
+                "speed:5:250:3",
+                "--y",
+                "eps2:0.01:100:60:log",
+                "--backend",
+                "cpu",
+                "--quiet",
+            ],
+            &s,
+            &["f.npy"],
+            &["--tile".into(), format!("{i}/{n}")],
+        ));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        parts.push(format!("f.npy.part-{i}-of-{n}"));
+    }
+    let o = std::process::Command::new("bash")
+        .current_dir(&s)
+        .arg("-c")
+        .arg(format!(
+            "ulimit -n 40 && exec \"$0\" merge {}",
+            parts.join(" ")
+        ))
+        .arg(common::exe())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(s.join("f.npy").is_file() && s.join("f.json").is_file());
+    std::fs::remove_dir_all(&d).ok();
 }

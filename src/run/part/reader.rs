@@ -5,7 +5,11 @@ use super::*;
 /// One opened part, checked whole, positioned at its data.
 pub struct PartReader {
     path: PathBuf,
-    reader: BufReader<std::fs::File>,
+    /// Open while its rows are read: a merge of a thousand parts holds one at a
+    /// time, not every one (the limit of open files is often 1024).
+    reader: Option<BufReader<std::fs::File>>,
+    /// Bytes of the header line: where the rows begin.
+    start: u64,
     rows: (usize, usize),
     trailer: Value,
     /// The checksum of the rows read so far by [`PartReader::read_row`].
@@ -115,7 +119,7 @@ pub struct OpenedParts {
     pub request: Value,
     /// The first part (of slab 1), which errors about the request name.
     pub first: PathBuf,
-    parts: Vec<(usize, PartReader, u64)>,
+    parts: Vec<(usize, PartReader)>,
 }
 
 /// Opens the parts of one split run and checks their headers: the format and
@@ -125,7 +129,7 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
     if paths.is_empty() {
         return Err(Error::Request("merge: name the part files".into()));
     }
-    let mut parts: Vec<(usize, usize, &'static str, Value, PartReader, u64)> = Vec::new();
+    let mut parts: Vec<(usize, usize, &'static str, Value, PartReader)> = Vec::new();
     for p in paths {
         let f = crate::output::open_input(p).map_err(|e| io(p, e))?;
         let meta = f.metadata().map_err(|e| io(p, e))?;
@@ -147,7 +151,10 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
             };
             return Err(malformed(
                 p,
-                &format!("format `{seen}` is not {want} (version {version}); rerun the slab with this huntmap"),
+                &format!(
+                    "format `{seen}` version {} is not {want} version {version}; rerun the slab with this huntmap",
+                    h["version"]
+                ),
             ));
         };
         let (i, n) = pair(&h["slab"], p, "slab")?;
@@ -155,6 +162,8 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
         if i == 0 || i > n {
             return Err(malformed(p, &format!("slab {i} of {n} is not 1 <= I <= N")));
         }
+        // closed until its rows are read
+        drop(reader);
         parts.push((
             i,
             n,
@@ -162,19 +171,19 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
             h["request"].clone(),
             PartReader {
                 path: p.clone(),
-                reader,
+                reader: None,
+                start: len,
                 rows,
                 trailer: Value::Null,
                 sum: Fnv::new(),
             },
-            len,
         ));
     }
     parts.sort_by_key(|p| p.0);
     let n = parts[0].1;
     let format = parts[0].2;
     let request = parts[0].3.clone();
-    for (k, (i, ni, f, r, part, _)) in parts.iter().enumerate() {
+    for (k, (i, ni, f, r, part)) in parts.iter().enumerate() {
         if *f != format {
             return Err(malformed(
                 &part.path,
@@ -191,15 +200,24 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
                 "belongs to another split run than the first part",
             ));
         }
+        let have = || {
+            parts
+                .iter()
+                .map(|p| p.0.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if k > 0 && *i == parts[k - 1].0 {
+            return Err(Error::Request(format!(
+                "merge: slab {i} of {n} is given twice (have {})",
+                have()
+            )));
+        }
         if *i != k + 1 {
             return Err(Error::Request(format!(
-                "merge: slab {} of {n} is missing or given twice (have {})",
+                "merge: slab {} of {n} is missing (have {})",
                 k + 1,
-                parts
-                    .iter()
-                    .map(|p| p.0.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                have()
             )));
         }
     }
@@ -214,7 +232,7 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
         n,
         request,
         first: parts[0].4.path.clone(),
-        parts: parts.into_iter().map(|p| (p.0, p.4, p.5)).collect(),
+        parts: parts.into_iter().map(|p| (p.0, p.4)).collect(),
     })
 }
 
@@ -233,14 +251,16 @@ impl OpenedParts {
     ) -> Result<()> {
         let n = self.n;
         let mut expect = 0;
-        for (i, part, header_len) in self.parts.iter_mut() {
+        for (i, part) in self.parts.iter_mut() {
             if part.rows != slab_rows(total, (*i, n)) || part.rows.0 != expect {
                 return Err(malformed(&part.path, "rows do not match its slab"));
             }
             expect = part.rows.1;
             let count = part.rows.1 - part.rows.0;
-            let sum = checksum_rows(&mut part.reader, count, row_bytes, finite, &part.path)?;
-            let (t, _) = read_line(&mut part.reader, &part.path)?;
+            let path = part.path.clone();
+            let reader = part.open()?;
+            let sum = checksum_rows(reader, count, row_bytes, finite, &path)?;
+            let (t, _) = read_line(reader, &path)?;
             if t["checksum_fnv1a64"].as_str() != Some(sum.hex().as_str()) {
                 return Err(malformed(
                     &part.path,
@@ -254,20 +274,12 @@ impl OpenedParts {
                 ));
             }
             let mut extra = [0u8; 1];
-            if part
-                .reader
-                .read(&mut extra)
-                .map_err(|e| io(&part.path, e))?
-                != 0
-            {
+            if reader.read(&mut extra).map_err(|e| io(&path, e))? != 0 {
                 return Err(malformed(&part.path, "has data after its last line"));
             }
             part.trailer = t;
-            // back to the first row
-            use std::io::Seek;
-            part.reader
-                .seek(std::io::SeekFrom::Start(*header_len))
-                .map_err(|e| io(&part.path, e))?;
+            // closed: opened again at its first row when it is merged
+            part.reader = None;
         }
         Ok(())
     }
@@ -307,7 +319,7 @@ pub fn open_map_parts(
     // the counts the trailers state, checked before any output is begun (the
     // rows do not say which points were recomputed or which tiles failed on the
     // GPU: the counts are bounded by what the rows could hold)
-    for (_, part, _) in &opened.parts {
+    for (_, part) in &opened.parts {
         let rows = (part.rows.1 - part.rows.0) as u64;
         let points = rows * req.grid.nx() as u64 * req.groups.len() as u64;
         let t = &part.trailer;
@@ -333,9 +345,22 @@ impl PartReader {
         self.rows
     }
 
+    /// The part's reader, opened at its first row where it is closed.
+    fn open(&mut self) -> Result<&mut BufReader<std::fs::File>> {
+        if self.reader.is_none() {
+            use std::io::Seek;
+            let f = crate::output::open_input(&self.path).map_err(|e| io(&self.path, e))?;
+            let mut r = BufReader::new(f);
+            r.seek(std::io::SeekFrom::Start(self.start))
+                .map_err(|e| io(&self.path, e))?;
+            self.reader = Some(r);
+        }
+        Ok(self.reader.as_mut().expect("opened above"))
+    }
+
     /// Reads the next row into `buf` (a row's bytes), checksumming it again.
     pub fn read_row(&mut self, buf: &mut [u8]) -> Result<()> {
-        self.reader
+        self.open()?
             .read_exact(buf)
             .map_err(|_| malformed(&self.path, "is truncated"))?;
         self.sum.update(buf);
