@@ -296,7 +296,10 @@ fn a_one_axis_map_is_one_row_its_single_part_merges_to_the_critical_speeds() {
         &["x.csv"],
         &["--tile".into(), "1/2".into()],
     ));
-    refused(&o, "the grid has only 1 rows to split");
+    refused(
+        &o,
+        "a one-axis grid is one row: split runs divide the rows of --y",
+    );
     assert!(!d.join("x.csv.part-1-of-2").exists());
     std::fs::remove_dir_all(&d).ok();
 }

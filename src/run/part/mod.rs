@@ -148,8 +148,13 @@ pub fn part_path_of(
 /// has fewer rows than slabs.
 pub fn checked_slab_rows(total: usize, slab: (usize, usize)) -> Result<(usize, usize)> {
     if slab.1 > total {
+        let why = if total == 1 {
+            "a one-axis grid is one row: split runs divide the rows of --y (and --z), so give it --tile 1/1 or a second axis".to_string()
+        } else {
+            format!("the grid has only {total} rows (of --y times --z) to split")
+        };
         return Err(Error::Request(format!(
-            "--tile {}/{}: the grid has only {total} rows to split",
+            "--tile {}/{}: {why}",
             slab.0, slab.1
         )));
     }
