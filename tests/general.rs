@@ -194,14 +194,8 @@ fn an_undamped_oscillator_neither_hides_nor_takes_the_place_of_the_crossing_mode
     // rounding. report named it as the crossing mode (3.18 Hz, the absorber's
     // shape) and map took its +4e-15 as the sign: two crossings at 120 m/s in
     // the boundary file, the real one at the wheelset's closed form missing
-    let (_, [m, i, ky, kpsi, f11, f22, l0, lambda, r0]) = restrained();
-    let (c1, c2) = (2.0 * f22, 2.0 * f11 * l0 * l0);
-    let q = m * c2 + i * c1;
-    let p = c1 * kpsi + c2 * ky;
-    let a0 = ky * kpsi + 4.0 * f11 * f22 * l0 * lambda / r0;
-    let u2 = (m * i * p * p + q * q * a0 - q * p * (m * kpsi + i * ky)) / (q * p * c1 * c2);
-    let vc = 1.0 / u2.sqrt();
-    let fc = (p / q).sqrt() / (2.0 * std::f64::consts::PI);
+    let (_, [_, _, ky, ..]) = restrained();
+    let (vc, fc) = restrained_closed_form(ky);
     let d = common::tmpdir("undamped");
     let f = d.join("osc.toml");
     let text = std::fs::read_to_string(
@@ -1030,13 +1024,22 @@ fn viscous_dampers_follow_the_3x3_model_s_viscous_suspension() {
 /// The restrained wheelset's critical speed (m/s) in closed form (see above) with
 /// lateral restraint `ky`.
 fn restrained_critical_speed(ky: f64) -> f64 {
+    restrained_closed_form(ky).0
+}
+
+/// The restrained wheelset's critical speed (m/s) and crossing frequency (Hz)
+/// with lateral stiffness `ky`, by Routh-Hurwitz (see the closed-form test).
+fn restrained_closed_form(ky: f64) -> (f64, f64) {
     let (_, [m, i, _, kpsi, f11, f22, l0, lambda, r0]) = restrained();
     let (c1, c2) = (2.0 * f22, 2.0 * f11 * l0 * l0);
     let q = m * c2 + i * c1;
     let p = c1 * kpsi + c2 * ky;
     let a0 = ky * kpsi + 4.0 * f11 * f22 * l0 * lambda / r0;
     let u2 = (m * i * p * p + q * q * a0 - q * p * (m * kpsi + i * ky)) / (q * p * c1 * c2);
-    1.0 / u2.sqrt()
+    (
+        1.0 / u2.sqrt(),
+        (p / q).sqrt() / (2.0 * std::f64::consts::PI),
+    )
 }
 
 #[test]
