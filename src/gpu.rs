@@ -865,6 +865,13 @@ pub(crate) struct Awaited<'a> {
     pub timeout: Duration,
 }
 
+/// How long one wait for a submission lasts before the signal flag is read.
+const WAIT_SLICE: Duration = Duration::from_millis(50);
+
+/// The text of the [`GpuError`] of a wait that a signal cut short: the caller
+/// stops (`crate::output::check_interrupt`), it recomputes nothing on the CPU.
+pub(crate) const INTERRUPTED: &str = "interrupted by a signal";
+
 /// Waits for submission `index`, then hands the mapped bytes of the readback's
 /// staging buffer to `read` and unmaps it: the poll and readback sequence the
 /// 3 x 3 kernel and the general kernel (`crate::general::gpu`) share. A lost
@@ -877,12 +884,23 @@ pub(crate) fn finish_readback<T>(
     what: &Awaited,
     read: impl FnOnce(&[u8]) -> T,
 ) -> Result<T, GpuError> {
-    let polled = device.poll(wgpu::PollType::Wait {
-        submission_index: Some(index),
-        timeout: Some(what.timeout),
-    });
-    if let Err(e) = polled {
-        return Err(GpuError(format!("waiting for {}: {e}", what.work)));
+    // waited for in slices, so that a signal stops the run within a slice, not
+    // after the tiles in flight (seconds each on a software adapter)
+    let start = std::time::Instant::now();
+    loop {
+        let polled = device.poll(wgpu::PollType::Wait {
+            submission_index: Some(index.clone()),
+            timeout: Some(WAIT_SLICE.min(what.timeout)),
+        });
+        match polled {
+            Ok(_) => break,
+            Err(wgpu::PollError::Timeout) if start.elapsed() < what.timeout => {
+                if crate::output::interrupted() {
+                    return Err(GpuError(INTERRUPTED.into()));
+                }
+            }
+            Err(e) => return Err(GpuError(format!("waiting for {}: {e}", what.work))),
+        }
     }
     let data = what.data;
     match readback.rx.recv_timeout(what.timeout) {

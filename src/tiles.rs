@@ -550,106 +550,119 @@ pub fn map_tiles(
     let mut spare: Vec<OutPoint> = Vec::new();
     progress.begin(total_tiles);
 
-    for (tile_index, &(iz, row0, rows)) in specs.iter().enumerate() {
-        crate::output::check_interrupt()?;
-        let zbase = zbase_of(iz);
-        let ys_tile = ys_of(row0, rows);
-        let t0 = std::time::Instant::now();
-        let mut host = 0.0;
-        let mut compact_tile = false;
-        let mut data = match &mut engine {
-            Engine::Cpu(Precision::F64) => cpu_tile_into(
-                &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
-                &xs,
-                ys_tile,
-                std::mem::take(&mut spare),
-            ),
-            Engine::Cpu(Precision::F32) => cpu_tile_into(
-                &setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
-                &xs,
-                ys_tile,
-                std::mem::take(&mut spare),
-            ),
-            Engine::Gpu(ctx) => {
-                // keep IN_FLIGHT tiles submitted: tile k + 1 computes while tile k
-                // is read back and scanned
-                while submitted < specs.len() && submitted < tile_index + IN_FLIGHT {
-                    let (jz, jrow0, jrows) = specs[submitted];
-                    let zb = zbase_of(jz);
-                    let ys_j = ys_of(jrow0, jrows);
-                    in_flight.push_back(if ctx.is_f64() {
-                        let s = setup::<f64>(&zb, rho_b, slots, x_param, y_param, nx, jrows);
-                        ctx.submit_tile(&s, &xs, ys_j, opts.compact)
-                    } else {
-                        let s = setup::<f32>(&zb, rho_b, slots, x_param, y_param, nx, jrows);
-                        let ys32: Vec<f32> = ys_j.iter().map(|&y| y as f32).collect();
-                        ctx.submit_tile(&s, &xs32, &ys32, opts.compact)
-                    });
-                    submitted += 1;
-                }
-                let pending = in_flight.pop_front().expect("a submitted tile");
-                match pending.and_then(|p| ctx.finish_tile(p)) {
-                    Ok(TileOutput::Full(d)) => d,
-                    Ok(TileOutput::Compact { growth, .. }) => {
-                        compact_tile = true;
-                        let th = std::time::Instant::now();
-                        let d = growth
-                            .par_iter()
-                            .map(|&g| OutPoint::growth_only(g))
-                            .collect();
-                        host += th.elapsed().as_secs_f64();
-                        d
+    let mut tiles = || -> Result<()> {
+        for (tile_index, &(iz, row0, rows)) in specs.iter().enumerate() {
+            crate::output::check_interrupt()?;
+            let zbase = zbase_of(iz);
+            let ys_tile = ys_of(row0, rows);
+            let t0 = std::time::Instant::now();
+            let mut host = 0.0;
+            let mut compact_tile = false;
+            let mut data = match &mut engine {
+                Engine::Cpu(Precision::F64) => cpu_tile_into(
+                    &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                    &xs,
+                    ys_tile,
+                    std::mem::take(&mut spare),
+                ),
+                Engine::Cpu(Precision::F32) => cpu_tile_into(
+                    &setup::<f32>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                    &xs,
+                    ys_tile,
+                    std::mem::take(&mut spare),
+                ),
+                Engine::Gpu(ctx) => {
+                    // keep IN_FLIGHT tiles submitted: tile k + 1 computes while tile k
+                    // is read back and scanned
+                    while submitted < specs.len() && submitted < tile_index + IN_FLIGHT {
+                        let (jz, jrow0, jrows) = specs[submitted];
+                        let zb = zbase_of(jz);
+                        let ys_j = ys_of(jrow0, jrows);
+                        in_flight.push_back(if ctx.is_f64() {
+                            let s = setup::<f64>(&zb, rho_b, slots, x_param, y_param, nx, jrows);
+                            ctx.submit_tile(&s, &xs, ys_j, opts.compact)
+                        } else {
+                            let s = setup::<f32>(&zb, rho_b, slots, x_param, y_param, nx, jrows);
+                            let ys32: Vec<f32> = ys_j.iter().map(|&y| y as f32).collect();
+                            ctx.submit_tile(&s, &xs32, &ys32, opts.compact)
+                        });
+                        submitted += 1;
                     }
-                    Err(e) => {
-                        let n = format!(
-                            "GPU tile {} failed ({e}); recomputing it on the CPU",
-                            tile_index
-                        );
-                        crate::output::note(&format!("huntmap: {n}"));
-                        summary.notices.push(n);
-                        summary.gpu_tiles_failed += 1;
-                        let th = std::time::Instant::now();
-                        let d = cpu_tile(
-                            &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
-                            &xs,
-                            ys_tile,
-                        );
-                        host += th.elapsed().as_secs_f64();
-                        d
+                    let pending = in_flight.pop_front().expect("a submitted tile");
+                    match pending.and_then(|p| ctx.finish_tile(p)) {
+                        Ok(TileOutput::Full(d)) => d,
+                        Ok(TileOutput::Compact { growth, .. }) => {
+                            compact_tile = true;
+                            let th = std::time::Instant::now();
+                            let d = growth
+                                .par_iter()
+                                .map(|&g| OutPoint::growth_only(g))
+                                .collect();
+                            host += th.elapsed().as_secs_f64();
+                            d
+                        }
+                        Err(e) => {
+                            // a signal during the wait: stop, recompute nothing
+                            crate::output::check_interrupt()?;
+                            let n = format!(
+                                "GPU tile {} failed ({e}); recomputing it on the CPU",
+                                tile_index
+                            );
+                            crate::output::note(&format!("huntmap: {n}"));
+                            summary.notices.push(n);
+                            summary.gpu_tiles_failed += 1;
+                            let th = std::time::Instant::now();
+                            let d = cpu_tile(
+                                &setup::<f64>(&zbase, rho_b, slots, x_param, y_param, nx, rows),
+                                &xs,
+                                ys_tile,
+                            );
+                            host += th.elapsed().as_secs_f64();
+                            d
+                        }
                     }
                 }
+            };
+            // points whose roots failed their checks: the f64 reference decides
+            let th = std::time::Instant::now();
+            let at = TileAt {
+                base: &zbase,
+                rho_b,
+                x_param,
+                y_param,
+                xs: &xs,
+                ys: ys_tile,
+            };
+            summary.recomputed_points += fix_failed(&mut data, &at, rows, compact_tile)?;
+            host += th.elapsed().as_secs_f64();
+            summary.host_seconds += host;
+            summary.compute_seconds += t0.elapsed().as_secs_f64();
+            summary.points_computed += (rows * nx) as u64;
+            let tile = Tile {
+                iz,
+                row0,
+                rows,
+                nx,
+                groups: groups.to_vec(),
+                data,
+            };
+            sink(&tile)?;
+            if matches!(engine, Engine::Cpu(_)) {
+                spare = tile.data;
             }
-        };
-        // points whose roots failed their checks: the f64 reference decides
-        let th = std::time::Instant::now();
-        let at = TileAt {
-            base: &zbase,
-            rho_b,
-            x_param,
-            y_param,
-            xs: &xs,
-            ys: ys_tile,
-        };
-        summary.recomputed_points += fix_failed(&mut data, &at, rows, compact_tile)?;
-        host += th.elapsed().as_secs_f64();
-        summary.host_seconds += host;
-        summary.compute_seconds += t0.elapsed().as_secs_f64();
-        summary.points_computed += (rows * nx) as u64;
-        let tile = Tile {
-            iz,
-            row0,
-            rows,
-            nx,
-            groups: groups.to_vec(),
-            data,
-        };
-        sink(&tile)?;
-        if matches!(engine, Engine::Cpu(_)) {
-            spare = tile.data;
+            summary.tiles += 1;
+            progress.tile_done();
         }
-        summary.tiles += 1;
-        progress.tile_done();
+        Ok(())
+    };
+    let done = tiles();
+    if matches!(done, Err(Error::Interrupted)) && matches!(engine, Engine::Gpu(_)) {
+        // dropped, the device would first wait for the tiles in flight (seconds
+        // each on a software adapter); the process is about to exit
+        std::mem::forget(std::mem::take(&mut in_flight));
+        std::mem::forget(std::mem::replace(&mut engine, Engine::Cpu(Precision::F64)));
     }
+    done?;
     if let Engine::Gpu(ctx) = &engine {
         let (seconds, bytes) = ctx.readback_stats();
         summary.host_seconds += seconds;

@@ -428,6 +428,8 @@ impl GeneralMap {
                     match g.run(uploaded.as_ref().expect("uploaded"), first, count) {
                         Ok(o) => Some(o),
                         Err(e) => {
+                            // a signal during the wait: stop, recompute nothing
+                            crate::output::check_interrupt()?;
                             // the rest on the CPU twin, in the chosen precision
                             let msg = format!(
                                 "GPU failed ({e}); the remaining {} points on the CPU",
