@@ -449,27 +449,23 @@ pub fn check_distinct(outputs: &[(String, PathBuf)], inputs: &[(String, PathBuf)
     Ok(())
 }
 
-/// The outputs `merge` will write for a split run (`--tile`), checked as a whole
-/// run checks them before any work: each path's kind ([`check_output_path`]),
-/// distinct from each other and from `inputs`, and distinct where `merge` puts
-/// them by file name, beside the part file `part` (a slab that passes writes a
-/// part that merges).
+/// The outputs `merge` will write for a split run (`--tile`), checked before
+/// any work where `merge` puts them, by file name beside the part file `part`
+/// (a directory, a pipe or an input there would stop the merge): each path's
+/// kind ([`check_output_path`]) and distinct from each other and from `inputs`.
+/// (`merge --dir` writes them elsewhere: these are the parts' own directory's.)
 pub fn check_split_outputs(
     outputs: &[(String, PathBuf)],
     inputs: &[(String, PathBuf)],
     part: &Path,
 ) -> Result<()> {
-    for (flag, p) in outputs {
-        check_output_path(p, flag)?;
-    }
-    check_distinct(outputs, inputs)?;
     let dir = parent_dir(part);
     let merged: Vec<(String, PathBuf)> = outputs
         .iter()
         .filter_map(|(flag, p)| {
             p.file_name().map(|n| {
                 (
-                    format!("{flag} {} (merged beside the parts)", p.display()),
+                    format!("{flag} {}, merged beside the parts as", p.display()),
                     dir.join(n),
                 )
             })
@@ -488,6 +484,9 @@ pub fn check_split_outputs(
                 )));
             }
         }
+    }
+    for (flag, p) in &merged {
+        check_output_path(p, flag)?;
     }
     check_distinct(&merged, inputs)
 }

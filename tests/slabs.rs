@@ -613,7 +613,7 @@ fn a_split_run_refuses_outputs_its_merge_could_not_write_before_any_work() {
                 "--boundary".into(),
                 p("f.json"),
             ]),
-            "are the same file",
+            "merge writes both beside the parts as",
         ));
         // two boundary files of one name in two directories: merge writes
         // its outputs by file name beside the parts
@@ -652,7 +652,79 @@ fn a_split_run_refuses_outputs_its_merge_could_not_write_before_any_work() {
         .collect();
     assert!(parts.is_empty(), "{parts:?}");
     assert!(std::fs::read_link(s.join("vl.npy")).is_ok());
+    // what merge meets is checked where it writes: beside the parts. A
+    // directory at the merged boundary's path is refused though the path typed
+    // is in another directory, and a typed directory that does not exist is
+    // no obstacle (merge never writes there)
+    std::fs::create_dir_all(s.join("b.csv")).unwrap();
+    let three = |outs: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = three.iter().map(|x| x.to_string()).collect();
+        for (flag, p) in [("--field", outs[0]), ("--boundary", outs[1])] {
+            a.push(flag.into());
+            a.push(s.join(p).to_str().unwrap().to_string());
+        }
+        a.extend(["--backend", "cpu", "--quiet", "--tile", "1/2"].map(String::from));
+        a
+    };
+    let o = huntmap(&three(&["h.npy", "sub/b.csv"]));
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(
+        !o.status.success()
+            && e.contains("b.csv, merged beside the parts as ")
+            && e.contains("is a directory"),
+        "{e}"
+    );
+    let o = huntmap(&three(&["k.npy", "nowhere/k.csv"]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(s.join("k.npy.part-1-of-2").is_file());
     let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_part_replaced_between_its_header_and_its_rows_is_refused() {
+    // merge reads every header first and opens each part again for its rows:
+    // a file renamed onto a part's path meanwhile (another run's part, its
+    // header as long) was merged under the first file's request
+    let d = tmpdir("swapped-part");
+    let s = d.join("split");
+    for dir in ["a", "b"] {
+        std::fs::create_dir_all(s.join(dir)).unwrap();
+    }
+    for (g, dir) in [("0.5", "a"), ("0.6", "b")] {
+        for i in 1..=2 {
+            let o = huntmap(&args(
+                &[
+                    "map",
+                    "--x",
+                    "speed:5:250:16",
+                    "--y",
+                    "eps2:0.01:100:8:log",
+                    "--backend",
+                    "cpu",
+                    "--quiet",
+                ],
+                &s.join(dir),
+                &["f.npy"],
+                &[
+                    "--fixed".into(),
+                    format!("g={g}"),
+                    "--tile".into(),
+                    format!("{i}/2"),
+                ],
+            ));
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        }
+    }
+    let part = |dir: &str, i: usize| s.join(dir).join(format!("f.npy.part-{i}-of-2"));
+    let a = [part("a", 1), part("a", 2)];
+    let opened = huntmap::run::part::open_headers(&a).unwrap();
+    std::fs::rename(part("b", 2), part("a", 2)).unwrap();
+    let e = match huntmap::run::part::open_map_parts(opened) {
+        Ok(_) => panic!("merged a replaced part"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("changed while it was merged"), "{e}");
+    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]

@@ -7,8 +7,9 @@
 //! A vertex lies on the grid edge whose end points differ in the sign of the
 //! largest growth rate (marching squares over each z slice, the 3 x 3 boundary's
 //! tracer). Its growth rate is the one of the eigenvalue nearest the imaginary axis
-//! there: `growth_1_s`, reported, is the residual of the refinement (0 to rounding
-//! for a simple crossing, up to the size of the eigenvalues' own rounding).
+//! there: `growth_1_s`, reported, is the residual of the refinement (the
+//! marginal band's 16 eps max|s|, where the count of unstable modes changes, for
+//! a simple crossing: `analysis::growth_mode`).
 
 use super::analysis::{growth_mode, largest_growth};
 use super::file::{Direction, ElementKind, GeneralVehicle};
@@ -21,8 +22,9 @@ use serde_json::{json, Value};
 
 /// Relative tolerance of a refined crossing (of the axis value; of its logarithm's
 /// step on a log axis): Brent's method is run to the f64 resolution of the bracket,
-/// so the refined value is within a few ulps of the crossing of the computed
-/// growth rate.
+/// so the refined value is within a few ulps of the sign change of the computed
+/// largest growth rate (marginal modes left out: where the crossing mode's Re s
+/// reaches 16 eps max|s|, about 1e-12 relative above Re s = 0).
 pub const VALUE_TOL: f64 = 4.0 * f64::EPSILON;
 
 /// The vehicle at the given values of the map's axes (x first) and the speed in

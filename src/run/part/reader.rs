@@ -10,6 +10,9 @@ pub struct PartReader {
     reader: Option<BufReader<std::fs::File>>,
     /// Bytes of the header line: where the rows begin.
     start: u64,
+    /// The file whose header was read (device and inode): a part opened again
+    /// must be it, not a file renamed onto its path since.
+    identity: Option<(u64, u64)>,
     rows: (usize, usize),
     trailer: Value,
     /// The checksum of the rows read so far by [`PartReader::read_row`].
@@ -20,6 +23,20 @@ fn io(path: &Path, e: std::io::Error) -> Error {
     Error::Io {
         path: format!("part file {}", path.display()),
         source: e,
+    }
+}
+
+/// The device and inode of an open file (None where the platform has none).
+fn file_identity(meta: &std::fs::Metadata) -> Option<(u64, u64)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        Some((meta.dev(), meta.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = meta;
+        None
     }
 }
 
@@ -173,6 +190,7 @@ pub fn open_headers(paths: &[PathBuf]) -> Result<OpenedParts> {
                 path: p.clone(),
                 reader: None,
                 start: len,
+                identity: file_identity(&meta),
                 rows,
                 trailer: Value::Null,
                 sum: Fnv::new(),
@@ -350,6 +368,13 @@ impl PartReader {
         if self.reader.is_none() {
             use std::io::Seek;
             let f = crate::output::open_input(&self.path).map_err(|e| io(&self.path, e))?;
+            let meta = f.metadata().map_err(|e| io(&self.path, e))?;
+            if file_identity(&meta) != self.identity {
+                return Err(malformed(
+                    &self.path,
+                    "changed while it was merged (another file is at its path now)",
+                ));
+            }
             let mut r = BufReader::new(f);
             r.seek(std::io::SeekFrom::Start(self.start))
                 .map_err(|e| io(&self.path, e))?;
