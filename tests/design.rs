@@ -1040,3 +1040,154 @@ fn the_speed_range_reads_with_or_without_its_axis_name() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The rows of a design CSV of the 3 x 3 model: (stiffness, damping, speed or
+/// None where stable over the range, frequency, governing, refined).
+fn design_csv(path: &std::path::Path) -> Vec<(f64, f64, Option<f64>, f64, String, bool)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let speed: f64 = f[2].parse().unwrap();
+            (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                (f[5] == "false").then_some(speed),
+                f[3].parse().unwrap(),
+                f[4].to_string(),
+                f[6] == "true",
+            )
+        })
+        .collect()
+}
+
+/// The largest growth rate of a group's state-space eigenvalues (docs/MODEL.md
+/// §3, no polynomial) at eps2, g, kappa = 1 and `ft_s`: the physical roots
+/// (Im s > 0 for a hysteretic suspension, g > 0).
+fn state_space_growth(group: Group, eps2: f64, g: f64, ft_s: f64) -> f64 {
+    let v = builtin();
+    let mut p = v.params(group, v.v_from_ft_s(ft_s));
+    (p.g, p.kappa, p.eps2) = (g, 1.0, eps2);
+    state_space_roots(&p)
+        .into_iter()
+        .filter(|s| g == 0.0 || s.im > 0.0)
+        .map(|s| s.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The lowest speed in [lo, hi] ft/s at which a group's state-space growth rate
+/// is positive, by a dense scan (step 0.02 ft/s) and bisection to 1e-10 ft/s:
+/// (speed, group).
+fn state_space_onset(eps2: f64, g: f64, lo: f64, hi: f64) -> Option<(f64, Group)> {
+    let mut best: Option<(f64, Group)> = None;
+    for group in [Group::Lateral, Group::Yaw] {
+        let n = ((hi - lo) / 0.02).ceil() as usize;
+        let xs: Vec<f64> = (0..=n)
+            .map(|i| lo + (hi - lo) * i as f64 / n as f64)
+            .collect();
+        let Some(k) = xs
+            .iter()
+            .position(|&x| state_space_growth(group, eps2, g, x) > 0.0)
+        else {
+            continue;
+        };
+        assert!(k > 0, "{group:?} unstable at {lo} ft/s already");
+        let (mut a, mut b) = (xs[k - 1], xs[k]);
+        while b - a > 1e-10 {
+            let m = 0.5 * (a + b);
+            if state_space_growth(group, eps2, g, m) > 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        if best.is_none_or(|q| b < q.0) {
+            best = Some((b, group));
+        }
+    }
+    best
+}
+
+/// A window of instability of one group below the onset of the other, inside a
+/// grid interval or ending at the first unstable grid speed, is the cell's
+/// lowest critical speed. The reviewer's cells: with 32 speeds over 1-250 ft/s
+/// (eps2 = 0.242978, g = 0.2) the march stopped at the first grid speed where
+/// the lateral group is unstable (its window 38.5-44.7 ft/s) and the yaw
+/// group's window at 35.46-40.48 ft/s, its growth still rising there, was never
+/// looked at: 38.52 ft/s body lateral against the true 35.455 ft/s body yaw;
+/// with 8 speeds (eps2 = 0.4, g = 0.5) the growth rate sampled at 36.6 and 72.1
+/// ft/s showed no maximum at all, and the yaw window at 44.57-52.9 ft/s was
+/// stepped over (110.73 ft/s). Expected: the state-space eigenvalues scanned
+/// every 0.02 ft/s (no polynomial, no refinement of huntmap's), the figures
+/// `huntmap map --x speed:1:250:2000 --fixed eps2=... --fixed g=... --boundary`
+/// gives (35.4554, 44.5687 ft/s, body yaw), and for every cell the independent
+/// 3000-sample sweep of each group.
+#[test]
+fn a_window_of_one_group_below_the_others_onset_is_found() {
+    let dir = common::tmpdir("design-windows");
+    let run = |axes: [&str; 6], tag: &str| {
+        let csv = dir.join(format!("{tag}.csv"));
+        let o = common::huntmap(
+            &[
+                &["design", "--backend", "cpu", "--quiet"][..],
+                &axes,
+                &["--csv", csv.to_str().unwrap()],
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{tag}: {}", common::stderr(&o));
+        (design_csv(&csv), common::stdout(&o))
+    };
+    let (c32, _) = run(
+        [
+            "--stiffness",
+            "eps2:0.05:2:8:log",
+            "--damping",
+            "g:0:1:6",
+            "--speed",
+            "speed:1:250:32",
+        ],
+        "c32",
+    );
+    let (c8, out8) = run(
+        [
+            "--stiffness",
+            "eps2:0.1:1:4",
+            "--damping",
+            "g:0:1:3",
+            "--speed",
+            "speed:1:250:8",
+        ],
+        "c8",
+    );
+    // the coarse axis is sampled more finely, and says so
+    assert!(out8.contains("speed sampled at 260 points"), "{out8}");
+    for (chart, cells, (eps2, g, want, frequency)) in [
+        (&c32, 48, (0.24297810658061283, 0.2, 35.4553, 1.6859)),
+        (&c8, 12, (0.4, 0.5, 44.5687, 2.1164)),
+    ] {
+        assert_eq!(chart.len(), cells);
+        let row = chart
+            .iter()
+            .find(|r| r.0 == eps2 && r.1 == g)
+            .unwrap_or_else(|| panic!("no cell {eps2}, {g}"));
+        let got = row.2.unwrap();
+        let (truth, group) = state_space_onset(eps2, g, 1.0, 250.0).unwrap();
+        assert_eq!(group, Group::Yaw);
+        assert!(rel(got, truth) < 1e-8, "{eps2}, {g}: {got} against {truth}");
+        assert!((got - want).abs() < 1e-4, "{eps2}, {g}: {got}, map {want}");
+        assert!((row.3 - frequency).abs() < 1e-4, "{row:?}");
+        assert_eq!(row.4, "body yaw", "{row:?}");
+        for r in chart.iter() {
+            assert!(r.5, "{r:?}");
+            match (r.2, independent(r.0, r.1, 250.0)) {
+                (Some(a), Some(b)) => assert!(rel(a, b) < 1e-8, "{r:?}: {a} against {b}"),
+                (None, None) => {}
+                other => panic!("{r:?}: {other:?}"),
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

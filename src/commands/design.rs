@@ -24,6 +24,8 @@ pub struct DesignOutcome {
     pub seconds_map: f64,
     /// Points of the volume the field kernel evaluated.
     pub points_mapped: u64,
+    /// Speeds the reduction sampled (more than the axis's where it is coarse).
+    pub speed_samples: usize,
     pub seconds_refine: f64,
     pub seconds_optima: f64,
     pub seconds: f64,
@@ -172,6 +174,7 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
         stable,
         seconds_map: d.seconds_map,
         points_mapped: d.points_mapped,
+        speed_samples: d.speed_samples,
         seconds_refine: d.seconds_refine,
         seconds_optima,
         seconds: start.elapsed().as_secs_f64(),
@@ -183,7 +186,17 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
 impl fmt::Display for DesignOutcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let [nx, ny, nz] = self.shape;
-        let volume = (nx * ny * nz) as u64;
+        // the volume the reduction sampled
+        let volume = (nx * ny * self.speed_samples) as u64;
+        let sampled = if self.speed_samples > nz {
+            format!(
+                "; speed sampled at {} points, each interval split in {}, so that a window of instability between the given speeds shows",
+                self.speed_samples,
+                (self.speed_samples - 1) / (nz - 1)
+            )
+        } else {
+            String::new()
+        };
         let share = if self.points_mapped > 0 && self.points_mapped < volume {
             format!(
                 " ({:.1} % of its points: each cell's up to its first unstable speed, found by the sign-only path)",
@@ -194,7 +207,7 @@ impl fmt::Display for DesignOutcome {
         };
         writeln!(
             f,
-            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed): mapped in {:.1} s{share}, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
+            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed{sampled}): mapped in {:.1} s{share}, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
             self.seconds_map,
             self.cells,
             self.seconds_refine,

@@ -126,6 +126,27 @@ pub fn lowest_onset(
     Ok(best)
 }
 
+/// The fewest speeds along the speed axis that the reduction samples: a coarser
+/// `--speed` axis has each of its intervals split equally (its own speeds kept)
+/// up to at least this many. A window of instability is found from a local
+/// maximum of the sampled growth rate; with too few samples there is none to
+/// show it (8 speeds over 1-250 ft/s stepped over a yaw window at 44.6-52.9
+/// ft/s at eps2 = 0.4, g = 0.5: the growth rate fell from 36.6 to 72.1 ft/s).
+pub const MIN_SPEEDS: usize = 256;
+
+/// The speed axis the reduction samples: `axis`, or with each interval split
+/// equally so that it has at least [`MIN_SPEEDS`] points.
+pub fn sampled_speed_axis(axis: &Axis) -> Axis {
+    if axis.count >= MIN_SPEEDS || axis.count < 2 {
+        return *axis;
+    }
+    let m = (MIN_SPEEDS - 1).div_ceil(axis.count - 1);
+    Axis {
+        count: (axis.count - 1) * m + 1,
+        ..*axis
+    }
+}
+
 /// What `huntmap design` asks for.
 #[derive(Debug, Clone)]
 pub struct DesignRequest {
@@ -250,6 +271,9 @@ pub struct Design {
     /// groups): all of them where the mapper ran, on the CPU each cell's up to
     /// its first unstable speed ([`reduce`]), none for the damping margin.
     pub points_mapped: u64,
+    /// Speeds the reduction sampled along the speed axis: the axis's count, or
+    /// more where it has fewer than [`MIN_SPEEDS`] ([`sampled_speed_axis`]).
+    pub speed_samples: usize,
     pub seconds_refine: f64,
 }
 
@@ -315,20 +339,26 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         req.units,
     )?;
     check_memory(req, false)?;
+    // the volume the reduction samples (the speed axis split where it is coarse)
+    let sampled = Grid::new(
+        vec![req.stiffness, req.damping, sampled_speed_axis(&req.speed)],
+        vec![(Quantity::Kappa, req.kappa)],
+        req.units,
+    )?;
     if req.min_damping > 0.0 {
-        return design_margin(req, grid);
+        return design_margin(req, grid, &sampled);
     }
     let v = &req.vehicle;
     let (nx, ny) = (grid.nx(), grid.ny());
-    let speeds = grid.model_values(2, v)?;
+    let speeds = sampled.model_values(2, v)?;
     // per cell: the first unstable speed index, and the negative local maxima of
     // each group's growth rate before it (a narrow window of instability between
     // two grid speeds shows as one)
     let t0 = std::time::Instant::now();
     let reduction = if crate::tiles::runs_on_cpu(&req.options) {
-        reduce::sign_first(req, &grid)?
+        reduce::sign_first(req, &sampled)?
     } else {
-        reduce::mapped(req, &grid)?
+        reduce::mapped(req, &sampled)?
     };
     let seconds_map = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
@@ -347,27 +377,40 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
             .map(|b| b.with(Param::Eps2, xs[ix]).with(damping, ys[iy]))
             .collect();
         let column = &reduction.columns[k];
-        // narrow windows before the first unstable grid speed: the earliest wins
+        // the lowest onset over the narrow windows (before the first unstable
+        // grid speed, or at it for a group still rising there) and the bracket
+        // of the first unstable grid speed: none of them may be skipped, as a
+        // window's onset may lie above the first unstable group's
+        let nz = speeds.len();
+        let mut best: Option<(f64, f64, Governing)> = None;
         for &(iw, s) in &column.windows {
-            let (lo, hi) = (speeds[iw - 1], speeds[iw + 1]);
-            if let Some((vc, nu, gov)) =
-                lowest_onset(&at[s..s + 1], &req.groups[s..s + 1], lo, hi, 3)?
-            {
-                return Ok(Cell {
-                    speed_ft_s: Some(v.speed_ft_s(vc)),
-                    frequency_hz: v.hz(nu),
-                    governing: gov,
-                    refined: true,
-                });
+            let (lo, hi) = (speeds[iw - 1], speeds[(iw + 1).min(nz - 1)]);
+            if best.is_some_and(|b| b.0 <= lo) {
+                continue;
+            }
+            let found = lowest_onset(&at[s..s + 1], &req.groups[s..s + 1], lo, hi, 3)?;
+            if let Some(o) = found {
+                if best.is_none_or(|b| o.0 < b.0) {
+                    best = Some(o);
+                }
             }
         }
+        let cell = |(vc, nu, gov): (f64, f64, Governing)| Cell {
+            speed_ft_s: Some(v.speed_ft_s(vc)),
+            frequency_hz: v.hz(nu),
+            governing: gov,
+            refined: true,
+        };
         let Some(iz) = column.first else {
-            return Ok(Cell {
-                speed_ft_s: None,
-                frequency_hz: 0.0,
-                governing: Governing::None,
-                refined: true,
-            });
+            return Ok(best.map_or(
+                Cell {
+                    speed_ft_s: None,
+                    frequency_hz: 0.0,
+                    governing: Governing::None,
+                    refined: true,
+                },
+                cell,
+            ));
         };
         // the bracket: the last stable and the first unstable speed
         let (lo, hi, samples) = if iz == 0 {
@@ -375,18 +418,22 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         } else {
             (speeds[iz - 1], speeds[iz], 2)
         };
+        if let Some(b) = best.filter(|b| b.0 <= lo) {
+            return Ok(cell(b));
+        }
         match lowest_onset(&at, &req.groups, lo, hi, samples)? {
-            Some((vc, nu, gov)) => Ok(Cell {
-                speed_ft_s: Some(v.speed_ft_s(vc)),
-                frequency_hz: v.hz(nu),
-                governing: gov,
-                refined: true,
-            }),
-            None => Ok(Cell {
-                speed_ft_s: Some(v.speed_ft_s(hi)),
-                frequency_hz: 0.0,
-                governing: Governing::Other,
-                refined: false,
+            Some(o) => Ok(cell(match best {
+                Some(b) if b.0 < o.0 => b,
+                _ => o,
+            })),
+            None => Ok(match best {
+                Some(b) => cell(b),
+                None => Cell {
+                    speed_ft_s: Some(v.speed_ft_s(hi)),
+                    frequency_hz: 0.0,
+                    governing: Governing::Other,
+                    refined: false,
+                },
             }),
         }
     })?;
@@ -399,16 +446,17 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         unrefined,
         seconds_map,
         points_mapped: reduction.points,
+        speed_samples: speeds.len(),
         seconds_refine: t1.elapsed().as_secs_f64(),
     })
 }
 
 /// The damping-margin chart: every cell scanned along the speed axis in f64 (the
 /// mapping kernel gives the largest growth rate only, not every mode's damping).
-fn design_margin(req: &DesignRequest, grid: Grid) -> Result<Design> {
+fn design_margin(req: &DesignRequest, grid: Grid, sampled: &Grid) -> Result<Design> {
     let v = &req.vehicle;
     let (nx, ny) = (grid.nx(), grid.ny());
-    let speeds = grid.model_values(2, v)?;
+    let speeds = sampled.model_values(2, v)?;
     let xs = grid.model_values(0, v)?;
     let ys = grid.model_values(1, v)?;
     let bases: Vec<Params> = req
@@ -450,6 +498,7 @@ fn design_margin(req: &DesignRequest, grid: Grid) -> Result<Design> {
         unrefined,
         seconds_map: 0.0,
         points_mapped: 0,
+        speed_samples: speeds.len(),
         seconds_refine: t0.elapsed().as_secs_f64(),
     })
 }

@@ -44,7 +44,8 @@ pub struct Column {
     /// The first speed index where a group's growth rate is positive.
     pub first: Option<usize>,
     /// (speed index of a negative local maximum of the growth rate, group slot),
-    /// before `first`.
+    /// before `first`; and at `first`, each group still stable there whose growth
+    /// rate is still rising (its maximum may be there, unseen).
     pub windows: Vec<(usize, usize)>,
 }
 
@@ -79,6 +80,16 @@ impl State {
         }
         if growth.iter().any(|&g| g > 0.0) {
             c.first = Some(iz);
+            // a group still stable here but still rising may peak at this speed
+            // (a window opening and closing about it, below the onset of the
+            // group that is unstable here): recorded at iz, for the refinement
+            // to search up to the next speed
+            for (s, &g) in growth.iter().enumerate() {
+                let b = self.last2[s][0];
+                if iz >= 1 && g < 0.0 && g >= b && c.windows.len() < MAX_WINDOWS {
+                    c.windows.push((iz, s));
+                }
+            }
         }
     }
 }
