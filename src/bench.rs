@@ -219,7 +219,10 @@ pub fn design_time(vehicle: &Vehicle) -> Result<(f64, Option<f64>)> {
     let a = analyse(&req, &d)?;
     let png = crate::render::render(&chart(&req, &d, &a)?)?;
     std::hint::black_box(png);
-    Ok((start.elapsed().as_secs_f64(), a.robust_worst.speed_ft_s))
+    Ok((
+        start.elapsed().as_secs_f64(),
+        a.robust.and_then(|r| r.worst.speed_ft_s),
+    ))
 }
 
 /// One way of the design chart's reduction along speed, timed.

@@ -333,7 +333,7 @@ fn the_damping_margin_speed_equals_a_state_space_computation() {
 fn the_robust_worst_case_equals_a_dense_sweep_of_its_box() {
     let req = request(250.0);
     let d = design(&req).unwrap();
-    let (o, w) = robust_optimum(&req, &d).unwrap();
+    let (o, w) = robust_optimum(&req, &d).unwrap().expect("a box fits");
     let worst = w.speed_ft_s.expect("stable box");
     // the worst case is where it says
     let again = independent(w.eps2, w.g, 250.0).unwrap();
@@ -512,8 +512,9 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
         .collect();
     assert!(fig.title.contains("m/s") && p.colorbar.as_ref().unwrap().title.contains("[m/s]"));
     assert!(!texts.is_empty() && texts.iter().all(|t| t.1.ends_with(" m/s")));
-    let c2 = Quantity::C2.from_model(a.robust.g, &v, Units::Si);
-    let k2r = Quantity::K2.from_model(a.robust.eps2, &v, Units::Si);
+    let r = a.robust.unwrap().optimum;
+    let c2 = Quantity::C2.from_model(r.g, &v, Units::Si);
+    let k2r = Quantity::K2.from_model(r.eps2, &v, Units::Si);
     // the robust optimum's dot first, then the nominal's; their texts beside them
     assert_eq!(p.markers.len(), 2);
     let m = &p.markers[0];
@@ -677,11 +678,6 @@ fn bad_margins_and_tolerances_are_refused_in_one_line() {
         ),
         (&["--tolerance", "60"][..], "--tolerance 60: 60 must be 0 <= PCT < 50"),
         (&["--tolerance", "1,2,3"][..], "--tolerance 1,2,3: has more than two values"),
-        (
-            // a box of +/-45 % does not fit in a stiffness axis spanning 1.5x
-            &["--tolerance", "45", "--stiffness", "eps2:0.2:0.3:8"][..],
-            "fits nowhere inside the chart's bounds",
-        ),
     ] {
         let out = common::command()
             .args(["design", "--backend", "cpu", "--quiet", "--damping", "g:0:1:4"])
@@ -1190,4 +1186,98 @@ fn a_window_of_one_group_below_the_others_onset_is_found() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A tolerance box that fits inside the chart's bounds though no grid cell's
+/// does (--stiffness eps2:0.1:1:2 --damping g:0.1:1:2: a +/-5 % box about either
+/// end leaves the bounds) is searched for from the middle of the centres whose
+/// box fits; the command exited 1 with "a box of +/-5 % x +/-5 % fits nowhere
+/// inside the chart's bounds". Where truly none fits (a stiffness axis spanning
+/// 1.05x, or 1.5x with +/-45 %), the chart and its files are written with the
+/// robust optimum "none", as the members' design does. Expected values: the
+/// bounds themselves, and an independent 11 x 11 sweep of the box (each point by
+/// the 3000-sample sweep of each group).
+#[test]
+fn a_robust_optimum_is_found_where_a_box_fits_and_none_where_none_does() {
+    let mut req = request(250.0);
+    req.stiffness = common::axis(Quantity::Eps2, 0.1, 1.0, 2, false);
+    req.damping = common::axis(Quantity::G, 0.1, 1.0, 2, false);
+    req.speed.count = 32;
+    let d = design(&req).unwrap();
+    let (o, w) = robust_optimum(&req, &d)
+        .unwrap()
+        .expect("a +/-5 % box fits");
+    // its box inside the bounds
+    for (c, lo, hi) in [(o.eps2, 0.1, 1.0), (o.g, 0.1, 1.0)] {
+        assert!(
+            c * 0.95 >= lo * (1.0 - 1e-12) && c * 1.05 <= hi * (1.0 + 1e-12),
+            "{o:?}"
+        );
+    }
+    let worst = w.speed_ft_s.unwrap();
+    assert!(rel(independent(w.eps2, w.g, 250.0).unwrap(), worst) < 1e-8);
+    let n = 11;
+    let mut dense = f64::INFINITY;
+    for i in 0..n {
+        for j in 0..n {
+            let a = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+            let b = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
+            let s = independent(o.eps2 * (1.0 + 0.05 * a), o.g * (1.0 + 0.05 * b), 250.0)
+                .unwrap_or(f64::INFINITY);
+            dense = dense.min(s);
+        }
+    }
+    assert!(
+        worst <= dense * (1.0 + 1e-9),
+        "worst {worst} vs sweep {dense}"
+    );
+    assert!(rel(worst, dense) < 1e-3, "worst {worst} vs sweep {dense}");
+    // no box fits: the chart, its files and "none"
+    let dir = common::tmpdir("design-no-box");
+    for (tag, args) in [
+        ("narrow", &["--stiffness", "eps2:0.1:0.105:2"][..]),
+        (
+            "wide",
+            &["--tolerance", "45", "--stiffness", "eps2:0.2:0.3:8"][..],
+        ),
+    ] {
+        let (csv, field, png) = (
+            dir.join(format!("{tag}.csv")),
+            dir.join(format!("{tag}.npy")),
+            dir.join(format!("{tag}.png")),
+        );
+        let out = common::command()
+            .args([
+                "design",
+                "--backend",
+                "cpu",
+                "--quiet",
+                "--damping",
+                "g:0.1:1:2",
+            ])
+            .args(["--speed", "speed:1:250:16"])
+            .args(args)
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--field")
+            .arg(&field)
+            .arg("--png")
+            .arg(&png)
+            .output()
+            .unwrap();
+        let text = common::stdout(&out);
+        assert!(out.status.success(), "{tag}: {}", common::stderr(&out));
+        assert!(
+            text.contains("robust optimum: none (no tolerance box eps2 +/-"),
+            "{tag}: {text}"
+        );
+        assert!(text.contains("nominal optimum"), "{tag}: {text}");
+        assert!(csv.exists() && field.exists() && png.exists());
+        let side: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(field.with_extension("json")).unwrap())
+                .unwrap();
+        assert!(side["robust_optimum"].is_null(), "{side}");
+        assert!(side["nominal_optimum"]["eps2"]["value"].is_f64());
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

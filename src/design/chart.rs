@@ -19,25 +19,37 @@ pub struct Analysis {
     pub nominal_worst: WorstCase,
     pub nominal_sensitivity: Sensitivity,
     pub nominal_margin: Option<Margin>,
-    pub robust: Optimum,
-    pub robust_worst: WorstCase,
-    pub robust_sensitivity: Sensitivity,
-    pub robust_margin: Option<Margin>,
+    /// None where no tolerance box fits inside the chart's bounds.
+    pub robust: Option<Robust>,
+}
+
+/// The robust optimum and what it holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Robust {
+    pub optimum: Optimum,
+    pub worst: WorstCase,
+    pub sensitivity: Sensitivity,
+    pub margin: Option<Margin>,
 }
 
 /// Finds the nominal and the robust optimum and what each holds.
 pub fn analyse(req: &DesignRequest, d: &Design) -> Result<Analysis> {
     let nominal = super::optimum(req, d)?;
-    let (robust, robust_worst) = super::robust_optimum(req, d)?;
+    let robust = match super::robust_optimum(req, d)? {
+        Some((optimum, worst)) => Some(Robust {
+            optimum,
+            worst,
+            sensitivity: super::sensitivity(req, &optimum)?,
+            margin: super::margin(req, &optimum)?,
+        }),
+        None => None,
+    };
     Ok(Analysis {
         nominal,
         nominal_worst: super::worst_case(req, nominal.eps2, nominal.g)?,
         nominal_sensitivity: super::sensitivity(req, &nominal)?,
         nominal_margin: super::margin(req, &nominal)?,
         robust,
-        robust_worst,
-        robust_sensitivity: super::sensitivity(req, &robust)?,
-        robust_margin: super::margin(req, &robust)?,
     })
 }
 
@@ -191,14 +203,24 @@ pub fn summary(req: &DesignRequest, a: &Analysis) -> String {
         &a.nominal_sensitivity,
         &a.nominal_margin,
     );
-    block(
-        &mut o,
-        "robust optimum (the best worst case over the tolerance box)",
-        &a.robust,
-        &a.robust_worst,
-        &a.robust_sensitivity,
-        &a.robust_margin,
-    );
+    match &a.robust {
+        Some(r) => block(
+            &mut o,
+            "robust optimum (the best worst case over the tolerance box)",
+            &r.optimum,
+            &r.worst,
+            &r.sensitivity,
+            &r.margin,
+        ),
+        None => {
+            let _ = writeln!(
+                o,
+                "robust optimum: none (no tolerance box {sx} +/-{} % x {sy} +/-{} % fits inside the chart's bounds; widen the axes or lower --tolerance)",
+                tx * 100.0,
+                ty * 100.0
+            );
+        }
+    }
     o
 }
 
@@ -365,15 +387,16 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
     });
     // the marked designs, in the axes' units
     let nominal = user_xy(req, a.nominal.eps2, a.nominal.g);
-    let robust = user_xy(req, a.robust.eps2, a.robust.g);
     p.lines.push((
         box_outline(req, a.nominal.eps2, a.nominal.g),
         LineStyle::dashed(palette::BLUE, 2),
     ));
-    p.lines.push((
-        box_outline(req, a.robust.eps2, a.robust.g),
-        LineStyle::solid(palette::VERMILLION, 3),
-    ));
+    if let Some(r) = &a.robust {
+        p.lines.push((
+            box_outline(req, r.optimum.eps2, r.optimum.g),
+            LineStyle::solid(palette::VERMILLION, 3),
+        ));
+    }
     let fmt = |s: Option<f64>| match s {
         Some(s) => format!("{:.1} {unit}", user_speed(req, s)),
         None => "none in range".into(),
@@ -408,28 +431,28 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
     let half = |text: &str| (4.5 * text.chars().count() as f64 / 1200.0 + 0.006, 0.014);
     // the marked designs: a dot each, the text beside it (never on it)
     let mut taken: Vec<((f64, f64), (f64, f64))> = Vec::new();
-    for (q, text, colour, up) in [
+    let robust = a.robust.as_ref().map(|r| {
         (
-            robust,
+            user_xy(req, r.optimum.eps2, r.optimum.g),
             format!(
                 "robust {}, worst in box {}",
-                fmt(a.robust.speed_ft_s),
-                fmt(a.robust_worst.speed_ft_s)
+                fmt(r.optimum.speed_ft_s),
+                fmt(r.worst.speed_ft_s)
             ),
             palette::VERMILLION,
             true,
+        )
+    });
+    for (q, text, colour, up) in robust.into_iter().chain([(
+        nominal,
+        format!(
+            "nominal {}, worst in box {}",
+            fmt(a.nominal.speed_ft_s),
+            fmt(a.nominal_worst.speed_ft_s)
         ),
-        (
-            nominal,
-            format!(
-                "nominal {}, worst in box {}",
-                fmt(a.nominal.speed_ft_s),
-                fmt(a.nominal_worst.speed_ft_s)
-            ),
-            palette::BLUE,
-            false,
-        ),
-    ] {
+        palette::BLUE,
+        false,
+    )]) {
         p.markers.push((q, String::new(), colour));
         let f = frac(q);
         let (hx, hy) = half(&text);
@@ -561,11 +584,18 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
             Swatch::Marker(palette::BLUE),
         ),
         (
-            format!(
-                "robust optimum, its tolerance box ±{} % x ±{} %",
-                req.tolerance[0] * 100.0,
-                req.tolerance[1] * 100.0
-            ),
+            match a.robust {
+                Some(_) => format!(
+                    "robust optimum, its tolerance box ±{} % x ±{} %",
+                    req.tolerance[0] * 100.0,
+                    req.tolerance[1] * 100.0
+                ),
+                None => format!(
+                    "robust optimum: none (no ±{} % x ±{} % box fits)",
+                    req.tolerance[0] * 100.0,
+                    req.tolerance[1] * 100.0
+                ),
+            },
             Swatch::Marker(palette::VERMILLION),
         ),
     ];

@@ -74,7 +74,8 @@ pub struct DesignSidecar {
     /// The speed axis, without role and numpy axis.
     pub reduced_along: Option<AxisJson>,
     pub refinement: &'static str,
-    pub robust_optimum: OptimumJson,
+    /// None (null) where no tolerance box fits inside the chart's bounds.
+    pub robust_optimum: Option<OptimumJson>,
     pub shape: [usize; 2],
     pub speed_unit: &'static str,
     /// {stiffness axis name: fraction, damping axis name: fraction}.
@@ -195,13 +196,10 @@ pub fn sidecar_schema(req: &DesignRequest, d: &Design, a: &Analysis) -> DesignSi
         } else {
             "each cell scanned along the speed axis in f64 (every mode's damping ratio), its first failure bisected to 1e-13 relative"
         },
-        robust_optimum: optimum_json(
-            req,
-            &a.robust,
-            &a.robust_worst,
-            &a.robust_sensitivity,
-            &a.robust_margin,
-        ),
+        robust_optimum: a
+            .robust
+            .as_ref()
+            .map(|r| optimum_json(req, &r.optimum, &r.worst, &r.sensitivity, &r.margin)),
         shape: [d.ny, d.nx],
         speed_unit: req.speed_unit(),
         tolerance: [

@@ -14,7 +14,7 @@ pub mod optimum;
 pub mod reduce;
 pub mod scan;
 
-pub use chart::{analyse, chart, paper_routes, summary, to_csv, Analysis};
+pub use chart::{analyse, chart, paper_routes, summary, to_csv, Analysis, Robust};
 pub use files::{sidecar, write_outputs};
 pub use optimum::{
     margin, optimum, robust_optimum, sensitivity, worst_case, Margin, Optimum, Sensitivity,

@@ -413,56 +413,67 @@ fn box_minima(req: &DesignRequest, d: &Design) -> Result<Vec<Option<f64>>> {
     Ok(out)
 }
 
+/// The centres whose tolerance box x (1 +/- t) lies inside [a, b] (0 <= a < b):
+/// [a / (1 - t), b / (1 + t)], None where that is empty.
+fn centres(a: f64, b: f64, t: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = (a / (1.0 - t), b / (1.0 + t));
+    // within rounding of a box that just fits: its one centre
+    (lo <= hi * (1.0 + 1e-12)).then_some((lo, hi.max(lo)))
+}
+
 /// The robust optimum: the design whose worst case over its tolerance box (kept
 /// inside the chart's bounds) is highest. Starts from the three best cells of the
-/// chart's own box minima (apart by more than a box), then pattern search on the
-/// exact worst case ([`worst_case`]). Returns the design and its worst case.
-pub fn robust_optimum(req: &DesignRequest, d: &Design) -> Result<(Optimum, WorstCase)> {
+/// chart's own box minima (apart by more than a box), or where no cell's box fits
+/// but a box fits inside the bounds, from the middle of the centres whose box
+/// fits; then pattern search on the exact worst case ([`worst_case`]). Returns
+/// the design and its worst case; None where no tolerance box fits inside the
+/// chart's bounds at all.
+pub fn robust_optimum(req: &DesignRequest, d: &Design) -> Result<Option<(Optimum, WorstCase)>> {
     let ctx = Ctx::new(req)?;
     let v = &req.vehicle;
     let xs = d.grid.model_values(0, v)?;
     let ys = d.grid.model_values(1, v)?;
     let [tx, ty] = req.tolerance;
+    let (lx, ly) = (req.stiffness.log, req.damping.log);
+    // the centres whose box lies inside the bounds
+    let (Some((cx0, cx1)), Some((cy0, cy1))) = (
+        centres(xs[0], xs[d.nx - 1], tx),
+        centres(ys[0], ys[d.ny - 1], ty),
+    ) else {
+        return Ok(None);
+    };
     let minima = box_minima(req, d)?;
     let mut order: Vec<usize> = (0..minima.len()).filter(|&k| minima[k].is_some()).collect();
-    if order.is_empty() {
-        return Err(crate::error::Error::Request(format!(
-            "--tolerance: a box of +/-{} % x +/-{} % fits nowhere inside the chart's bounds",
-            tx * 100.0,
-            ty * 100.0
-        )));
-    }
     order.sort_by(|&a, &b| minima[b].unwrap().total_cmp(&minima[a].unwrap()));
-    let mut starts: Vec<usize> = Vec::new();
+    let mut starts: Vec<(f64, f64)> = Vec::new();
     for &k in &order {
-        let (ix, iy) = (k % d.nx, k / d.nx);
-        let apart = starts.iter().all(|&s| {
-            let (jx, jy) = (s % d.nx, s / d.nx);
-            (xs[ix] / xs[jx]).ln().abs() > 2.0 * tx
-                || (ys[iy] - ys[jy]).abs() > 2.0 * ty * ys[iy].abs().max(ys[jy].abs())
+        let (x, y) = (xs[k % d.nx], ys[k / d.nx]);
+        let apart = starts.iter().all(|&(sx, sy)| {
+            (x / sx).ln().abs() > 2.0 * tx || (y - sy).abs() > 2.0 * ty * y.abs().max(sy.abs())
         });
         if apart {
-            starts.push(k);
+            starts.push((x, y));
         }
         if starts.len() == 3 {
             break;
         }
     }
+    if starts.is_empty() {
+        // no cell's box fits, though a box does: the middle of the centres
+        let mid = |log: bool, a: f64, b: f64| from_s(log, 0.5 * (to_s(log, a) + to_s(log, b)));
+        starts.push((mid(lx, cx0, cx1), mid(ly, cy0, cy1)));
+    }
     let worsts: Vec<WorstCase> = starts
         .par_iter()
-        .map(|&k| worst_in(&ctx, xs[k % d.nx], ys[k / d.nx], f64::NEG_INFINITY))
+        .map(|&(x, y)| worst_in(&ctx, x, y, f64::NEG_INFINITY))
         .collect::<Result<_>>()?;
     let value = |w: &WorstCase| w.speed_ft_s.unwrap_or(f64::INFINITY);
     let b = (0..starts.len())
         .max_by(|&i, &j| value(&worsts[i]).total_cmp(&value(&worsts[j])))
         .unwrap();
-    let (lx, ly) = (req.stiffness.log, req.damping.log);
     // the centre keeps its box inside the bounds
-    let lo = (to_s(lx, xs[0] / (1.0 - tx)), to_s(ly, ys[0] / (1.0 - ty)));
-    let hi = (
-        to_s(lx, xs[d.nx - 1] / (1.0 + tx)),
-        to_s(ly, ys[d.ny - 1] / (1.0 + ty)),
-    );
+    let lo = (to_s(lx, cx0), to_s(ly, cy0));
+    let hi = (to_s(lx, cx1), to_s(ly, cy1));
     let step = (
         (to_s(lx, xs[d.nx - 1]) - to_s(lx, xs[0])) / d.nx as f64,
         (to_s(ly, ys[d.ny - 1]) - to_s(ly, ys[0])) / d.ny as f64,
@@ -474,8 +485,7 @@ pub fn robust_optimum(req: &DesignRequest, d: &Design) -> Result<(Optimum, Worst
         found.lock().unwrap().push(((x, y), w));
         Ok(value(&w))
     };
-    let k = starts[b];
-    let start = (to_s(lx, xs[k % d.nx]), to_s(ly, ys[k / d.nx]));
+    let start = (to_s(lx, starts[b].0), to_s(ly, starts[b].1));
     let (p, _) = pattern(
         &f,
         start,
@@ -496,7 +506,7 @@ pub fn robust_optimum(req: &DesignRequest, d: &Design) -> Result<(Optimum, Worst
         .min_by(|a, b| value(a).total_cmp(&value(b)))
         .unwrap_or(worsts[b]);
     let e = ctx.eval(x, y)?;
-    Ok((
+    Ok(Some((
         Optimum {
             eps2: x,
             g: y,
@@ -504,7 +514,7 @@ pub fn robust_optimum(req: &DesignRequest, d: &Design) -> Result<(Optimum, Worst
             governing: e.governing,
         },
         w,
-    ))
+    )))
 }
 
 /// The lowest critical (or margin) speed at each axis moved by its tolerance.
