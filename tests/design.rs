@@ -1069,6 +1069,9 @@ fn state_space_growth(group: Group, eps2: f64, g: f64, ft_s: f64) -> f64 {
     state_space_roots(&p)
         .into_iter()
         .filter(|s| g == 0.0 || s.im > 0.0)
+        // at eps2 = 0 the body, free of the wheelsets, has neutral roots at
+        // s = 0 (their computed growth is rounding): left out
+        .filter(|s| eps2 > 0.0 || s.norm() > 1e-9)
         .map(|s| s.re)
         .fold(f64::NEG_INFINITY, f64::max)
 }
@@ -1279,5 +1282,49 @@ fn a_robust_optimum_is_found_where_a_box_fits_and_none_where_none_does() {
         assert!(side["robust_optimum"].is_null(), "{side}");
         assert!(side["nominal_optimum"]["eps2"]["value"].is_f64());
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A stiffness axis from eps2 = 0: the body, free of the wheelsets, has a neutral
+/// root at s = 0 at every speed, so the least stable mode's growth rate holds no
+/// crossing at the wheelsets' onset, and every cell of that column was kept at
+/// the grid speed as "other (divergence)" at 0 Hz (89.35 ft/s with --speed
+/// speed:1:250:32). Expected: the wheelsets' hunting, 83.856 ft/s at 4.035 Hz
+/// (`huntmap map --x speed:80:90:11 --fixed eps2=0 --fixed g=0.5 --boundary`),
+/// and the state-space eigenvalues away from s = 0 scanned every 0.02 ft/s. A
+/// cell left unrefined is named so, not as a divergence.
+#[test]
+fn a_stiffness_axis_from_zero_gives_the_wheelsets_hunting() {
+    let dir = common::tmpdir("design-eps2-zero");
+    let csv = dir.join("z.csv");
+    let o = common::huntmap(&[
+        "design",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--stiffness",
+        "eps2:0:1:4",
+        "--damping",
+        "g:0:1:3",
+        "--speed",
+        "speed:1:250:32",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let rows = design_csv(&csv);
+    assert_eq!(rows.len(), 12);
+    let (truth, _) = state_space_onset(0.0, 0.5, 1.0, 250.0).unwrap();
+    assert!((truth - 83.856).abs() < 1e-3, "{truth}");
+    for r in rows.iter().filter(|r| r.0 == 0.0) {
+        let got = r.2.unwrap();
+        assert!(r.5, "{r:?}");
+        assert!(rel(got, truth) < 1e-8, "{r:?}: against {truth}");
+        assert!((r.3 - 4.035).abs() < 1e-3, "{r:?}");
+        assert!(r.4.starts_with("wheelsets in"), "{r:?}");
+    }
+    assert!(rows.iter().all(|r| r.5 && !r.4.contains("divergence")));
+    assert_eq!(Governing::NotRefined.name(), "not refined");
+    assert!(!Governing::NotRefined.described().contains("divergence"));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -312,7 +312,7 @@ fn hatch_of(g: Governing) -> u8 {
         Governing::BodyYaw => 1,
         Governing::WheelsetsInPhase => 2,
         Governing::WheelsetsInAntiphase => 3,
-        Governing::Other => 4,
+        Governing::Other | Governing::NotRefined => 4,
         Governing::None => 0,
     }
 }

@@ -39,6 +39,9 @@ pub enum Governing {
     WheelsetsInAntiphase,
     /// A root that is no oscillatory constituent (a divergence).
     Other,
+    /// No crossing was found in the cell's bracket: the value is the grid's first
+    /// failing speed, with no mode or frequency.
+    NotRefined,
     /// Stable over the whole speed range.
     None,
 }
@@ -51,6 +54,7 @@ impl Governing {
             Governing::WheelsetsInPhase => "wheelsets in phase",
             Governing::WheelsetsInAntiphase => "wheelsets in antiphase",
             Governing::Other => "other (divergence)",
+            Governing::NotRefined => "not refined",
             Governing::None => "stable over the range",
         }
     }
@@ -68,6 +72,9 @@ impl Governing {
     pub fn described(self) -> String {
         match self.group_and_mode() {
             Some((g, l)) => format!("{} ({} group, {} mode)", self.name(), g.name(), l.name()),
+            None if self == Governing::NotRefined => {
+                "not refined (no crossing found below the first failing grid speed, which is the value given)".into()
+            }
             None => self.name().to_string(),
         }
     }
@@ -103,10 +110,49 @@ pub fn lowest_onset(
     hi: f64,
     samples: usize,
 ) -> Result<Option<(f64, f64, Governing)>> {
+    lowest_onset_of(base, groups, lo, hi, samples, ModeSel::LeastStable)
+}
+
+/// [`lowest_onset`] in a bracket known to hold an onset (the last stable and the
+/// first unstable grid speed); where the least stable mode's growth rate holds
+/// no crossing there, the body's and the wheelsets' modes are searched apart.
+/// The least stable mode can change across the bracket: at eps2 = 0 the body,
+/// free of the wheelsets, has a neutral root at s = 0 at every speed, and the
+/// wheelsets' hunting at 83.86 ft/s (g = 0.5) is the onset of the wheelset mode
+/// only.
+pub fn bracketed_onset(
+    base: &[Params],
+    groups: &[Group],
+    lo: f64,
+    hi: f64,
+    samples: usize,
+) -> Result<Option<(f64, f64, Governing)>> {
+    if let Some(o) = lowest_onset(base, groups, lo, hi, samples)? {
+        return Ok(Some(o));
+    }
+    let mut best: Option<(f64, f64, Governing)> = None;
+    for sel in [ModeSel::Body, ModeSel::Wheelset] {
+        if let Some(o) = lowest_onset_of(base, groups, lo, hi, samples, sel)? {
+            if best.is_none_or(|b| o.0 < b.0) {
+                best = Some(o);
+            }
+        }
+    }
+    Ok(best)
+}
+
+fn lowest_onset_of(
+    base: &[Params],
+    groups: &[Group],
+    lo: f64,
+    hi: f64,
+    samples: usize,
+    sel: ModeSel,
+) -> Result<Option<(f64, f64, Governing)>> {
     let mut best: Option<(f64, f64, Governing)> = None;
     for (p, g) in base.iter().zip(groups) {
         let sweep = Sweep::new(Param::Speed, lo, hi, samples, true)?;
-        if let Some(c) = critical_values(p, &sweep, ModeSel::LeastStable)?
+        if let Some(c) = critical_values(p, &sweep, sel)?
             .into_iter()
             .find(|c| c.onset)
         {
@@ -421,7 +467,7 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         if let Some(b) = best.filter(|b| b.0 <= lo) {
             return Ok(cell(b));
         }
-        match lowest_onset(&at, &req.groups, lo, hi, samples)? {
+        match bracketed_onset(&at, &req.groups, lo, hi, samples)? {
             Some(o) => Ok(cell(match best {
                 Some(b) if b.0 < o.0 => b,
                 _ => o,
@@ -430,8 +476,8 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
                 Some(b) => cell(b),
                 None => Cell {
                     speed_ft_s: Some(v.speed_ft_s(hi)),
-                    frequency_hz: 0.0,
-                    governing: Governing::Other,
+                    frequency_hz: f64::NAN,
+                    governing: Governing::NotRefined,
                     refined: false,
                 },
             }),

@@ -72,7 +72,7 @@ pub fn refine_onset(
     if c.min_damping == 0.0 {
         // the critical speed: Brent, then Newton on D (crate::critical)
         return Ok(
-            super::lowest_onset(std::slice::from_ref(p), &[group], a, b, 2)?.map(
+            super::bracketed_onset(std::slice::from_ref(p), &[group], a, b, 2)?.map(
                 |(v, nu, governing)| Onset {
                     v,
                     nu,
@@ -219,8 +219,8 @@ pub fn scan_sampled(
             Some(o) => Some(o),
             None => Some(Onset {
                 v: xs[i],
-                nu: 0.0,
-                governing: Governing::Other,
+                nu: f64::NAN,
+                governing: Governing::NotRefined,
                 refined: false,
             }),
         },
