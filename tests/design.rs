@@ -194,7 +194,7 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
     }
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with(
-        "eps2,g,lowest_critical_speed_ft_s,frequency_hz,governing,stable_over_range,refined\n"
+        "eps2,g,lowest_critical_speed_ft_s,frequency_hz,governing,stable_over_range,refined,fails_at_lowest_speed\n"
     ));
     assert_eq!(text.lines().count(), 1 + d.nx * d.ny);
     let side: serde_json::Value =
@@ -498,7 +498,7 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
     let csv = huntmap::design::to_csv(&req, &d).unwrap();
     assert_eq!(
         csv.lines().next().unwrap(),
-        "k2_N_m,c2_N_s_m,lowest_critical_speed_m_s,frequency_hz,governing,stable_over_range,refined"
+        "k2_N_m,c2_N_s_m,lowest_critical_speed_m_s,frequency_hz,governing,stable_over_range,refined,fails_at_lowest_speed"
     );
     // the chart: optimum markers at the designs in the axes' units, inside the
     // axes; colour bar and contour labels in m/s
@@ -1326,5 +1326,66 @@ fn a_stiffness_axis_from_zero_gives_the_wheelsets_hunting() {
     assert!(rows.iter().all(|r| r.5 && !r.4.contains("divergence")));
     assert_eq!(Governing::NotRefined.name(), "not refined");
     assert!(!Governing::NotRefined.described().contains("divergence"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A speed axis that starts above the lowest critical speeds (200-250 ft/s): the
+/// cells' onsets were searched below the range and reported unflagged (17.5-99
+/// ft/s under a title "over 200-250 ft/s"), and the optima's scan below the range
+/// looked for no windows (the nominal optimum claimed 100.44 ft/s at eps2 =
+/// 0.239054, g = 0.23887, where `huntmap map --x speed:1:250:3000 --boundary`
+/// gives the yaw window opening at 37.2087 ft/s). Expected: each cell against
+/// the independent 3000-sample sweep of each group from 1 ft/s, flagged in the
+/// CSV and counted in the printout; a chart starting at 1 ft/s flags none.
+#[test]
+fn values_below_the_speed_range_are_flagged_and_found_with_their_windows() {
+    let dir = common::tmpdir("design-below-range");
+    let run = |speed: &str, tag: &str| {
+        let csv = dir.join(format!("{tag}.csv"));
+        let o = common::huntmap(&[
+            "design",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--stiffness",
+            "eps2:0.05:1:3:log",
+            "--damping",
+            "g:0:1:3",
+            "--speed",
+            speed,
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", common::stderr(&o));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let flags: Vec<bool> = text.lines().skip(1).map(|l| l.ends_with(",true")).collect();
+        (design_csv(&csv), flags, common::stdout(&o))
+    };
+    let (rows, flags, out) = run("speed:200:250:8", "high");
+    assert_eq!(rows.len(), 9);
+    assert!(flags.iter().all(|&f| f), "{flags:?}");
+    assert!(
+        out.contains("9 where it fails at the lowest speed, 200 ft/s, already"),
+        "{out}"
+    );
+    assert!(out.contains("(below the speed range: unstable at its lowest speed, 200 ft/s)"));
+    for r in &rows {
+        let want = independent(r.0, r.1, 250.0).unwrap();
+        assert!(want < 200.0);
+        assert!(rel(r.2.unwrap(), want) < 1e-8, "{r:?} against {want}");
+    }
+    let (_, flags, out) = run("speed:1:250:32", "low");
+    assert!(flags.iter().all(|&f| !f) && !out.contains("fails at the lowest speed"));
+    // the optima's scan below the range finds a window there
+    let mut req = request(250.0);
+    (req.speed.start, req.speed.count, req.tolerance) = (200.0, 8, [0.0, 0.0]);
+    let w = huntmap::design::worst_case(&req, 0.239054, 0.23887).unwrap();
+    let want = independent(0.239054, 0.23887, 250.0).unwrap();
+    assert!((want - 37.2087).abs() < 1e-3, "{want}");
+    assert!(
+        rel(w.speed_ft_s.unwrap(), want) < 1e-8,
+        "{w:?} against {want}"
+    );
+    assert_eq!(w.governing, Governing::BodyYaw);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -21,6 +21,8 @@ pub struct DesignOutcome {
     pub unrefined: usize,
     /// Cells where the criterion holds over the whole speed range.
     pub stable: usize,
+    /// Cells where it fails at the speed axis's first speed already.
+    pub at_lowest: usize,
     pub seconds_map: f64,
     /// Points of the volume the field kernel evaluated.
     pub points_mapped: u64,
@@ -167,11 +169,13 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
         args.csv.as_deref(),
     )?;
     let stable = d.stable_cells();
+    let at_lowest = d.failing_at_lowest_speed(&req);
     Ok(DesignOutcome {
         shape: [d.nx, d.ny, d.grid.nz()],
         cells: d.cells.len(),
         unrefined: d.unrefined,
         stable,
+        at_lowest,
         seconds_map: d.seconds_map,
         points_mapped: d.points_mapped,
         speed_samples: d.speed_samples,
@@ -205,9 +209,19 @@ impl fmt::Display for DesignOutcome {
         } else {
             String::new()
         };
+        let at_lowest = if self.at_lowest > 0 {
+            format!(
+                ", {} where it fails at the lowest speed, {} {}, already (their values lie below the speed range: the onset searched down to a hundredth of that speed)",
+                self.at_lowest,
+                self.req.speed.start,
+                self.req.speed_unit()
+            )
+        } else {
+            String::new()
+        };
         writeln!(
             f,
-            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed{sampled}): mapped in {:.1} s{share}, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range; optima in {:.1} s; {:.1} s in all",
+            "design volume {nx} x {ny} x {nz} (stiffness x damping x speed{sampled}): mapped in {:.1} s{share}, {} cells refined along speed in {:.1} s ({} kept at the grid estimate), {} where the criterion holds over the whole range{at_lowest}; optima in {:.1} s; {:.1} s in all",
             self.seconds_map,
             self.cells,
             self.seconds_refine,

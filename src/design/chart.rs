@@ -98,8 +98,28 @@ fn sig(x: f64, n: usize) -> String {
     format!("{x:.d$}")
 }
 
+/// Whether a lowest critical (or margin) speed, ft/s, is at or below the speed
+/// axis's first speed: the criterion fails there already, and the value is the
+/// onset refined below the range (searched down to a hundredth of its first
+/// speed), or the first speed itself where none was found.
+pub fn fails_at_lowest_speed(req: &DesignRequest, ft_s: f64) -> bool {
+    user_speed(req, ft_s) <= req.speed.start * (1.0 + 1e-12)
+}
+
 fn speed_text(req: &DesignRequest, s: Option<f64>) -> String {
     match s {
+        Some(s) if fails_at_lowest_speed(req, s) => format!(
+            "{:.2} {} (below the speed range: {} at its lowest speed, {} {})",
+            user_speed(req, s),
+            req.speed_unit(),
+            if req.min_damping == 0.0 {
+                "unstable"
+            } else {
+                "below the margin"
+            },
+            req.speed.start,
+            req.speed_unit()
+        ),
         Some(s) => format!("{:.2} {}", user_speed(req, s), req.speed_unit()),
         None => format!(
             "none below {} {} (holds over the whole range)",
@@ -271,7 +291,7 @@ fn column(a: &Axis, units: Units) -> String {
 /// CSV of the reduced field.
 pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
     let mut o = format!(
-        "{},{},lowest_{}_speed_{},frequency_hz,governing,stable_over_range,refined\n",
+        "{},{},lowest_{}_speed_{},frequency_hz,governing,stable_over_range,refined,fails_at_lowest_speed\n",
         column(&req.stiffness, req.units),
         column(&req.damping, req.units),
         if req.min_damping == 0.0 {
@@ -292,14 +312,15 @@ pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
         let speed = c.speed_ft_s.map_or(-1.0, |s| user_speed(req, s));
         let _ = writeln!(
             o,
-            "{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
             xs[ix],
             ys[iy],
             speed,
             c.frequency_hz,
             c.governing.name(),
             c.speed_ft_s.is_none(),
-            c.refined
+            c.refined,
+            c.speed_ft_s.is_some_and(|s| fails_at_lowest_speed(req, s))
         );
     }
     Ok(o)

@@ -176,8 +176,10 @@ pub fn sidecar_schema(req: &DesignRequest, d: &Design, a: &Analysis) -> DesignSi
         },
         dtype: "float32",
         field: format!(
-            "{} over the speed axis, in {}; -1 where the criterion holds over the whole speed range",
+            "{} over the speed axis, in {}; -1 where the criterion holds over the whole speed range; at or below the axis's first speed, {} {}, where the criterion fails there already (the onset searched down to a hundredth of it, or the first speed where none was found)",
             what(req),
+            req.speed_unit(),
+            req.speed.start,
             req.speed_unit()
         ),
         fixed: d.grid.fixed_schema(),

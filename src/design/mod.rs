@@ -14,7 +14,9 @@ pub mod optimum;
 pub mod reduce;
 pub mod scan;
 
-pub use chart::{analyse, chart, paper_routes, summary, to_csv, Analysis, Robust};
+pub use chart::{
+    analyse, chart, fails_at_lowest_speed, paper_routes, summary, to_csv, Analysis, Robust,
+};
 pub use files::{sidecar, write_outputs};
 pub use optimum::{
     margin, optimum, robust_optimum, sensitivity, worst_case, Margin, Optimum, Sensitivity,
@@ -329,6 +331,14 @@ impl Design {
     pub fn stable_cells(&self) -> usize {
         self.cells.iter().filter(|c| c.speed_ft_s.is_none()).count()
     }
+    /// Cells where the criterion fails at the speed axis's first speed already
+    /// ([`fails_at_lowest_speed`]).
+    pub fn failing_at_lowest_speed(&self, req: &DesignRequest) -> usize {
+        self.cells
+            .iter()
+            .filter(|c| c.speed_ft_s.is_some_and(|s| fails_at_lowest_speed(req, s)))
+            .count()
+    }
 }
 
 /// Maps the volume and reduces it along speed.
@@ -460,7 +470,9 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         };
         // the bracket: the last stable and the first unstable speed
         let (lo, hi, samples) = if iz == 0 {
-            (speeds[0] / 100.0, speeds[0], 64)
+            // unstable at the first speed already: the onset below it, sampled
+            // as finely as the range (a window below it is found too)
+            (speeds[0] / 100.0, speeds[0], MIN_SPEEDS)
         } else {
             (speeds[iz - 1], speeds[iz], 2)
         };

@@ -194,16 +194,31 @@ pub fn scan_sampled(
     let onset = match first {
         None => None,
         Some(0) => {
-            // failing at the first speed already: look below it
+            // failing at the first speed already: look below it, down to a
+            // hundredth of it, scanned as the range is (windows included: a
+            // window below the range is the design's onset too)
             let lo = xs[0] / 100.0;
-            let sub: Vec<f64> = (0..64)
-                .map(|i| lo + (xs[0] - lo) * i as f64 / 63.0)
+            let n = super::MIN_SPEEDS;
+            let sub: Vec<f64> = (0..n)
+                .map(|i| {
+                    if i + 1 == n {
+                        xs[0]
+                    } else {
+                        lo + (xs[0] - lo) * i as f64 / (n - 1) as f64
+                    }
+                })
                 .collect();
-            let k = sub
-                .iter()
-                .position(|&x| indicator(&p.with(Param::Speed, x), c).is_some_and(|t| t.0 >= 0.0));
-            let refined = match k {
-                Some(k) if k > 0 => refine_onset(p, group, c, sub[k - 1], sub[k])?,
+            let mut us = vec![f64::NAN; n];
+            for (u, &x) in us.iter_mut().zip(&sub) {
+                *u = indicator(&p.with(Param::Speed, x), c).map_or(f64::NAN, |t| t.0);
+                if *u >= 0.0 {
+                    break;
+                }
+            }
+            let refined = match us.iter().position(|&u| u >= 0.0) {
+                Some(k) if k > 0 => scan_sampled(p, group, c, &sub, &us)?
+                    .onset
+                    .filter(|o| o.refined),
                 _ => None,
             };
             // failing from the lowest speed: the mode that fails there
