@@ -218,7 +218,19 @@ pub fn speed_error(e: Error, spec: &str) -> Error {
 /// Parses a `--speed` range in either form ([`speed_spec`]), its refusals
 /// worded for the text as given ([`speed_error`]).
 pub fn parse_speed_axis(spec: &str, flag: &str) -> Result<Axis> {
-    Axis::parse(&speed_spec(spec), flag).map_err(|e| speed_error(e, spec))
+    let full = speed_spec(spec);
+    let n = spec.split(':').count();
+    if full != spec && n != 3 && n != 4 {
+        // the fields as typed, not as the axis form with its name added
+        return Err(Error::flag_value(
+            flag,
+            format!(
+                "{flag} {spec}: has {n} field{} (expected START:END:COUNT[:log] or speed:START:END:COUNT[:log], e.g. 10:250:512)",
+                if n == 1 { "" } else { "s" }
+            ),
+        ));
+    }
+    Axis::parse(&full, flag).map_err(|e| speed_error(e, spec))
 }
 
 /// Largest COUNT of one axis.

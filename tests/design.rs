@@ -1389,3 +1389,60 @@ fn values_below_the_speed_range_are_flagged_and_found_with_their_windows() {
     assert_eq!(w.governing, Governing::BodyYaw);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Refusals name what was typed and the flag at fault, and a design stable over
+/// the range is not "limited by stable over the range": `--speed 1:250` said "has
+/// 3 fields" (the count of the axis form with `speed:` added), `--speed
+/// eps2:1:250:64` blamed --damping, and `--kappa 0` (whose optima are stable
+/// over 1-250 ft/s) printed "limited by stable over the range".
+#[test]
+fn design_messages_name_what_was_typed() {
+    let run = |extra: &[&str]| {
+        common::command()
+            .args(["design", "--backend", "cpu", "--quiet"])
+            .args(["--stiffness", "eps2:0.1:1:3", "--damping", "g:0:1:3"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (speed, want) in [
+        (
+            "1:250",
+            "--speed 1:250: has 2 fields (expected START:END:COUNT[:log]",
+        ),
+        ("1", "--speed 1: has 1 field (expected"),
+        ("1:2:3:4:5", "--speed 1:2:3:4:5: has 5 fields (expected"),
+        ("speed:1:250", "--speed speed:1:250: has 3 fields"),
+        ("eps2:1:250:64", "--speed must be a speed axis"),
+    ] {
+        let o = run(&["--speed", speed]);
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{speed}: {err}");
+        assert!(
+            err.contains(want) && !err.contains("--damping"),
+            "{speed}: {err}"
+        );
+    }
+    let o = common::command()
+        .args([
+            "design",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--stiffness",
+            "eps2:0.1:1:3",
+        ])
+        .args(["--damping", "speed:1:2:3", "--speed", "1:250:8"])
+        .output()
+        .unwrap();
+    assert!(common::stderr(&o)
+        .contains("--damping must be a g (hysteretic), eta or c2 (viscous) axis, got speed"));
+    let o = run(&["--speed", "1:250:16", "--kappa", "0"]);
+    let out = common::stdout(&o);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(
+        out.contains("none below 250 ft/s (holds over the whole range)"),
+        "{out}"
+    );
+    assert!(!out.contains("limited by stable"), "{out}");
+}

@@ -151,22 +151,28 @@ pub fn summary(req: &DesignRequest, a: &Analysis) -> String {
                  w: &WorstCase,
                  s: &Sensitivity,
                  m: &Option<Margin>| {
+        // what limits, where something does (nothing where the criterion holds
+        // over the whole range)
+        let limited = |s: Option<f64>, g: Governing| match s {
+            Some(_) => format!(", limited by {}", g.described()),
+            None => String::new(),
+        };
         let _ = writeln!(
             o,
-            "{title}: {}: {} {}, limited by {}",
+            "{title}: {}: {} {}{}",
             named(req, opt.eps2, opt.g),
             what(req),
             speed_text(req, opt.speed_ft_s),
-            opt.governing.described()
+            limited(opt.speed_ft_s, opt.governing)
         );
         let _ = writeln!(
             o,
-            "  worst case in its box ({sx} +/-{} %, {sy} +/-{} %): {} at {}, limited by {} ({} exact evaluations)",
+            "  worst case in its box ({sx} +/-{} %, {sy} +/-{} %): {} at {}{} ({} exact evaluations)",
             tx * 100.0,
             ty * 100.0,
             speed_text(req, w.speed_ft_s),
             named(req, w.eps2, w.g),
-            w.governing.described(),
+            limited(w.speed_ft_s, w.governing),
             w.evaluations
         );
         let names = [sx, sx, sy, sy];

@@ -351,12 +351,17 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
     if !matches!(
         req.damping.quantity,
         Quantity::G | Quantity::Eta | Quantity::C2
-    ) || req.speed.quantity != Quantity::Speed
-    {
-        return Err(Error::Request(
-            "--damping must be a g (hysteretic), eta or c2 (viscous) axis and --speed a speed axis"
-                .into(),
-        ));
+    ) {
+        return Err(Error::Request(format!(
+            "--damping must be a g (hysteretic), eta or c2 (viscous) axis, got {}",
+            req.damping.quantity.name()
+        )));
+    }
+    if req.speed.quantity != Quantity::Speed {
+        return Err(Error::Request(format!(
+            "--speed must be a speed axis (START:END:COUNT[:log] or speed:START:END:COUNT[:log]), got {}",
+            req.speed.quantity.name()
+        )));
     }
     if req.groups.is_empty() || req.groups.len() > 2 {
         return Err(Error::Request("one or two mode groups".into()));
