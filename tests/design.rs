@@ -1446,3 +1446,65 @@ fn design_messages_name_what_was_typed() {
     );
     assert!(!out.contains("limited by stable"), "{out}");
 }
+
+/// The chart's title is drawn on one line; with a damping margin, or a long
+/// vehicle name and metric speeds (`--vehicle wickens1965-imperial --units si`),
+/// it ran past both edges of the 1600-pixel PNG. Expected: the rendered title
+/// band leaves the outermost pixel columns white, and the title still names the
+/// criterion, the speed range and kappa; the default chart keeps its full title.
+#[test]
+fn the_chart_title_fits_the_picture() {
+    let white_edges = |fig: &huntmap::render::Figure| {
+        let png = huntmap::render::render(fig).unwrap();
+        let img = image::load_from_memory(&png).unwrap().to_rgb8();
+        let (w, _) = img.dimensions();
+        (0..50u32).all(|y| {
+            [0, 1, 2, 3, w - 4, w - 3, w - 2, w - 1]
+                .iter()
+                .all(|&x| img.get_pixel(x, y).0 == [255, 255, 255])
+        })
+    };
+    let mut req = request(250.0);
+    (req.stiffness.count, req.damping.count, req.speed.count) = (4, 3, 16);
+    for (margin, units, name) in [
+        (0.0, Units::Imperial, "wickens1965"),
+        (0.02, Units::Imperial, "wickens1965"),
+        (0.0, Units::Si, "wickens1965-imperial"),
+    ] {
+        req.min_damping = margin;
+        req.units = units;
+        req.speed.end = if units == Units::Si { 70.0 } else { 250.0 };
+        req.vehicle.name = name.into();
+        let d = design(&req).unwrap();
+        let a = analyse(&req, &d).unwrap();
+        let fig = chart(&req, &d, &a).unwrap();
+        assert!(
+            white_edges(&fig),
+            "{margin} {units:?} {name}: {}",
+            fig.title
+        );
+        assert!(
+            fig.title.contains("κ = 1") && fig.title.contains(name),
+            "{}",
+            fig.title
+        );
+        let range = if units == Units::Si {
+            "1-70 m/s"
+        } else {
+            "1-250 ft/s"
+        };
+        assert!(fig.title.contains(range), "{}", fig.title);
+        if margin > 0.0 {
+            assert!(
+                fig.title.contains("damping ratio below 2 %"),
+                "{}",
+                fig.title
+            );
+        }
+        if margin == 0.0 && units == Units::Imperial {
+            assert!(fig
+                .title
+                .starts_with("Design chart (huntmap, not in the paper)"));
+        }
+    }
+}

@@ -626,24 +626,66 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
             Swatch::Marker(palette::VERMILLION),
         ),
     ];
-    Ok(Figure {
-        title: format!(
-            "Design chart (huntmap, not in the paper): {} over {}-{} {}; vehicle {}, {}, κ = {}",
-            what(req),
-            req.speed.start,
-            req.speed.end,
-            unit,
-            v.name,
-            match req.groups.as_slice() {
-                [g] => format!("{} group", g.name()),
-                _ => "both groups".into(),
-            },
-            req.kappa
+    let groups = match req.groups.as_slice() {
+        [g] => format!("{} group", g.name()),
+        _ => "both groups".into(),
+    };
+    let range = format!("{}-{} {}", req.speed.start, req.speed.end, unit);
+    let what = what(req);
+    let (width, height) = (1600, 1200);
+    // the first title that fits the figure's width (it is drawn on one line, at
+    // 30 pixels of a 1600-pixel figure: a long vehicle name, a margin or metric
+    // ranges overflowed both edges)
+    let titles = [
+        format!(
+            "Design chart (huntmap, not in the paper): {what} over {range}; vehicle {}, {groups}, κ = {}",
+            v.name, req.kappa
         ),
-        width: 1600,
-        height: 1200,
+        format!(
+            "Design chart (huntmap): {what} over {range}; {}, {groups}, κ = {}",
+            v.name, req.kappa
+        ),
+        format!("{what} over {range}; {}, {groups}, κ = {}", v.name, req.kappa),
+        format!("{what} over {range}; κ = {}", req.kappa),
+    ];
+    let room = width as f32 - 2.0 * TITLE_MARGIN;
+    let title = titles
+        .iter()
+        .find(|t| text_width(t, TITLE_PX) <= room)
+        .unwrap_or(&titles[titles.len() - 1])
+        .clone();
+    Ok(Figure {
+        title,
+        width,
+        height,
         panels: vec![p],
     })
+}
+
+/// The figure title's text size and the room kept clear at each edge, pixels of
+/// the 1600-pixel-wide chart (the renderer draws a title at 30).
+const TITLE_PX: f32 = 30.0;
+const TITLE_MARGIN: f32 = 8.0;
+
+/// The width in pixels of `text` in the embedded font at `px`, laid out as the
+/// renderer lays it out (ab_glyph's advances and kerning).
+pub fn text_width(text: &str, px: f32) -> f32 {
+    use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+    let Ok(font) = FontRef::try_from_slice(crate::render::FONT) else {
+        return 0.0;
+    };
+    let f = font.as_scaled(PxScale::from(px));
+    let mut w = 0.0;
+    let mut prev = None;
+    for ch in text.chars() {
+        let id = f.glyph_id(ch);
+        if let Some(p) = prev {
+            w += f.kern(p, id);
+        }
+        w += f.h_advance(id);
+        prev = Some(id);
+    }
+    w
 }
 
 /// A round contour step: about four to eight contours below `smax`.
