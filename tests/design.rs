@@ -194,7 +194,7 @@ fn cells_stable_over_the_range_are_marked_and_are_stable() {
     }
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with(
-        "eps2,g,lowest_critical_speed_ft_s,frequency_hz,governing,stable_over_range,refined\n"
+        "eps2,g,lowest_critical_speed_ft_s,frequency_hz,governing,stable_over_range,refined,fails_at_lowest_speed\n"
     ));
     assert_eq!(text.lines().count(), 1 + d.nx * d.ny);
     let side: serde_json::Value =
@@ -333,7 +333,7 @@ fn the_damping_margin_speed_equals_a_state_space_computation() {
 fn the_robust_worst_case_equals_a_dense_sweep_of_its_box() {
     let req = request(250.0);
     let d = design(&req).unwrap();
-    let (o, w) = robust_optimum(&req, &d).unwrap();
+    let (o, w) = robust_optimum(&req, &d).unwrap().expect("a box fits");
     let worst = w.speed_ft_s.expect("stable box");
     // the worst case is where it says
     let again = independent(w.eps2, w.g, 250.0).unwrap();
@@ -498,7 +498,7 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
     let csv = huntmap::design::to_csv(&req, &d).unwrap();
     assert_eq!(
         csv.lines().next().unwrap(),
-        "k2_N_m,c2_N_s_m,lowest_critical_speed_m_s,frequency_hz,governing,stable_over_range,refined"
+        "k2_N_m,c2_N_s_m,lowest_critical_speed_m_s,frequency_hz,governing,stable_over_range,refined,fails_at_lowest_speed"
     );
     // the chart: optimum markers at the designs in the axes' units, inside the
     // axes; colour bar and contour labels in m/s
@@ -512,8 +512,9 @@ fn a_design_on_dimensional_axes_names_them_in_the_runs_units() {
         .collect();
     assert!(fig.title.contains("m/s") && p.colorbar.as_ref().unwrap().title.contains("[m/s]"));
     assert!(!texts.is_empty() && texts.iter().all(|t| t.1.ends_with(" m/s")));
-    let c2 = Quantity::C2.from_model(a.robust.g, &v, Units::Si);
-    let k2r = Quantity::K2.from_model(a.robust.eps2, &v, Units::Si);
+    let r = a.robust.unwrap().optimum;
+    let c2 = Quantity::C2.from_model(r.g, &v, Units::Si);
+    let k2r = Quantity::K2.from_model(r.eps2, &v, Units::Si);
     // the robust optimum's dot first, then the nominal's; their texts beside them
     assert_eq!(p.markers.len(), 2);
     let m = &p.markers[0];
@@ -677,11 +678,6 @@ fn bad_margins_and_tolerances_are_refused_in_one_line() {
         ),
         (&["--tolerance", "60"][..], "--tolerance 60: 60 must be 0 <= PCT < 50"),
         (&["--tolerance", "1,2,3"][..], "--tolerance 1,2,3: has more than two values"),
-        (
-            // a box of +/-45 % does not fit in a stiffness axis spanning 1.5x
-            &["--tolerance", "45", "--stiffness", "eps2:0.2:0.3:8"][..],
-            "fits nowhere inside the chart's bounds",
-        ),
     ] {
         let out = common::command()
             .args(["design", "--backend", "cpu", "--quiet", "--damping", "g:0:1:4"])
@@ -1039,4 +1035,476 @@ fn the_speed_range_reads_with_or_without_its_axis_name() {
         common::stderr(&o)
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The rows of a design CSV of the 3 x 3 model: (stiffness, damping, speed or
+/// None where stable over the range, frequency, governing, refined).
+fn design_csv(path: &std::path::Path) -> Vec<(f64, f64, Option<f64>, f64, String, bool)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let speed: f64 = f[2].parse().unwrap();
+            (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                (f[5] == "false").then_some(speed),
+                f[3].parse().unwrap(),
+                f[4].to_string(),
+                f[6] == "true",
+            )
+        })
+        .collect()
+}
+
+/// The largest growth rate of a group's state-space eigenvalues (docs/MODEL.md
+/// §3, no polynomial) at eps2, g, kappa = 1 and `ft_s`: the physical roots
+/// (Im s > 0 for a hysteretic suspension, g > 0).
+fn state_space_growth(group: Group, eps2: f64, g: f64, ft_s: f64) -> f64 {
+    let v = builtin();
+    let mut p = v.params(group, v.v_from_ft_s(ft_s));
+    (p.g, p.kappa, p.eps2) = (g, 1.0, eps2);
+    state_space_roots(&p)
+        .into_iter()
+        .filter(|s| g == 0.0 || s.im > 0.0)
+        // at eps2 = 0 the body, free of the wheelsets, has neutral roots at
+        // s = 0 (their computed growth is rounding): left out
+        .filter(|s| eps2 > 0.0 || s.norm() > 1e-9)
+        .map(|s| s.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The lowest speed in [lo, hi] ft/s at which a group's state-space growth rate
+/// is positive, by a dense scan (step 0.02 ft/s) and bisection to 1e-10 ft/s:
+/// (speed, group).
+fn state_space_onset(eps2: f64, g: f64, lo: f64, hi: f64) -> Option<(f64, Group)> {
+    let mut best: Option<(f64, Group)> = None;
+    for group in [Group::Lateral, Group::Yaw] {
+        let n = ((hi - lo) / 0.02).ceil() as usize;
+        let xs: Vec<f64> = (0..=n)
+            .map(|i| lo + (hi - lo) * i as f64 / n as f64)
+            .collect();
+        let Some(k) = xs
+            .iter()
+            .position(|&x| state_space_growth(group, eps2, g, x) > 0.0)
+        else {
+            continue;
+        };
+        assert!(k > 0, "{group:?} unstable at {lo} ft/s already");
+        let (mut a, mut b) = (xs[k - 1], xs[k]);
+        while b - a > 1e-10 {
+            let m = 0.5 * (a + b);
+            if state_space_growth(group, eps2, g, m) > 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        if best.is_none_or(|q| b < q.0) {
+            best = Some((b, group));
+        }
+    }
+    best
+}
+
+/// A window of instability of one group below the onset of the other, inside a
+/// grid interval or ending at the first unstable grid speed, is the cell's
+/// lowest critical speed. The reviewer's cells: with 32 speeds over 1-250 ft/s
+/// (eps2 = 0.242978, g = 0.2) the march stopped at the first grid speed where
+/// the lateral group is unstable (its window 38.5-44.7 ft/s) and the yaw
+/// group's window at 35.46-40.48 ft/s, its growth still rising there, was never
+/// looked at: 38.52 ft/s body lateral against the true 35.455 ft/s body yaw;
+/// with 8 speeds (eps2 = 0.4, g = 0.5) the growth rate sampled at 36.6 and 72.1
+/// ft/s showed no maximum at all, and the yaw window at 44.57-52.9 ft/s was
+/// stepped over (110.73 ft/s). Expected: the state-space eigenvalues scanned
+/// every 0.02 ft/s (no polynomial, no refinement of huntmap's), the figures
+/// `huntmap map --x speed:1:250:2000 --fixed eps2=... --fixed g=... --boundary`
+/// gives (35.4554, 44.5687 ft/s, body yaw), and for every cell the independent
+/// 3000-sample sweep of each group.
+#[test]
+fn a_window_of_one_group_below_the_others_onset_is_found() {
+    let dir = common::tmpdir("design-windows");
+    let run = |axes: [&str; 6], tag: &str| {
+        let csv = dir.join(format!("{tag}.csv"));
+        let o = common::huntmap(
+            &[
+                &["design", "--backend", "cpu", "--quiet"][..],
+                &axes,
+                &["--csv", csv.to_str().unwrap()],
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{tag}: {}", common::stderr(&o));
+        (design_csv(&csv), common::stdout(&o))
+    };
+    let (c32, _) = run(
+        [
+            "--stiffness",
+            "eps2:0.05:2:8:log",
+            "--damping",
+            "g:0:1:6",
+            "--speed",
+            "speed:1:250:32",
+        ],
+        "c32",
+    );
+    let (c8, out8) = run(
+        [
+            "--stiffness",
+            "eps2:0.1:1:4",
+            "--damping",
+            "g:0:1:3",
+            "--speed",
+            "speed:1:250:8",
+        ],
+        "c8",
+    );
+    // the coarse axis is sampled more finely, and says so
+    assert!(out8.contains("speed sampled at 260 points"), "{out8}");
+    for (chart, cells, (eps2, g, want, frequency)) in [
+        (&c32, 48, (0.24297810658061283, 0.2, 35.4553, 1.6859)),
+        (&c8, 12, (0.4, 0.5, 44.5687, 2.1164)),
+    ] {
+        assert_eq!(chart.len(), cells);
+        let row = chart
+            .iter()
+            .find(|r| r.0 == eps2 && r.1 == g)
+            .unwrap_or_else(|| panic!("no cell {eps2}, {g}"));
+        let got = row.2.unwrap();
+        let (truth, group) = state_space_onset(eps2, g, 1.0, 250.0).unwrap();
+        assert_eq!(group, Group::Yaw);
+        assert!(rel(got, truth) < 1e-8, "{eps2}, {g}: {got} against {truth}");
+        assert!((got - want).abs() < 1e-4, "{eps2}, {g}: {got}, map {want}");
+        assert!((row.3 - frequency).abs() < 1e-4, "{row:?}");
+        assert_eq!(row.4, "body yaw", "{row:?}");
+        for r in chart.iter() {
+            assert!(r.5, "{r:?}");
+            match (r.2, independent(r.0, r.1, 250.0)) {
+                (Some(a), Some(b)) => assert!(rel(a, b) < 1e-8, "{r:?}: {a} against {b}"),
+                (None, None) => {}
+                other => panic!("{r:?}: {other:?}"),
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A tolerance box that fits inside the chart's bounds though no grid cell's
+/// does (--stiffness eps2:0.1:1:2 --damping g:0.1:1:2: a +/-5 % box about either
+/// end leaves the bounds) is searched for from the middle of the centres whose
+/// box fits; the command exited 1 with "a box of +/-5 % x +/-5 % fits nowhere
+/// inside the chart's bounds". Where truly none fits (a stiffness axis spanning
+/// 1.05x, or 1.5x with +/-45 %), the chart and its files are written with the
+/// robust optimum "none", as the members' design does. Expected values: the
+/// bounds themselves, and an independent 11 x 11 sweep of the box (each point by
+/// the 3000-sample sweep of each group).
+#[test]
+fn a_robust_optimum_is_found_where_a_box_fits_and_none_where_none_does() {
+    let mut req = request(250.0);
+    req.stiffness = common::axis(Quantity::Eps2, 0.1, 1.0, 2, false);
+    req.damping = common::axis(Quantity::G, 0.1, 1.0, 2, false);
+    req.speed.count = 32;
+    let d = design(&req).unwrap();
+    let (o, w) = robust_optimum(&req, &d)
+        .unwrap()
+        .expect("a +/-5 % box fits");
+    // its box inside the bounds
+    for (c, lo, hi) in [(o.eps2, 0.1, 1.0), (o.g, 0.1, 1.0)] {
+        assert!(
+            c * 0.95 >= lo * (1.0 - 1e-12) && c * 1.05 <= hi * (1.0 + 1e-12),
+            "{o:?}"
+        );
+    }
+    let worst = w.speed_ft_s.unwrap();
+    assert!(rel(independent(w.eps2, w.g, 250.0).unwrap(), worst) < 1e-8);
+    let n = 11;
+    let mut dense = f64::INFINITY;
+    for i in 0..n {
+        for j in 0..n {
+            let a = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+            let b = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
+            let s = independent(o.eps2 * (1.0 + 0.05 * a), o.g * (1.0 + 0.05 * b), 250.0)
+                .unwrap_or(f64::INFINITY);
+            dense = dense.min(s);
+        }
+    }
+    assert!(
+        worst <= dense * (1.0 + 1e-9),
+        "worst {worst} vs sweep {dense}"
+    );
+    assert!(rel(worst, dense) < 1e-3, "worst {worst} vs sweep {dense}");
+    // no box fits: the chart, its files and "none"
+    let dir = common::tmpdir("design-no-box");
+    for (tag, args) in [
+        ("narrow", &["--stiffness", "eps2:0.1:0.105:2"][..]),
+        (
+            "wide",
+            &["--tolerance", "45", "--stiffness", "eps2:0.2:0.3:8"][..],
+        ),
+    ] {
+        let (csv, field, png) = (
+            dir.join(format!("{tag}.csv")),
+            dir.join(format!("{tag}.npy")),
+            dir.join(format!("{tag}.png")),
+        );
+        let out = common::command()
+            .args([
+                "design",
+                "--backend",
+                "cpu",
+                "--quiet",
+                "--damping",
+                "g:0.1:1:2",
+            ])
+            .args(["--speed", "speed:1:250:16"])
+            .args(args)
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--field")
+            .arg(&field)
+            .arg("--png")
+            .arg(&png)
+            .output()
+            .unwrap();
+        let text = common::stdout(&out);
+        assert!(out.status.success(), "{tag}: {}", common::stderr(&out));
+        assert!(
+            text.contains("robust optimum: none (no tolerance box eps2 +/-"),
+            "{tag}: {text}"
+        );
+        assert!(text.contains("nominal optimum"), "{tag}: {text}");
+        assert!(csv.exists() && field.exists() && png.exists());
+        let side: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(field.with_extension("json")).unwrap())
+                .unwrap();
+        assert!(side["robust_optimum"].is_null(), "{side}");
+        assert!(side["nominal_optimum"]["eps2"]["value"].is_f64());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A stiffness axis from eps2 = 0: the body, free of the wheelsets, has a neutral
+/// root at s = 0 at every speed, so the least stable mode's growth rate holds no
+/// crossing at the wheelsets' onset, and every cell of that column was kept at
+/// the grid speed as "other (divergence)" at 0 Hz (89.35 ft/s with --speed
+/// speed:1:250:32). Expected: the wheelsets' hunting, 83.856 ft/s at 4.035 Hz
+/// (`huntmap map --x speed:80:90:11 --fixed eps2=0 --fixed g=0.5 --boundary`),
+/// and the state-space eigenvalues away from s = 0 scanned every 0.02 ft/s. A
+/// cell left unrefined is named so, not as a divergence.
+#[test]
+fn a_stiffness_axis_from_zero_gives_the_wheelsets_hunting() {
+    let dir = common::tmpdir("design-eps2-zero");
+    let csv = dir.join("z.csv");
+    let o = common::huntmap(&[
+        "design",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--stiffness",
+        "eps2:0:1:4",
+        "--damping",
+        "g:0:1:3",
+        "--speed",
+        "speed:1:250:32",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let rows = design_csv(&csv);
+    assert_eq!(rows.len(), 12);
+    let (truth, _) = state_space_onset(0.0, 0.5, 1.0, 250.0).unwrap();
+    assert!((truth - 83.856).abs() < 1e-3, "{truth}");
+    for r in rows.iter().filter(|r| r.0 == 0.0) {
+        let got = r.2.unwrap();
+        assert!(r.5, "{r:?}");
+        assert!(rel(got, truth) < 1e-8, "{r:?}: against {truth}");
+        assert!((r.3 - 4.035).abs() < 1e-3, "{r:?}");
+        assert!(r.4.starts_with("wheelsets in"), "{r:?}");
+    }
+    assert!(rows.iter().all(|r| r.5 && !r.4.contains("divergence")));
+    assert_eq!(Governing::NotRefined.name(), "not refined");
+    assert!(!Governing::NotRefined.described().contains("divergence"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A speed axis that starts above the lowest critical speeds (200-250 ft/s): the
+/// cells' onsets were searched below the range and reported unflagged (17.5-99
+/// ft/s under a title "over 200-250 ft/s"), and the optima's scan below the range
+/// looked for no windows (the nominal optimum claimed 100.44 ft/s at eps2 =
+/// 0.239054, g = 0.23887, where `huntmap map --x speed:1:250:3000 --boundary`
+/// gives the yaw window opening at 37.2087 ft/s). Expected: each cell against
+/// the independent 3000-sample sweep of each group from 1 ft/s, flagged in the
+/// CSV and counted in the printout; a chart starting at 1 ft/s flags none.
+#[test]
+fn values_below_the_speed_range_are_flagged_and_found_with_their_windows() {
+    let dir = common::tmpdir("design-below-range");
+    let run = |speed: &str, tag: &str| {
+        let csv = dir.join(format!("{tag}.csv"));
+        let o = common::huntmap(&[
+            "design",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--stiffness",
+            "eps2:0.05:1:3:log",
+            "--damping",
+            "g:0:1:3",
+            "--speed",
+            speed,
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", common::stderr(&o));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let flags: Vec<bool> = text.lines().skip(1).map(|l| l.ends_with(",true")).collect();
+        (design_csv(&csv), flags, common::stdout(&o))
+    };
+    let (rows, flags, out) = run("speed:200:250:8", "high");
+    assert_eq!(rows.len(), 9);
+    assert!(flags.iter().all(|&f| f), "{flags:?}");
+    assert!(
+        out.contains("9 where it fails at the lowest speed, 200 ft/s, already"),
+        "{out}"
+    );
+    assert!(out.contains("(below the speed range: unstable at its lowest speed, 200 ft/s)"));
+    for r in &rows {
+        let want = independent(r.0, r.1, 250.0).unwrap();
+        assert!(want < 200.0);
+        assert!(rel(r.2.unwrap(), want) < 1e-8, "{r:?} against {want}");
+    }
+    let (_, flags, out) = run("speed:1:250:32", "low");
+    assert!(flags.iter().all(|&f| !f) && !out.contains("fails at the lowest speed"));
+    // the optima's scan below the range finds a window there
+    let mut req = request(250.0);
+    (req.speed.start, req.speed.count, req.tolerance) = (200.0, 8, [0.0, 0.0]);
+    let w = huntmap::design::worst_case(&req, 0.239054, 0.23887).unwrap();
+    let want = independent(0.239054, 0.23887, 250.0).unwrap();
+    assert!((want - 37.2087).abs() < 1e-3, "{want}");
+    assert!(
+        rel(w.speed_ft_s.unwrap(), want) < 1e-8,
+        "{w:?} against {want}"
+    );
+    assert_eq!(w.governing, Governing::BodyYaw);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Refusals name what was typed and the flag at fault, and a design stable over
+/// the range is not "limited by stable over the range": `--speed 1:250` said "has
+/// 3 fields" (the count of the axis form with `speed:` added), `--speed
+/// eps2:1:250:64` blamed --damping, and `--kappa 0` (whose optima are stable
+/// over 1-250 ft/s) printed "limited by stable over the range".
+#[test]
+fn design_messages_name_what_was_typed() {
+    let run = |extra: &[&str]| {
+        common::command()
+            .args(["design", "--backend", "cpu", "--quiet"])
+            .args(["--stiffness", "eps2:0.1:1:3", "--damping", "g:0:1:3"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (speed, want) in [
+        (
+            "1:250",
+            "--speed 1:250: has 2 fields (expected START:END:COUNT[:log]",
+        ),
+        ("1", "--speed 1: has 1 field (expected"),
+        ("1:2:3:4:5", "--speed 1:2:3:4:5: has 5 fields (expected"),
+        ("speed:1:250", "--speed speed:1:250: has 3 fields"),
+        ("eps2:1:250:64", "--speed must be a speed axis"),
+    ] {
+        let o = run(&["--speed", speed]);
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{speed}: {err}");
+        assert!(
+            err.contains(want) && !err.contains("--damping"),
+            "{speed}: {err}"
+        );
+    }
+    let o = common::command()
+        .args([
+            "design",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--stiffness",
+            "eps2:0.1:1:3",
+        ])
+        .args(["--damping", "speed:1:2:3", "--speed", "1:250:8"])
+        .output()
+        .unwrap();
+    assert!(common::stderr(&o)
+        .contains("--damping must be a g (hysteretic), eta or c2 (viscous) axis, got speed"));
+    let o = run(&["--speed", "1:250:16", "--kappa", "0"]);
+    let out = common::stdout(&o);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(
+        out.contains("none below 250 ft/s (holds over the whole range)"),
+        "{out}"
+    );
+    assert!(!out.contains("limited by stable"), "{out}");
+}
+
+/// The chart's title is drawn on one line; with a damping margin, or a long
+/// vehicle name and metric speeds (`--vehicle wickens1965-imperial --units si`),
+/// it ran past both edges of the 1600-pixel PNG. Expected: the rendered title
+/// band leaves the outermost pixel columns white, and the title still names the
+/// criterion, the speed range and kappa; the default chart keeps its full title.
+#[test]
+fn the_chart_title_fits_the_picture() {
+    let white_edges = |fig: &huntmap::render::Figure| {
+        let png = huntmap::render::render(fig).unwrap();
+        let img = image::load_from_memory(&png).unwrap().to_rgb8();
+        let (w, _) = img.dimensions();
+        (0..50u32).all(|y| {
+            [0, 1, 2, 3, w - 4, w - 3, w - 2, w - 1]
+                .iter()
+                .all(|&x| img.get_pixel(x, y).0 == [255, 255, 255])
+        })
+    };
+    let mut req = request(250.0);
+    (req.stiffness.count, req.damping.count, req.speed.count) = (4, 3, 16);
+    for (margin, units, name) in [
+        (0.0, Units::Imperial, "wickens1965"),
+        (0.02, Units::Imperial, "wickens1965"),
+        (0.0, Units::Si, "wickens1965-imperial"),
+    ] {
+        req.min_damping = margin;
+        req.units = units;
+        req.speed.end = if units == Units::Si { 70.0 } else { 250.0 };
+        req.vehicle.name = name.into();
+        let d = design(&req).unwrap();
+        let a = analyse(&req, &d).unwrap();
+        let fig = chart(&req, &d, &a).unwrap();
+        assert!(
+            white_edges(&fig),
+            "{margin} {units:?} {name}: {}",
+            fig.title
+        );
+        assert!(
+            fig.title.contains("κ = 1") && fig.title.contains(name),
+            "{}",
+            fig.title
+        );
+        let range = if units == Units::Si {
+            "1-70 m/s"
+        } else {
+            "1-250 ft/s"
+        };
+        assert!(fig.title.contains(range), "{}", fig.title);
+        if margin > 0.0 {
+            assert!(
+                fig.title.contains("damping ratio below 2 %"),
+                "{}",
+                fig.title
+            );
+        }
+        if margin == 0.0 && units == Units::Imperial {
+            assert!(fig
+                .title
+                .starts_with("Design chart (huntmap, not in the paper)"));
+        }
+    }
 }

@@ -19,25 +19,37 @@ pub struct Analysis {
     pub nominal_worst: WorstCase,
     pub nominal_sensitivity: Sensitivity,
     pub nominal_margin: Option<Margin>,
-    pub robust: Optimum,
-    pub robust_worst: WorstCase,
-    pub robust_sensitivity: Sensitivity,
-    pub robust_margin: Option<Margin>,
+    /// None where no tolerance box fits inside the chart's bounds.
+    pub robust: Option<Robust>,
+}
+
+/// The robust optimum and what it holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Robust {
+    pub optimum: Optimum,
+    pub worst: WorstCase,
+    pub sensitivity: Sensitivity,
+    pub margin: Option<Margin>,
 }
 
 /// Finds the nominal and the robust optimum and what each holds.
 pub fn analyse(req: &DesignRequest, d: &Design) -> Result<Analysis> {
     let nominal = super::optimum(req, d)?;
-    let (robust, robust_worst) = super::robust_optimum(req, d)?;
+    let robust = match super::robust_optimum(req, d)? {
+        Some((optimum, worst)) => Some(Robust {
+            optimum,
+            worst,
+            sensitivity: super::sensitivity(req, &optimum)?,
+            margin: super::margin(req, &optimum)?,
+        }),
+        None => None,
+    };
     Ok(Analysis {
         nominal,
         nominal_worst: super::worst_case(req, nominal.eps2, nominal.g)?,
         nominal_sensitivity: super::sensitivity(req, &nominal)?,
         nominal_margin: super::margin(req, &nominal)?,
         robust,
-        robust_worst,
-        robust_sensitivity: super::sensitivity(req, &robust)?,
-        robust_margin: super::margin(req, &robust)?,
     })
 }
 
@@ -86,8 +98,28 @@ fn sig(x: f64, n: usize) -> String {
     format!("{x:.d$}")
 }
 
+/// Whether a lowest critical (or margin) speed, ft/s, is at or below the speed
+/// axis's first speed: the criterion fails there already, and the value is the
+/// onset refined below the range (searched down to a hundredth of its first
+/// speed), or the first speed itself where none was found.
+pub fn fails_at_lowest_speed(req: &DesignRequest, ft_s: f64) -> bool {
+    user_speed(req, ft_s) <= req.speed.start * (1.0 + 1e-12)
+}
+
 fn speed_text(req: &DesignRequest, s: Option<f64>) -> String {
     match s {
+        Some(s) if fails_at_lowest_speed(req, s) => format!(
+            "{:.2} {} (below the speed range: {} at its lowest speed, {} {})",
+            user_speed(req, s),
+            req.speed_unit(),
+            if req.min_damping == 0.0 {
+                "unstable"
+            } else {
+                "below the margin"
+            },
+            req.speed.start,
+            req.speed_unit()
+        ),
         Some(s) => format!("{:.2} {}", user_speed(req, s), req.speed_unit()),
         None => format!(
             "none below {} {} (holds over the whole range)",
@@ -119,22 +151,28 @@ pub fn summary(req: &DesignRequest, a: &Analysis) -> String {
                  w: &WorstCase,
                  s: &Sensitivity,
                  m: &Option<Margin>| {
+        // what limits, where something does (nothing where the criterion holds
+        // over the whole range)
+        let limited = |s: Option<f64>, g: Governing| match s {
+            Some(_) => format!(", limited by {}", g.described()),
+            None => String::new(),
+        };
         let _ = writeln!(
             o,
-            "{title}: {}: {} {}, limited by {}",
+            "{title}: {}: {} {}{}",
             named(req, opt.eps2, opt.g),
             what(req),
             speed_text(req, opt.speed_ft_s),
-            opt.governing.described()
+            limited(opt.speed_ft_s, opt.governing)
         );
         let _ = writeln!(
             o,
-            "  worst case in its box ({sx} +/-{} %, {sy} +/-{} %): {} at {}, limited by {} ({} exact evaluations)",
+            "  worst case in its box ({sx} +/-{} %, {sy} +/-{} %): {} at {}{} ({} exact evaluations)",
             tx * 100.0,
             ty * 100.0,
             speed_text(req, w.speed_ft_s),
             named(req, w.eps2, w.g),
-            w.governing.described(),
+            limited(w.speed_ft_s, w.governing),
             w.evaluations
         );
         let names = [sx, sx, sy, sy];
@@ -191,14 +229,24 @@ pub fn summary(req: &DesignRequest, a: &Analysis) -> String {
         &a.nominal_sensitivity,
         &a.nominal_margin,
     );
-    block(
-        &mut o,
-        "robust optimum (the best worst case over the tolerance box)",
-        &a.robust,
-        &a.robust_worst,
-        &a.robust_sensitivity,
-        &a.robust_margin,
-    );
+    match &a.robust {
+        Some(r) => block(
+            &mut o,
+            "robust optimum (the best worst case over the tolerance box)",
+            &r.optimum,
+            &r.worst,
+            &r.sensitivity,
+            &r.margin,
+        ),
+        None => {
+            let _ = writeln!(
+                o,
+                "robust optimum: none (no tolerance box {sx} +/-{} % x {sy} +/-{} % fits inside the chart's bounds; widen the axes or lower --tolerance)",
+                tx * 100.0,
+                ty * 100.0
+            );
+        }
+    }
     o
 }
 
@@ -249,7 +297,7 @@ fn column(a: &Axis, units: Units) -> String {
 /// CSV of the reduced field.
 pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
     let mut o = format!(
-        "{},{},lowest_{}_speed_{},frequency_hz,governing,stable_over_range,refined\n",
+        "{},{},lowest_{}_speed_{},frequency_hz,governing,stable_over_range,refined,fails_at_lowest_speed\n",
         column(&req.stiffness, req.units),
         column(&req.damping, req.units),
         if req.min_damping == 0.0 {
@@ -270,14 +318,15 @@ pub fn to_csv(req: &DesignRequest, d: &Design) -> Result<String> {
         let speed = c.speed_ft_s.map_or(-1.0, |s| user_speed(req, s));
         let _ = writeln!(
             o,
-            "{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
             xs[ix],
             ys[iy],
             speed,
             c.frequency_hz,
             c.governing.name(),
             c.speed_ft_s.is_none(),
-            c.refined
+            c.refined,
+            c.speed_ft_s.is_some_and(|s| fails_at_lowest_speed(req, s))
         );
     }
     Ok(o)
@@ -290,7 +339,7 @@ fn hatch_of(g: Governing) -> u8 {
         Governing::BodyYaw => 1,
         Governing::WheelsetsInPhase => 2,
         Governing::WheelsetsInAntiphase => 3,
-        Governing::Other => 4,
+        Governing::Other | Governing::NotRefined => 4,
         Governing::None => 0,
     }
 }
@@ -365,15 +414,16 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
     });
     // the marked designs, in the axes' units
     let nominal = user_xy(req, a.nominal.eps2, a.nominal.g);
-    let robust = user_xy(req, a.robust.eps2, a.robust.g);
     p.lines.push((
         box_outline(req, a.nominal.eps2, a.nominal.g),
         LineStyle::dashed(palette::BLUE, 2),
     ));
-    p.lines.push((
-        box_outline(req, a.robust.eps2, a.robust.g),
-        LineStyle::solid(palette::VERMILLION, 3),
-    ));
+    if let Some(r) = &a.robust {
+        p.lines.push((
+            box_outline(req, r.optimum.eps2, r.optimum.g),
+            LineStyle::solid(palette::VERMILLION, 3),
+        ));
+    }
     let fmt = |s: Option<f64>| match s {
         Some(s) => format!("{:.1} {unit}", user_speed(req, s)),
         None => "none in range".into(),
@@ -408,28 +458,28 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
     let half = |text: &str| (4.5 * text.chars().count() as f64 / 1200.0 + 0.006, 0.014);
     // the marked designs: a dot each, the text beside it (never on it)
     let mut taken: Vec<((f64, f64), (f64, f64))> = Vec::new();
-    for (q, text, colour, up) in [
+    let robust = a.robust.as_ref().map(|r| {
         (
-            robust,
+            user_xy(req, r.optimum.eps2, r.optimum.g),
             format!(
                 "robust {}, worst in box {}",
-                fmt(a.robust.speed_ft_s),
-                fmt(a.robust_worst.speed_ft_s)
+                fmt(r.optimum.speed_ft_s),
+                fmt(r.worst.speed_ft_s)
             ),
             palette::VERMILLION,
             true,
+        )
+    });
+    for (q, text, colour, up) in robust.into_iter().chain([(
+        nominal,
+        format!(
+            "nominal {}, worst in box {}",
+            fmt(a.nominal.speed_ft_s),
+            fmt(a.nominal_worst.speed_ft_s)
         ),
-        (
-            nominal,
-            format!(
-                "nominal {}, worst in box {}",
-                fmt(a.nominal.speed_ft_s),
-                fmt(a.nominal_worst.speed_ft_s)
-            ),
-            palette::BLUE,
-            false,
-        ),
-    ] {
+        palette::BLUE,
+        false,
+    )]) {
         p.markers.push((q, String::new(), colour));
         let f = frac(q);
         let (hx, hy) = half(&text);
@@ -561,32 +611,81 @@ pub fn chart(req: &DesignRequest, d: &Design, a: &Analysis) -> Result<Figure> {
             Swatch::Marker(palette::BLUE),
         ),
         (
-            format!(
-                "robust optimum, its tolerance box ±{} % x ±{} %",
-                req.tolerance[0] * 100.0,
-                req.tolerance[1] * 100.0
-            ),
+            match a.robust {
+                Some(_) => format!(
+                    "robust optimum, its tolerance box ±{} % x ±{} %",
+                    req.tolerance[0] * 100.0,
+                    req.tolerance[1] * 100.0
+                ),
+                None => format!(
+                    "robust optimum: none (no ±{} % x ±{} % box fits)",
+                    req.tolerance[0] * 100.0,
+                    req.tolerance[1] * 100.0
+                ),
+            },
             Swatch::Marker(palette::VERMILLION),
         ),
     ];
-    Ok(Figure {
-        title: format!(
-            "Design chart (huntmap, not in the paper): {} over {}-{} {}; vehicle {}, {}, κ = {}",
-            what(req),
-            req.speed.start,
-            req.speed.end,
-            unit,
-            v.name,
-            match req.groups.as_slice() {
-                [g] => format!("{} group", g.name()),
-                _ => "both groups".into(),
-            },
-            req.kappa
+    let groups = match req.groups.as_slice() {
+        [g] => format!("{} group", g.name()),
+        _ => "both groups".into(),
+    };
+    let range = format!("{}-{} {}", req.speed.start, req.speed.end, unit);
+    let what = what(req);
+    let (width, height) = (1600, 1200);
+    // the first title that fits the figure's width (it is drawn on one line, at
+    // 30 pixels of a 1600-pixel figure: a long vehicle name, a margin or metric
+    // ranges overflowed both edges)
+    let titles = [
+        format!(
+            "Design chart (huntmap, not in the paper): {what} over {range}; vehicle {}, {groups}, κ = {}",
+            v.name, req.kappa
         ),
-        width: 1600,
-        height: 1200,
+        format!(
+            "Design chart (huntmap): {what} over {range}; {}, {groups}, κ = {}",
+            v.name, req.kappa
+        ),
+        format!("{what} over {range}; {}, {groups}, κ = {}", v.name, req.kappa),
+        format!("{what} over {range}; κ = {}", req.kappa),
+    ];
+    let room = width as f32 - 2.0 * TITLE_MARGIN;
+    let title = titles
+        .iter()
+        .find(|t| text_width(t, TITLE_PX) <= room)
+        .unwrap_or(&titles[titles.len() - 1])
+        .clone();
+    Ok(Figure {
+        title,
+        width,
+        height,
         panels: vec![p],
     })
+}
+
+/// The figure title's text size and the room kept clear at each edge, pixels of
+/// the 1600-pixel-wide chart (the renderer draws a title at 30).
+const TITLE_PX: f32 = 30.0;
+const TITLE_MARGIN: f32 = 8.0;
+
+/// The width in pixels of `text` in the embedded font at `px`, laid out as the
+/// renderer lays it out (ab_glyph's advances and kerning).
+pub fn text_width(text: &str, px: f32) -> f32 {
+    use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+    let Ok(font) = FontRef::try_from_slice(crate::render::FONT) else {
+        return 0.0;
+    };
+    let f = font.as_scaled(PxScale::from(px));
+    let mut w = 0.0;
+    let mut prev = None;
+    for ch in text.chars() {
+        let id = f.glyph_id(ch);
+        if let Some(p) = prev {
+            w += f.kern(p, id);
+        }
+        w += f.h_advance(id);
+        prev = Some(id);
+    }
+    w
 }
 
 /// A round contour step: about four to eight contours below `smax`.
