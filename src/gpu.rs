@@ -870,7 +870,7 @@ const WAIT_SLICE: Duration = Duration::from_millis(50);
 
 /// The text of the [`GpuError`] of a wait that a signal cut short: the caller
 /// stops (`crate::output::check_interrupt`), it recomputes nothing on the CPU.
-pub(crate) const INTERRUPTED: &str = "interrupted by a signal";
+const INTERRUPTED: &str = "interrupted by a signal";
 
 /// Waits for submission `index`, then hands the mapped bytes of the readback's
 /// staging buffer to `read` and unmaps it: the poll and readback sequence the

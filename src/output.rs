@@ -449,11 +449,12 @@ pub fn check_distinct(outputs: &[(String, PathBuf)], inputs: &[(String, PathBuf)
     Ok(())
 }
 
-/// The outputs `merge` will write for a split run (`--tile`), checked before
-/// any work where `merge` puts them, by file name beside the part file `part`
-/// (a directory, a pipe or an input there would stop the merge): each path's
-/// kind ([`check_output_path`]) and distinct from each other and from `inputs`.
-/// (`merge --dir` writes them elsewhere: these are the parts' own directory's.)
+/// The outputs of a split run (`--tile`), checked before any work: its part
+/// file `part`, and the outputs `merge` will write where it puts them, by file
+/// name beside the part (a directory, a pipe or an input there would stop the
+/// merge): each path's kind ([`check_output_path`]) and distinct from each
+/// other and from `inputs`. (`merge --dir` writes them elsewhere: these are the
+/// parts' own directory's.)
 pub fn check_split_outputs(
     outputs: &[(String, PathBuf)],
     inputs: &[(String, PathBuf)],
@@ -488,7 +489,10 @@ pub fn check_split_outputs(
     for (flag, p) in &merged {
         check_output_path(p, flag)?;
     }
-    check_distinct(&merged, inputs)
+    check_distinct(&merged, inputs)?;
+    let flag = "--tile's part file".to_string();
+    check_output_path(part, &flag)?;
+    check_distinct(&[(flag, part.to_path_buf())], inputs)
 }
 
 /// Memory the system can still give this process, bytes (Linux's

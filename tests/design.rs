@@ -96,6 +96,22 @@ fn independent_with(eps2: f64, damping: Param, value: f64, hi: f64) -> Option<f6
     best
 }
 
+/// The lowest [`independent`] critical speed (up to 250 ft/s) over an n x n
+/// sweep of the box eps2 x (1 +/- 5 %), g x (1 +/- 5 %).
+fn box_sweep(eps2: f64, g: f64, n: usize) -> f64 {
+    let mut dense = f64::INFINITY;
+    for i in 0..n {
+        for j in 0..n {
+            let a = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+            let b = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
+            let s = independent(eps2 * (1.0 + 0.05 * a), g * (1.0 + 0.05 * b), 250.0)
+                .unwrap_or(f64::INFINITY);
+            dense = dense.min(s);
+        }
+    }
+    dense
+}
+
 #[test]
 fn reduced_speeds_equal_an_independent_exact_sweep() {
     let req = request(250.0);
@@ -342,17 +358,7 @@ fn the_robust_worst_case_equals_a_dense_sweep_of_its_box() {
         (w.eps2 / o.eps2 - 1.0).abs() <= 0.05 + 1e-12 && (w.g / o.g - 1.0).abs() <= 0.05 + 1e-12
     );
     // a dense independent sweep of the box finds nothing lower
-    let n = 21;
-    let mut dense = f64::INFINITY;
-    for i in 0..n {
-        for j in 0..n {
-            let a = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
-            let b = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
-            let s = independent(o.eps2 * (1.0 + 0.05 * a), o.g * (1.0 + 0.05 * b), 250.0)
-                .unwrap_or(f64::INFINITY);
-            dense = dense.min(s);
-        }
-    }
+    let dense = box_sweep(o.eps2, o.g, 21);
     assert!(
         rel(worst, dense) < 1e-6,
         "worst {worst} vs dense sweep {dense}"
@@ -1219,17 +1225,7 @@ fn a_robust_optimum_is_found_where_a_box_fits_and_none_where_none_does() {
     }
     let worst = w.speed_ft_s.unwrap();
     assert!(rel(independent(w.eps2, w.g, 250.0).unwrap(), worst) < 1e-8);
-    let n = 11;
-    let mut dense = f64::INFINITY;
-    for i in 0..n {
-        for j in 0..n {
-            let a = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
-            let b = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
-            let s = independent(o.eps2 * (1.0 + 0.05 * a), o.g * (1.0 + 0.05 * b), 250.0)
-                .unwrap_or(f64::INFINITY);
-            dense = dense.min(s);
-        }
-    }
+    let dense = box_sweep(o.eps2, o.g, 11);
     assert!(
         worst <= dense * (1.0 + 1e-9),
         "worst {worst} vs sweep {dense}"

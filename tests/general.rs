@@ -2038,8 +2038,7 @@ fn a_numerical_failure_of_the_map_names_its_grid_point() {
     // neither Schur nor QR find: the error named the speed in file units only,
     // not the grid point (the other axis's value, the --fixed values); which
     // point fails first depends on the threads
-    let d = std::env::temp_dir().join(format!("huntmap-numfail-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::tmpdir("numfail");
     let field = d.join("f.npy");
     let o = huntmap(&[
         "map",

@@ -159,10 +159,7 @@ fn check_outputs(
     }
     if let Some(part) = part {
         // the outputs its merge writes are checked now, as a whole run's are
-        crate::output::check_split_outputs(&outs, inputs, part)?;
-        let flag = "--tile's part file".to_string();
-        check_output_path(part, &flag)?;
-        return check_distinct(&[(flag, part.to_path_buf())], inputs);
+        return crate::output::check_split_outputs(&outs, inputs, part);
     }
     check_distinct(&outs, inputs)
 }

@@ -154,9 +154,6 @@ pub(crate) fn check_outputs(
         // outputs its merge writes are checked now, as a whole run's are
         let part = part::part_path(req, slab)?;
         crate::output::check_split_outputs(&outs, inputs, &part)?;
-        let flag = "--tile's part file".to_string();
-        check_output_path(&part, &flag)?;
-        check_distinct(&[(flag, part.clone())], inputs)?;
         let total = grid.ny() * grid.nz();
         let (a, b) = part::slab_rows(total, slab);
         let bytes = ((b - a) * grid.nx() * req.groups.len() * OutPoint::BYTES) as u64 + 64 * 1024;
