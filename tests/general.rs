@@ -274,6 +274,29 @@ fn an_undamped_oscillator_neither_hides_nor_takes_the_place_of_the_crossing_mode
         assert_eq!(*g > 0.0, speed > vc, "{speed} m/s: {g}");
         assert!(g.abs() > 1e-3, "{speed} m/s: {g}");
     }
+    // the locus summary: below vc every damped oscillation decays, and the
+    // least stable is the wheelset's (it named the absorber, growth 0.0000,
+    // damping ratio -0.000 %, the rounding's sign)
+    let csv = d.join("locus.csv");
+    let o = huntmap(&[
+        "locus",
+        "--vehicle",
+        f.to_str().unwrap(),
+        "--speed",
+        "100:150:11",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = String::from_utf8_lossy(&o.stdout).to_string() + &stderr(&o);
+    let worst = summary
+        .split("least stable oscillation (largest growth rate): ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{summary}"));
+    assert!(
+        worst.starts_with("wheelset wheelset") && worst.contains("at 150.0000 m/s"),
+        "{summary}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

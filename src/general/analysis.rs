@@ -139,7 +139,12 @@ fn unit_len(v: &GeneralVehicle) -> &'static str {
 /// Growth rates below this count as zero (free rigid-body modes give eigenvalues of
 /// the size of rounding): 16 eps times the largest |s|.
 pub(crate) fn zero_tol(modes: &[Mode]) -> f64 {
-    16.0 * f64::EPSILON * modes.iter().map(|m| m.s.norm()).fold(0.0, f64::max)
+    zero_tol_of(modes.iter().map(|m| m.s))
+}
+
+/// [`zero_tol`] of a set of eigenvalues.
+pub(crate) fn zero_tol_of(s: impl Iterator<Item = C64>) -> f64 {
+    16.0 * f64::EPSILON * s.map(|s| s.norm()).fold(0.0, f64::max)
 }
 
 /// Number of physical modes with a positive growth rate.

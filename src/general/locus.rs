@@ -231,10 +231,21 @@ impl GeneralLocus {
     pub fn summary(&self) -> String {
         let unit = Quantity::Speed.unit(self.units);
         let n: usize = self.rows.iter().map(|r| r.modes.len()).sum();
+        // A marginal oscillation (within the row's zero tolerance of the
+        // imaginary axis: an oscillator no damper or creep force reaches) is
+        // neither stable nor unstable, its growth rate rounding of either sign;
+        // it is left out, as the map's largest growth rate leaves it out
+        // (analysis::growth_mode).
         let worst = self
             .rows
             .iter()
-            .flat_map(|r| r.modes.iter().map(move |m| (r, m)))
+            .flat_map(|r| {
+                let tol = super::analysis::zero_tol_of(r.modes.iter().map(|m| m.s));
+                r.modes
+                    .iter()
+                    .filter(move |m| m.s.re.abs() > tol)
+                    .map(move |m| (r, m))
+            })
             .filter(|(_, m)| m.label != Label::Other)
             .max_by(|a, b| a.1.growth_per_s.total_cmp(&b.1.growth_per_s));
         let mut s = format!(
