@@ -1504,3 +1504,62 @@ fn the_chart_title_fits_the_picture() {
         }
     }
 }
+
+/// A 2 % damping margin at g = 0 fails from the first speed down to a
+/// hundredth of it (no damping: the body mode's damping ratio tends to zero at
+/// low speed), so those cells keep the first speed, unrefined. The printout
+/// said "their values lie below the speed range" of them. Expected: the three
+/// g = 0 cells at 1 ft/s, unrefined and flagged, the printout saying no onset
+/// was found, and a state-space computation below 2 % at every speed from
+/// 0.01 to 1 ft/s there.
+#[test]
+fn cells_failing_down_to_a_hundredth_of_the_first_speed_say_so() {
+    let dir = common::tmpdir("design-no-onset-below");
+    let csv = dir.join("d.csv");
+    let o = common::huntmap(&[
+        "design",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--min-damping",
+        "2",
+        "--stiffness",
+        "eps2:0.05:1:3:log",
+        "--damping",
+        "g:0:1:3",
+        "--speed",
+        "speed:1:250:32",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let out = common::stdout(&o);
+    assert!(
+        out.contains("3 where it fails at the lowest speed, 1 ft/s, already (no onset down to a hundredth of that speed: their values are that speed, not refined)"),
+        "{out}"
+    );
+    assert!(!out.contains("lie below the speed range"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut at_first = 0;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (eps2, g, speed) = (
+            f[0].parse::<f64>().unwrap(),
+            f[1].parse::<f64>().unwrap(),
+            f[2].parse::<f64>().unwrap(),
+        );
+        let (refined, flagged) = (f[6] == "true", f[7] == "true");
+        assert_eq!(flagged, g == 0.0, "{line}");
+        if g == 0.0 {
+            at_first += 1;
+            assert!(speed == 1.0 && !refined, "{line}");
+            for k in 0..=40 {
+                let ft_s = 10f64.powf(-2.0 + 2.0 * k as f64 / 40.0);
+                let z = min_zeta_state_space(eps2, 0.0, ft_s);
+                assert!(z < 0.02, "eps2 {eps2} at {ft_s} ft/s: zeta {z}");
+            }
+        }
+    }
+    assert_eq!(at_first, 3);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -858,4 +858,11 @@ fn a_merge_of_parts_from_two_engines_names_both() {
     assert!(s("cpu-f64 kernel")
         .engine()
         .starts_with("on the CPU in f64 (general kernel"));
+    // a GPU run that fell back to the CPU part way (GeneralMap::run's name for
+    // it): it read "on the GPU (llvmpipe), then cpu-f64 kernel in f32"
+    let e = s("gpu-f32 kernel (llvmpipe), then cpu-f64 kernel").engine();
+    assert!(
+        e.starts_with("on the GPU (llvmpipe) in f32, then on the CPU in f64 ("),
+        "{e}"
+    );
 }

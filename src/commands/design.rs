@@ -23,6 +23,8 @@ pub struct DesignOutcome {
     pub stable: usize,
     /// Cells where it fails at the speed axis's first speed already.
     pub at_lowest: usize,
+    /// Of those, the cells whose onset was found below the range.
+    pub below: usize,
     pub seconds_map: f64,
     /// Points of the volume the field kernel evaluated.
     pub points_mapped: u64,
@@ -170,12 +172,14 @@ pub fn run(args: DesignArgs) -> Result<DesignOutcome> {
     )?;
     let stable = d.stable_cells();
     let at_lowest = d.failing_at_lowest_speed(&req);
+    let below = d.onset_below_speed_range(&req);
     Ok(DesignOutcome {
         shape: [d.nx, d.ny, d.grid.nz()],
         cells: d.cells.len(),
         unrefined: d.unrefined,
         stable,
         at_lowest,
+        below,
         seconds_map: d.seconds_map,
         points_mapped: d.points_mapped,
         speed_samples: d.speed_samples,
@@ -210,8 +214,19 @@ impl fmt::Display for DesignOutcome {
             String::new()
         };
         let at_lowest = if self.at_lowest > 0 {
+            let below = if self.below == self.at_lowest {
+                "their values lie below the speed range: the onset searched down to a hundredth of that speed".to_string()
+            } else if self.below == 0 {
+                "no onset down to a hundredth of that speed: their values are that speed, not refined".to_string()
+            } else {
+                format!(
+                    "the onset searched down to a hundredth of that speed: {} found below the range, {} failing down there too, their values that speed, not refined",
+                    self.below,
+                    self.at_lowest - self.below
+                )
+            };
             format!(
-                ", {} where it fails at the lowest speed, {} {}, already (their values lie below the speed range: the onset searched down to a hundredth of that speed)",
+                ", {} where it fails at the lowest speed, {} {}, already ({below})",
                 self.at_lowest,
                 self.req.speed.start,
                 self.req.speed_unit()

@@ -106,19 +106,30 @@ pub fn fails_at_lowest_speed(req: &DesignRequest, ft_s: f64) -> bool {
     user_speed(req, ft_s) <= req.speed.start * (1.0 + 1e-12)
 }
 
+/// Whether such a value is an onset found below the range (not the first
+/// speed kept, where the search below found none).
+pub fn below_speed_range(req: &DesignRequest, ft_s: f64) -> bool {
+    user_speed(req, ft_s) < req.speed.start * (1.0 - 1e-12)
+}
+
 fn speed_text(req: &DesignRequest, s: Option<f64>) -> String {
+    let fails = if req.min_damping == 0.0 {
+        "unstable"
+    } else {
+        "below the margin"
+    };
     match s {
-        Some(s) if fails_at_lowest_speed(req, s) => format!(
-            "{:.2} {} (below the speed range: {} at its lowest speed, {} {})",
+        Some(s) if below_speed_range(req, s) => format!(
+            "{:.2} {} (below the speed range: {fails} at its lowest speed, {} {})",
             user_speed(req, s),
             req.speed_unit(),
-            if req.min_damping == 0.0 {
-                "unstable"
-            } else {
-                "below the margin"
-            },
             req.speed.start,
             req.speed_unit()
+        ),
+        Some(s) if fails_at_lowest_speed(req, s) => format!(
+            "{:.2} {} (the speed range's lowest speed: {fails} there already, and down to a hundredth of it)",
+            user_speed(req, s),
+            req.speed_unit(),
         ),
         Some(s) => format!("{:.2} {}", user_speed(req, s), req.speed_unit()),
         None => format!(

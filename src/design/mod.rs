@@ -339,6 +339,17 @@ impl Design {
             .filter(|c| c.speed_ft_s.is_some_and(|s| fails_at_lowest_speed(req, s)))
             .count()
     }
+    /// Of those, the cells whose onset was found below the range
+    /// ([`chart::below_speed_range`]); the others keep the first speed.
+    pub fn onset_below_speed_range(&self, req: &DesignRequest) -> usize {
+        self.cells
+            .iter()
+            .filter(|c| {
+                c.speed_ft_s
+                    .is_some_and(|s| chart::below_speed_range(req, s))
+            })
+            .count()
+    }
 }
 
 /// Maps the volume and reduces it along speed.

@@ -64,17 +64,24 @@ impl GeneralMapSummary {
         if self.backend == REFERENCE {
             return "on the CPU in f64 (every eigenvalue of the state matrix)".into();
         }
-        // a merge of parts from several engines joins their names with " + "
+        let one = |b: &str| match b.strip_prefix("gpu-f32 kernel ") {
+            Some(adapter) => format!("on the GPU {adapter} in f32"),
+            None if b == REFERENCE => {
+                "on the CPU in f64 (every eigenvalue of the state matrix)".into()
+            }
+            None if b.starts_with("cpu-f32") => "on the CPU in f32".into(),
+            None => "on the CPU in f64".into(),
+        };
+        // a merge of parts from several engines joins their names with " + ",
+        // a GPU run that fell back to the CPU part way with ", then "
         let place = self
             .backend
             .split(" + ")
-            .map(|b| match b.strip_prefix("gpu-f32 kernel ") {
-                Some(adapter) => format!("on the GPU {adapter} in f32"),
-                None if b == REFERENCE => {
-                    "on the CPU in f64 (every eigenvalue of the state matrix)".into()
-                }
-                None if b.starts_with("cpu-f32") => "on the CPU in f32".into(),
-                None => "on the CPU in f64".into(),
+            .map(|b| {
+                b.split(", then ")
+                    .map(one)
+                    .collect::<Vec<_>>()
+                    .join(", then ")
             })
             .collect::<Vec<_>>()
             .join(" and ");
