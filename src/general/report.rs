@@ -246,7 +246,7 @@ impl GeneralReport {
         if self.free_motion {
             let _ = writeln!(
                 o,
-                "note: the stiffness matrix is singular: some motion meets no restoring force (a member not tied laterally or in yaw), so zero eigenvalues occur at every speed and crossings of them are rounding, not physics"
+                "note: the stiffness matrix is singular to 12 digits (its least singular value is below 1e-12 of its largest): some motion meets no restoring force (a member not tied laterally or in yaw), or its stiffnesses span 12 orders of magnitude or more, so eigenvalues at or near zero occur at every speed and crossings of them are rounding, not physics"
             );
         }
         // speeds in the run's units first, the other units beside them
