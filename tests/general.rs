@@ -2056,11 +2056,13 @@ fn a_quantity_given_twice_names_both_flags_and_a_file_without_wheelsets_is_told_
 }
 
 #[test]
-fn a_numerical_failure_of_the_map_names_its_grid_point() {
+fn an_absurd_value_of_the_map_names_its_grid_corner() {
     // creep coefficients of 1e300 give a finite state matrix whose eigenvalues
     // neither Schur nor QR find: the error named the speed in file units only,
     // not the grid point (the other axis's value, the --fixed values); which
-    // point fails first depends on the threads
+    // point failed first depended on the threads. Now the rates' limit
+    // (file::numerical_limits) refuses the grid's first corner before any work,
+    // naming it with the --fixed values and the field
     let d = common::tmpdir("numfail");
     let field = d.join("f.npy");
     let o = huntmap(&[
@@ -2085,12 +2087,14 @@ fn a_numerical_failure_of_the_map_names_its_grid_point() {
     let e = stderr(&o);
     assert!(
         !o.status.success()
-            && e.contains("numerical failure: at the grid point speed = ")
-            && e.contains(", rear.f11 = 1e")
-            && e.contains(" (with --fixed front.f11 = 1e300, --fixed front.f22 = 1e300, --fixed rear.f22 = 1e300): vehicle two-axle-wagon at ")
+            && e.contains("at the grid's corner speed = 5, rear.f11 = 1e299 (with --fixed front.f11 = 1e300, --fixed front.f22 = 1e300, --fixed rear.f22 = 1e300): field `wheelset.front.f11`: its creep forces couple lateral and yaw at |s| = ")
             && e.lines().count() == 1,
         "{e}"
     );
+    // the front wheelset's (4 f11 f22 lambda l0/(m r0 I))^(1/4), two-axle-wagon.toml
+    let w = 1e150 * (4.0 * 0.2 * 0.75 / (1250.0 * 0.46 * 700.0f64)).powf(0.25);
+    let shown = number_after(&e, "|s| = ");
+    assert!(rel(shown, w) < 1e-3, "{shown} against {w}");
     assert!(std::fs::read_dir(&d).unwrap().next().is_none(), "no output");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -2126,10 +2130,14 @@ fn an_overflowing_axis_is_refused_at_its_corner_and_a_yaw_element_refuses_at() {
         assert!(
             !o.status.success()
                 && e.contains("lateral.stiffness = 1.7e308")
-                && e.contains("overflows")
+                && e.contains("field `spring.lateral.stiffness`: with wheelset (mass 1250) it alone is an oscillation at ")
                 && e.lines().count() == 1,
             "{e}"
         );
+        // a mirrored pair: sqrt(2 k/m)/(2 pi)
+        let hz = 2f64.sqrt() * 1.7e308f64.sqrt() / 1250f64.sqrt() / (2.0 * std::f64::consts::PI);
+        let shown = number_after(&e, "oscillation at ");
+        assert!(rel(shown, hz) < 1e-3, "{shown} against {hz}");
     }
     // an overflowing --fixed value is named as such
     let o = huntmap(&[
@@ -2214,4 +2222,126 @@ fn three_by_three_flags_are_refused_for_a_vehicle_of_members_even_at_their_defau
     // and the 3 x 3 model takes them as before
     let o = huntmap(&["map", "--x", "speed:20:30:4", "--group", "both", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// The two-axle wagon with its body's mass set to `mass` kg (yaw inertia 0,
+/// first-order yaw), as a file's text.
+fn wagon_with_body_mass(mass: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/two-axle-wagon.toml"),
+    )
+    .unwrap()
+    .replace("mass = 10000.0", &format!("mass = {mass}"))
+    .replace("yaw_inertia = 1.71e5", "yaw_inertia = 0.0")
+}
+
+/// A body of 1e-12 kg on the wagon's springs and dampers: its rates (2e16 1/s
+/// on the dampers) put the hunting modes in the rounding, and `report` read
+/// the wagon stable over 1-500 m/s, `map` gave no boundary, while `locus` gave
+/// an unstable mode (1e-9 kg moved the massless limit's 65.34 m/s to 65.85).
+/// Expected: refused, naming the element and the mass, in every command and
+/// for a mass set by an axis; a body of 1e-3 kg (rate 2e7 1/s) accepted, its
+/// critical speeds those of the massless limit (mass 0, a first-order
+/// coordinate) to 1e-7 relative, the difference the physics allows (m w^2/k
+/// is below 5e-6 of the springs' force).
+#[test]
+fn a_mass_next_to_zero_is_refused_and_a_small_one_gives_the_massless_limit() {
+    let d = common::tmpdir("tiny-mass");
+    let tiny = d.join("tiny.toml");
+    std::fs::write(&tiny, wagon_with_body_mass("1e-12")).unwrap();
+    let t = tiny.to_str().unwrap();
+    let out = d.join("o.csv");
+    let o = out.to_str().unwrap();
+    for args in [
+        vec!["report", "--vehicle", t, "--speed", "1:500:400"],
+        vec!["locus", "--vehicle", t, "--speed", "50:120:8", "--csv", o],
+        vec![
+            "map",
+            "--vehicle",
+            t,
+            "--x",
+            "speed:1:120:12",
+            "--boundary",
+            o,
+        ],
+    ] {
+        let r = huntmap(&args);
+        assert!(!r.status.success(), "{args:?}: {}", stdout(&r));
+        let e = stderr(&r);
+        assert!(
+            e.contains("field `damper.front-lateral-damper.damping`")
+                && e.contains("body (mass 1.000e-12)")
+                // a mirrored pair of 1e4 N s/m dampers on 1e-12 kg: 2 c/m
+                && e.contains("2.000e16 1/s")
+                && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+        assert!(!out.exists(), "{args:?}");
+    }
+    // an axis that reaches the tiny mass is refused at its corner
+    let wagon = d.join("w.toml");
+    std::fs::write(&wagon, wagon_with_body_mass("1.0")).unwrap();
+    let r = huntmap(&[
+        "map",
+        "--vehicle",
+        wagon.to_str().unwrap(),
+        "--x",
+        "speed:1:120:4",
+        "--y",
+        "body.mass:1e-12:1:4:log",
+        "--boundary",
+        o,
+    ]);
+    assert!(!r.status.success());
+    let e = stderr(&r);
+    assert!(
+        e.contains("at the grid's corner") && e.contains("body.mass = 1e-12") && e.contains("1/s"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // the massless limit, and 1e-3 kg beside it
+    let speeds = |mass: &str| {
+        let f = d.join(format!("m{mass}.toml"));
+        std::fs::write(&f, wagon_with_body_mass(mass)).unwrap();
+        let r = huntmap(&[
+            "report",
+            "--vehicle",
+            f.to_str().unwrap(),
+            "--speed",
+            "1:500:400",
+            "--json",
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let j: serde_json::Value = serde_json::from_str(&stdout(&r)).unwrap();
+        j["critical_speeds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["speed_m_s"].as_f64().unwrap())
+            .collect::<Vec<f64>>()
+    };
+    let (limit, small) = (speeds("0.0"), speeds("1e-3"));
+    assert!(
+        limit.len() >= 2 && limit.len() == small.len(),
+        "{limit:?} {small:?}"
+    );
+    assert!((limit[0] - 65.34).abs() < 0.005, "{limit:?}");
+    for (a, b) in limit.iter().zip(&small) {
+        assert!(rel(*a, *b) < 1e-7, "{a} against {b}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The number that follows `key` in `text` (up to a space or comma).
+fn number_after(text: &str, key: &str) -> f64 {
+    let rest = text
+        .split(key)
+        .nth(1)
+        .unwrap_or_else(|| panic!("{key} in {text}"));
+    let n: String = rest
+        .chars()
+        .take_while(|c| !c.is_whitespace() && *c != ',')
+        .collect();
+    n.parse()
+        .unwrap_or_else(|_| panic!("{n:?} after {key} in {text}"))
 }

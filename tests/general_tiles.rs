@@ -784,8 +784,9 @@ fn a_numerical_failure_of_the_vehicle_a_part_carries_names_the_part() {
     // found by the fuzzer's part target: a carried vehicle file whose conicity
     // was set to -1e308 passes the file's checks, then overflows the state
     // matrix when merge refines the critical values; the error named no part.
-    // The request's check of the grid's corners now finds it before any work,
-    // still naming the part
+    // The request's check of the grid's corners found it before any work,
+    // still naming the part; now the carried file's own check refuses it (its
+    // creep coupling alone is a rate of 1.7e79 1/s), naming the part and the field
     let d = tmpdir("overflow");
     let s = d.join("split");
     let base = [
@@ -814,7 +815,7 @@ fn a_numerical_failure_of_the_vehicle_a_part_carries_names_the_part() {
         std::slice::from_ref(&p),
         &s,
         &format!(
-            "part file {p}: request: at the grid's corner speed = 20: the state matrix overflows"
+            "part file {p}: vehicle: field `wheelset.wheelset.conicity`: its creep forces couple lateral and yaw at |s| = "
         ),
     );
     std::fs::remove_dir_all(&d).ok();

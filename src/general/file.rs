@@ -10,7 +10,7 @@ mod members;
 mod warnings;
 
 pub use members::{Contact, Direction, Element, ElementKind, GeneralVehicle, Member, TRACK};
-pub use warnings::plausibility;
+pub use warnings::{numerical_limits, plausibility, MAX_RATE_PER_S};
 
 use crate::error::{Error, Result};
 use crate::vehicle::{edit_distance, header, Header};
@@ -553,13 +553,15 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
             ));
         }
     }
-    Ok(GeneralVehicle {
+    let v = GeneralVehicle {
         name,
         description,
         units,
         members,
         elements,
-    })
+    };
+    numerical_limits(&v, context)?;
+    Ok(v)
 }
 
 /// The file's table of a member: `wheelset` or `body`.

@@ -211,6 +211,10 @@ impl GeneralMap {
                 .map(|(i, a)| a.value(if corner >> i & 1 == 1 { a.count - 1 } else { 0 }))
                 .collect();
             let (v, speed) = super::boundary::vehicle_at(self, &values)?;
+            super::file::numerical_limits(
+                &v,
+                &format!("at the grid's corner {}", self.describe_point(&values)),
+            )?;
             let sm = super::assemble::real_state_matrix(&v, speed)?;
             if sm.a.iter().any(|x| !x.is_finite()) {
                 return Err(Error::Request(format!(

@@ -4,7 +4,7 @@
 //! the 3 x 3 model's file (`crate::vehicle::warnings`) where the quantity is the
 //! same; the element frequencies are new here.
 
-use super::{Direction, ElementKind, GeneralVehicle, Member};
+use super::{Direction, ElementKind, GeneralVehicle};
 use crate::vehicle::{
     short_number as short, unit_symbols, units_hint, CREEP_PER_AXLE_LOAD, GRAVITY, G_PLAUSIBLE,
     HALF_GAUGE_M, ROLLING_RADIUS_M,
@@ -205,21 +205,204 @@ fn frequency(
     y: f64,
     k: f64,
 ) -> Option<f64> {
-    let inertia = |m: &Member| match direction {
-        Direction::Lateral => m.mass,
-        Direction::Yaw | Direction::Longitudinal => m.yaw_inertia,
+    let arm = match direction {
+        Direction::Longitudinal => y.abs(),
+        _ => 1.0,
     };
-    let stiffness = match direction {
-        Direction::Longitudinal => k * y * y,
-        _ => k,
-    };
+    let inverse = inverse_inertia(v, a, b, direction)?;
+    // square roots first: a stiffness of 1e308 gives a frequency, not inf
+    (k > 0.0 && arm > 0.0).then(|| k.sqrt() * arm * inverse.sqrt() / (2.0 * std::f64::consts::PI))
+}
+
+/// 1/m_a + 1/m_b of the members an element joins (masses for a lateral
+/// element, yaw inertias otherwise; one member on the track alone), in the
+/// file's units; `None` where one is 0 (a first-order coordinate).
+fn inverse_inertia(
+    v: &GeneralVehicle,
+    a: usize,
+    b: Option<usize>,
+    direction: Direction,
+) -> Option<f64> {
     let mut inverse = 0.0;
     for m in std::iter::once(a).chain(b).map(|i| &v.members[i]) {
-        let i = inertia(m);
+        let i = match direction {
+            Direction::Lateral => m.mass,
+            Direction::Yaw | Direction::Longitudinal => m.yaw_inertia,
+        };
         if i <= 0.0 {
             return None;
         }
         inverse += 1.0 / i;
     }
-    (stiffness > 0.0).then(|| (stiffness * inverse).sqrt() / (2.0 * std::f64::consts::PI))
+    Some(inverse)
+}
+
+/// The largest |s|, 1/s, that one element (or a wheelset's creep coupling)
+/// may give its members alone: the f64 eigenvalues of a state matrix holding
+/// a rate R carry rounding of about eps R, which moves the critical speeds by
+/// some 4e-16 R relative (measured: a body of 1e-7, 1e-8 and 3e-9 kg on the
+/// two-axle wagon's 1e4 N s/m dampers, R = 2e11 to 7e12 1/s, moved its 65.3391
+/// m/s of the massless limit by 8e-5, 8e-4 and 2.7e-3 relative; 1e-12 kg read
+/// it stable over 1-500 m/s). At 1e8 1/s (an oscillation at 1.6e7 Hz) that is
+/// below 1e-7 relative, and no suspension comes near it (the plausibility
+/// warning starts at 500 Hz).
+pub const MAX_RATE_PER_S: f64 = 1e8;
+
+/// Refuses a vehicle of members where an element or a wheelset's creep
+/// coupling alone gives its members an eigenvalue above [`MAX_RATE_PER_S`] (a
+/// mass or inertia next to zero, a stiffness, damping or loss factor of 1e20,
+/// a unit slip of many orders), naming the element's (or wheelset's) field,
+/// the rate and the members. `context` names the file (or the grid corner
+/// that set the values).
+pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> {
+    let (len, force, mass) = v.units.si_per_unit();
+    // sqrt(k/m) of the file's units in 1/s
+    let to_si = (force / (mass * len)).sqrt();
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let big = |x: f64| {
+        if x.is_finite() {
+            short(x)
+        } else {
+            format!("more than {}", short(f64::MAX))
+        }
+    };
+    let members = |e: &super::Element| {
+        std::iter::once(e.a)
+            .chain(e.b)
+            .map(|i| {
+                let m = &v.members[i];
+                let i = match e.direction {
+                    Direction::Lateral => format!("mass {}", short(m.mass)),
+                    _ => format!("yaw_inertia {}", short(m.yaw_inertia)),
+                };
+                format!("{} ({i})", m.name)
+            })
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    // the element (or wheelset) of the largest rate above the limit
+    let mut worst: Option<(f64, String, f64, String)> = None;
+    let mut consider = |rate: f64, field: String, value: f64, what: String| {
+        if !(rate <= MAX_RATE_PER_S) && worst.as_ref().is_none_or(|w| !(rate <= w.0)) {
+            worst = Some((rate, field, value, what));
+        }
+    };
+    let refuse = |field: String, value: f64, what: String| {
+        Err(crate::Error::invalid(
+            context,
+            field,
+            short(value),
+            format!(
+                "{what}, above the {} 1/s beyond which f64 rounding moves the critical speeds by more than about 1e-7 relative; a mass or inertia next to zero, a value many orders too large, or a unit slip? (a mass or inertia of 0 makes the coordinate first-order, the massless limit)",
+                short(MAX_RATE_PER_S)
+            ),
+        ))
+    };
+    for e in &v.elements {
+        let table = e.kind.name();
+        let pair = if e.mirrored { 2.0 } else { 1.0 };
+        match e.kind {
+            ElementKind::Spring => {
+                // a hysteretic spring's complex stiffness k (1 + i g), of a
+                // pair 2 k: the factors' square roots taken apart (no
+                // overflow at 1e308)
+                if let Some(hz) = frequency(v, e.a, e.b, e.direction, e.at.1, e.value) {
+                    let hz = hz * (pair * 1f64.hypot(e.loss_factor)).sqrt() * to_si;
+                    {
+                        let field = if e.loss_factor > 1.0 {
+                            "loss_factor"
+                        } else {
+                            "stiffness"
+                        };
+                        let value = if field == "stiffness" {
+                            e.value
+                        } else {
+                            e.loss_factor
+                        };
+                        consider(
+                            two_pi * hz,
+                            format!("{table}.{}.{field}", e.name),
+                            value,
+                            format!(
+                                "with {} it alone is an oscillation at {} Hz, |s| = {} 1/s",
+                                members(e),
+                                big(hz),
+                                big(two_pi * hz)
+                            ),
+                        );
+                    }
+                }
+            }
+            ElementKind::Damper => {
+                // the decay rate c (1/m_a + 1/m_b) of the members on the
+                // damper alone, as a frequency rate/(2 pi)
+                if let Some(inverse) = inverse_inertia(v, e.a, e.b, e.direction) {
+                    let c = pair
+                        * e.value
+                        * match e.direction {
+                            Direction::Longitudinal => e.at.1 * e.at.1,
+                            _ => 1.0,
+                        };
+                    let rate = c * inverse * to_si * to_si;
+                    {
+                        consider(
+                            rate,
+                            format!("{table}.{}.damping", e.name),
+                            e.value,
+                            format!(
+                                "with {} it alone is a decay at {} 1/s",
+                                members(e),
+                                big(rate)
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    for m in &v.members {
+        let Some(c) = &m.contact else { continue };
+        if m.mass <= 0.0 || m.yaw_inertia <= 0.0 {
+            continue;
+        }
+        // the creep coupling of lateral and yaw: y'' ~ (2 f22/m) psi,
+        // psi'' ~ -(2 f11 lambda l0/(r0 I)) y, so w^4 is their product
+        let (m_si, i_si) = (m.mass * mass, m.yaw_inertia * mass * len * len);
+        // fourth roots of each factor first: no overflow at 1e300
+        let w: f64 = [
+            4.0,
+            c.f22 * force,
+            1.0 / m_si,
+            c.f11 * force,
+            c.conicity.abs(),
+            c.half_gauge,
+            1.0 / c.rolling_radius,
+            1.0 / i_si,
+        ]
+        .iter()
+        .map(|x| x.sqrt().sqrt())
+        .product();
+        if w > 0.0 {
+            let (field, value) = if c.conicity.abs() > 1.0 {
+                ("conicity", c.conicity)
+            } else if c.f11.max(c.f22) * force > 1e12 {
+                ("f11", c.f11)
+            } else {
+                ("mass", m.mass)
+            };
+            consider(
+                w,
+                format!("wheelset.{}.{field}", m.name),
+                value,
+                format!(
+                    "its creep forces couple lateral and yaw at |s| = {} 1/s (((2 f22/mass) (2 f11 conicity half_gauge/(rolling_radius yaw_inertia)))^(1/4))",
+                    big(w)
+                ),
+            );
+        }
+    }
+    match worst {
+        Some((_, field, value, what)) => refuse(field, value, what),
+        None => Ok(()),
+    }
 }
