@@ -2345,3 +2345,73 @@ fn number_after(text: &str, key: &str) -> f64 {
     n.parse()
         .unwrap_or_else(|_| panic!("{n:?} after {key} in {text}"))
 }
+
+/// A speed of 1e-300 m/s was computed without a word by `report` and
+/// `locus`; 1e-308 failed as a numerical failure printing a 320-digit speed.
+/// Expected: below 0.001 (m/s or ft/s) refused in one line naming the flag,
+/// in every command; 0.001 itself computed.
+#[test]
+fn speeds_below_a_thousandth_are_refused_by_every_command() {
+    let d = common::tmpdir("lowspeed");
+    let csv = d.join("l.csv");
+    let c = csv.to_str().unwrap();
+    for (args, flag) in [
+        (
+            vec!["report", "--vehicle", "bogie", "--speed", "1e-308:1"],
+            "--speed 1e-308:1: START 1e-308",
+        ),
+        (
+            vec![
+                "locus",
+                "--vehicle",
+                "bogie",
+                "--speed",
+                "1e-300:1:5",
+                "--csv",
+                c,
+            ],
+            "--speed: START 1e-300",
+        ),
+        (
+            vec![
+                "map",
+                "--vehicle",
+                "bogie",
+                "--x",
+                "speed:1e-4:1:5",
+                "--boundary",
+                c,
+            ],
+            "--x speed:1e-4:1:5: START 0.0001",
+        ),
+        (
+            vec![
+                "map",
+                "--vehicle",
+                "bogie",
+                "--x",
+                "frame.mass:1000:2000:3",
+                "--fixed",
+                "speed=1e-9",
+                "--boundary",
+                c,
+            ],
+            "--fixed speed=1e-9",
+        ),
+    ] {
+        let o = huntmap(&args);
+        let e = stderr(&o);
+        assert!(
+            !o.status.success()
+                && e.contains(flag)
+                && e.contains("speed must be at least 0.001")
+                && e.lines().count() == 1
+                && e.len() < 400,
+            "{args:?}: {e}"
+        );
+        assert!(!csv.exists());
+    }
+    let o = huntmap(&["report", "--vehicle", "bogie", "--speed", "0.001:1:50"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}

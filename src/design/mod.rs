@@ -394,14 +394,14 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
     if !(req.min_damping.is_finite() && (0.0..1.0).contains(&req.min_damping)) {
         return Err(Error::Request(format!(
             "--min-damping: must be a damping ratio in per cent, 0 <= PCT < 100, got {}",
-            req.min_damping * 100.0
+            crate::error::num(req.min_damping * 100.0)
         )));
     }
     for (t, flag) in req.tolerance.iter().zip(["stiffness", "damping"]) {
         if !(t.is_finite() && (0.0..0.5).contains(t)) {
             return Err(Error::Request(format!(
                 "--tolerance: the {flag} tolerance must be 0 <= PCT < 50 per cent, got {}",
-                t * 100.0
+                crate::error::num(t * 100.0)
             )));
         }
     }
@@ -596,7 +596,10 @@ pub fn parse_tolerance(spec: &str) -> Result<[f64; 2]> {
             .parse()
             .map_err(|_| bad(&format!("`{part}` is not a number")))?;
         if !(x.is_finite() && (0.0..50.0).contains(&x)) {
-            return Err(bad(&format!("{x} must be 0 <= PCT < 50")));
+            return Err(bad(&format!(
+                "{} must be 0 <= PCT < 50",
+                crate::error::num(x)
+            )));
         }
         t[i] = x / 100.0;
     }

@@ -79,11 +79,18 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
         )));
     }
     let unit = Quantity::Speed.unit(units);
-    // the range's END as given, before any eigenvalue is computed
+    // the range's START and END as given, before any eigenvalue is computed
+    if speed.start > 0.0 && speed.start < super::map::MIN_SPEED {
+        return Err(Error::Request(format!(
+            "--speed: START {}: {}",
+            crate::error::num(speed.start),
+            super::map::speed_too_low()
+        )));
+    }
     if speed.end > super::map::MAX_SPEED {
         return Err(Error::Request(format!(
             "--speed: END {}: {}",
-            speed.end,
+            crate::error::num(speed.end),
             super::map::speed_too_high()
         )));
     }

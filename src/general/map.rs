@@ -24,7 +24,9 @@ mod tables;
 mod target;
 
 pub(crate) use target::set;
-pub use target::{glob, speed_too_high, target, unit, GAxis, Target, MAX_SPEED};
+pub use target::{
+    glob, speed_too_high, speed_too_low, target, unit, GAxis, Target, MAX_SPEED, MIN_SPEED,
+};
 
 /// A map request over a vehicle of members.
 #[derive(Debug, Clone)]
@@ -134,6 +136,9 @@ impl GeneralMap {
                 })?;
             if t == Target::Speed && x <= 0.0 {
                 return Err(Error::Request(format!("--fixed {f}: speed must be > 0")));
+            }
+            if t == Target::Speed && x < MIN_SPEED {
+                return Err(Error::Request(format!("--fixed {f}: {}", speed_too_low())));
             }
             if t == Target::Speed && x > MAX_SPEED {
                 return Err(Error::Request(format!("--fixed {f}: {}", speed_too_high())));

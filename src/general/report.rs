@@ -41,6 +41,13 @@ pub fn parse_speed(s: &str, units: Units) -> Result<((f64, f64), usize)> {
             crate::error::num(b)
         )));
     }
+    if a < super::map::MIN_SPEED {
+        return Err(bad(&format!(
+            "START {}: {}",
+            crate::error::num(a),
+            super::map::speed_too_low()
+        )));
+    }
     if b > super::map::MAX_SPEED {
         return Err(bad(&format!(
             "END {}: {}",

@@ -47,7 +47,7 @@ impl Criterion {
         if !(min_damping.is_finite() && (0.0..1.0).contains(&min_damping)) {
             return Err(Error::Request(format!(
                 "--min-damping: must be a damping ratio in per cent, 0 <= PCT < 100, got {}",
-                min_damping * 100.0
+                crate::error::num(min_damping * 100.0)
             )));
         }
         Ok(Criterion { min_damping })

@@ -282,6 +282,13 @@ impl GAxis {
                 crate::error::num(start)
             )));
         }
+        if target == Target::Speed && start < MIN_SPEED {
+            return Err(bad(format!(
+                "START {}: {}",
+                crate::error::num(start),
+                speed_too_low()
+            )));
+        }
         if target == Target::Speed && end > MAX_SPEED {
             return Err(bad(format!(
                 "END {}: {}",
@@ -316,6 +323,18 @@ impl GAxis {
 /// (m/s or ft/s): far beyond any rail vehicle (the record is under 160 m/s),
 /// so a larger one is a mistake of units or digits, not a request.
 pub const MAX_SPEED: f64 = 1e4;
+
+/// Lowest speed a vehicle of members is computed at, in the run's speed unit:
+/// the creep forces' damping 2 f/V grows as 1/V, and on the built-in vehicles
+/// it reaches some 1e7-1e8 1/s here, the rates whose f64 rounding
+/// `file::numerical_limits` bounds (1e8 1/s). 1e-300 was computed without a
+/// word, and 1e-308 failed with a 320-digit speed.
+pub const MIN_SPEED: f64 = 1e-3;
+
+/// Why a speed below [`MIN_SPEED`] is refused.
+pub fn speed_too_low() -> String {
+    format!("speed must be at least {MIN_SPEED} (m/s or ft/s: the creep forces' damping grows as 1/V, and below this its rates are beyond what f64 resolves)")
+}
 
 /// Why a speed above [`MAX_SPEED`] is refused.
 pub fn speed_too_high() -> String {
