@@ -535,26 +535,71 @@ pub fn free_bytes(path: &Path) -> Option<u64> {
     }
 }
 
-/// Refuses outputs that would not fit: `needs` is (path, bytes) per output; the
-/// outputs that share a directory are added up against its free space.
-pub fn check_space(needs: &[(PathBuf, u64)]) -> Result<()> {
-    for (path, _) in needs {
+/// How well an output's size is known before it is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Size {
+    /// The bytes it will have (a field, a part).
+    Exact,
+    /// An upper bound (a PNG at its uncompressed pixels, a boundary file with
+    /// every grid edge crossed).
+    AtMost,
+}
+
+/// Refuses outputs that would not fit: `needs` is (path, bytes, how well
+/// known) per output; the outputs that share a directory are added up against
+/// its free space. Where only the upper bounds ([`Size::AtMost`]) exceed it, a
+/// note says they may not fit, and the run goes on.
+pub fn check_space(needs: &[(PathBuf, u64, Size)]) -> Result<()> {
+    let mut seen: Vec<PathBuf> = Vec::new();
+    for (path, _, _) in needs {
         let dir = parent_dir(path);
-        let total: u64 = needs
-            .iter()
-            .filter(|(p, _)| parent_dir(p) == dir)
-            .map(|(_, b)| *b)
-            .sum();
-        if let Some(free) = free_bytes(path) {
-            if total > free {
-                return Err(Error::Request(format!(
-                    "{}: the outputs need {} but only {} are free there; use a smaller grid",
-                    path.display(),
-                    human_bytes(total),
-                    human_bytes(free)
-                )));
-            }
+        if seen.contains(&dir) {
+            continue;
         }
+        seen.push(dir.clone());
+        let here: Vec<&(PathBuf, u64, Size)> = needs
+            .iter()
+            .filter(|(p, _, _)| parent_dir(p) == dir)
+            .collect();
+        let total: u64 = here.iter().map(|(_, b, _)| *b).sum();
+        let Some(free) = free_bytes(path) else {
+            continue;
+        };
+        if total <= free {
+            continue;
+        }
+        // what is sure: the exact sizes, and a page of each bounded one
+        let exact: u64 = here
+            .iter()
+            .map(|(_, b, s)| match s {
+                Size::Exact => *b,
+                Size::AtMost => (*b).min(4096),
+            })
+            .sum();
+        let need = if here.iter().all(|(_, _, s)| *s == Size::Exact) {
+            format!("need {}", human_bytes(total))
+        } else {
+            format!(
+                "need up to {} (at least {}; a picture is counted at its uncompressed pixels, a boundary file with every grid edge crossed)",
+                human_bytes(total),
+                human_bytes(exact)
+            )
+        };
+        if exact > free {
+            return Err(Error::Request(format!(
+                "{}: the outputs {need} but only {} are free there; use a smaller grid or write them elsewhere",
+                path.display(),
+                human_bytes(free)
+            )));
+        }
+        // only the bounds exceed it: a PNG is most often a few per cent of its
+        // bound, and a write that fails leaves no output (they are committed
+        // together)
+        note(&format!(
+            "huntmap: note: {}: the outputs {need} and {} are free there: they may not fit (were a write to fail, no output is written)",
+            path.display(),
+            human_bytes(free)
+        ));
     }
     Ok(())
 }

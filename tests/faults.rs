@@ -885,3 +885,54 @@ fn a_failed_commit_of_a_vehicle_of_members_puts_back_the_previous_field() {
         "every run finished before the picture's path became a directory"
     );
 }
+
+/// A PNG's size is known only once drawn: counted at its uncompressed pixels
+/// (5.5 MiB) it refused an 8 x 8 map's picture of some 130 KiB on a file
+/// system with 2 MiB free, advising a smaller grid. Expected: on a 256 KiB
+/// tmpfs the picture is written, with a note that the outputs may not fit;
+/// with the file system nearly full the write fails in one line and leaves
+/// neither the picture nor a temporary.
+#[test]
+fn a_picture_is_not_refused_by_its_uncompressed_bound_and_a_full_disk_leaves_nothing() {
+    let d = tmpdir("tmpfs-png");
+    if !mounted_tmpfs(
+        &d,
+        "the picture's bound against a real file system not exercised",
+    ) {
+        return;
+    }
+    let png = d.join("p.png");
+    let out = common::command()
+        .args(speed_eps2(8, 8))
+        .args(["--quiet", "--png"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    let written = std::fs::read(&png).ok();
+    // fill what is left but 8 KiB, then draw another
+    let free = huntmap::output::free_bytes(&png).unwrap_or(0);
+    let fill = d.join("fill");
+    let _ = std::fs::write(&fill, vec![0u8; free.saturating_sub(8192) as usize]);
+    let q = d.join("q.png");
+    let full = common::command()
+        .args(speed_eps2(8, 8))
+        .args(["--quiet", "--png"])
+        .arg(&q)
+        .output()
+        .unwrap();
+    let listing = names(&d);
+    let _ = Command::new("umount").arg(&d).status();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{e}");
+    assert!(e.contains("may not fit") && e.contains("need up to"), "{e}");
+    let written = written.expect("the picture");
+    assert!(written.starts_with(b"\x89PNG") && written.len() < 256 * 1024);
+    let e = String::from_utf8_lossy(&full.stderr);
+    assert_eq!(full.status.code(), Some(1), "{e}");
+    assert!(e.contains("No space left on device"), "{e}");
+    assert_eq!(
+        listing,
+        vec!["fill".to_string(), "p.png".to_string()],
+        "{e}"
+    );
+}

@@ -294,7 +294,7 @@ pub fn run_general_slab(
         )));
     }
     let bytes = ((rows.1 - rows.0) * nx * 4) as u64 + header.len() as u64 + 64 * 1024;
-    crate::output::check_space(&[(part.clone(), bytes)])?;
+    crate::output::check_space(&[(part.clone(), bytes, crate::output::Size::Exact)])?;
     let s = m.run_points(rows.0 * nx..rows.1 * nx)?;
     let mut file = crate::slab::PartWriter::create(
         &part,

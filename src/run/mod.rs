@@ -79,7 +79,7 @@ pub(crate) fn check_outputs(
     req: &MapRequest,
     inputs: &[(String, std::path::PathBuf)],
 ) -> Result<()> {
-    use crate::output::{check_distinct, check_output_path, check_space};
+    use crate::output::{check_distinct, check_output_path, check_space, Size};
     let grid = &req.grid;
     let mut needs = Vec::new();
     if let Some(f) = &req.field {
@@ -92,8 +92,9 @@ pub(crate) fn check_outputs(
         needs.push((
             f.clone(),
             128 + 4 * grid.points() * req.layers.len().max(1) as u64,
+            Size::Exact,
         ));
-        needs.push((crate::output::sidecar_path(f), 16 * 1024));
+        needs.push((crate::output::sidecar_path(f), 16 * 1024, Size::Exact));
     }
     if !req.layers.is_empty() && req.field.is_none() {
         return Err(Error::Request(
@@ -132,7 +133,11 @@ pub(crate) fn check_outputs(
                 grid.ny()
             )));
         }
-        needs.push((p.clone(), 3 * (PNG_SIZE.0 * PNG_SIZE.1) as u64 + 4096));
+        needs.push((
+            p.clone(),
+            3 * (PNG_SIZE.0 * PNG_SIZE.1) as u64 + 4096,
+            Size::AtMost,
+        ));
     }
     for b in &req.boundary {
         match b.extension().and_then(|e| e.to_str()) {
@@ -146,7 +151,7 @@ pub(crate) fn check_outputs(
         }
         // a generous bound: every cell edge of every slice crossed, 120 bytes a row
         let edges = 2 * grid.points() / grid.nx().min(grid.ny()).max(1) as u64 * 8;
-        needs.push((b.clone(), 120 * edges));
+        needs.push((b.clone(), 120 * edges, Size::AtMost));
     }
     let outs = output_files(req)?;
     if let Some(slab) = req.slab {
@@ -157,7 +162,7 @@ pub(crate) fn check_outputs(
         let total = grid.ny() * grid.nz();
         let (a, b) = part::slab_rows(total, slab);
         let bytes = ((b - a) * grid.nx() * req.groups.len() * OutPoint::BYTES) as u64 + 64 * 1024;
-        needs = vec![(part, bytes)];
+        needs = vec![(part, bytes, Size::Exact)];
     } else {
         for (flag, p) in &outs {
             check_output_path(p, flag)?;
