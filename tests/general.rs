@@ -702,9 +702,7 @@ fn file_errors_name_the_file_the_field_the_rule_and_the_value() {
     // members named in between must exist
     let e = err(&MINIMAL.replace("[\"w\", \"track\"]", "[\"wheel\", \"track\"]"));
     assert!(
-        e.contains("spring.s.between")
-            && e.contains("\"wheel\"")
-            && e.contains("did you mean \"w\""),
+        e.ends_with("field `spring.s.between`: \"wheel\" names no member (members: w, track); did you mean \"w\"?"),
         "{e}"
     );
     // rules with values

@@ -397,6 +397,21 @@ fn merge_detects_damaged_data_trailing_garbage_and_files_that_are_not_parts() {
     // the untouched part still merges, beside itself or where --dir says
     std::fs::write(&p, &good).unwrap();
     let out = d.join("out");
+    // a --dir that does not exist is named by its flag (it read "--field
+    // out/f.npy: directory out does not exist", a flag merge has not)
+    let o = huntmap(&[
+        "merge".into(),
+        p.display().to_string(),
+        "--dir".into(),
+        out.display().to_string(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!("--dir {}: does not exist", out.display()))
+            && !err.contains("--field"),
+        "{err}"
+    );
     std::fs::create_dir_all(&out).unwrap();
     let o = huntmap(&[
         "merge".into(),

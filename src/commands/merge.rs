@@ -17,6 +17,21 @@ pub struct MergeOutcome {
 
 /// Merges the parts of a split run of either model: the parts' format says which.
 pub fn run(args: MergeArgs) -> Result<MergeOutcome> {
+    // named by its own flag (it was "--field DIR/f.npy: directory DIR does
+    // not exist", a flag merge does not have)
+    if let Some(dir) = &args.dir {
+        if !dir.is_dir() {
+            return Err(crate::Error::Request(format!(
+                "--dir {}: {}",
+                dir.display(),
+                if dir.exists() {
+                    "is not a directory"
+                } else {
+                    "does not exist (merge writes into an existing directory)"
+                }
+            )));
+        }
+    }
     let opened = crate::slab::open_headers(&args.parts)?;
     if opened.format == crate::slab::GENERAL_FORMAT {
         let out =

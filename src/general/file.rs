@@ -344,11 +344,14 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                                     .min_by_key(|v| edit_distance(n, v))
                                     .copied()
                                     .unwrap_or(TRACK);
-                                Err(Error::invalid(
+                                // the name first, the suggestion last (the
+                                // rule's ", got NAME" came after the question)
+                                Err(malformed(
                                     context,
-                                    format!("{prefix}between"),
-                                    format!("\"{n}\""),
-                                    format!("names no member (members: {}); did you mean \"{nearest}\"?", names.join(", ")),
+                                    format!(
+                                        "field `{prefix}between`: \"{n}\" names no member (members: {}); did you mean \"{nearest}\"?",
+                                        names.join(", ")
+                                    ),
                                 ))
                             }
                         }
