@@ -13,7 +13,7 @@
 
 mod fields;
 mod parse;
-mod read;
+pub(crate) mod read;
 mod warnings;
 
 pub use parse::parse_full;

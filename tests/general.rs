@@ -2413,3 +2413,29 @@ fn speeds_below_a_thousandth_are_refused_by_every_command() {
     assert!(o.status.success(), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Two findings of a fuzz review: a date where a number belongs showed the
+/// TOML library's inline table (`datetime { "$__toml_private_datetime" = ...
+/// }`), and a 3 x 3 file with a [[wheelset]] said "unknown field `g`; did you
+/// mean `name`?". Expected: the date as written; the mixture named as such.
+#[test]
+fn a_date_reads_as_written_and_a_mixed_file_is_named_as_one() {
+    let e = err(&MINIMAL.replace("mass = 1000.0", "mass = 1979-05-27"));
+    assert!(
+        e.contains("must be a number, got datetime 1979-05-27") && !e.contains("toml_private"),
+        "{e}"
+    );
+    let three = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/vehicles/wickens1965.toml"
+    ))
+    .unwrap();
+    let members = &MINIMAL[MINIMAL.find("[[wheelset]]").unwrap()..];
+    let e = err(&format!("{three}\n{members}"));
+    assert!(
+        e.contains("mixes the two kinds of vehicle file: `g` is a field of the 3 x 3 model's file")
+            && e.contains("[[wheelset]]")
+            && !e.contains("did you mean"),
+        "{e}"
+    );
+}

@@ -93,6 +93,23 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
     let root: Table = text
         .parse()
         .map_err(|e: toml::de::Error| malformed(context, crate::vehicle::toml_error(text, &e)))?;
+    // a 3 x 3 file with a table of members: "unknown field `g`; did you
+    // mean `name`?" named neither kind
+    if let Some(k) = ["g", "kappa", "damping", "dimensional", "nondimensional"]
+        .iter()
+        .find(|k| root.contains_key(**k))
+    {
+        let table = GENERAL_TABLES
+            .iter()
+            .find(|t| root.contains_key(**t))
+            .unwrap_or(&"wheelset");
+        return Err(malformed(
+            context,
+            format!(
+                "mixes the two kinds of vehicle file: `{k}` is a field of the 3 x 3 model's file (docs/MODEL.md §2), [[{table}]] a table of a vehicle of members and elements (docs/GENERAL_MODEL.md); a file is one or the other"
+            ),
+        ));
+    }
     unknown_keys(context, "", &root, TOP)?;
     size_bounds(context, &root)?;
     let Header {
@@ -383,7 +400,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                     return Err(Error::invalid(
                         context,
                         format!("{prefix}between"),
-                        v,
+                        crate::vehicle::read::value_text(v),
                         "must be two names, [\"member\", \"member\"] or [\"member\", \"track\"]",
                     ))
                 }
@@ -402,7 +419,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                     return Err(Error::invalid(
                         context,
                         format!("{prefix}direction"),
-                        v,
+                        crate::vehicle::read::value_text(v),
                         "must be \"lateral\", \"longitudinal\" or \"yaw\"",
                     ))
                 }
@@ -412,7 +429,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                 return Err(Error::invalid(
                     context,
                     format!("{prefix}at"),
-                    v,
+                    crate::vehicle::read::value_text(v),
                     "is not used by a yaw element (a moment between its members, at no point): leave it out, or make the element a longitudinal pair (direction = \"longitudinal\", at = [x, y], mirrored = true), whose yaw stiffness is 2 k y^2",
                 ));
             }
@@ -449,7 +466,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                     return Err(Error::invalid(
                         context,
                         format!("{prefix}at"),
-                        v,
+                        crate::vehicle::read::value_text(v),
                         "must be two numbers [x, y]",
                     ))
                 }
@@ -461,7 +478,7 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                     return Err(Error::invalid(
                         context,
                         format!("{prefix}mirrored"),
-                        v,
+                        crate::vehicle::read::value_text(v),
                         "must be true or false",
                     ))
                 }

@@ -24,6 +24,16 @@ pub(crate) fn check_text(context: &str, field: &str, s: &str) -> Result<()> {
 
 /// `s` with every control character escaped (`\u{1b}`, `\n`), so that nothing read
 /// from a file reaches the terminal raw; other characters, quotes included, as they are.
+/// A TOML value as an error shows it: its type and its text (a date as
+/// written, not the TOML library's inline table of it), control characters
+/// escaped.
+pub(crate) fn value_text(v: &Value) -> String {
+    printable(&match v {
+        Value::Datetime(d) => format!("datetime {d}"),
+        other => format!("{} {other}", other.type_str()),
+    })
+}
+
 pub(crate) fn printable(s: &str) -> String {
     s.chars()
         .map(|c| {
@@ -170,7 +180,7 @@ fn number(context: &str, field: &str, v: &Value) -> Result<f64> {
             return Err(Error::invalid(
                 context,
                 field,
-                printable(&format!("{} {other}", other.type_str())),
+                value_text(other),
                 "must be a number",
             ))
         }

@@ -92,7 +92,7 @@ impl<'a> Fields<'a> {
             Some(v) => Err(Error::invalid(
                 self.context,
                 field,
-                format!("{} {v}", v.type_str()),
+                crate::vehicle::read::value_text(v),
                 "must be a number",
             )),
         }
