@@ -531,3 +531,30 @@ fn enumerated_flags_list_their_values_and_refuse_others_in_one_line() {
     // a missing value is clap's usage error, as before (exit 2)
     assert_eq!(huntmap(&["report", "--units"]).status.code(), Some(2));
 }
+
+/// `report --vehicle list --json` printed the text list. Expected: JSON, the
+/// same names as the text list, each with its model.
+#[test]
+fn the_vehicle_list_is_json_where_json_is_asked_for() {
+    let o = huntmap(&["report", "--vehicle", "list", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    let names: Vec<&str> = j["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["name"].as_str().unwrap())
+        .collect();
+    let text = stdout(&huntmap(&["report", "--vehicle", "list"]));
+    let listed: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("  "))
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(names, listed);
+    assert!(names.contains(&"wickens1965") && names.contains(&"bogie-vehicle"));
+    for v in j["vehicles"].as_array().unwrap() {
+        let m = v["model"].as_str().unwrap();
+        assert!(m == "3 x 3 model" || m == "members and elements", "{v}");
+    }
+}

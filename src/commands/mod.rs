@@ -73,6 +73,24 @@ pub fn vehicle_list(command: &Command) -> Option<Outcome> {
             })
             .collect();
         let members: Vec<(&str, &str)> = members.iter().map(|(n, a)| (*n, a.as_str())).collect();
+        // `report --json` reads JSON: the list as records (it printed the text)
+        if matches!(command, Command::Report(a) if a.json) {
+            let records: Vec<serde_json::Value> = vehicle::BUILTINS
+                .iter()
+                .map(|(name, about, _)| (*name, *about, "3 x 3 model"))
+                .chain(
+                    members
+                        .iter()
+                        .map(|(n, a)| (*n, *a, "members and elements")),
+                )
+                .map(|(name, about, model)| {
+                    serde_json::json!({"name": name, "model": model, "description": about})
+                })
+                .collect();
+            let text = serde_json::to_string_pretty(&serde_json::json!({ "vehicles": records }))
+                .unwrap_or_default();
+            return Outcome::VehicleList(text + "\n");
+        }
         Outcome::VehicleList(vehicle::builtin_list(&members))
     })
 }
