@@ -2085,7 +2085,9 @@ fn an_absurd_value_of_the_map_names_its_grid_corner() {
     let e = stderr(&o);
     assert!(
         !o.status.success()
-            && e.contains("at the grid's corner speed = 5, rear.f11 = 1e299 (with --fixed front.f11 = 1e300, --fixed front.f22 = 1e300, --fixed rear.f22 = 1e300): field `wheelset.front.f11`: its creep forces couple lateral and yaw at |s| = ")
+            && e.contains("at the grid's corner speed = 5, rear.f11 = 1e299 (with --fixed front.f11 = 1e300, --fixed front.f22 = 1e300, --fixed rear.f22 = 1e300): field `wheelset.front.f")
+            // f11 or f22 of the front wheelset: both 1e300
+            && e.contains(": its creep forces couple lateral and yaw at |s| = ")
             && e.lines().count() == 1,
         "{e}"
     );
@@ -2438,4 +2440,76 @@ fn a_date_reads_as_written_and_a_mixed_file_is_named_as_one() {
             && !e.contains("did you mean"),
         "{e}"
     );
+}
+
+/// Rates the per-element check does not see one by one, found by a review
+/// (each ran with exit 0, the critical speeds off by up to 13 %): a body's
+/// yaw inertia next to zero under lateral dampers with a lever arm; a
+/// wheelset's mass next to zero under its creep damping 2 f22/(m V); an axis
+/// from 0 (a first-order coordinate, bounded) whose next value is next to
+/// zero. Expected: refused by the state matrix's largest eigenvalue at the
+/// lowest speed, the rate that of the closed form.
+#[test]
+fn rates_of_lever_arms_creep_damping_and_axes_from_zero_are_refused() {
+    let d = common::tmpdir("rates");
+    let wagon = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/two-axle-wagon.toml"),
+    )
+    .unwrap();
+    let restrained = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/restrained-wheelset.toml"),
+    )
+    .unwrap();
+    // the body's yaw: two mirrored pairs of 1e4 N s/m lateral dampers at
+    // x = +-4.5 m, 2 x 2 c d^2/I; the wheelset's lateral creep damping at
+    // 0.1 m/s (report's lowest speed), 2 f22/(m V) with f22 = 1e7 N
+    let cases = [
+        (
+            wagon.replace("yaw_inertia = 1.71e5", "yaw_inertia = 1e-9"),
+            4.0 * 1e4 * 4.5 * 4.5 / 1e-9,
+        ),
+        (
+            restrained.replacen("mass = 1250.0", "mass = 1e-9", 1),
+            2.0 * 1e7 / (1e-9 * 0.1),
+        ),
+    ];
+    for (k, (text, rate)) in cases.iter().enumerate() {
+        let f = d.join(format!("v{k}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let o = huntmap(&["report", "--vehicle", f.to_str().unwrap()]);
+        let e = stderr(&o);
+        assert!(
+            !o.status.success()
+                && e.contains("at 0.1 m/s the state matrix has an eigenvalue of ")
+                && e.lines()
+                    .filter(|l| l.starts_with("huntmap: error"))
+                    .count()
+                    == 1,
+            "{e}"
+        );
+        let shown = number_after(&e, "has an eigenvalue of ");
+        assert!(rel(shown, *rate) < 1e-3, "{shown} against {rate}");
+    }
+    // an axis of the body's mass from 0 in steps of 1e-4 kg: at 1e-4 a
+    // mirrored damper pair alone gives 2 c/m = 2e8 1/s; at 0 and at the end,
+    // 5 kg, the rates are fine, and the corners alone passed
+    let o = huntmap(&[
+        "map",
+        "--vehicle",
+        "two-axle-wagon",
+        "--x",
+        "body.mass:0:5:50001",
+        "--fixed",
+        "speed=60",
+        "--backend",
+        "cpu",
+    ]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("at the grid's corner body.mass = 0.0001"),
+        "{e}"
+    );
+    let shown = number_after(&e, "it alone is a decay at ");
+    assert!(rel(shown, 2.0 * 1e4 / 1e-4) < 1e-3, "{e}");
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -181,7 +181,10 @@ fn the_command_line_warns_on_stderr_and_goes_on() {
     let f = d.join("tonnes.toml");
     std::fs::write(
         &f,
-        with(restrained(), "half_gauge = 0.75", "half_gauge = 750"),
+        // 7.5 m, not 750 (mm): a half gauge of 750 m puts the yaw creep
+        // damping 2 f11 l0^2/(I V) at 1.6e11 1/s at 0.1 m/s, refused
+        // (file::check_rates)
+        with(restrained(), "half_gauge = 0.75", "half_gauge = 7.5"),
     )
     .unwrap();
     let o = common::huntmap(&["report", "--vehicle", f.to_str().unwrap()]);
@@ -191,7 +194,7 @@ fn the_command_line_warns_on_stderr_and_goes_on() {
     assert_eq!(lines.len(), 1, "{err}");
     assert!(
         lines[0].starts_with(&format!(
-            "huntmap: warning: vehicle file {}: field `wheelset.wheelset.half_gauge`: 750 m is outside",
+            "huntmap: warning: vehicle file {}: field `wheelset.wheelset.half_gauge`: 7.5 m is outside",
             f.display()
         )),
         "{err}"

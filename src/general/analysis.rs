@@ -250,6 +250,8 @@ pub fn critical_speeds(
     }
     let len = v.units.length();
     let (a, b) = (lo / len, hi / len);
+    // the lowest speed has the largest creep damping: every rate bounded there
+    super::file::check_rates(v, a, &format!("vehicle {}", v.name))?;
     let speeds: Vec<f64> = (0..samples)
         .map(|i| {
             if i + 1 == samples {

@@ -94,6 +94,15 @@ pub fn general_locus(v: &GeneralVehicle, speed: &Axis, units: Units) -> Result<G
             super::map::speed_too_high()
         )));
     }
+    // the lowest speed has the largest creep damping: every rate bounded there
+    let lowest = speed.start.min(speed.end);
+    if lowest > 0.0 && lowest.is_finite() {
+        super::file::check_rates(
+            v,
+            lowest * units.length() / v.units.length(),
+            &format!("vehicle {}", v.name),
+        )?;
+    }
     let mut rows = Vec::new();
     let mut ends: Vec<(usize, C64)> = Vec::new();
     let mut next_branch = 0;

@@ -207,19 +207,43 @@ impl GeneralMap {
     /// stiffness of 1e308 on an axis) is refused before any work, naming the
     /// axes' values, not found at some point with "check the vehicle file".
     fn check_corners(&self) -> Result<()> {
-        let k = self.axes.len();
-        for corner in 0..(1usize << k) {
+        // each axis's ends, and where it starts at 0 (a mass or damper of 0, a
+        // first-order coordinate) its first value above 0 too: the rates rise
+        // towards 0 and are bounded there, so the largest is at one of these
+        let picks: Vec<Vec<usize>> = self
+            .axes
+            .iter()
+            .map(|a| {
+                let mut p = vec![0, a.count - 1];
+                if a.value(0) == 0.0 && a.count > 2 {
+                    p.push(1);
+                }
+                p
+            })
+            .collect();
+        let mut corners: Vec<Vec<usize>> = vec![vec![]];
+        for p in &picks {
+            corners = corners
+                .into_iter()
+                .flat_map(|c| {
+                    p.iter().map(move |&i| {
+                        let mut c = c.clone();
+                        c.push(i);
+                        c
+                    })
+                })
+                .collect();
+        }
+        for corner in corners {
             let values: Vec<f64> = self
                 .axes
                 .iter()
-                .enumerate()
-                .map(|(i, a)| a.value(if corner >> i & 1 == 1 { a.count - 1 } else { 0 }))
+                .zip(&corner)
+                .map(|(a, &i)| a.value(i))
                 .collect();
             let (v, speed) = super::boundary::vehicle_at(self, &values)?;
-            super::file::numerical_limits(
-                &v,
-                &format!("at the grid's corner {}", self.describe_point(&values)),
-            )?;
+            let place = format!("at the grid's corner {}", self.describe_point(&values));
+            super::file::numerical_limits(&v, &place)?;
             let sm = super::assemble::real_state_matrix(&v, speed)?;
             if sm.a.iter().any(|x| !x.is_finite()) {
                 return Err(Error::Request(format!(
@@ -227,6 +251,7 @@ impl GeneralMap {
                     self.describe_point(&values)
                 )));
             }
+            super::file::check_rates(&v, speed, &place)?;
         }
         Ok(())
     }

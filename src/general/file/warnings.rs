@@ -254,7 +254,7 @@ pub const MAX_RATE_PER_S: f64 = 1e8;
 /// a unit slip of many orders), naming the element's (or wheelset's) field,
 /// the rate and the members. `context` names the file (or the grid corner
 /// that set the values).
-pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> {
+fn largest_term(v: &GeneralVehicle) -> Option<(f64, String, f64, String)> {
     let (len, force, mass) = v.units.si_per_unit();
     // sqrt(k/m) of the file's units in 1/s
     let to_si = (force / (mass * len)).sqrt();
@@ -280,23 +280,12 @@ pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> 
             .collect::<Vec<_>>()
             .join(" and ")
     };
-    // the element (or wheelset) of the largest rate above the limit
+    // the element (or wheelset) of the largest rate
     let mut worst: Option<(f64, String, f64, String)> = None;
     let mut consider = |rate: f64, field: String, value: f64, what: String| {
-        if !(rate <= MAX_RATE_PER_S) && worst.as_ref().is_none_or(|w| !(rate <= w.0)) {
+        if worst.as_ref().is_none_or(|w| !(rate <= w.0)) {
             worst = Some((rate, field, value, what));
         }
-    };
-    let refuse = |field: String, value: f64, what: String| {
-        Err(crate::Error::invalid(
-            context,
-            field,
-            short(value),
-            format!(
-                "{what}, above the {} 1/s beyond which f64 rounding moves the critical speeds by more than about 1e-7 relative; a mass or inertia next to zero, a value many orders too large, or a unit slip? (a mass or inertia of 0 makes the coordinate first-order, the massless limit)",
-                short(MAX_RATE_PER_S)
-            ),
-        ))
     };
     for e in &v.elements {
         let table = e.kind.name();
@@ -309,7 +298,7 @@ pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> 
                 if let Some(hz) = frequency(v, e.a, e.b, e.direction, e.at.1, e.value) {
                     let hz = hz * (pair * 1f64.hypot(e.loss_factor)).sqrt() * to_si;
                     {
-                        let field = if e.loss_factor > 1.0 {
+                        let field = if e.loss_factor > G_PLAUSIBLE {
                             "loss_factor"
                         } else {
                             "stiffness"
@@ -383,13 +372,24 @@ pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> 
         .map(|x| x.sqrt().sqrt())
         .product();
         if w > 0.0 {
-            let (field, value) = if c.conicity.abs() > 1.0 {
-                ("conicity", c.conicity)
-            } else if c.f11.max(c.f22) * force > 1e12 {
-                ("f11", c.f11)
-            } else {
-                ("mass", m.mass)
-            };
+            // the factor furthest above a real wheelset's (f 1e7 N, conicity
+            // 0.2, l0 0.75 m, r0 0.45 m, 1250 kg, 700 kg m^2)
+            let (field, value, _) = [
+                ("f11", c.f11, c.f11 * force / 1e7),
+                ("f22", c.f22, c.f22 * force / 1e7),
+                ("conicity", c.conicity, c.conicity.abs() / 0.2),
+                ("half_gauge", c.half_gauge, c.half_gauge * len / 0.75),
+                (
+                    "rolling_radius",
+                    c.rolling_radius,
+                    0.45 / (c.rolling_radius * len),
+                ),
+                ("mass", m.mass, 1250.0 / m_si),
+                ("yaw_inertia", m.yaw_inertia, 700.0 / i_si),
+            ]
+            .into_iter()
+            .max_by(|a, b| a.2.total_cmp(&b.2))
+            .expect("seven factors");
             consider(
                 w,
                 format!("wheelset.{}.{field}", m.name),
@@ -401,8 +401,73 @@ pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> 
             );
         }
     }
-    match worst {
-        Some((_, field, value, what)) => refuse(field, value, what),
-        None => Ok(()),
+    worst
+}
+
+/// Refuses a vehicle of members where an element or a wheelset's creep
+/// coupling alone gives its members an eigenvalue above [`MAX_RATE_PER_S`] (a
+/// mass or inertia next to zero, a stiffness, damping or loss factor of 1e20,
+/// a unit slip of many orders), naming the element's (or wheelset's) field,
+/// the rate and the members. `context` names the file (or the grid corner
+/// that set the values). The terms it does not see one by one (a lateral
+/// element's lever arm in yaw, the creep damping 2 f/V, a first-order
+/// coordinate's K/C) are bounded at the speeds computed, by [`check_rates`].
+pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> {
+    match largest_term(v) {
+        Some((rate, field, value, what)) if !(rate <= MAX_RATE_PER_S) => Err(crate::Error::invalid(
+            context,
+            field,
+            short(value),
+            format!(
+                "{what}, above the {} 1/s beyond which f64 rounding moves the critical speeds by more than about 1e-7 relative; a mass or inertia next to zero, a value many orders too large, or a unit slip? (a mass or inertia of 0 makes the coordinate first-order, the massless limit)",
+                short(MAX_RATE_PER_S)
+            ),
+        )),
+        _ => Ok(()),
     }
+}
+
+/// Refuses a vehicle of members whose state matrix at `speed` (in the file's
+/// length unit per second) has an eigenvalue above [`MAX_RATE_PER_S`]: every
+/// term at once, the creep damping 2 f/V of that speed, lever arms and
+/// first-order coordinates included. The callers give the lowest speed a run
+/// computes at (creep damping grows as 1/V; the other terms do not depend on
+/// speed) and every grid corner. `context` names the place.
+pub fn check_rates(v: &GeneralVehicle, speed: f64, context: &str) -> crate::Result<()> {
+    let sm = super::super::assemble::real_state_matrix(v, speed)?;
+    if sm.a.nrows() == 0 || sm.a.iter().any(|x| !x.is_finite()) {
+        return Ok(());
+    }
+    // the largest |s|; where the eigenvalues are not found, the balanced
+    // matrix's largest row sum, a bound of it
+    let rate = match super::super::eigen::real_eigenvalues(&sm.a, "rate check") {
+        Ok(s) => s.iter().map(|s| s.norm()).fold(0.0, f64::max),
+        Err(_) => {
+            let mut a = sm.a.clone();
+            super::super::eigen::balance(&mut a);
+            a.row_iter()
+                .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        }
+    };
+    // in 1/s: the file's time unit is the second in either unit system
+    if rate <= MAX_RATE_PER_S {
+        return Ok(());
+    }
+    let unit = match v.units {
+        crate::model::Units::Imperial => "ft/s",
+        crate::model::Units::Si => "m/s",
+    };
+    let term = match largest_term(v) {
+        Some((r, field, _, what)) if r > 1e-3 * rate => {
+            format!("; the largest single term: field `{field}`: {what}")
+        }
+        _ => String::new(),
+    };
+    Err(crate::Error::Request(format!(
+        "{context}: at {} {unit} the state matrix has an eigenvalue of {} 1/s, above the {} 1/s beyond which f64 rounding moves the critical speeds by more than about 1e-7 relative (a mass, inertia or damper next to zero, a stiffness or creep coefficient many orders too large, or a speed too low for the creep forces, whose damping grows as 1/V){term}",
+        crate::error::num(speed),
+        short(rate),
+        short(MAX_RATE_PER_S)
+    )))
 }

@@ -326,8 +326,8 @@ pub const MAX_SPEED: f64 = 1e4;
 
 /// Lowest speed a vehicle of members is computed at, in the run's speed unit:
 /// the creep forces' damping 2 f/V grows as 1/V, and on the built-in vehicles
-/// it reaches some 1e7-1e8 1/s here, the rates whose f64 rounding
-/// `file::numerical_limits` bounds (1e8 1/s). 1e-300 was computed without a
+/// it reaches 7e6-1.6e7 1/s here (the SI built-ins), near the rates whose f64 rounding
+/// `file::check_rates` bounds (1e8 1/s). 1e-300 was computed without a
 /// word, and 1e-308 failed with a 320-digit speed.
 pub const MIN_SPEED: f64 = 1e-3;
 
