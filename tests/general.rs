@@ -2427,6 +2427,28 @@ fn a_date_reads_as_written_and_a_mixed_file_is_named_as_one() {
         e.contains("must be a number, got datetime 1979-05-27") && !e.contains("toml_private"),
         "{e}"
     );
+    // top-level name and units, a member's name, an element's point
+    for (from, to, field) in [
+        ("name = \"t\"", "name = 1979-05-27", "field `name`"),
+        ("units = \"si\"", "units = 1979-05-27", "field `units`"),
+        (
+            "name = \"w\"",
+            "name = 1979-05-27",
+            "field `wheelset[1].name`",
+        ),
+        (
+            "at = [0.0, 1.0]",
+            "at = [1979-05-27, 1.0]",
+            "field `spring.s.at`",
+        ),
+    ] {
+        assert!(MINIMAL.contains(from), "{from}");
+        let e = err(&MINIMAL.replacen(from, to, 1));
+        assert!(
+            e.contains(field) && e.contains("datetime 1979-05-27") && !e.contains("toml_private"),
+            "{e}"
+        );
+    }
     let three = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/vehicles/wickens1965.toml"

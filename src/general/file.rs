@@ -451,10 +451,11 @@ pub fn parse(text: &str, context: &str) -> Result<GeneralVehicle> {
                                 return Err(Error::invalid(
                                     context,
                                     format!("{prefix}at"),
-                                    Value::Array(a.clone()),
+                                    crate::vehicle::read::value_text(&Value::Array(a.clone())),
                                     format!(
-                                        "must be two finite numbers [x, y], element {} is {other}",
-                                        k + 1
+                                        "must be two finite numbers [x, y], element {} is {}",
+                                        k + 1,
+                                        crate::vehicle::read::value_text(other)
                                     ),
                                 ))
                             }

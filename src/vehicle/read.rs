@@ -306,7 +306,14 @@ pub(crate) fn header(context: &str, table: &Table) -> Result<Header> {
     let name = match table.get("name") {
         None => "unnamed".to_string(),
         Some(Value::String(s)) => s.clone(),
-        Some(v) => return Err(Error::invalid(context, "name", v, "must be a string")),
+        Some(v) => {
+            return Err(Error::invalid(
+                context,
+                "name",
+                value_text(v),
+                "must be a string",
+            ))
+        }
     };
     check_text(context, "name", &name)?;
     let description = match table.get("description") {
@@ -319,7 +326,7 @@ pub(crate) fn header(context: &str, table: &Table) -> Result<Header> {
             return Err(Error::invalid(
                 context,
                 "description",
-                v,
+                value_text(v),
                 "must be a string",
             ))
         }
@@ -331,7 +338,7 @@ pub(crate) fn header(context: &str, table: &Table) -> Result<Header> {
             return Err(Error::invalid(
                 context,
                 "units",
-                v,
+                value_text(v),
                 "must be \"imperial\" (ft, lbf, slug) or \"si\" (m, N, kg)",
             ))
         }

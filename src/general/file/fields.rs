@@ -212,7 +212,7 @@ pub(super) fn name_of(
         Some(v) => Err(Error::invalid(
             context,
             format!("{kind}[{index}].name"),
-            v,
+            crate::vehicle::read::value_text(v),
             "must be a non-empty string",
         )),
     }
