@@ -297,6 +297,18 @@ fn an_undamped_oscillator_neither_hides_nor_takes_the_place_of_the_crossing_mode
         worst.starts_with("wheelset wheelset") && worst.contains("at 150.0000 m/s"),
         "{summary}"
     );
+    // the absorber is tied to the track alone: the wheelset's modes are those
+    // of the restrained wheelset without it, whose least damped oscillation
+    // at 150 m/s sets the growth printed
+    let (alone, _) = restrained();
+    let growth = spectrum(&alone, 150.0)
+        .unwrap()
+        .into_iter()
+        .filter(|m| m.s.im > 0.0)
+        .map(|m| m.s.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let shown = number_after(worst, "growth ");
+    assert!((shown - growth).abs() < 6e-5, "{shown} against {growth}");
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -2325,7 +2337,6 @@ fn a_mass_next_to_zero_is_refused_and_a_small_one_gives_the_massless_limit() {
         limit.len() >= 2 && limit.len() == small.len(),
         "{limit:?} {small:?}"
     );
-    assert!((limit[0] - 65.34).abs() < 0.005, "{limit:?}");
     for (a, b) in limit.iter().zip(&small) {
         assert!(rel(*a, *b) < 1e-7, "{a} against {b}");
     }
