@@ -207,8 +207,8 @@ impl GeneralMap {
     /// stiffness of 1e308 on an axis) is refused before any work, naming the
     /// axes' values, not found at some point with "check the vehicle file".
     fn check_corners(&self) -> Result<()> {
-        // each axis's ends, and where it starts at 0 (a mass or damper of 0, a
-        // first-order coordinate) its first value above 0 too: the rates rise
+        // each axis's ends, and where one end is 0 (a mass or damper of 0, a
+        // first-order coordinate) the value next to it too: the rates rise
         // towards 0 and are bounded there, so the largest is at one of these
         let picks: Vec<Vec<usize>> = self
             .axes
@@ -217,6 +217,9 @@ impl GeneralMap {
                 let mut p = vec![0, a.count - 1];
                 if a.value(0) == 0.0 && a.count > 2 {
                     p.push(1);
+                }
+                if a.value(a.count - 1) == 0.0 && a.count > 2 {
+                    p.push(a.count - 2);
                 }
                 p
             })

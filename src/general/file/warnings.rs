@@ -248,12 +248,8 @@ fn inverse_inertia(
 /// warning starts at 500 Hz).
 pub const MAX_RATE_PER_S: f64 = 1e8;
 
-/// Refuses a vehicle of members where an element or a wheelset's creep
-/// coupling alone gives its members an eigenvalue above [`MAX_RATE_PER_S`] (a
-/// mass or inertia next to zero, a stiffness, damping or loss factor of 1e20,
-/// a unit slip of many orders), naming the element's (or wheelset's) field,
-/// the rate and the members. `context` names the file (or the grid corner
-/// that set the values).
+/// The element, or wheelset's creep coupling, whose rate alone (1/s) is the
+/// largest: (rate, the field to blame, its value, what gives the rate).
 fn largest_term(v: &GeneralVehicle) -> Option<(f64, String, f64, String)> {
     let (len, force, mass) = v.units.si_per_unit();
     // sqrt(k/m) of the file's units in 1/s
@@ -297,29 +293,23 @@ fn largest_term(v: &GeneralVehicle) -> Option<(f64, String, f64, String)> {
                 // overflow at 1e308)
                 if let Some(hz) = frequency(v, e.a, e.b, e.direction, e.at.1, e.value) {
                     let hz = hz * (pair * 1f64.hypot(e.loss_factor)).sqrt() * to_si;
-                    {
-                        let field = if e.loss_factor > G_PLAUSIBLE {
-                            "loss_factor"
-                        } else {
-                            "stiffness"
-                        };
-                        let value = if field == "stiffness" {
-                            e.value
-                        } else {
-                            e.loss_factor
-                        };
-                        consider(
-                            two_pi * hz,
-                            format!("{table}.{}.{field}", e.name),
-                            value,
-                            format!(
-                                "with {} it alone is an oscillation at {} Hz, |s| = {} 1/s",
-                                members(e),
-                                big(hz),
-                                big(two_pi * hz)
-                            ),
-                        );
-                    }
+                    // a loss factor above any real suspension's is to blame
+                    let (field, value) = if e.loss_factor > G_PLAUSIBLE {
+                        ("loss_factor", e.loss_factor)
+                    } else {
+                        ("stiffness", e.value)
+                    };
+                    consider(
+                        two_pi * hz,
+                        format!("{table}.{}.{field}", e.name),
+                        value,
+                        format!(
+                            "with {} it alone is an oscillation at {} Hz, |s| = {} 1/s",
+                            members(e),
+                            big(hz),
+                            big(two_pi * hz)
+                        ),
+                    );
                 }
             }
             ElementKind::Damper => {
@@ -333,18 +323,16 @@ fn largest_term(v: &GeneralVehicle) -> Option<(f64, String, f64, String)> {
                             _ => 1.0,
                         };
                     let rate = c * inverse * to_si * to_si;
-                    {
-                        consider(
-                            rate,
-                            format!("{table}.{}.damping", e.name),
-                            e.value,
-                            format!(
-                                "with {} it alone is a decay at {} 1/s",
-                                members(e),
-                                big(rate)
-                            ),
-                        );
-                    }
+                    consider(
+                        rate,
+                        format!("{table}.{}.damping", e.name),
+                        e.value,
+                        format!(
+                            "with {} it alone is a decay at {} 1/s",
+                            members(e),
+                            big(rate)
+                        ),
+                    );
                 }
             }
         }
@@ -450,7 +438,7 @@ pub fn check_rates(v: &GeneralVehicle, speed: f64, context: &str) -> crate::Resu
                 .fold(0.0, f64::max)
         }
     };
-    // in 1/s: the file's time unit is the second in either unit system
+    // in 1/s (the time unit is the second in either unit system)
     if rate <= MAX_RATE_PER_S {
         return Ok(());
     }
