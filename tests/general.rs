@@ -198,10 +198,7 @@ fn an_undamped_oscillator_neither_hides_nor_takes_the_place_of_the_crossing_mode
     let (vc, fc) = restrained_closed_form(ky);
     let d = common::tmpdir("undamped");
     let f = d.join("osc.toml");
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/restrained-wheelset.toml"),
-    )
-    .unwrap();
+    let text = vehicle_text("restrained-wheelset");
     // the absorber: 500 kg on 2e5 N/m, sqrt(400)/(2 pi) = 3.183 Hz
     std::fs::write(
         &f,
@@ -2239,12 +2236,9 @@ fn three_by_three_flags_are_refused_for_a_vehicle_of_members_even_at_their_defau
 /// The two-axle wagon with its body's mass set to `mass` kg (yaw inertia 0,
 /// first-order yaw), as a file's text.
 fn wagon_with_body_mass(mass: &str) -> String {
-    std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/two-axle-wagon.toml"),
-    )
-    .unwrap()
-    .replace("mass = 10000.0", &format!("mass = {mass}"))
-    .replace("yaw_inertia = 1.71e5", "yaw_inertia = 0.0")
+    vehicle_text("two-axle-wagon")
+        .replace("mass = 10000.0", &format!("mass = {mass}"))
+        .replace("yaw_inertia = 1.71e5", "yaw_inertia = 0.0")
 }
 
 /// A body of 1e-12 kg on the wagon's springs and dampers: its rates (2e16 1/s
@@ -2485,14 +2479,8 @@ fn a_date_reads_as_written_and_a_mixed_file_is_named_as_one() {
 #[test]
 fn rates_of_lever_arms_creep_damping_and_axes_from_zero_are_refused() {
     let d = common::tmpdir("rates");
-    let wagon = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/two-axle-wagon.toml"),
-    )
-    .unwrap();
-    let restrained = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/restrained-wheelset.toml"),
-    )
-    .unwrap();
+    let wagon = vehicle_text("two-axle-wagon");
+    let restrained = vehicle_text("restrained-wheelset");
     // the body's yaw: two mirrored pairs of 1e4 N s/m lateral dampers at
     // x = +-4.5 m, 2 x 2 c d^2/I; the wheelset's lateral creep damping at
     // 0.1 m/s (report's lowest speed), 2 f22/(m V) with f22 = 1e7 N
@@ -2545,4 +2533,12 @@ fn rates_of_lever_arms_creep_damping_and_axes_from_zero_are_refused() {
     let shown = number_after(&e, "it alone is a decay at ");
     assert!(rel(shown, 2.0 * 1e4 / 1e-4) < 1e-3, "{e}");
     let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The text of `vehicles/NAME.toml`.
+fn vehicle_text(name: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("vehicles/{name}.toml")),
+    )
+    .unwrap()
 }

@@ -10,7 +10,7 @@ mod members;
 mod warnings;
 
 pub use members::{Contact, Direction, Element, ElementKind, GeneralVehicle, Member, TRACK};
-pub use warnings::{check_rates, numerical_limits, plausibility, MAX_RATE_PER_S};
+pub use warnings::{check_rates, check_rates_of, numerical_limits, plausibility, MAX_RATE_PER_S};
 
 use crate::error::{Error, Result};
 use crate::vehicle::{edit_distance, header, Header};

@@ -250,11 +250,10 @@ impl GeneralMap {
             let sm = super::assemble::real_state_matrix(&v, speed)?;
             if sm.a.iter().any(|x| !x.is_finite()) {
                 return Err(Error::Request(format!(
-                    "at the grid's corner {}: the state matrix overflows (non-finite entries): a value of the vehicle file, of an axis or of --fixed is beyond what the model can compute",
-                    self.describe_point(&values)
+                    "{place}: the state matrix overflows (non-finite entries): a value of the vehicle file, of an axis or of --fixed is beyond what the model can compute"
                 )));
             }
-            super::file::check_rates(&v, speed, &place)?;
+            super::file::check_rates_of(&v, &sm, speed, &place)?;
         }
         Ok(())
     }

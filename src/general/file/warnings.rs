@@ -423,6 +423,17 @@ pub fn numerical_limits(v: &GeneralVehicle, context: &str) -> crate::Result<()> 
 /// speed) and every grid corner. `context` names the place.
 pub fn check_rates(v: &GeneralVehicle, speed: f64, context: &str) -> crate::Result<()> {
     let sm = super::super::assemble::real_state_matrix(v, speed)?;
+    check_rates_of(v, &sm, speed, context)
+}
+
+/// [`check_rates`] of the state matrix `sm` of `v` at `speed`, where the
+/// caller has built it already.
+pub fn check_rates_of(
+    v: &GeneralVehicle,
+    sm: &super::super::assemble::StateMatrix<f64>,
+    speed: f64,
+    context: &str,
+) -> crate::Result<()> {
     if sm.a.nrows() == 0 || sm.a.iter().any(|x| !x.is_finite()) {
         return Ok(());
     }
@@ -442,10 +453,7 @@ pub fn check_rates(v: &GeneralVehicle, speed: f64, context: &str) -> crate::Resu
     if rate <= MAX_RATE_PER_S {
         return Ok(());
     }
-    let unit = match v.units {
-        crate::model::Units::Imperial => "ft/s",
-        crate::model::Units::Si => "m/s",
-    };
+    let unit = v.units.speed_unit();
     let term = match largest_term(v) {
         Some((r, field, _, what)) if r > 1e-3 * rate => {
             format!("; the largest single term: field `{field}`: {what}")
